@@ -1,0 +1,96 @@
+// crushlab: the one executable. It parses arguments and calls one library function per subcommand.
+#include <omp.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fmt/format.h>
+
+#include "crushlab/sim.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};  // set by SIGINT/SIGTERM; the run stops and is marked interrupted
+extern "C" void on_signal(int) { g_stop = true; }
+
+// A progress bar on a terminal, plain lines every 10 % otherwise.
+class Progress {
+ public:
+  explicit Progress(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()) {}
+  bool operator()(const crushlab::sim::RunProgress& p) {
+    if (quiet_) return !g_stop;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = p.fraction > 0 ? el * (1.0 - p.fraction) / p.fraction : 0.0;
+    if (tty_) {
+      const int w = 40, fill = static_cast<int>(p.fraction * w);
+      std::fprintf(stderr, "\r[%s%s] %5.1f%%  t=%.4g s  steps=%ld  eta %.1f s ", std::string(fill, '#').c_str(),
+                   std::string(w - fill, ' ').c_str(), 100.0 * p.fraction, p.time_s, p.steps, eta);
+      if (p.fraction >= 1.0) std::fprintf(stderr, "\n");
+    } else if (static_cast<int>(p.fraction * 10) > last_decile_) {
+      last_decile_ = static_cast<int>(p.fraction * 10);
+      std::fprintf(stderr, "progress %3.0f%%  t=%.4g s  steps=%ld  elapsed %.1f s\n", 100.0 * p.fraction, p.time_s, p.steps, el);
+    }
+    return !g_stop;
+  }
+
+ private:
+  bool quiet_, tty_;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_;
+};
+
+int threads_or_default(int t) { return t > 0 ? t : omp_get_max_threads(); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"crushlab: a rock-crushing lab in software (DEM impact, high-speed camera, image sizing, model-data loop)"};
+  app.set_version_flag("--version", std::string(CRUSHLAB_VERSION));
+  app.require_subcommand(1);
+
+  std::string scenario_file, out_dir;
+  std::vector<std::string> overrides;
+  std::optional<std::uint64_t> seed;
+  int threads = 0;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "Run a scenario and write its run directory (summary.json, CSVs)");
+  run->add_option("scenario", scenario_file, "Scenario file (YAML, keys in assets/README.md)")->required();
+  run->add_option("--out", out_dir, "Output directory (created)")->required();
+  run->add_option("--seed", seed, "Seed (replaces the scenario's)");
+  run->add_option("--set", overrides, "Override a key: dotted.key=value (value in YAML syntax; lists index by number)")
+      ->take_all();
+  run->add_option("--threads", threads, "Threads (default: OMP_NUM_THREADS or all cores); results do not depend on it");
+  run->add_flag("--quiet", quiet, "No progress output");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (run->parsed()) {
+      const auto s = crushlab::sim::load_scenario(scenario_file, overrides, seed);
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      Progress progress(quiet);
+      crushlab::sim::RunOptions opt;
+      opt.out_dir = out_dir;
+      opt.threads = threads_or_default(threads);
+      opt.progress = [&](const crushlab::sim::RunProgress& p) { return progress(p); };
+      const auto res = crushlab::sim::run_scenario(s, opt);
+      const auto& perf = res.summary["performance"];
+      std::fprintf(stderr, "crushlab: %s: %ld steps of %.4g s, %zu spheres, %.3g particle-steps/s on %d thread(s); wrote %s/summary.json\n",
+                   res.complete ? "complete" : "INTERRUPTED (partial result, marked in summary.json and run.status)",
+                   res.summary["time"]["steps"].get<long>(), res.summary["time"]["step_s"].get<double>(),
+                   s.spheres.size(), perf["particle_steps_per_s"].get<double>(), perf["threads"].get<int>(), out_dir.c_str());
+      return res.complete ? 0 : 130;
+    }
+  } catch (const crushlab::InputError& e) {
+    std::fprintf(stderr, "crushlab: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "crushlab: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages crushlab needs, only those missing. Idempotent.
+# Usage: bash scripts/deps.sh            (runs apt-get update first when something is missing)
+set -euo pipefail
+PKGS=(
+  cmake g++ make pkg-config          # toolchain
+  libeigen3-dev                      # small linear algebra (mesh geometry, fitting)
+  libyaml-cpp-dev                    # scenario files
+  nlohmann-json3-dev                 # results (summary.json)
+  libcli11-dev                       # command line
+  libspdlog-dev libfmt-dev           # logging / formatting
+  libassimp-dev                      # triangle meshes (OBJ, STL, PLY, glTF)
+  libgtest-dev libgmock-dev          # tests
+  libbenchmark-dev                   # benchmarks
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  [[ "$p" == \#* ]] && continue
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "crushlab: installing missing Debian packages: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,25 @@
+#pragma once
+// Materials and pair (interaction) properties, as given in scenario files. SI units.
+#include <string>
+
+namespace crushlab::sim {
+
+struct Material {
+  std::string name;
+  double young_modulus_pa = 0.0;   // Pa
+  double shear_modulus_pa = 0.0;   // Pa; E = 2 G (1 + nu) for an isotropic solid
+  double poisson_ratio = 0.0;      // -
+  double density_kg_m3 = 0.0;      // kg/m^3
+};
+
+// Properties of one unordered pair of materials.
+struct PairProperties {
+  double restitution = 1.0;       // coefficient of restitution e in (0, 1]
+  double static_friction = 0.0;   // Coulomb coefficient mu_s >= 0
+  double rolling_friction = 0.0;  // EDEM constant-directional-torque coefficient mu_r >= 0
+};
+
+// Completes an isotropic material from Poisson's ratio and one of E or G.
+void complete_elastic_constants(Material& m);
+
+}  // namespace crushlab::sim

@@ -1,0 +1,43 @@
+#pragma once
+// Runs a scenario to its end and writes the run directory:
+//   scenario.yaml   the resolved scenario (overrides applied, seed filled in)
+//   summary.json    final state, energies, time step, probes' summaries, performance (schema 1)
+//   energy.csv      energies over time
+//   probe_NAME.csv  contact history of each probe
+//   final_state.csv one row per sphere
+//   run.status      "running" while the run goes on, then "complete" or "interrupted"
+#include <filesystem>
+#include <functional>
+
+#include <nlohmann/json.hpp>
+
+#include "crushlab/sim/scenario.hpp"
+#include "crushlab/sim/simulation.hpp"
+#include "crushlab/sim/timestep.hpp"
+
+namespace crushlab::sim {
+
+struct RunProgress {
+  double fraction;  // 0..1
+  double time_s;
+  long steps;
+};
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  int threads = 1;
+  // Called about 200 times over the run; return false to stop (the run is then marked interrupted).
+  std::function<bool(const RunProgress&)> progress;
+};
+
+struct RunResult {
+  nlohmann::json summary;
+  bool complete = true;
+};
+
+RunResult run_scenario(const Scenario& s, const RunOptions& opt);
+
+// The summary.json body for a simulation (used by run_scenario and tests).
+nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const TimeStepReport& ts, const Energies& e0);
+
+}  // namespace crushlab::sim

@@ -1,0 +1,89 @@
+#pragma once
+// Scenario files (YAML, SI units): every parameter of a run. Keys are documented in assets/README.md.
+// load_scenario validates everything (files it names included) before anything is written.
+#include <Eigen/Dense>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "crushlab/sim/material.hpp"
+#include "crushlab/sim/mesh.hpp"
+
+namespace crushlab::sim {
+
+struct SphereSpec {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity_rad_s = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+  int material = 0;
+};
+
+struct PairSpec {
+  int material_a = 0, material_b = 0;
+  PairProperties props;
+};
+
+enum class WallType { Plane, Mesh };
+
+struct WallSpec {
+  WallType type = WallType::Plane;
+  std::string name;
+  int material = 0;
+  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();   // plane: a point on it
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   // plane: unit normal towards the particles
+  TriangleMesh mesh;                                   // mesh walls
+  std::string mesh_file;                               // as resolved, for the record
+};
+
+struct ProbeSpec {
+  std::string name;
+  int sphere = 0;          // index into the sphere list
+  int other_sphere = -1;   // either another sphere ...
+  int wall = -1;           // ... or a wall
+};
+
+struct TimeSpec {
+  double duration_s = 0.0;
+  std::optional<double> step_s;      // fixed step; refused above the stability bound
+  int step_line = 0;                 // line of time.step_s in the file (for messages)
+  double safety_factor = 0.2;        // auto step: fraction of the Rayleigh time
+  double steps_per_contact = 50.0;   // auto step: at least this many steps per Hertz contact
+};
+
+struct OutputSpec {
+  int energy_samples = 200;          // rows of energy.csv over the run
+};
+
+struct Scenario {
+  std::string source_file;           // path of the YAML file
+  std::string name;
+  std::uint64_t seed = 1;
+  std::vector<Material> materials;
+  std::vector<PairSpec> pairs;
+  Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0.0, 0.0, -9.81);
+  TimeSpec time;
+  double skin_m = 0.0;               // Verlet skin; <= 0: 0.4 x smallest radius
+  std::vector<SphereSpec> spheres;
+  std::vector<WallSpec> walls;
+  std::vector<ProbeSpec> probes;
+  OutputSpec output;
+  std::string resolved_yaml;         // the scenario after overrides, as YAML (written to the run dir)
+
+  int material_index(const std::string& name) const;  // -1 if absent
+  const PairProperties* pair(int a, int b) const;      // nullptr if absent
+};
+
+// Loads and validates a scenario. `overrides` are "dotted.key=value" strings (value in YAML syntax),
+// applied before validation; `seed` replaces the file's seed. Throws InputError on any problem.
+Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
+                       std::optional<std::uint64_t> seed = std::nullopt);
+
+// The same from YAML text (tests); `name` stands for the file in messages, relative paths resolve against base_dir.
+Scenario load_scenario_text(const std::string& yaml, const std::string& name, const std::filesystem::path& base_dir,
+                            const std::vector<std::string>& overrides = {},
+                            std::optional<std::uint64_t> seed = std::nullopt);
+
+}  // namespace crushlab::sim

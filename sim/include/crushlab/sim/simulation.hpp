@@ -1,0 +1,133 @@
+#pragma once
+// The DEM core: spheres (structure of arrays, double precision), velocity-Verlet for translation
+// and rotation, Hertz-Mindlin contacts between spheres and with walls (planes, triangle meshes),
+// EDEM's constant-directional-torque rolling friction, gravity.
+// Results are bit-identical for any thread count: every force is accumulated per particle in a
+// fixed order (pair forces are stored, then summed in ascending pair index); no atomics.
+#include <cstdint>
+#include <vector>
+
+#include "crushlab/sim/hertz_mindlin.hpp"
+#include "crushlab/sim/neighbor_list.hpp"
+#include "crushlab/sim/scenario.hpp"
+
+namespace crushlab::sim {
+
+struct State {
+  std::vector<double> x, y, z;        // position (m)
+  std::vector<double> vx, vy, vz;     // velocity (m/s)
+  std::vector<double> wx, wy, wz;     // angular velocity (rad/s)
+  std::vector<double> fx, fy, fz;     // force (N), gravity included
+  std::vector<double> tx, ty, tz;     // torque without rolling friction (N m)
+  std::vector<double> rx, ry, rz;     // rolling-friction torque (N m), applied without reversing spin
+  std::vector<double> radius, mass, inv_mass, inv_inertia;  // m, kg, 1/kg, 1/(kg m^2)
+  std::vector<int> material;
+  size_t size() const { return x.size(); }
+  void resize(size_t n);
+};
+
+struct Energies {
+  double kinetic_translational_j = 0.0;
+  double kinetic_rotational_j = 0.0;
+  double elastic_normal_j = 0.0;   // Hertz normal strain energy in contacts (sphere-sphere and walls)
+  double gravitational_j = 0.0;    // -m g.x
+  double total() const { return kinetic_translational_j + kinetic_rotational_j + elastic_normal_j + gravitational_j; }
+};
+
+// One probe sample (one step while the probed pair is in contact).
+struct ProbeSample {
+  double t_s, overlap_m, normal_force_n, tangential_force_n;
+  double normal_velocity_m_s;      // relative, along the normal pointing to the probed sphere (> 0 separating)
+  double tangential_velocity_m_s;  // magnitude of the contact point's relative tangential velocity
+  double v[3], w[3];               // probed sphere's velocity and angular velocity
+  int contact_points;              // contact features (mesh walls: should be 1 on a flat plate)
+};
+
+struct ProbeSummary {
+  int contacts = 0;                  // number of separate contact periods
+  double contact_start_s = -1.0, contact_end_s = -1.0, contact_duration_s = 0.0;  // first contact period
+  double max_overlap_m = 0.0, max_normal_force_n = 0.0;
+  int max_contact_points = 0;
+  double incident_velocity[3] = {0, 0, 0}, incident_angular_velocity[3] = {0, 0, 0};
+  double rebound_velocity[3] = {0, 0, 0}, rebound_angular_velocity[3] = {0, 0, 0};
+  double normal[3] = {0, 0, 0};      // contact normal at the end of the first contact (towards the sphere)
+  double rebound_angle_deg = 0.0;    // angle of the rebound velocity from the normal
+  bool rebounded = false;
+};
+
+struct ProbeRecord {
+  ProbeSpec spec;
+  std::vector<ProbeSample> samples;
+  ProbeSummary summary;
+  // running state
+  double prev_t = 0.0, prev_overlap = -1.0;
+  bool in_contact = false;
+};
+
+class Simulation {
+ public:
+  Simulation(const Scenario& s, double dt, int threads);
+
+  void step();
+  void run_steps(long n) { for (long k = 0; k < n; ++k) step(); }
+
+  double time_s() const { return t_; }
+  double dt() const { return dt_; }
+  long steps() const { return steps_; }
+  int threads() const { return threads_; }
+  long neighbor_rebuilds() const { return rebuilds_; }
+  const State& state() const { return st_; }
+  Energies energies() const;
+  const std::vector<ProbeRecord>& probes() const { return probes_; }
+  size_t pair_count() const { return pairs_.size(); }
+  long active_contacts() const;
+  double skin_m() const { return skin_; }
+
+ private:
+  static constexpr int kMaxWallContacts = 8;  // per particle
+
+  void rebuild();
+  void compute_forces();
+  void pair_forces();
+  void particle_forces();  // gather + walls + gravity
+  int wall_contacts(int i, int slot0);
+  void kick(double half_dt);
+  void update_probes();
+  double probe_overlap(const ProbeRecord& p) const;
+  const HertzMindlinCoefficients& coeff(int ma, int mb) const { return coeffs_[ma * nmat_ + mb]; }
+
+  const Scenario sc_;  // own copy: a Simulation outlives the caller's scenario safely
+  double dt_, t_ = 0.0, skin_ = 0.0;
+  long steps_ = 0, rebuilds_ = 0;
+  int threads_ = 1;
+  int nmat_ = 0;
+  Eigen::Vector3d g_;
+  std::vector<HertzMindlinCoefficients> coeffs_;
+  State st_;
+  std::vector<double> ref_x_, ref_y_, ref_z_;  // positions at the last rebuild
+
+  // Sphere-sphere pairs (half list) with history and per-step results.
+  PairTopology pairs_;
+  std::vector<double> hx_, hy_, hz_;                 // tangential displacement history
+  std::vector<double> pf_x_, pf_y_, pf_z_;           // force on first (N)
+  std::vector<double> pti_x_, pti_y_, pti_z_;        // torque on first
+  std::vector<double> ptj_x_, ptj_y_, ptj_z_;        // torque on second
+  std::vector<double> proll_i_, proll_j_;            // rolling torque magnitudes
+  std::vector<double> poverlap_, pfn_, penergy_, pft_, pvt_;
+  std::vector<std::uint8_t> pactive_;
+
+  // Wall contacts: kMaxWallContacts slots per particle, current and previous (for history).
+  struct WallSlots {
+    std::vector<int> count, wall;
+    std::vector<double> nx, ny, nz, hx, hy, hz, overlap, fn, ft, vt, energy;
+    void resize(size_t n);
+  };
+  WallSlots cur_, prev_;
+  std::vector<MeshGrid> mesh_grids_;                 // per wall (empty for planes)
+  std::vector<int> cand_offsets_, cand_wall_, cand_tri_;  // mesh candidates per particle (CSR)
+  long dropped_wall_contacts_ = 0;
+
+  std::vector<ProbeRecord> probes_;
+};
+
+}  // namespace crushlab::sim

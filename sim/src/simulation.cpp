@@ -1,0 +1,521 @@
+#include "crushlab/sim/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "crushlab/sim/rolling_friction_cdt.hpp"
+
+namespace crushlab::sim {
+
+namespace {
+constexpr int kSerialBelow = 512;  // particles or pairs: below this a loop runs on one thread
+
+inline void cross(const double a[3], const double b[3], double out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+}  // namespace
+
+void State::resize(size_t n) {
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &rx, &ry, &rz, &radius,
+                  &mass, &inv_mass, &inv_inertia})
+    v->assign(n, 0.0);
+  material.assign(n, 0);
+}
+
+void Simulation::WallSlots::resize(size_t n) {
+  count.assign(n, 0);
+  wall.assign(n * kMaxWallContacts, -1);
+  for (auto* v : {&nx, &ny, &nz, &hx, &hy, &hz, &overlap, &fn, &ft, &vt, &energy}) v->assign(n * kMaxWallContacts, 0.0);
+}
+
+Simulation::Simulation(const Scenario& s, double dt, int threads)
+    : sc_(s), dt_(dt), threads_(std::max(1, threads)), nmat_(static_cast<int>(s.materials.size())), g_(s.gravity_m_s2) {
+  const size_t n = s.spheres.size();
+  st_.resize(n);
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const SphereSpec& sp = s.spheres[i];
+    st_.x[i] = sp.position_m.x(); st_.y[i] = sp.position_m.y(); st_.z[i] = sp.position_m.z();
+    st_.vx[i] = sp.velocity_m_s.x(); st_.vy[i] = sp.velocity_m_s.y(); st_.vz[i] = sp.velocity_m_s.z();
+    st_.wx[i] = sp.angular_velocity_rad_s.x(); st_.wy[i] = sp.angular_velocity_rad_s.y(); st_.wz[i] = sp.angular_velocity_rad_s.z();
+    st_.radius[i] = sp.radius_m;
+    st_.material[i] = sp.material;
+    const double m = s.materials[sp.material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius_m, 3);
+    st_.mass[i] = m;
+    st_.inv_mass[i] = 1.0 / m;
+    st_.inv_inertia[i] = 1.0 / (0.4 * m * sp.radius_m * sp.radius_m);  // solid sphere I = 2/5 m r^2
+    rmin = std::min(rmin, sp.radius_m);
+    rmax = std::max(rmax, sp.radius_m);
+  }
+  coeffs_.resize(static_cast<size_t>(nmat_ * nmat_));
+  for (int a = 0; a < nmat_; ++a)
+    for (int b = 0; b < nmat_; ++b)
+      if (const PairProperties* p = s.pair(a, b)) coeffs_[a * nmat_ + b] = HertzMindlin::coefficients(s.materials[a], s.materials[b], *p);
+  skin_ = s.skin_m > 0.0 ? s.skin_m : 0.4 * rmin;
+  mesh_grids_.resize(s.walls.size());
+  for (size_t w = 0; w < s.walls.size(); ++w)
+    if (s.walls[w].type == WallType::Mesh) mesh_grids_[w] = MeshGrid(s.walls[w].mesh, 2.0 * rmax + skin_);
+  cur_.resize(n);
+  prev_.resize(n);
+  for (const auto& p : s.probes) {
+    ProbeRecord r;
+    r.spec = p;
+    probes_.push_back(r);
+  }
+  rebuild();
+  compute_forces();
+  for (auto& p : probes_) p.prev_overlap = probe_overlap(p);
+}
+
+void Simulation::rebuild() {
+  const int n = static_cast<int>(st_.size());
+  PairTopology fresh;
+  build_pairs(st_.x.data(), st_.y.data(), st_.z.data(), st_.radius.data(), n, skin_, threads_, fresh);
+  // Carry the tangential history of pairs present in both lists (rows are sorted by partner).
+  std::vector<double> nhx(fresh.size(), 0.0), nhy(fresh.size(), 0.0), nhz(fresh.size(), 0.0);
+  std::vector<std::uint8_t> nact(fresh.size(), 0);
+  if (!pairs_.row_offsets.empty()) {
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow)
+    for (int i = 0; i < n; ++i) {
+      int a = pairs_.row_offsets[i];
+      const int ae = pairs_.row_offsets[i + 1];
+      for (int b = fresh.row_offsets[i]; b < fresh.row_offsets[i + 1]; ++b) {
+        while (a < ae && pairs_.second[a] < fresh.second[b]) ++a;
+        if (a < ae && pairs_.second[a] == fresh.second[b]) {
+          nhx[b] = hx_[a]; nhy[b] = hy_[a]; nhz[b] = hz_[a];
+          nact[b] = pactive_[a];
+        }
+      }
+    }
+  }
+  pairs_ = std::move(fresh);
+  hx_ = std::move(nhx); hy_ = std::move(nhy); hz_ = std::move(nhz);
+  pactive_ = std::move(nact);
+  const size_t np = pairs_.size();
+  for (auto* v : {&pf_x_, &pf_y_, &pf_z_, &pti_x_, &pti_y_, &pti_z_, &ptj_x_, &ptj_y_, &ptj_z_, &proll_i_, &proll_j_,
+                  &poverlap_, &pfn_, &penergy_, &pft_, &pvt_})
+    v->assign(np, 0.0);
+
+  // Mesh candidates: triangles within r + skin, per particle, in (wall, triangle) order.
+  const int nt = std::max(1, std::min(threads_, n / 64 + 1));
+  std::vector<std::vector<int>> bw(nt), bt(nt);
+  std::vector<int> count(n, 0);
+  bool any_mesh = false;
+  for (const auto& w : sc_.walls) any_mesh = any_mesh || w.type == WallType::Mesh;
+  if (any_mesh) {
+#pragma omp parallel num_threads(nt)
+    {
+      const int t = omp_get_thread_num();
+      const int i0 = static_cast<int>(static_cast<long>(n) * t / nt), i1 = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
+      std::vector<int> tris;
+      for (int i = i0; i < i1; ++i) {
+        const Eigen::Vector3d p(st_.x[i], st_.y[i], st_.z[i]);
+        for (size_t w = 0; w < sc_.walls.size(); ++w) {
+          if (sc_.walls[w].type != WallType::Mesh) continue;
+          tris.clear();
+          mesh_grids_[w].query(sc_.walls[w].mesh, p, st_.radius[i] + skin_, tris);
+          for (int tri : tris) {
+            bw[t].push_back(static_cast<int>(w));
+            bt[t].push_back(tri);
+          }
+          count[i] += static_cast<int>(tris.size());
+        }
+      }
+    }
+  }
+  cand_offsets_.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) cand_offsets_[i + 1] = cand_offsets_[i] + count[i];
+  cand_wall_.clear();
+  cand_tri_.clear();
+  for (int t = 0; t < nt; ++t) {
+    cand_wall_.insert(cand_wall_.end(), bw[t].begin(), bw[t].end());
+    cand_tri_.insert(cand_tri_.end(), bt[t].begin(), bt[t].end());
+  }
+  ref_x_ = st_.x; ref_y_ = st_.y; ref_z_ = st_.z;
+  ++rebuilds_;
+}
+
+void Simulation::compute_forces() {
+  pair_forces();
+  std::swap(cur_, prev_);
+  particle_forces();
+}
+
+void Simulation::pair_forces() {
+  const int np = static_cast<int>(pairs_.size());
+  const double* x = st_.x.data(); const double* y = st_.y.data(); const double* z = st_.z.data();
+  const double* vx = st_.vx.data(); const double* vy = st_.vy.data(); const double* vz = st_.vz.data();
+  const double* wx = st_.wx.data(); const double* wy = st_.wy.data(); const double* wz = st_.wz.data();
+  const double* r = st_.radius.data(); const double* m = st_.mass.data();
+  const int* mat = st_.material.data();
+  const int* fi = pairs_.first.data(); const int* se = pairs_.second.data();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (np > kSerialBelow)
+  for (int k = 0; k < np; ++k) {
+    const int i = fi[k], j = se[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    const double rs = r[i] + r[j];
+    if (d2 >= rs * rs) {
+      pactive_[k] = 0;
+      hx_[k] = hy_[k] = hz_[k] = 0.0;
+      continue;
+    }
+    const double d = std::sqrt(d2), inv = 1.0 / d;
+    const double n[3] = {dx * inv, dy * inv, dz * inv};
+    const double ov = rs - d;
+    const double arm_i = r[i] - 0.5 * ov, arm_j = r[j] - 0.5 * ov;
+    // Velocity of i's contact point relative to j's: v_i - v_j + (arm_i w_i + arm_j w_j) x n.
+    const double sx = arm_i * wx[i] + arm_j * wx[j], sy = arm_i * wy[i] + arm_j * wy[j], sz = arm_i * wz[i] + arm_j * wz[j];
+    const double u[3] = {vx[i] - vx[j] + (sy * n[2] - sz * n[1]), vy[i] - vy[j] + (sz * n[0] - sx * n[2]),
+                         vz[i] - vz[j] + (sx * n[1] - sy * n[0])};
+    const double r_eff = r[i] * r[j] / rs, m_eff = m[i] * m[j] / (m[i] + m[j]);
+    const HertzMindlinCoefficients& c = coeff(mat[i], mat[j]);
+    double h[3] = {hx_[k], hy_[k], hz_[k]};
+    HertzMindlinResult res;
+    HertzMindlin::evaluate(c, r_eff, m_eff, ov, n, u, dt_, h, res);
+    hx_[k] = h[0]; hy_[k] = h[1]; hz_[k] = h[2];
+    pf_x_[k] = -res.fn * n[0] + res.ft[0];
+    pf_y_[k] = -res.fn * n[1] + res.ft[1];
+    pf_z_[k] = -res.fn * n[2] + res.ft[2];
+    double nxf[3];
+    cross(n, res.ft.data(), nxf);
+    pti_x_[k] = arm_i * nxf[0]; pti_y_[k] = arm_i * nxf[1]; pti_z_[k] = arm_i * nxf[2];
+    ptj_x_[k] = arm_j * nxf[0]; ptj_y_[k] = arm_j * nxf[1]; ptj_z_[k] = arm_j * nxf[2];
+    proll_i_[k] = RollingFrictionCDT::magnitude(c.mu_r, res.fn, arm_i);
+    proll_j_[k] = RollingFrictionCDT::magnitude(c.mu_r, res.fn, arm_j);
+    poverlap_[k] = ov;
+    pfn_[k] = res.fn;
+    penergy_[k] = res.energy_n;
+    pft_[k] = std::sqrt(res.ft[0] * res.ft[0] + res.ft[1] * res.ft[1] + res.ft[2] * res.ft[2]);
+    pactive_[k] = 1;
+  }
+}
+
+// Contacts of particle i with all walls: fills cur_ slots, returns the count, adds to F, T, M.
+int Simulation::wall_contacts(int i, int slot0) {
+  struct Hit { int wall; double n[3]; double dist; };
+  Hit hits[kMaxWallContacts];
+  int nh = 0;
+  const Eigen::Vector3d p(st_.x[i], st_.y[i], st_.z[i]);
+  const double r = st_.radius[i];
+  int c = cand_offsets_[i];
+  const int ce = cand_offsets_[i + 1];
+  for (int w = 0; w < static_cast<int>(sc_.walls.size()); ++w) {
+    const WallSpec& wall = sc_.walls[w];
+    if (wall.type == WallType::Plane) {
+      const double dist = (p - wall.point_m).dot(wall.normal);
+      if (dist < r && dist > -r && nh < kMaxWallContacts) {
+        hits[nh++] = {w, {wall.normal.x(), wall.normal.y(), wall.normal.z()}, dist};
+      }
+      continue;
+    }
+    // Mesh: closest point per candidate triangle; an edge or vertex point counts only if no
+    // triangle sharing that feature is closer (it is then a local distance minimum of the mesh),
+    // and coincident points (the same edge or vertex seen from several triangles) count once.
+    constexpr int kMaxCand = 64;
+    struct Cand { int tri; Eigen::Vector3d q; double d2; bool ok; };
+    Cand cand[kMaxCand];
+    int nc = 0;
+    const TriangleMesh& mesh = wall.mesh;
+    auto closest = [&](int tri) {
+      const auto& t = mesh.triangles[tri];
+      return closest_point_on_triangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+    };
+    for (; c < ce && cand_wall_[c] == w; ++c) {
+      const int tri = cand_tri_[c];
+      const ClosestPoint cp = closest(tri);
+      const double d2 = (p - cp.point).squaredNorm();
+      if (d2 >= r * r || nc >= kMaxCand) continue;
+      bool ok = true;
+      const double tol = 1e-12 * r * r;
+      const int reg = static_cast<int>(cp.region);
+      if (reg >= 1 && reg <= 3) {
+        for (int o : mesh.edge_neighbors[tri][reg - 1])
+          if ((p - closest(o).point).squaredNorm() < d2 - tol) ok = false;
+      } else if (reg >= 4) {
+        const int v = mesh.triangles[tri][reg - 4];
+        for (int q = mesh.vertex_tri_offsets[v]; q < mesh.vertex_tri_offsets[v + 1] && ok; ++q)
+          if (mesh.vertex_tris[q] != tri && (p - closest(mesh.vertex_tris[q]).point).squaredNorm() < d2 - tol) ok = false;
+      }
+      for (int q = 0; q < nc && ok; ++q)
+        if (cand[q].ok && (cand[q].q - cp.point).squaredNorm() <= 1e-18 * r * r) ok = false;
+      cand[nc++] = {tri, cp.point, d2, ok};
+    }
+    for (int q = 0; q < nc; ++q) {
+      if (!cand[q].ok) continue;
+      const double dist = std::sqrt(cand[q].d2);
+      if (dist <= 0.0 || nh >= kMaxWallContacts) {
+        ++dropped_wall_contacts_;
+        continue;
+      }
+      const Eigen::Vector3d nn = (p - cand[q].q) / dist;
+      hits[nh++] = {w, {nn.x(), nn.y(), nn.z()}, dist};
+    }
+  }
+  if (nh == 0) return 0;
+  {
+    // Match each contact with the previous step's contact on the same wall and nearest normal.
+    bool used[kMaxWallContacts] = {false};
+    const int base = slot0;
+    const int pc = prev_.count[i];
+    double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, M = 0.0;
+    const double v[3] = {st_.vx[i], st_.vy[i], st_.vz[i]}, om[3] = {st_.wx[i], st_.wy[i], st_.wz[i]};
+    for (int q = 0; q < nh; ++q) {
+      const Hit& hit = hits[q];
+      int best = -1;
+      double best_dot = 0.5;
+      for (int s = 0; s < pc; ++s) {
+        const int ps = base + s;
+        if (used[s] || prev_.wall[ps] != hit.wall) continue;
+        const double dd = prev_.nx[ps] * hit.n[0] + prev_.ny[ps] * hit.n[1] + prev_.nz[ps] * hit.n[2];
+        if (dd > best_dot) { best_dot = dd; best = s; }
+      }
+      double h[3] = {0, 0, 0};
+      if (best >= 0) {
+        used[best] = true;
+        h[0] = prev_.hx[base + best]; h[1] = prev_.hy[base + best]; h[2] = prev_.hz[base + best];
+      }
+      const double ov = r - hit.dist;
+      // a = particle, b = wall: normal from a to b is -n; contact point at -dist n from the centre.
+      const double nab[3] = {-hit.n[0], -hit.n[1], -hit.n[2]};
+      double wxn[3];
+      cross(om, hit.n, wxn);
+      const double u[3] = {v[0] - hit.dist * wxn[0], v[1] - hit.dist * wxn[1], v[2] - hit.dist * wxn[2]};
+      const HertzMindlinCoefficients& cf = coeff(st_.material[i], sc_.walls[hit.wall].material);
+      HertzMindlinResult res;
+      HertzMindlin::evaluate(cf, r, st_.mass[i], ov, nab, u, dt_, h, res);
+      for (int a = 0; a < 3; ++a) F[a] += res.fn * hit.n[a] + res.ft[a];
+      double nxf[3];
+      cross(hit.n, res.ft.data(), nxf);
+      for (int a = 0; a < 3; ++a) T[a] -= hit.dist * nxf[a];
+      M += RollingFrictionCDT::magnitude(cf.mu_r, res.fn, hit.dist);
+      const int s = base + q;
+      cur_.wall[s] = hit.wall;
+      cur_.nx[s] = hit.n[0]; cur_.ny[s] = hit.n[1]; cur_.nz[s] = hit.n[2];
+      cur_.hx[s] = h[0]; cur_.hy[s] = h[1]; cur_.hz[s] = h[2];
+      cur_.overlap[s] = ov;
+      cur_.fn[s] = res.fn;
+      cur_.ft[s] = std::sqrt(res.ft[0] * res.ft[0] + res.ft[1] * res.ft[1] + res.ft[2] * res.ft[2]);
+      cur_.energy[s] = res.energy_n;
+    }
+    st_.fx[i] += F[0]; st_.fy[i] += F[1]; st_.fz[i] += F[2];
+    st_.tx[i] += T[0]; st_.ty[i] += T[1]; st_.tz[i] += T[2];
+    st_.rx[i] += M;  // magnitude for now; turned into a vector by the caller
+  }
+  return nh;
+}
+
+void Simulation::particle_forces() {
+  const int n = static_cast<int>(st_.size());
+  const bool walls = !sc_.walls.empty();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow)
+  for (int i = 0; i < n; ++i) {
+    double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, M = 0.0;
+    for (int q = pairs_.inc_offsets[i]; q < pairs_.inc_offsets[i + 1]; ++q) {
+      const int e = pairs_.inc[q], k = e >> 1;
+      if (!pactive_[k]) continue;
+      if ((e & 1) == 0) {
+        F[0] += pf_x_[k]; F[1] += pf_y_[k]; F[2] += pf_z_[k];
+        T[0] += pti_x_[k]; T[1] += pti_y_[k]; T[2] += pti_z_[k];
+        M += proll_i_[k];
+      } else {
+        F[0] -= pf_x_[k]; F[1] -= pf_y_[k]; F[2] -= pf_z_[k];
+        T[0] += ptj_x_[k]; T[1] += ptj_y_[k]; T[2] += ptj_z_[k];
+        M += proll_j_[k];
+      }
+    }
+    const double m = st_.mass[i];
+    st_.fx[i] = F[0] + m * g_.x(); st_.fy[i] = F[1] + m * g_.y(); st_.fz[i] = F[2] + m * g_.z();
+    st_.tx[i] = T[0]; st_.ty[i] = T[1]; st_.tz[i] = T[2];
+    st_.rx[i] = M;
+    cur_.count[i] = walls ? wall_contacts(i, i * kMaxWallContacts) : 0;
+    // Rolling torque: -M omega_hat (Ai et al. 2011, model A).
+    M = st_.rx[i];
+    const double wn = std::sqrt(st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);
+    const double s = wn > 0.0 ? -M / wn : 0.0;
+    st_.rx[i] = s * st_.wx[i]; st_.ry[i] = s * st_.wy[i]; st_.rz[i] = s * st_.wz[i];
+  }
+}
+
+void Simulation::kick(double half_dt) {
+  const int n = static_cast<int>(st_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow)
+  for (int i = 0; i < n; ++i) {
+    const double im = st_.inv_mass[i] * half_dt, ii = st_.inv_inertia[i] * half_dt;
+    st_.vx[i] += st_.fx[i] * im; st_.vy[i] += st_.fy[i] * im; st_.vz[i] += st_.fz[i] * im;
+    double w[3] = {st_.wx[i] + st_.tx[i] * ii, st_.wy[i] + st_.ty[i] * ii, st_.wz[i] + st_.tz[i] * ii};
+    // Rolling friction may slow the spin down to zero within a step, never reverse it.
+    const double d[3] = {st_.rx[i] * ii, st_.ry[i] * ii, st_.rz[i] * ii};
+    const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (dn > 0.0) {
+      const double avail = -(w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / dn;  // spin component that d opposes
+      const double s = dn > avail ? std::max(avail, 0.0) / dn : 1.0;
+      for (int a = 0; a < 3; ++a) w[a] += s * d[a];
+    }
+    st_.wx[i] = w[0]; st_.wy[i] = w[1]; st_.wz[i] = w[2];
+  }
+}
+
+void Simulation::step() {
+  const int n = static_cast<int>(st_.size());
+  kick(0.5 * dt_);
+  double maxd2 = 0.0;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow) reduction(max : maxd2)
+  for (int i = 0; i < n; ++i) {
+    st_.x[i] += st_.vx[i] * dt_; st_.y[i] += st_.vy[i] * dt_; st_.z[i] += st_.vz[i] * dt_;
+    const double dx = st_.x[i] - ref_x_[i], dy = st_.y[i] - ref_y_[i], dz = st_.z[i] - ref_z_[i];
+    maxd2 = std::max(maxd2, dx * dx + dy * dy + dz * dz);
+  }
+  t_ += dt_;
+  ++steps_;
+  if (maxd2 > 0.25 * skin_ * skin_) rebuild();
+  compute_forces();
+  kick(0.5 * dt_);
+  if (!probes_.empty()) update_probes();
+}
+
+Energies Simulation::energies() const {
+  Energies e;
+  const size_t n = st_.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double m = st_.mass[i];
+    e.kinetic_translational_j += 0.5 * m * (st_.vx[i] * st_.vx[i] + st_.vy[i] * st_.vy[i] + st_.vz[i] * st_.vz[i]);
+    e.kinetic_rotational_j += 0.5 / st_.inv_inertia[i] * (st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);
+    e.gravitational_j -= m * (g_.x() * st_.x[i] + g_.y() * st_.y[i] + g_.z() * st_.z[i]);
+    for (int s = 0; s < cur_.count[i]; ++s) e.elastic_normal_j += cur_.energy[i * kMaxWallContacts + s];
+  }
+  for (size_t k = 0; k < pairs_.size(); ++k)
+    if (pactive_[k]) e.elastic_normal_j += penergy_[k];
+  return e;
+}
+
+long Simulation::active_contacts() const {
+  long c = 0;
+  for (auto a : pactive_) c += a;
+  for (auto k : cur_.count) c += k;
+  return c;
+}
+
+double Simulation::probe_overlap(const ProbeRecord& p) const {
+  const int a = p.spec.sphere;
+  const Eigen::Vector3d x(st_.x[a], st_.y[a], st_.z[a]);
+  const double r = st_.radius[a];
+  if (p.spec.other_sphere >= 0) {
+    const int b = p.spec.other_sphere;
+    return r + st_.radius[b] - (x - Eigen::Vector3d(st_.x[b], st_.y[b], st_.z[b])).norm();
+  }
+  const WallSpec& w = sc_.walls[p.spec.wall];
+  if (w.type == WallType::Plane) return r - (x - w.point_m).dot(w.normal);
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& t : w.mesh.triangles)
+    best = std::min(best, (x - closest_point_on_triangle(x, w.mesh.vertices[t[0]], w.mesh.vertices[t[1]], w.mesh.vertices[t[2]]).point).squaredNorm());
+  return r - std::sqrt(best);
+}
+
+void Simulation::update_probes() {
+  for (auto& p : probes_) {
+    const int a = p.spec.sphere;
+    ProbeSample smp{};
+    smp.t_s = t_;
+    smp.v[0] = st_.vx[a]; smp.v[1] = st_.vy[a]; smp.v[2] = st_.vz[a];
+    smp.w[0] = st_.wx[a]; smp.w[1] = st_.wy[a]; smp.w[2] = st_.wz[a];
+    double n[3] = {0, 0, 0};  // towards the probed sphere
+    double arm_a = 0.0, arm_b = 0.0;
+    double vb[3] = {0, 0, 0}, wb[3] = {0, 0, 0};
+    bool contact = false;
+    if (p.spec.other_sphere >= 0) {
+      const int b = p.spec.other_sphere;
+      const int k = pairs_.find(a, b);
+      contact = k >= 0 && pactive_[k];
+      if (contact) {
+        smp.overlap_m = poverlap_[k];
+        smp.normal_force_n = pfn_[k];
+        smp.tangential_force_n = pft_[k];
+        smp.contact_points = 1;
+        const double dx = st_.x[a] - st_.x[b], dy = st_.y[a] - st_.y[b], dz = st_.z[a] - st_.z[b];
+        const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+        n[0] = dx / d; n[1] = dy / d; n[2] = dz / d;
+        arm_a = st_.radius[a] - 0.5 * smp.overlap_m;
+        arm_b = st_.radius[b] - 0.5 * smp.overlap_m;
+        vb[0] = st_.vx[b]; vb[1] = st_.vy[b]; vb[2] = st_.vz[b];
+        wb[0] = st_.wx[b]; wb[1] = st_.wy[b]; wb[2] = st_.wz[b];
+      }
+    } else {
+      const int base = a * kMaxWallContacts;
+      for (int s = 0; s < cur_.count[a]; ++s) {
+        if (cur_.wall[base + s] != p.spec.wall) continue;
+        contact = true;
+        ++smp.contact_points;
+        if (cur_.overlap[base + s] > smp.overlap_m) {
+          smp.overlap_m = cur_.overlap[base + s];
+          n[0] = cur_.nx[base + s]; n[1] = cur_.ny[base + s]; n[2] = cur_.nz[base + s];
+        }
+        smp.normal_force_n += cur_.fn[base + s];
+        smp.tangential_force_n += cur_.ft[base + s];
+      }
+      arm_a = st_.radius[a] - smp.overlap_m;
+    }
+    const double overlap = contact ? smp.overlap_m : probe_overlap(p);
+    if (contact) {
+      // Relative velocity of the probed sphere's contact point: u = v_a - v_b - (arm_a w_a + arm_b w_b) x n.
+      const double s[3] = {arm_a * smp.w[0] + arm_b * wb[0], arm_a * smp.w[1] + arm_b * wb[1], arm_a * smp.w[2] + arm_b * wb[2]};
+      double sxn[3];
+      cross(s, n, sxn);
+      double u[3];
+      for (int q = 0; q < 3; ++q) u[q] = smp.v[q] - vb[q] - sxn[q];
+      const double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
+      smp.normal_velocity_m_s = un;
+      const double ut[3] = {u[0] - un * n[0], u[1] - un * n[1], u[2] - un * n[2]};
+      smp.tangential_velocity_m_s = std::sqrt(ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2]);
+      ProbeSummary& sm = p.summary;
+      if (!p.in_contact) {
+        ++sm.contacts;
+        if (sm.contacts == 1) {
+          const double f = p.prev_overlap < 0.0 ? -p.prev_overlap / (overlap - p.prev_overlap) : 0.0;
+          sm.contact_start_s = p.prev_t + f * (t_ - p.prev_t);
+        }
+      }
+      if (sm.contacts == 1) {
+        sm.max_overlap_m = std::max(sm.max_overlap_m, smp.overlap_m);
+        sm.max_normal_force_n = std::max(sm.max_normal_force_n, smp.normal_force_n);
+        sm.max_contact_points = std::max(sm.max_contact_points, smp.contact_points);
+        std::copy(n, n + 3, sm.normal);
+      }
+      p.samples.push_back(smp);
+    } else if (p.in_contact && p.summary.contacts == 1) {
+      ProbeSummary& sm = p.summary;
+      const double f = p.prev_overlap / (p.prev_overlap - overlap);
+      sm.contact_end_s = p.prev_t + f * (t_ - p.prev_t);
+      sm.contact_duration_s = sm.contact_end_s - sm.contact_start_s;
+      double vr[3];
+      for (int q = 0; q < 3; ++q) {
+        sm.rebound_velocity[q] = smp.v[q];
+        sm.rebound_angular_velocity[q] = smp.w[q];
+        vr[q] = smp.v[q];
+      }
+      if (p.spec.other_sphere >= 0) {
+        vr[0] -= st_.vx[p.spec.other_sphere]; vr[1] -= st_.vy[p.spec.other_sphere]; vr[2] -= st_.vz[p.spec.other_sphere];
+      }
+      const double vn = vr[0] * sm.normal[0] + vr[1] * sm.normal[1] + vr[2] * sm.normal[2];
+      const double vt = std::sqrt(std::max(0.0, vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2] - vn * vn));
+      sm.rebound_angle_deg = std::atan2(vt, vn) * 180.0 / std::numbers::pi;
+      sm.rebounded = true;
+    }
+    if (!contact && p.summary.contacts == 0) {
+      for (int q = 0; q < 3; ++q) {
+        p.summary.incident_velocity[q] = smp.v[q];
+        p.summary.incident_angular_velocity[q] = smp.w[q];
+      }
+    }
+    p.in_contact = contact;
+    p.prev_t = t_;
+    p.prev_overlap = overlap;
+  }
+}
+
+}  // namespace crushlab::sim

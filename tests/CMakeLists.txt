@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests (one class against closed form; also run under ASan/UBSan in CI).
+add_executable(crushlab_unit_tests
+  sim/test_scenario.cpp
+  sim/test_hertz_mindlin.cpp
+  sim/test_mesh.cpp
+  sim/test_neighbor_list.cpp
+)
+target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt)
+target_compile_definitions(crushlab_unit_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
+gtest_discover_tests(crushlab_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Verification tests (scenarios in assets/verification against analytic results).
+add_executable(crushlab_verification_tests
+  sim/test_verification.cpp
+)
+target_link_libraries(crushlab_verification_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main fmt::fmt)
+target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
+gtest_discover_tests(crushlab_verification_tests PROPERTIES LABELS verification DISCOVERY_TIMEOUT 60)
+
+# End-to-end: the CLI on small scenarios, files checked.
+add_executable(crushlab_e2e_tests cli/test_cli.cpp)
+target_link_libraries(crushlab_e2e_tests PRIVATE crushlab_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(crushlab_e2e_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
+  CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
+add_dependencies(crushlab_e2e_tests crushlab)
+gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,135 @@
+// End-to-end: the crushlab executable on small scenarios; files and exit codes checked.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result crushlab(const std::string& args) {
+  const std::string cmd = std::string(CRUSHLAB_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (p && fgets(buf, sizeof buf, p)) out += buf;
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_e2e_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
+
+}  // namespace
+
+TEST(Cli_Help, EveryCommandHasHelp) {
+  const auto top = crushlab("--help");
+  EXPECT_EQ(top.code, 0);
+  EXPECT_NE(top.output.find("run"), std::string::npos);
+  const auto run = crushlab("run --help");
+  EXPECT_EQ(run.code, 0);
+  EXPECT_NE(run.output.find("--set"), std::string::npos);
+  EXPECT_NE(run.output.find("--out"), std::string::npos);
+}
+
+TEST(Cli_Run, EveryVerificationScenarioWritesSummary) {
+  for (const auto& entry : fs::directory_iterator(asset("verification"))) {
+    if (entry.path().extension() != ".yaml") continue;
+    const auto out = fresh_dir("verif_" + entry.path().stem().string());
+    // Long cases are shortened: this checks the command and its files, not the physics.
+    const auto r = crushlab("run " + entry.path().string() + " --out " + out.string() + " --quiet --set time.duration_s=2e-5");
+    ASSERT_EQ(r.code, 0) << entry.path() << "\n" << r.output;
+    std::ifstream in(out / "summary.json");
+    ASSERT_TRUE(in) << entry.path();
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["schema"], 1);
+    EXPECT_EQ(j["status"], "complete");
+    EXPECT_GT(j["performance"]["particle_steps_per_s"].get<double>(), 0.0);
+    EXPECT_GT(j["time"]["step_s"].get<double>(), 0.0);
+    EXPECT_TRUE(fs::exists(out / "scenario.yaml"));
+    EXPECT_TRUE(fs::exists(out / "energy.csv"));
+    for (const auto& [name, p] : j["probes"].items()) EXPECT_TRUE(fs::exists(out / p["csv"].get<std::string>())) << name;
+    std::ifstream status(out / "run.status");
+    std::string word;
+    status >> word;
+    EXPECT_EQ(word, "complete");
+  }
+}
+
+TEST(Cli_Run, ProbeCsvAndSeedOverride) {
+  const auto out = fresh_dir("probe");
+  const auto r = crushlab("run " + asset("verification/hertz_sphere_plane.yaml") + " --out " + out.string() + " --quiet --seed 5");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream csv(out / "probe_impact.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t_s,overlap_m,normal_force_n,tangential_force_n", 0), 0u);
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_GT(rows, 150);  // the whole contact, sampled every step
+  const auto j = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  EXPECT_EQ(j["seed"], 5);
+  EXPECT_GT(j["probes"]["impact"]["contact_duration_s"].get<double>(), 8e-4);
+}
+
+TEST(Cli_Run, UnknownKeyIsRefusedAndNothingWritten) {
+  const auto dir = fresh_dir("badkey_src");
+  fs::create_directories(dir);
+  std::ifstream src(asset("verification/restitution.yaml"));
+  std::stringstream ss;
+  ss << src.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("gravity_m_s2"), 12, "gravity_ms2");
+  { std::ofstream(dir / "bad.yaml") << text; }
+  const auto out = fresh_dir("badkey_out");
+  const auto r = crushlab("run " + (dir / "bad.yaml").string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bad.yaml:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("gravity_ms2"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli_Run, MissingFileAndBadOverrideAreRefused) {
+  const auto out = fresh_dir("missing_out");
+  auto r = crushlab("run /nonexistent/scenario.yaml --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("/nonexistent/scenario.yaml"), std::string::npos);
+  r = crushlab("run " + asset("verification/restitution.yaml") + " --out " + out.string() + " --set pairs.0.restitution=7");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--set"), std::string::npos);
+  EXPECT_NE(r.output.find("pairs.0.restitution"), std::string::npos);
+  r = crushlab("run " + asset("verification/restitution.yaml") + " --out " + out.string() + " --set time.step_s=1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("stability bound"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli_Run, ThreadCountDoesNotChangeResults) {
+  nlohmann::json res[2];
+  for (int t = 1; t <= 2; ++t) {
+    const auto out = fresh_dir("threads" + std::to_string(t));
+    const auto r = crushlab("run " + asset("scenarios/default.yaml") + " --out " + out.string() +
+                            " --quiet --set time.duration_s=3e-5 --threads " + std::to_string(t));
+    ASSERT_EQ(r.code, 0) << r.output;
+    res[t - 1] = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+    EXPECT_EQ(res[t - 1]["performance"]["threads"], t);
+    res[t - 1].erase("performance");
+  }
+  EXPECT_EQ(res[0], res[1]);
+}

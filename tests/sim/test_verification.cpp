@@ -1,0 +1,202 @@
+// Verification suite: the scenarios in assets/verification against closed-form results.
+// Each test prints "measured vs theory" so the figures can be quoted.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fmt/format.h>
+#include <numbers>
+
+#include "test_util.hpp"
+
+using namespace crushlab::sim;
+using crushlab::test::run_scenario_file;
+
+namespace {
+
+double e_star(const Material& a, const Material& b) {
+  return 1.0 / ((1 - a.poisson_ratio * a.poisson_ratio) / a.young_modulus_pa + (1 - b.poisson_ratio * b.poisson_ratio) / b.young_modulus_pa);
+}
+double sphere_mass(const Material& m, double r) { return m.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+struct HertzTheory {
+  double tc, dmax, fmax;
+};
+HertzTheory hertz(double es, double r_eff, double m_eff, double v) {
+  const double dmax = hertz_max_overlap(es, r_eff, m_eff, v);
+  return {hertz_contact_time(es, r_eff, m_eff, v), dmax, 4.0 / 3.0 * es * std::sqrt(r_eff) * std::pow(dmax, 1.5)};
+}
+
+void expect_hertz(const ProbeSummary& p, const HertzTheory& th, double tol, const char* what) {
+  std::printf("[%s] t_c %.7e s (theory %.7e, %+.2e)  d_max %.7e m (%.7e, %+.2e)  F_max %.7e N (%.7e, %+.2e)\n", what,
+              p.contact_duration_s, th.tc, p.contact_duration_s / th.tc - 1, p.max_overlap_m, th.dmax,
+              p.max_overlap_m / th.dmax - 1, p.max_normal_force_n, th.fmax, p.max_normal_force_n / th.fmax - 1);
+  EXPECT_EQ(p.contacts, 1);
+  EXPECT_NEAR(p.contact_duration_s, th.tc, tol * th.tc) << what;
+  EXPECT_NEAR(p.max_overlap_m, th.dmax, tol * th.dmax) << what;
+  EXPECT_NEAR(p.max_normal_force_n, th.fmax, tol * th.fmax) << what;
+}
+
+}  // namespace
+
+TEST(Sim_HertzNormal, SphereOnRigidPlane) {
+  const auto f = run_scenario_file("verification/hertz_sphere_plane.yaml");
+  const auto& s = f.scenario;
+  const double r = s.spheres[0].radius_m, v = -s.spheres[0].velocity_m_s.z();
+  const auto th = hertz(e_star(s.materials[0], s.materials[1]), r, sphere_mass(s.materials[0], r), v);
+  expect_hertz(f.sim->probes()[0].summary, th, 0.005, "sphere-plane");
+  EXPECT_NEAR(f.sim->probes()[0].summary.rebound_velocity[2], v, 1e-4 * v);  // elastic
+}
+
+TEST(Sim_HertzNormal, SphereOnSphere) {
+  const auto f = run_scenario_file("verification/hertz_sphere_sphere.yaml");
+  const auto& s = f.scenario;
+  const double r = s.spheres[0].radius_m, v = s.spheres[0].velocity_m_s.x() - s.spheres[1].velocity_m_s.x();
+  const double m = sphere_mass(s.materials[0], r);
+  const auto th = hertz(e_star(s.materials[0], s.materials[0]), r / 2, m / 2, v);
+  expect_hertz(f.sim->probes()[0].summary, th, 0.005, "sphere-sphere");
+}
+
+class Sim_Restitution : public ::testing::TestWithParam<double> {};
+
+TEST_P(Sim_Restitution, ReboundEqualsInput) {
+  const double e = GetParam();
+  const auto f = run_scenario_file("verification/restitution.yaml", {"pairs.0.restitution=" + std::to_string(e)});
+  const auto& p = f.sim->probes()[0].summary;
+  ASSERT_TRUE(p.rebounded);
+  const double measured = p.rebound_velocity[2] / -p.incident_velocity[2];
+  std::printf("[restitution] input %.3f measured %.6f (%+.2e)\n", e, measured, measured / e - 1);
+  EXPECT_NEAR(measured, e, 0.01 * e);
+}
+
+INSTANTIATE_TEST_SUITE_P(Inputs, Sim_Restitution, ::testing::Values(0.2, 0.5, 0.8, 0.95));
+
+namespace {
+struct Oblique {
+  double theta_deg, et, omega, et_theory, omega_theory;
+};
+Oblique oblique(double theta_deg) {
+  const double th = theta_deg * std::numbers::pi / 180.0, v = 3.9;
+  const auto f = run_scenario_file("verification/oblique_impact.yaml",
+                                   {fmt::format("spheres.0.velocity_m_s=[{:.17g}, 0, {:.17g}]", v * std::sin(th), -v * std::cos(th))});
+  const auto& s = f.scenario;
+  const double mu = s.pairs[0].props.static_friction, e = s.pairs[0].props.restitution, r = s.spheres[0].radius_m;
+  const auto& p = f.sim->probes()[0].summary;
+  EXPECT_TRUE(p.rebounded);
+  Oblique o;
+  o.theta_deg = theta_deg;
+  o.et = p.rebound_velocity[0] / (v * std::sin(th));
+  o.omega = p.rebound_angular_velocity[1];  // +y: the rolling sense for motion along +x
+  o.et_theory = 1.0 - mu * (1.0 + e) / std::tan(th);
+  o.omega_theory = 2.5 * mu * (1.0 + e) * v * std::cos(th) / r;
+  return o;
+}
+}  // namespace
+
+TEST(Sim_ObliqueImpact, GrossSlidingMatchesThornton) {
+  for (double th : {45.0, 50.0, 60.0, 70.0, 80.0, 85.0}) {
+    const Oblique o = oblique(th);
+    std::printf("[oblique] theta %4.1f  e_t %.5f (theory %.5f, %+.2e)  omega' %.4f rad/s (theory %.4f, %+.2e)\n", th, o.et,
+                o.et_theory, o.et / o.et_theory - 1, o.omega, o.omega_theory, o.omega / o.omega_theory - 1);
+    EXPECT_NEAR(o.et, o.et_theory, 0.02 * std::abs(o.et_theory)) << th;
+    EXPECT_NEAR(o.omega, o.omega_theory, 0.02 * o.omega_theory) << th;
+  }
+}
+
+TEST(Sim_ObliqueImpact, SmoothTransitionToSticking) {
+  std::vector<double> spin;  // normalised spin omega' R / (mu (1 + e) v cos theta): 2.5 when sliding
+  for (double th = 5.0; th <= 85.0; th += 1.0) {
+    const Oblique o = oblique(th);
+    spin.push_back(2.5 * o.omega / o.omega_theory);
+    if (static_cast<int>(th) % 5 == 0)
+      std::printf("[oblique sweep] theta %4.1f  e_t %.5f  normalised spin %.4f\n", th, o.et, spin.back());
+    EXPECT_GT(o.et, -1.0);
+    EXPECT_LE(o.et, 1.0 + 1e-9);
+    EXPECT_LE(spin.back(), 2.5 * 1.01) << "friction impulse above mu x normal impulse at " << th;
+  }
+  EXPECT_LT(spin.front(), 2.0) << "small angles must stick, not slide";
+  // Continuous (no jump between 1-degree steps) and non-decreasing towards the sliding plateau.
+  for (size_t k = 1; k < spin.size(); ++k) EXPECT_LT(std::abs(spin[k] - spin[k - 1]), 0.25) << "jump at " << 5 + k;
+  for (size_t k = 1; k < spin.size(); ++k) EXPECT_GE(spin[k], spin[k - 1] - 1e-3) << "spin must grow towards sliding";
+}
+
+TEST(Sim_RollingFriction, DecelerationMatchesTorque) {
+  const auto f = run_scenario_file("verification/rolling_friction.yaml");
+  const auto& s = f.scenario;
+  const double mu_r = s.pairs[0].props.rolling_friction, g = 9.81;
+  // Least-squares slope of v_x(t) over the rolling phase.
+  double st = 0, sv = 0, stt = 0, stv = 0;
+  int n = 0;
+  for (const auto& smp : f.sim->probes()[0].samples) {
+    if (smp.t_s < 0.1 || smp.t_s > 0.95) continue;
+    st += smp.t_s; sv += smp.v[0]; stt += smp.t_s * smp.t_s; stv += smp.t_s * smp.v[0]; ++n;
+  }
+  ASSERT_GT(n, 100);
+  const double slope = (n * stv - st * sv) / (n * stt - st * st);
+  const double theory = -5.0 / 7.0 * mu_r * g;  // a = -mu_r g / (1 + I/(m R^2))
+  std::printf("[rolling] deceleration %.6f m/s^2 (theory %.6f, %+.2e)\n", slope, theory, slope / theory - 1);
+  EXPECT_NEAR(slope, theory, 0.02 * std::abs(theory));
+  EXPECT_EQ(f.sim->probes()[0].summary.contacts, 1) << "the sphere must stay on the plane";
+}
+
+TEST(Sim_EnergyConservation, UndampedFrictionlessCloud) {
+  const auto s = load_scenario(crushlab::test::asset("verification/energy_cloud.yaml"));
+  const auto ts = choose_time_step(s);
+  Simulation sim(s, ts.step_s, 1);
+  const double e0 = sim.energies().total();
+  double worst = 0.0;
+  bool elastic_seen = false;
+  for (int k = 0; k < 100; ++k) {
+    sim.run_steps(1000);
+    const Energies e = sim.energies();
+    elastic_seen = elastic_seen || e.elastic_normal_j > 0.0;
+    worst = std::max(worst, std::abs(e.total() / e0 - 1.0));
+  }
+  int changed = 0;
+  for (size_t i = 0; i < s.spheres.size(); ++i)
+    changed += std::abs(sim.state().vx[i] - s.spheres[i].velocity_m_s.x()) > 1e-6;
+  std::printf("[energy] %ld steps, %d of %zu spheres deflected, max |E/E0 - 1| = %.3e\n", sim.steps(), changed, s.spheres.size(), worst);
+  EXPECT_EQ(sim.steps(), 100000);
+  EXPECT_GT(changed, static_cast<int>(s.spheres.size()) / 2) << "too few collisions to test anything";
+  EXPECT_LE(worst, 1e-4);
+}
+
+TEST(Sim_MeshPlate, FaceEdgeVertexMatchAnalyticPlane) {
+  struct Spot { const char* name; double x, y; };
+  const auto base = run_scenario_file("verification/mesh_plate.yaml");
+  const auto& s = base.scenario;
+  const double r = s.spheres[0].radius_m, v = -s.spheres[0].velocity_m_s.z();
+  const auto th = hertz(e_star(s.materials[0], s.materials[1]), r, sphere_mass(s.materials[0], r), v);
+  for (const Spot& sp : {Spot{"face", 0.008, 0.016}, Spot{"grid edge", 0.0125, 0.0}, Spot{"diagonal edge", 0.0125, 0.0125},
+                         Spot{"vertex (8 triangles)", 0.0, 0.0}, Spot{"vertex (6 triangles)", 0.025, 0.025}}) {
+    const auto f = run_scenario_file("verification/mesh_plate.yaml",
+                                     {fmt::format("spheres.0.position_m=[{}, {}, 0.00501]", sp.x, sp.y)});
+    const auto& p = f.sim->probes()[0].summary;
+    expect_hertz(p, th, 0.005, sp.name);
+    EXPECT_EQ(p.max_contact_points, 1) << sp.name << ": double contact";
+    EXPECT_NEAR(p.contact_duration_s, base.sim->probes()[0].summary.contact_duration_s, 1e-9) << sp.name;
+    EXPECT_NEAR(p.max_normal_force_n, base.sim->probes()[0].summary.max_normal_force_n,
+                1e-9 * p.max_normal_force_n) << sp.name;
+  }
+}
+
+TEST(Sim_Threads, OneAndTwoThreadsBitIdentical) {
+  auto run = [](int threads) {
+    auto s = load_scenario(crushlab::test::asset("scenarios/default.yaml"), {"time.duration_s=6.0e-5"});
+    Simulation sim(s, choose_time_step(s).step_s, threads);
+    sim.run_steps(600);
+    return std::make_pair(sim.state(), sim.energies());
+  };
+  const auto [a, ea] = run(1);
+  const auto [b, eb] = run(2);
+  ASSERT_EQ(a.size(), b.size());
+  using Member = std::vector<double> State::*;
+  for (const Member member : {&State::x, &State::y, &State::z, &State::vx, &State::vy, &State::vz, &State::wx, &State::wy,
+                              &State::wz, &State::fx, &State::fy, &State::fz}) {
+    const auto& va = a.*member;
+    const auto& vb = b.*member;
+    EXPECT_EQ(0, std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)));
+  }
+  EXPECT_EQ(ea.total(), eb.total());
+  EXPECT_GT(ea.elastic_normal_j, 0.0) << "the ball must be in contact with the plate";
+}
