@@ -15,119 +15,129 @@ int PairTopology::find(int i, int j) const {
   return (it != e && *it == j) ? static_cast<int>(it - second.begin()) : -1;
 }
 
-namespace {
+int PairBuilder::coord(double v, int a) const {
+  const int c = static_cast<int>((v - lo_[a]) / h_);
+  return std::clamp(c, 0, dims_[a] - 1);
+}
 
-struct CellGrid {
-  double lo[3], h;
-  int dims[3];
-  std::vector<int> cell_of, start, items;  // counting sort of particles by cell (stable in index)
-
-  int index(int ix, int iy, int iz) const { return (iz * dims[1] + iy) * dims[0] + ix; }
-  int coord(double v, int a) const {
-    const int c = static_cast<int>((v - lo[a]) / h);
-    return std::clamp(c, 0, dims[a] - 1);
-  }
-};
-
-void make_grid(const double* x, const double* y, const double* z, int n, double cell, CellGrid& g) {
+void PairBuilder::make_grid(const double* x, const double* y, const double* z, const double* r, int n, double cell) {
   double hi[3];
-  g.lo[0] = g.lo[1] = g.lo[2] = std::numeric_limits<double>::infinity();
+  lo_[0] = lo_[1] = lo_[2] = std::numeric_limits<double>::infinity();
   hi[0] = hi[1] = hi[2] = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
     const double p[3] = {x[i], y[i], z[i]};
     for (int a = 0; a < 3; ++a) {
-      g.lo[a] = std::min(g.lo[a], p[a]);
+      lo_[a] = std::min(lo_[a], p[a]);
       hi[a] = std::max(hi[a], p[a]);
     }
   }
   // Keep the cell count O(N) when particles spread out: enlarge cells rather than allocate empty ones.
   const double max_cells = 8.0 * n + 64.0;
-  g.h = cell;
+  h_ = cell;
   for (;;) {
     double total = 1.0;
     for (int a = 0; a < 3; ++a) {
-      g.dims[a] = std::max(1, static_cast<int>(std::floor((hi[a] - g.lo[a]) / g.h)) + 1);
-      total *= g.dims[a];
+      dims_[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo_[a]) / h_)) + 1);
+      total *= dims_[a];
     }
     if (total <= max_cells) break;
-    g.h *= 1.25;
+    h_ *= 1.25;
   }
-  const int ncell = g.dims[0] * g.dims[1] * g.dims[2];
-  g.cell_of.resize(n);
-  g.start.assign(ncell + 1, 0);
+  const int ncell = dims_[0] * dims_[1] * dims_[2];
+  count_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
   for (int i = 0; i < n; ++i) {
-    g.cell_of[i] = g.index(g.coord(x[i], 0), g.coord(y[i], 1), g.coord(z[i], 2));
-    ++g.start[g.cell_of[i] + 1];
+    count_[i] = (coord(z[i], 2) * dims_[1] + coord(y[i], 1)) * dims_[0] + coord(x[i], 0);  // cell of i, for now
+    ++cell_start_[count_[i] + 1];
   }
-  for (int c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
-  g.items.resize(n);
-  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
-  for (int i = 0; i < n; ++i) g.items[fill[g.cell_of[i]]++] = i;
+  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  items_.resize(n);
+  cx_.resize(n); cy_.resize(n); cz_.resize(n); cr_.resize(n);
+  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < n; ++i) {
+    const int q = fill[count_[i]]++;
+    items_[q] = i;
+    cx_[q] = x[i]; cy_[q] = y[i]; cz_[q] = z[i]; cr_[q] = r[i];
+  }
 }
 
-}  // namespace
+void PairBuilder::build(const double* x, const double* y, const double* z, const double* r, int n, double skin,
+                        PairTopology& out) {
+#pragma omp single
+  {
+    double rmax = 0.0;
+    for (int i = 0; i < n; ++i) rmax = std::max(rmax, r[i]);
+    make_grid(x, y, z, r, n, 2.0 * rmax + skin);
+    const size_t nt = static_cast<size_t>(omp_get_num_threads());
+    blocks_.resize(nt);
+    scratch_.resize(nt);
+  }
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const int i0 = static_cast<int>(static_cast<long>(n) * t / nt), i1 = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
+    std::vector<int>& mine = blocks_[t];
+    std::vector<int>& row = scratch_[t];
+    mine.clear();
+    for (int i = i0; i < i1; ++i) {
+      const double xi = x[i], yi = y[i], zi = z[i], ri = r[i] + skin;
+      const int cx = coord(xi, 0), cy = coord(yi, 1), cz = coord(zi, 2);
+      int cnt = 0;
+      for (int iz = std::max(cz - 1, 0); iz <= std::min(cz + 1, dims_[2] - 1); ++iz)
+        for (int iy = std::max(cy - 1, 0); iy <= std::min(cy + 1, dims_[1] - 1); ++iy) {
+          // Cells (ix-1 .. ix+1, iy, iz) are contiguous in the sorted arrays.
+          const int row0 = (iz * dims_[1] + iy) * dims_[0];
+          const int b = cell_start_[row0 + std::max(cx - 1, 0)], e = cell_start_[row0 + std::min(cx + 1, dims_[0] - 1) + 1];
+          if (static_cast<int>(row.size()) < cnt + (e - b)) row.resize(2 * static_cast<size_t>(cnt + e - b) + 16);
+          int* rp = row.data();
+          for (int q = b; q < e; ++q) {  // branch-free: write always, keep if j > i and close enough
+            const double dx = cx_[q] - xi, dy = cy_[q] - yi, dz = cz_[q] - zi, cut = ri + cr_[q];
+            const int j = items_[q];
+            rp[cnt] = j;
+            cnt += static_cast<int>((j > i) & (dx * dx + dy * dy + dz * dz < cut * cut));
+          }
+        }
+      std::sort(row.begin(), row.begin() + cnt);
+      count_[i] = cnt;
+      mine.insert(mine.end(), row.begin(), row.begin() + cnt);
+    }
+  }
+#pragma omp barrier
+#pragma omp single
+  {
+    out.row_offsets.assign(n + 1, 0);
+    for (int i = 0; i < n; ++i) out.row_offsets[i + 1] = out.row_offsets[i] + count_[i];
+    const int np = out.row_offsets[n];
+    out.first.resize(np);
+    out.second.clear();
+    out.second.reserve(np);
+    for (auto& b : blocks_) out.second.insert(out.second.end(), b.begin(), b.end());
+    for (int i = 0; i < n; ++i) std::fill(out.first.begin() + out.row_offsets[i], out.first.begin() + out.row_offsets[i + 1], i);
+    // Incidence: for each particle its pairs in ascending pair index.
+    out.inc_offsets.assign(n + 1, 0);
+    for (int k = 0; k < np; ++k) {
+      ++out.inc_offsets[out.first[k] + 1];
+      ++out.inc_offsets[out.second[k] + 1];
+    }
+    for (int i = 0; i < n; ++i) out.inc_offsets[i + 1] += out.inc_offsets[i];
+    out.inc.resize(2 * static_cast<size_t>(np));
+    std::vector<int>& fill = count_;  // reuse as cursor
+    std::copy(out.inc_offsets.begin(), out.inc_offsets.end() - 1, fill.begin());
+    for (int k = 0; k < np; ++k) {
+      out.inc[fill[out.first[k]]++] = 2 * k;
+      out.inc[fill[out.second[k]]++] = 2 * k + 1;
+    }
+  }
+}
 
 void build_pairs(const double* x, const double* y, const double* z, const double* r, int n, double skin,
                  int threads, PairTopology& out) {
-  double rmax = 0.0;
-  for (int i = 0; i < n; ++i) rmax = std::max(rmax, r[i]);
-  CellGrid g;
-  make_grid(x, y, z, n, 2.0 * rmax + skin, g);
-
-  // Each thread takes one contiguous block of particles, in order; concatenating the blocks in
-  // thread order gives the same list whatever the thread count.
-  const int nt = std::max(1, std::min(threads, n / 64 + 1));
-  std::vector<std::vector<int>> block_second(nt);
-  std::vector<int> count(n, 0);
-#pragma omp parallel num_threads(nt)
-  {
-    const int t = omp_get_thread_num();
-    const int i0 = static_cast<int>(static_cast<long>(n) * t / nt), i1 = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
-    std::vector<int>& mine = block_second[t];
-    mine.reserve(static_cast<size_t>(i1 - i0) * 8);
-    std::vector<int> row;
-    for (int i = i0; i < i1; ++i) {
-      row.clear();
-      const int cx = g.coord(x[i], 0), cy = g.coord(y[i], 1), cz = g.coord(z[i], 2);
-      for (int iz = std::max(cz - 1, 0); iz <= std::min(cz + 1, g.dims[2] - 1); ++iz)
-        for (int iy = std::max(cy - 1, 0); iy <= std::min(cy + 1, g.dims[1] - 1); ++iy)
-          for (int ix = std::max(cx - 1, 0); ix <= std::min(cx + 1, g.dims[0] - 1); ++ix) {
-            const int c = g.index(ix, iy, iz);
-            for (int q = g.start[c]; q < g.start[c + 1]; ++q) {
-              const int j = g.items[q];
-              if (j <= i) continue;
-              const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-              const double cut = r[i] + r[j] + skin;
-              if (dx * dx + dy * dy + dz * dz < cut * cut) row.push_back(j);
-            }
-          }
-      std::sort(row.begin(), row.end());
-      count[i] = static_cast<int>(row.size());
-      mine.insert(mine.end(), row.begin(), row.end());
-    }
+  PairBuilder b;
+  if (omp_in_parallel() || threads <= 1) {
+    b.build(x, y, z, r, n, skin, out);
+    return;
   }
-  out.row_offsets.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i) out.row_offsets[i + 1] = out.row_offsets[i] + count[i];
-  const int np = out.row_offsets[n];
-  out.first.resize(np);
-  out.second.clear();
-  out.second.reserve(np);
-  for (auto& b : block_second) out.second.insert(out.second.end(), b.begin(), b.end());
-  for (int i = 0; i < n; ++i)
-    for (int k = out.row_offsets[i]; k < out.row_offsets[i + 1]; ++k) out.first[k] = i;
-  // Incidence: for each particle its pairs in ascending pair index.
-  out.inc_offsets.assign(n + 1, 0);
-  for (int k = 0; k < np; ++k) {
-    ++out.inc_offsets[out.first[k] + 1];
-    ++out.inc_offsets[out.second[k] + 1];
-  }
-  for (int i = 0; i < n; ++i) out.inc_offsets[i + 1] += out.inc_offsets[i];
-  out.inc.resize(2 * static_cast<size_t>(np));
-  std::vector<int> fill(out.inc_offsets.begin(), out.inc_offsets.end() - 1);
-  for (int k = 0; k < np; ++k) {
-    out.inc[fill[out.first[k]]++] = 2 * k;
-    out.inc[fill[out.second[k]]++] = 2 * k + 1;
-  }
+#pragma omp parallel num_threads(threads)
+  b.build(x, y, z, r, n, skin, out);
 }
 
 MeshGrid::MeshGrid(const TriangleMesh& mesh, double cell_m) {

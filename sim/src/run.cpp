@@ -34,10 +34,14 @@ std::string probe_csv(const ProbeRecord& p) {
 
 std::string final_state_csv(const Scenario& s, const State& st) {
   std::string out = "id,material,radius_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s\n";
-  for (size_t i = 0; i < st.size(); ++i)
-    out += fmt::format("{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", i,
+  std::vector<size_t> slot(st.size());
+  for (size_t i = 0; i < st.size(); ++i) slot[st.id[i]] = i;
+  for (size_t o = 0; o < st.size(); ++o) {
+    const size_t i = slot[o];
+    out += fmt::format("{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", o,
                        s.materials[st.material[i]].name, st.radius[i], st.x[i], st.y[i], st.z[i], st.vx[i], st.vy[i],
                        st.vz[i], st.wx[i], st.wy[i], st.wz[i]);
+  }
   return out;
 }
 
@@ -66,14 +70,16 @@ nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const Time
   const State& st = sim.state();
   nlohmann::json bodies = nlohmann::json::array();
   if (st.size() <= 5000) {
-    for (size_t i = 0; i < st.size(); ++i)
-      bodies.push_back({{"id", i},
+    for (size_t o = 0; o < st.size(); ++o) {
+      const size_t i = static_cast<size_t>(sim.slot_of(static_cast<int>(o)));
+      bodies.push_back({{"id", o},
                         {"material", s.materials[st.material[i]].name},
                         {"radius_m", st.radius[i]},
                         {"mass_kg", st.mass[i]},
                         {"position_m", {st.x[i], st.y[i], st.z[i]}},
                         {"velocity_m_s", {st.vx[i], st.vy[i], st.vz[i]}},
                         {"angular_velocity_rad_s", {st.wx[i], st.wy[i], st.wz[i]}}});
+    }
   }
   j["bodies"] = bodies;
   j["bodies_note"] = st.size() <= 5000 ? "all bodies" : "more than 5000 bodies: see final_state.csv";

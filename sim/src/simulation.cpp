@@ -11,7 +11,6 @@
 namespace crushlab::sim {
 
 namespace {
-constexpr int kSerialBelow = 512;  // particles or pairs: below this a loop runs on one thread
 
 inline void cross(const double a[3], const double b[3], double out[3]) {
   out[0] = a[1] * b[2] - a[2] * b[1];
@@ -20,11 +19,44 @@ inline void cross(const double a[3], const double b[3], double out[3]) {
 }
 }  // namespace
 
+std::vector<int> morton_order(const std::vector<SphereSpec>& spheres) {
+  const size_t n = spheres.size();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  double rmax = 0.0;
+  for (const auto& sp : spheres) {
+    lo = lo.cwiseMin(sp.position_m);
+    hi = hi.cwiseMax(sp.position_m);
+    rmax = std::max(rmax, sp.radius_m);
+  }
+  const double cell = std::max(2.0 * rmax, (hi - lo).maxCoeff() / 2.0e6);  // 21 bits per axis
+  auto spread = [](std::uint64_t v) {  // interleave the low 21 bits with two zero bits each
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  std::vector<std::pair<std::uint64_t, int>> keys(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d c = (spheres[i].position_m - lo) / cell;
+    keys[i] = {spread(static_cast<std::uint64_t>(c.x())) | spread(static_cast<std::uint64_t>(c.y())) << 1 |
+                   spread(static_cast<std::uint64_t>(c.z())) << 2,
+               static_cast<int>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<int> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = keys[i].second;
+  return order;
+}
+
 void State::resize(size_t n) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &rx, &ry, &rz, &radius,
                   &mass, &inv_mass, &inv_inertia})
     v->assign(n, 0.0);
   material.assign(n, 0);
+  id.assign(n, 0);
 }
 
 void Simulation::WallSlots::resize(size_t n) {
@@ -37,9 +69,15 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
     : sc_(s), dt_(dt), threads_(std::max(1, threads)), nmat_(static_cast<int>(s.materials.size())), g_(s.gravity_m_s2) {
   const size_t n = s.spheres.size();
   st_.resize(n);
+  // Particles are stored in spatial (Morton) order so that neighbours have nearby indices: each
+  // thread's block of particles then touches mostly its own pair data. st_.id maps back.
+  const std::vector<int> order = morton_order(s.spheres);
+  slot_of_.assign(n, 0);
   double rmin = std::numeric_limits<double>::infinity(), rmax = 0.0;
   for (size_t i = 0; i < n; ++i) {
-    const SphereSpec& sp = s.spheres[i];
+    const SphereSpec& sp = s.spheres[order[i]];
+    st_.id[i] = order[i];
+    slot_of_[order[i]] = static_cast<int>(i);
     st_.x[i] = sp.position_m.x(); st_.y[i] = sp.position_m.y(); st_.z[i] = sp.position_m.z();
     st_.vx[i] = sp.velocity_m_s.x(); st_.vy[i] = sp.velocity_m_s.y(); st_.vz[i] = sp.velocity_m_s.z();
     st_.wx[i] = sp.angular_velocity_rad_s.x(); st_.wy[i] = sp.angular_velocity_rad_s.y(); st_.wz[i] = sp.angular_velocity_rad_s.z();
@@ -59,12 +97,18 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
   skin_ = s.skin_m > 0.0 ? s.skin_m : 0.4 * rmin;
   mesh_grids_.resize(s.walls.size());
   for (size_t w = 0; w < s.walls.size(); ++w)
-    if (s.walls[w].type == WallType::Mesh) mesh_grids_[w] = MeshGrid(s.walls[w].mesh, 2.0 * rmax + skin_);
+    if (s.walls[w].type == WallType::Mesh) {
+      mesh_grids_[w] = MeshGrid(s.walls[w].mesh, 2.0 * rmax + skin_);
+      has_mesh_ = true;
+    }
+  thread_max_.assign(kPad, 0.0);
   cur_.resize(n);
   prev_.resize(n);
   for (const auto& p : s.probes) {
     ProbeRecord r;
     r.spec = p;
+    r.a = slot_of_[p.sphere];
+    r.b = p.other_sphere >= 0 ? slot_of_[p.other_sphere] : -1;
     probes_.push_back(r);
   }
   rebuild();
@@ -72,78 +116,87 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
   for (auto& p : probes_) p.prev_overlap = probe_overlap(p);
 }
 
+// Called by every thread of the team (or outside a parallel region).
 void Simulation::rebuild() {
   const int n = static_cast<int>(st_.size());
-  PairTopology fresh;
-  build_pairs(st_.x.data(), st_.y.data(), st_.z.data(), st_.radius.data(), n, skin_, threads_, fresh);
+  builder_.build(st_.x.data(), st_.y.data(), st_.z.data(), st_.radius.data(), n, skin_, fresh_);
+#pragma omp single
+  {
+    nhx_.assign(fresh_.size(), 0.0); nhy_.assign(fresh_.size(), 0.0); nhz_.assign(fresh_.size(), 0.0);
+    nact_.assign(fresh_.size(), 0);
+  }
   // Carry the tangential history of pairs present in both lists (rows are sorted by partner).
-  std::vector<double> nhx(fresh.size(), 0.0), nhy(fresh.size(), 0.0), nhz(fresh.size(), 0.0);
-  std::vector<std::uint8_t> nact(fresh.size(), 0);
   if (!pairs_.row_offsets.empty()) {
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow)
+#pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       int a = pairs_.row_offsets[i];
       const int ae = pairs_.row_offsets[i + 1];
-      for (int b = fresh.row_offsets[i]; b < fresh.row_offsets[i + 1]; ++b) {
-        while (a < ae && pairs_.second[a] < fresh.second[b]) ++a;
-        if (a < ae && pairs_.second[a] == fresh.second[b]) {
-          nhx[b] = hx_[a]; nhy[b] = hy_[a]; nhz[b] = hz_[a];
-          nact[b] = pactive_[a];
+      for (int b = fresh_.row_offsets[i]; b < fresh_.row_offsets[i + 1]; ++b) {
+        while (a < ae && pairs_.second[a] < fresh_.second[b]) ++a;
+        if (a < ae && pairs_.second[a] == fresh_.second[b]) {
+          nhx_[b] = hx_[a]; nhy_[b] = hy_[a]; nhz_[b] = hz_[a];
+          nact_[b] = pactive_[a];
         }
       }
     }
   }
-  pairs_ = std::move(fresh);
-  hx_ = std::move(nhx); hy_ = std::move(nhy); hz_ = std::move(nhz);
-  pactive_ = std::move(nact);
-  const size_t np = pairs_.size();
-  for (auto* v : {&pf_x_, &pf_y_, &pf_z_, &pti_x_, &pti_y_, &pti_z_, &ptj_x_, &ptj_y_, &ptj_z_, &proll_i_, &proll_j_,
-                  &poverlap_, &pfn_, &penergy_, &pft_, &pvt_})
-    v->assign(np, 0.0);
-
-  // Mesh candidates: triangles within r + skin, per particle, in (wall, triangle) order.
-  const int nt = std::max(1, std::min(threads_, n / 64 + 1));
-  std::vector<std::vector<int>> bw(nt), bt(nt);
-  std::vector<int> count(n, 0);
-  bool any_mesh = false;
-  for (const auto& w : sc_.walls) any_mesh = any_mesh || w.type == WallType::Mesh;
-  if (any_mesh) {
-#pragma omp parallel num_threads(nt)
-    {
-      const int t = omp_get_thread_num();
-      const int i0 = static_cast<int>(static_cast<long>(n) * t / nt), i1 = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
-      std::vector<int> tris;
-      for (int i = i0; i < i1; ++i) {
-        const Eigen::Vector3d p(st_.x[i], st_.y[i], st_.z[i]);
-        for (size_t w = 0; w < sc_.walls.size(); ++w) {
-          if (sc_.walls[w].type != WallType::Mesh) continue;
-          tris.clear();
-          mesh_grids_[w].query(sc_.walls[w].mesh, p, st_.radius[i] + skin_, tris);
-          for (int tri : tris) {
-            bw[t].push_back(static_cast<int>(w));
-            bt[t].push_back(tri);
-          }
-          count[i] += static_cast<int>(tris.size());
+#pragma omp single
+  {
+    std::swap(pairs_, fresh_);
+    std::swap(hx_, nhx_); std::swap(hy_, nhy_); std::swap(hz_, nhz_);
+    std::swap(pactive_, nact_);
+    const size_t np = pairs_.size();
+    for (auto* v : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &poverlap_, &pfn_})
+      v->resize(np);
+    cand_wall_blocks_.resize(static_cast<size_t>(omp_get_num_threads()));
+    cand_tri_blocks_.resize(static_cast<size_t>(omp_get_num_threads()));
+    cand_count_.assign(n, 0);
+  }
+  if (has_mesh_) {
+    // Mesh candidates: triangles within r + skin, per particle, in (wall, triangle) order; thread t
+    // takes the t-th block of particles and blocks are joined in order.
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const int i0 = static_cast<int>(static_cast<long>(n) * t / nt), i1 = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
+    std::vector<int>& bw = cand_wall_blocks_[t];
+    std::vector<int>& bt = cand_tri_blocks_[t];
+    bw.clear();
+    bt.clear();
+    std::vector<int> tris;
+    for (int i = i0; i < i1; ++i) {
+      const Eigen::Vector3d p(st_.x[i], st_.y[i], st_.z[i]);
+      for (size_t w = 0; w < sc_.walls.size(); ++w) {
+        if (sc_.walls[w].type != WallType::Mesh) continue;
+        tris.clear();
+        mesh_grids_[w].query(sc_.walls[w].mesh, p, st_.radius[i] + skin_, tris);
+        for (int tri : tris) {
+          bw.push_back(static_cast<int>(w));
+          bt.push_back(tri);
         }
+        cand_count_[i] += static_cast<int>(tris.size());
       }
     }
   }
-  cand_offsets_.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i) cand_offsets_[i + 1] = cand_offsets_[i] + count[i];
-  cand_wall_.clear();
-  cand_tri_.clear();
-  for (int t = 0; t < nt; ++t) {
-    cand_wall_.insert(cand_wall_.end(), bw[t].begin(), bw[t].end());
-    cand_tri_.insert(cand_tri_.end(), bt[t].begin(), bt[t].end());
+#pragma omp barrier
+#pragma omp single
+  {
+    cand_offsets_.assign(n + 1, 0);
+    for (int i = 0; i < n; ++i) cand_offsets_[i + 1] = cand_offsets_[i] + cand_count_[i];
+    cand_wall_.clear();
+    cand_tri_.clear();
+    if (has_mesh_)
+      for (size_t t = 0; t < cand_wall_blocks_.size(); ++t) {
+        cand_wall_.insert(cand_wall_.end(), cand_wall_blocks_[t].begin(), cand_wall_blocks_[t].end());
+        cand_tri_.insert(cand_tri_.end(), cand_tri_blocks_[t].begin(), cand_tri_blocks_[t].end());
+      }
+    ref_x_ = st_.x; ref_y_ = st_.y; ref_z_ = st_.z;
+    ++rebuilds_;
   }
-  ref_x_ = st_.x; ref_y_ = st_.y; ref_z_ = st_.z;
-  ++rebuilds_;
 }
 
 void Simulation::compute_forces() {
   pair_forces();
   std::swap(cur_, prev_);
-  particle_forces();
+  particle_forces(false);
 }
 
 void Simulation::pair_forces() {
@@ -154,15 +207,17 @@ void Simulation::pair_forces() {
   const double* r = st_.radius.data(); const double* m = st_.mass.data();
   const int* mat = st_.material.data();
   const int* fi = pairs_.first.data(); const int* se = pairs_.second.data();
-#pragma omp parallel for schedule(static) num_threads(threads_) if (np > kSerialBelow)
+#pragma omp for schedule(static)
   for (int k = 0; k < np; ++k) {
     const int i = fi[k], j = se[k];
     const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
     const double rs = r[i] + r[j];
     if (d2 >= rs * rs) {
-      pactive_[k] = 0;
-      hx_[k] = hy_[k] = hz_[k] = 0.0;
+      if (pactive_[k]) {  // contact just ended: forget its history
+        pactive_[k] = 0;
+        hx_[k] = hy_[k] = hz_[k] = 0.0;
+      }
       continue;
     }
     const double d = std::sqrt(d2), inv = 1.0 / d;
@@ -184,14 +239,10 @@ void Simulation::pair_forces() {
     pf_z_[k] = -res.fn * n[2] + res.ft[2];
     double nxf[3];
     cross(n, res.ft.data(), nxf);
-    pti_x_[k] = arm_i * nxf[0]; pti_y_[k] = arm_i * nxf[1]; pti_z_[k] = arm_i * nxf[2];
-    ptj_x_[k] = arm_j * nxf[0]; ptj_y_[k] = arm_j * nxf[1]; ptj_z_[k] = arm_j * nxf[2];
-    proll_i_[k] = RollingFrictionCDT::magnitude(c.mu_r, res.fn, arm_i);
-    proll_j_[k] = RollingFrictionCDT::magnitude(c.mu_r, res.fn, arm_j);
+    // Torques: arm_i n x F_t on i, arm_j n x F_t on j (arms from the overlap in the gather).
+    pt_x_[k] = nxf[0]; pt_y_[k] = nxf[1]; pt_z_[k] = nxf[2];
     poverlap_[k] = ov;
     pfn_[k] = res.fn;
-    penergy_[k] = res.energy_n;
-    pft_[k] = std::sqrt(res.ft[0] * res.ft[0] + res.ft[1] * res.ft[1] + res.ft[2] * res.ft[2]);
     pactive_[k] = 1;
   }
 }
@@ -310,24 +361,23 @@ int Simulation::wall_contacts(int i, int slot0) {
   return nh;
 }
 
-void Simulation::particle_forces() {
+void Simulation::particle_forces(bool then_kick) {
   const int n = static_cast<int>(st_.size());
   const bool walls = !sc_.walls.empty();
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow)
+#pragma omp for schedule(static)
   for (int i = 0; i < n; ++i) {
     double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, M = 0.0;
+    const double ri = st_.radius[i];
+    const HertzMindlinCoefficients* crow = &coeffs_[static_cast<size_t>(st_.material[i] * nmat_)];
     for (int q = pairs_.inc_offsets[i]; q < pairs_.inc_offsets[i + 1]; ++q) {
       const int e = pairs_.inc[q], k = e >> 1;
       if (!pactive_[k]) continue;
-      if ((e & 1) == 0) {
-        F[0] += pf_x_[k]; F[1] += pf_y_[k]; F[2] += pf_z_[k];
-        T[0] += pti_x_[k]; T[1] += pti_y_[k]; T[2] += pti_z_[k];
-        M += proll_i_[k];
-      } else {
-        F[0] -= pf_x_[k]; F[1] -= pf_y_[k]; F[2] -= pf_z_[k];
-        T[0] += ptj_x_[k]; T[1] += ptj_y_[k]; T[2] += ptj_z_[k];
-        M += proll_j_[k];
-      }
+      const double sign = (e & 1) == 0 ? 1.0 : -1.0;  // force on first, reaction on second
+      F[0] += sign * pf_x_[k]; F[1] += sign * pf_y_[k]; F[2] += sign * pf_z_[k];
+      const double arm = ri - 0.5 * poverlap_[k];
+      T[0] += arm * pt_x_[k]; T[1] += arm * pt_y_[k]; T[2] += arm * pt_z_[k];
+      const int other = (e & 1) == 0 ? pairs_.second[k] : pairs_.first[k];
+      M += RollingFrictionCDT::magnitude(crow[st_.material[other]].mu_r, pfn_[k], arm);
     }
     const double m = st_.mass[i];
     st_.fx[i] = F[0] + m * g_.x(); st_.fy[i] = F[1] + m * g_.y(); st_.fz[i] = F[2] + m * g_.z();
@@ -339,44 +389,71 @@ void Simulation::particle_forces() {
     const double wn = std::sqrt(st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);
     const double s = wn > 0.0 ? -M / wn : 0.0;
     st_.rx[i] = s * st_.wx[i]; st_.ry[i] = s * st_.wy[i]; st_.rz[i] = s * st_.wz[i];
+    if (then_kick) kick_particle(i, 0.5 * dt_);  // second half kick needs only this particle's force
   }
 }
 
-void Simulation::kick(double half_dt) {
-  const int n = static_cast<int>(st_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow)
-  for (int i = 0; i < n; ++i) {
-    const double im = st_.inv_mass[i] * half_dt, ii = st_.inv_inertia[i] * half_dt;
-    st_.vx[i] += st_.fx[i] * im; st_.vy[i] += st_.fy[i] * im; st_.vz[i] += st_.fz[i] * im;
-    double w[3] = {st_.wx[i] + st_.tx[i] * ii, st_.wy[i] + st_.ty[i] * ii, st_.wz[i] + st_.tz[i] * ii};
-    // Rolling friction may slow the spin down to zero within a step, never reverse it.
-    const double d[3] = {st_.rx[i] * ii, st_.ry[i] * ii, st_.rz[i] * ii};
-    const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (dn > 0.0) {
-      const double avail = -(w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / dn;  // spin component that d opposes
-      const double s = dn > avail ? std::max(avail, 0.0) / dn : 1.0;
-      for (int a = 0; a < 3; ++a) w[a] += s * d[a];
-    }
-    st_.wx[i] = w[0]; st_.wy[i] = w[1]; st_.wz[i] = w[2];
+// Velocity-Verlet half kick of particle i, translation and rotation.
+inline void Simulation::kick_particle(int i, double half_dt) {
+  const double im = st_.inv_mass[i] * half_dt, ii = st_.inv_inertia[i] * half_dt;
+  st_.vx[i] += st_.fx[i] * im; st_.vy[i] += st_.fy[i] * im; st_.vz[i] += st_.fz[i] * im;
+  double w[3] = {st_.wx[i] + st_.tx[i] * ii, st_.wy[i] + st_.ty[i] * ii, st_.wz[i] + st_.tz[i] * ii};
+  // Rolling friction may slow the spin down to zero within a step, never reverse it.
+  const double d[3] = {st_.rx[i] * ii, st_.ry[i] * ii, st_.rz[i] * ii};
+  const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (dn > 0.0) {
+    const double avail = -(w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / dn;  // spin component that d opposes
+    const double s = dn > avail ? std::max(avail, 0.0) / dn : 1.0;
+    for (int a = 0; a < 3; ++a) w[a] += s * d[a];
   }
+  st_.wx[i] = w[0]; st_.wy[i] = w[1]; st_.wz[i] = w[2];
 }
 
-void Simulation::step() {
+// First half kick and drift; each thread records its largest displacement since the last rebuild.
+void Simulation::kick_drift() {
   const int n = static_cast<int>(st_.size());
-  kick(0.5 * dt_);
+  const double half = 0.5 * dt_;
   double maxd2 = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n > kSerialBelow) reduction(max : maxd2)
+#pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
+    kick_particle(i, half);
     st_.x[i] += st_.vx[i] * dt_; st_.y[i] += st_.vy[i] * dt_; st_.z[i] += st_.vz[i] * dt_;
     const double dx = st_.x[i] - ref_x_[i], dy = st_.y[i] - ref_y_[i], dz = st_.z[i] - ref_z_[i];
     maxd2 = std::max(maxd2, dx * dx + dy * dy + dz * dz);
   }
-  t_ += dt_;
-  ++steps_;
-  if (maxd2 > 0.25 * skin_ * skin_) rebuild();
-  compute_forces();
-  kick(0.5 * dt_);
-  if (!probes_.empty()) update_probes();
+  thread_max_[static_cast<size_t>(omp_get_thread_num()) * kPad] = maxd2;
+}
+
+// One step, executed by every thread of the team: three barriers (single, pair loop, particle loop).
+void Simulation::step_in_team() {
+  kick_drift();
+#pragma omp single
+  {
+    t_ += dt_;
+    ++steps_;
+    std::swap(cur_, prev_);  // wall contacts of the last step become the history source
+  }
+  double maxd2 = 0.0;
+  for (size_t t = 0; t < thread_max_.size(); t += kPad) maxd2 = std::max(maxd2, thread_max_[t]);
+  if (maxd2 > 0.25 * skin_ * skin_) rebuild();  // the same decision on every thread
+  pair_forces();
+  particle_forces(true);
+  if (!probes_.empty()) {
+#pragma omp single
+    update_probes();
+  }
+}
+
+void Simulation::run_steps(long n) {
+  // Small systems run on one thread: the result is the same, the barriers are not worth it.
+  const int team = st_.size() > static_cast<size_t>(kSerialBelow) ? threads_ : 1;
+  thread_max_.assign(static_cast<size_t>(team) * kPad, 0.0);
+  if (team == 1) {
+    for (long k = 0; k < n; ++k) step_in_team();
+    return;
+  }
+#pragma omp parallel num_threads(team)
+  for (long k = 0; k < n; ++k) step_in_team();
 }
 
 Energies Simulation::energies() const {
@@ -389,8 +466,12 @@ Energies Simulation::energies() const {
     e.gravitational_j -= m * (g_.x() * st_.x[i] + g_.y() * st_.y[i] + g_.z() * st_.z[i]);
     for (int s = 0; s < cur_.count[i]; ++s) e.elastic_normal_j += cur_.energy[i * kMaxWallContacts + s];
   }
-  for (size_t k = 0; k < pairs_.size(); ++k)
-    if (pactive_[k]) e.elastic_normal_j += penergy_[k];
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    if (!pactive_[k]) continue;
+    const int i = pairs_.first[k], j = pairs_.second[k];
+    const double r_eff = st_.radius[i] * st_.radius[j] / (st_.radius[i] + st_.radius[j]), d = poverlap_[k];
+    e.elastic_normal_j += 8.0 / 15.0 * coeff(st_.material[i], st_.material[j]).e_star_pa * std::sqrt(r_eff) * d * d * std::sqrt(d);
+  }
   return e;
 }
 
@@ -402,11 +483,11 @@ long Simulation::active_contacts() const {
 }
 
 double Simulation::probe_overlap(const ProbeRecord& p) const {
-  const int a = p.spec.sphere;
+  const int a = p.a;
   const Eigen::Vector3d x(st_.x[a], st_.y[a], st_.z[a]);
   const double r = st_.radius[a];
-  if (p.spec.other_sphere >= 0) {
-    const int b = p.spec.other_sphere;
+  if (p.b >= 0) {
+    const int b = p.b;
     return r + st_.radius[b] - (x - Eigen::Vector3d(st_.x[b], st_.y[b], st_.z[b])).norm();
   }
   const WallSpec& w = sc_.walls[p.spec.wall];
@@ -419,7 +500,7 @@ double Simulation::probe_overlap(const ProbeRecord& p) const {
 
 void Simulation::update_probes() {
   for (auto& p : probes_) {
-    const int a = p.spec.sphere;
+    const int a = p.a;
     ProbeSample smp{};
     smp.t_s = t_;
     smp.v[0] = st_.vx[a]; smp.v[1] = st_.vy[a]; smp.v[2] = st_.vz[a];
@@ -428,14 +509,14 @@ void Simulation::update_probes() {
     double arm_a = 0.0, arm_b = 0.0;
     double vb[3] = {0, 0, 0}, wb[3] = {0, 0, 0};
     bool contact = false;
-    if (p.spec.other_sphere >= 0) {
-      const int b = p.spec.other_sphere;
+    if (p.b >= 0) {
+      const int b = p.b;
       const int k = pairs_.find(a, b);
       contact = k >= 0 && pactive_[k];
       if (contact) {
         smp.overlap_m = poverlap_[k];
         smp.normal_force_n = pfn_[k];
-        smp.tangential_force_n = pft_[k];
+        smp.tangential_force_n = std::sqrt(pt_x_[k] * pt_x_[k] + pt_y_[k] * pt_y_[k] + pt_z_[k] * pt_z_[k]);  // |n x F_t|
         smp.contact_points = 1;
         const double dx = st_.x[a] - st_.x[b], dy = st_.y[a] - st_.y[b], dz = st_.z[a] - st_.z[b];
         const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -498,8 +579,8 @@ void Simulation::update_probes() {
         sm.rebound_angular_velocity[q] = smp.w[q];
         vr[q] = smp.v[q];
       }
-      if (p.spec.other_sphere >= 0) {
-        vr[0] -= st_.vx[p.spec.other_sphere]; vr[1] -= st_.vy[p.spec.other_sphere]; vr[2] -= st_.vz[p.spec.other_sphere];
+      if (p.b >= 0) {
+        vr[0] -= st_.vx[p.b]; vr[1] -= st_.vy[p.b]; vr[2] -= st_.vz[p.b];
       }
       const double vn = vr[0] * sm.normal[0] + vr[1] * sm.normal[1] + vr[2] * sm.normal[2];
       const double vt = std::sqrt(std::max(0.0, vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2] - vn * vn));

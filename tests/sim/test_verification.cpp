@@ -154,7 +154,7 @@ TEST(Sim_EnergyConservation, UndampedFrictionlessCloud) {
   }
   int changed = 0;
   for (size_t i = 0; i < s.spheres.size(); ++i)
-    changed += std::abs(sim.state().vx[i] - s.spheres[i].velocity_m_s.x()) > 1e-6;
+    changed += std::abs(sim.state().vx[i] - s.spheres[sim.state().id[i]].velocity_m_s.x()) > 1e-6;
   std::printf("[energy] %ld steps, %d of %zu spheres deflected, max |E/E0 - 1| = %.3e\n", sim.steps(), changed, s.spheres.size(), worst);
   EXPECT_EQ(sim.steps(), 100000);
   EXPECT_GT(changed, static_cast<int>(s.spheres.size()) / 2) << "too few collisions to test anything";

@@ -20,6 +20,26 @@ struct PairTopology {
 };
 
 // Builds all pairs whose gap is below `skin` (|x_i - x_j| < r_i + r_j + skin).
+// build() is called by every thread of an OpenMP team (orphaned work-sharing), or outside any
+// parallel region; thread t scans the t-th contiguous block of particles and the blocks are joined
+// in order, so the list does not depend on the number of threads.
+class PairBuilder {
+ public:
+  void build(const double* x, const double* y, const double* z, const double* r, int n, double skin, PairTopology& out);
+
+ private:
+  // Linked cells: particles counting-sorted by cell (stable in index), with their data in cell order.
+  double lo_[3] = {0, 0, 0}, h_ = 1.0;
+  int dims_[3] = {1, 1, 1};
+  std::vector<int> cell_start_, items_;
+  std::vector<double> cx_, cy_, cz_, cr_;
+  std::vector<std::vector<int>> blocks_, scratch_;
+  std::vector<int> count_;
+  void make_grid(const double* x, const double* y, const double* z, const double* r, int n, double cell);
+  int coord(double v, int a) const;
+};
+
+// Convenience wrapper (serial, or parallel with `threads` when called outside a parallel region).
 void build_pairs(const double* x, const double* y, const double* z, const double* r, int n, double skin,
                  int threads, PairTopology& out);
 

@@ -22,6 +22,7 @@ struct State {
   std::vector<double> rx, ry, rz;     // rolling-friction torque (N m), applied without reversing spin
   std::vector<double> radius, mass, inv_mass, inv_inertia;  // m, kg, 1/kg, 1/(kg m^2)
   std::vector<int> material;
+  std::vector<int> id;                // index of the sphere in the scenario (storage is spatially sorted)
   size_t size() const { return x.size(); }
   void resize(size_t n);
 };
@@ -57,6 +58,7 @@ struct ProbeSummary {
 
 struct ProbeRecord {
   ProbeSpec spec;
+  int a = 0, b = -1;  // storage slots of the probed sphere and the other sphere
   std::vector<ProbeSample> samples;
   ProbeSummary summary;
   // running state
@@ -64,19 +66,23 @@ struct ProbeRecord {
   bool in_contact = false;
 };
 
+// Storage order for spheres: by Morton code of their cell (then by index).
+std::vector<int> morton_order(const std::vector<SphereSpec>& spheres);
+
 class Simulation {
  public:
   Simulation(const Scenario& s, double dt, int threads);
 
-  void step();
-  void run_steps(long n) { for (long k = 0; k < n; ++k) step(); }
+  void step() { run_steps(1); }
+  void run_steps(long n);  // one OpenMP team for all n steps
 
   double time_s() const { return t_; }
   double dt() const { return dt_; }
   long steps() const { return steps_; }
   int threads() const { return threads_; }
   long neighbor_rebuilds() const { return rebuilds_; }
-  const State& state() const { return st_; }
+  const State& state() const { return st_; }          // in storage order; state().id maps to the scenario
+  int slot_of(int sphere) const { return slot_of_[sphere]; }  // storage slot of scenario sphere
   Energies energies() const;
   const std::vector<ProbeRecord>& probes() const { return probes_; }
   size_t pair_count() const { return pairs_.size(); }
@@ -85,13 +91,17 @@ class Simulation {
 
  private:
   static constexpr int kMaxWallContacts = 8;  // per particle
+  static constexpr int kSerialBelow = 512;     // fewer particles: one thread
+  static constexpr size_t kPad = 8;            // doubles between per-thread slots (no false sharing)
 
   void rebuild();
-  void compute_forces();
+  void compute_forces();  // outside a team: initial forces
   void pair_forces();
-  void particle_forces();  // gather + walls + gravity
+  void particle_forces(bool then_kick);  // gather + walls + gravity (+ second half kick)
   int wall_contacts(int i, int slot0);
-  void kick(double half_dt);
+  void kick_particle(int i, double half_dt);
+  void kick_drift();
+  void step_in_team();
   void update_probes();
   double probe_overlap(const ProbeRecord& p) const;
   const HertzMindlinCoefficients& coeff(int ma, int mb) const { return coeffs_[ma * nmat_ + mb]; }
@@ -104,16 +114,20 @@ class Simulation {
   Eigen::Vector3d g_;
   std::vector<HertzMindlinCoefficients> coeffs_;
   State st_;
+  std::vector<int> slot_of_;  // scenario sphere -> storage slot
   std::vector<double> ref_x_, ref_y_, ref_z_;  // positions at the last rebuild
 
   // Sphere-sphere pairs (half list) with history and per-step results.
-  PairTopology pairs_;
+  PairBuilder builder_;
+  PairTopology pairs_, fresh_;
+  std::vector<double> nhx_, nhy_, nhz_;
+  std::vector<std::uint8_t> nact_;
+  std::vector<double> thread_max_;                   // per-thread max displacement^2 (padded)
+  bool has_mesh_ = false;
   std::vector<double> hx_, hy_, hz_;                 // tangential displacement history
   std::vector<double> pf_x_, pf_y_, pf_z_;           // force on first (N)
-  std::vector<double> pti_x_, pti_y_, pti_z_;        // torque on first
-  std::vector<double> ptj_x_, ptj_y_, ptj_z_;        // torque on second
-  std::vector<double> proll_i_, proll_j_;            // rolling torque magnitudes
-  std::vector<double> poverlap_, pfn_, penergy_, pft_, pvt_;
+  std::vector<double> pt_x_, pt_y_, pt_z_;           // n x F_t (torque per unit arm)
+  std::vector<double> poverlap_, pfn_;               // overlap (m), total normal force (N)
   std::vector<std::uint8_t> pactive_;
 
   // Wall contacts: kMaxWallContacts slots per particle, current and previous (for history).
@@ -125,6 +139,8 @@ class Simulation {
   WallSlots cur_, prev_;
   std::vector<MeshGrid> mesh_grids_;                 // per wall (empty for planes)
   std::vector<int> cand_offsets_, cand_wall_, cand_tri_;  // mesh candidates per particle (CSR)
+  std::vector<int> cand_count_;
+  std::vector<std::vector<int>> cand_wall_blocks_, cand_tri_blocks_;
   long dropped_wall_contacts_ = 0;
 
   std::vector<ProbeRecord> probes_;

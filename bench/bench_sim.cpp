@@ -1,0 +1,50 @@
+// Benchmarks of the DEM core. Speed is measured here, never asserted in tests.
+//   ./build/crushlab_bench                       all
+//   ./build/crushlab_bench --benchmark_filter=Impact
+// Counter particle_steps_per_s = N x steps / wall time of the time loop (the peers' definition).
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "crushlab/sim.hpp"
+
+using namespace crushlab::sim;
+
+namespace {
+std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
+}  // namespace
+
+// The peers' throughput case: 1,500 unbonded limestone spheres (r 0.5-0.6 mm, 15 mm ball) at 40 m/s
+// onto the steel plate, dt = 1e-7 s, 5,000 steps (LIGGGHTS 3.8: 9.5 M particle-steps/s on 1 core).
+static void BM_UnbondedBallImpact(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const Scenario s = load_scenario(asset("scenarios/default.yaml"));
+  const double dt = choose_time_step(s).step_s;
+  const long steps = 5000;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Simulation sim(s, dt, threads);
+    state.ResumeTiming();
+    sim.run_steps(steps);
+    benchmark::DoNotOptimize(sim.state().x.data());
+  }
+  state.counters["particle_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(s.spheres.size()) * steps * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_UnbondedBallImpact)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// Pair-list construction alone (linked cells + skin) for the same ball.
+static void BM_BuildPairs(benchmark::State& state) {
+  const Scenario s = load_scenario(asset("scenarios/default.yaml"));
+  std::vector<double> x, y, z, r;
+  for (const auto& sp : s.spheres) {
+    x.push_back(sp.position_m.x()); y.push_back(sp.position_m.y()); z.push_back(sp.position_m.z()); r.push_back(sp.radius_m);
+  }
+  PairTopology t;
+  for (auto _ : state) build_pairs(x.data(), y.data(), z.data(), r.data(), static_cast<int>(x.size()), 2e-4, 1, t);
+  state.counters["pairs"] = static_cast<double>(t.size());
+}
+BENCHMARK(BM_BuildPairs)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
