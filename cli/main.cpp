@@ -23,6 +23,8 @@ class Progress {
   bool operator()(const crushlab::sim::RunProgress& p) {
     if (quiet_) return !g_stop;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (p.fraction < 1.0 && el - last_draw_ < 0.1) return !g_stop;  // at most 10 redraws a second
+    last_draw_ = el;
     const double eta = p.fraction > 0 ? el * (1.0 - p.fraction) / p.fraction : 0.0;
     if (tty_) {
       const int w = 40, fill = static_cast<int>(p.fraction * w);
@@ -39,6 +41,7 @@ class Progress {
  private:
   bool quiet_, tty_;
   int last_decile_ = -1;
+  double last_draw_ = -1.0;
   std::chrono::steady_clock::time_point start_;
 };
 

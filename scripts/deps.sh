@@ -8,7 +8,7 @@ PKGS=(
   libyaml-cpp-dev                    # scenario files
   nlohmann-json3-dev                 # results (summary.json)
   libcli11-dev                       # command line
-  libspdlog-dev libfmt-dev           # logging / formatting
+  libfmt-dev                         # formatting
   libassimp-dev                      # triangle meshes (OBJ, STL, PLY, glTF)
   libgtest-dev libgmock-dev          # tests
   libbenchmark-dev                   # benchmarks

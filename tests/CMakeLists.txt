@@ -15,9 +15,11 @@ gtest_discover_tests(crushlab_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOU
 # Verification tests (scenarios in assets/verification against analytic results).
 add_executable(crushlab_verification_tests
   sim/test_verification.cpp
+  sim/test_golden.cpp
 )
 target_link_libraries(crushlab_verification_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main fmt::fmt)
-target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
+target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
+  CRUSHLAB_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 gtest_discover_tests(crushlab_verification_tests PROPERTIES LABELS verification DISCOVERY_TIMEOUT 60)
 
 # End-to-end: the CLI on small scenarios, files checked.

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -119,7 +120,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   const Energies e0 = sim.energies();
   const long total = std::max(1L, static_cast<long>(std::ceil(s.time.duration_s / ts.step_s - 1e-9)));
   const long energy_every = std::max(1L, total / s.output.energy_samples);
-  const long progress_every = std::max(1L, total / 200);
+  const long progress_every = std::clamp(total / 200, 1L, 2000L);  // also the latency of a stop request
   std::string energy = "t_s,kinetic_translational_j,kinetic_rotational_j,elastic_normal_j,gravitational_j,total_j\n";
   auto energy_row = [&] {
     const Energies e = sim.energies();

@@ -17,8 +17,8 @@ struct Result {
   std::string output;
 };
 
-Result crushlab(const std::string& args) {
-  const std::string cmd = std::string(CRUSHLAB_BIN) + " " + args + " 2>&1";
+Result shell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -26,6 +26,8 @@ Result crushlab(const std::string& args) {
   const int status = p ? pclose(p) : -1;
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
+
+Result crushlab(const std::string& args) { return shell(std::string(CRUSHLAB_BIN) + " " + args); }
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("crushlab_e2e_" + name);
@@ -132,4 +134,20 @@ TEST(Cli_Run, ThreadCountDoesNotChangeResults) {
     res[t - 1].erase("performance");
   }
   EXPECT_EQ(res[0], res[1]);
+}
+
+TEST(Cli_Run, InterruptLeavesMarkedPartialResult) {
+  const auto out = fresh_dir("interrupt");
+  // SIGINT after one second of a run that would take far longer.
+  const auto r = shell("timeout --preserve-status -s INT 1 " + std::string(CRUSHLAB_BIN) + " run " +
+                       asset("scenarios/default.yaml") + " --out " + out.string() + " --quiet --set time.duration_s=1.0");
+  EXPECT_EQ(r.code, 130) << r.output;
+  std::ifstream status(out / "run.status");
+  std::string word;
+  status >> word;
+  EXPECT_EQ(word, "interrupted");
+  const auto j = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_LT(j["time"]["end_time_s"].get<double>(), 1.0);
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }

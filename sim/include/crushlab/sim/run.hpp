@@ -26,7 +26,8 @@ struct RunProgress {
 struct RunOptions {
   std::filesystem::path out_dir;
   int threads = 1;
-  // Called about 200 times over the run; return false to stop (the run is then marked interrupted).
+  // Called at least 200 times over the run and every 2,000 steps; return false to stop (the run is
+  // then marked interrupted, and its partial results are written).
   std::function<bool(const RunProgress&)> progress;
 };
 
