@@ -7,4 +7,4 @@ out="${1:-$root/out/main}"
 bash "$root/scripts/deps.sh"
 bash "$root/scripts/build.sh" "$root/build" Release
 "$root/build/crushlab" run "$root/assets/scenarios/default.yaml" --out "$out"
-echo "crushlab: outputs of the default scenario are in $out (summary.json, probe_*.csv, scenario.yaml)"
+echo "crushlab: outputs of the default scenario are in $out (summary.json, energy.csv, final_state.csv, scenario.yaml)"
