@@ -16,6 +16,7 @@ gtest_discover_tests(crushlab_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOU
 add_executable(crushlab_verification_tests
   sim/test_verification.cpp
   sim/test_golden.cpp
+  sim/test_bonds.cpp
 )
 target_link_libraries(crushlab_verification_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main fmt::fmt)
 target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"

@@ -19,6 +19,7 @@ nlohmann::json energies_json(const Energies& e) {
           {"kinetic_rotational_j", e.kinetic_rotational_j},
           {"elastic_normal_j", e.elastic_normal_j},
           {"gravitational_j", e.gravitational_j},
+          {"bond_strain_j", e.bond_strain_j},
           {"total_j", e.total()}};
 }
 
@@ -61,6 +62,7 @@ nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const Time
                {"rayleigh_time_s", ts.rayleigh_time_s},
                {"hertz_contact_time_s", ts.hertz_contact_time_s},
                {"stability_bound_s", ts.stability_bound_s},
+               {"bond_bound_s", std::isfinite(ts.bond_bound_s) ? nlohmann::json(ts.bond_bound_s) : nlohmann::json(nullptr)},
                {"approach_speed_assumed_m_s", ts.approach_speed_m_s},
                {"duration_s", s.time.duration_s},
                {"end_time_s", sim.time_s()},

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "crushlab/sim/error.hpp"
+#include "crushlab/sim/neighbor_list.hpp"
 #include "crushlab/sim/random.hpp"
 
 namespace crushlab::sim {
@@ -17,6 +18,12 @@ namespace crushlab::sim {
 int Scenario::material_index(const std::string& n) const {
   for (size_t i = 0; i < materials.size(); ++i)
     if (materials[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+int Scenario::bond_class_index(const std::string& n) const {
+  for (size_t i = 0; i < bond_classes.size(); ++i)
+    if (bond_classes[i].name == n) return static_cast<int>(i);
   return -1;
 }
 
@@ -242,8 +249,19 @@ void read_pairs(const Reader& r, const YAML::Node& root, Scenario& s) {
 }
 
 SphereSpec read_sphere(const Reader& r, const Scenario& s, const YAML::Node& n, const std::string& path) {
-  r.keys(n, path, {"position_m", "velocity_m_s", "angular_velocity_rad_s", "radius_m", "material"});
+  r.keys(n, path, {"position_m", "velocity_m_s", "angular_velocity_rad_s", "radius_m", "material", "fixed", "force_n",
+                   "force_ramp_s"});
   SphereSpec sp;
+  YAML::Node fixed = n["fixed"];
+  if (fixed.IsDefined()) {
+    try {
+      sp.fixed = fixed.as<bool>();
+    } catch (const YAML::Exception&) {
+      r.fail(fixed, path + ".fixed", "expected true or false");
+    }
+  }
+  sp.force_n = r.vec3(n, path, "force_n", Eigen::Vector3d::Zero());
+  sp.force_ramp_s = r.number(n, path, "force_ramp_s", 0.0, kNonNegative, ">= 0 (s)");
   sp.position_m = r.vec3(n, path, "position_m", std::nullopt);
   sp.velocity_m_s = r.vec3(n, path, "velocity_m_s", Eigen::Vector3d::Zero());
   sp.angular_velocity_rad_s = r.vec3(n, path, "angular_velocity_rad_s", Eigen::Vector3d::Zero());
@@ -327,6 +345,77 @@ void read_clouds(const Reader& r, const YAML::Node& root, Scenario& s) {
   }
 }
 
+void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
+  YAML::Node classes = root["bond_classes"];
+  if (!classes.IsDefined() || classes.IsNull()) return;
+  r.require_map(classes, "bond_classes");
+  for (const auto& kv : classes) {
+    BondClass c;
+    c.name = kv.first.as<std::string>();
+    const std::string path = "bond_classes." + c.name;
+    const YAML::Node& n = kv.second;
+    r.keys(n, path, {"normal_stiffness_n_m3", "shear_stiffness_n_m3", "normal_strength_pa", "shear_strength_pa", "disc_radius_m"});
+    c.normal_stiffness_n_m3 = r.number(n, path, "normal_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
+    c.shear_stiffness_n_m3 = r.number(n, path, "shear_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
+    c.normal_strength_pa = r.number(n, path, "normal_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");
+    c.shear_strength_pa = r.number(n, path, "shear_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");
+    c.disc_radius_m = r.number(n, path, "disc_radius_m", std::nullopt, kPositive, "> 0 (m)");
+    s.bond_classes.push_back(c);
+  }
+}
+
+int bond_class_ref(const Reader& r, const Scenario& s, const YAML::Node& map, const std::string& path) {
+  const std::string name = r.text(map, path, "class", std::nullopt);
+  const int idx = s.bond_class_index(name);
+  if (idx < 0) r.fail(map["class"], path + ".class", fmt::format("expected the name of a bond class, '{}' is not one", name));
+  return idx;
+}
+
+// Explicit bonds, and automatic ones: every pair closer than factor x (r_a + r_b) (EDEM's contact radius).
+void read_bonds(const Reader& r, const YAML::Node& root, Scenario& s) {
+  const long long ns = static_cast<long long>(s.spheres.size());
+  std::set<std::pair<int, int>> seen;
+  for (const auto& b : s.bonds) seen.insert({std::min(b.a, b.b), std::max(b.a, b.b)});
+  YAML::Node bonds = r.sequence(root, "", "bonds");
+  for (size_t i = 0; i < bonds.size(); ++i) {
+    const std::string path = fmt::format("bonds.{}", i);
+    const YAML::Node& n = bonds[i];
+    r.keys(n, path, {"spheres", "class"});
+    YAML::Node sp = r.child(n, path, "spheres", true);
+    if (!sp.IsSequence() || sp.size() != 2) r.fail(sp, path + ".spheres", "expected [a, b], two sphere indices");
+    BondSpec b;
+    b.a = static_cast<int>(r.number(sp[0], path + ".spheres", [&](double v) { return v >= 0 && v < ns && v == std::floor(v); }, "(a sphere index)"));
+    b.b = static_cast<int>(r.number(sp[1], path + ".spheres", [&](double v) { return v >= 0 && v < ns && v == std::floor(v); }, "(a sphere index)"));
+    if (b.a == b.b) r.fail(sp, path + ".spheres", "expected two different spheres");
+    if (!seen.insert({std::min(b.a, b.b), std::max(b.a, b.b)}).second) r.fail(sp, path + ".spheres", "this pair is already bonded");
+    b.bond_class = bond_class_ref(r, s, n, path);
+    s.bonds.push_back(b);
+  }
+  YAML::Node autos = r.sequence(root, "", "bond_pairs");
+  for (size_t i = 0; i < autos.size(); ++i) {
+    const std::string path = fmt::format("bond_pairs.{}", i);
+    const YAML::Node& n = autos[i];
+    r.keys(n, path, {"contact_radius_factor", "class"});
+    const double f = r.number(n, path, "contact_radius_factor", std::nullopt, [](double v) { return v >= 1.0 && v <= 2.0; }, "in [1, 2]");
+    const int cls = bond_class_ref(r, s, n, path);
+    std::vector<double> x, y, z, rad;
+    double rmax = 0.0;
+    for (const auto& sp : s.spheres) {
+      x.push_back(sp.position_m.x()); y.push_back(sp.position_m.y()); z.push_back(sp.position_m.z());
+      rad.push_back(sp.radius_m);
+      rmax = std::max(rmax, sp.radius_m);
+    }
+    PairTopology t;
+    build_pairs(x.data(), y.data(), z.data(), rad.data(), static_cast<int>(ns), 2.0 * (f - 1.0) * rmax + 1e-12, 1, t);
+    for (size_t k = 0; k < t.size(); ++k) {
+      const int a = t.first[k], b = t.second[k];
+      if ((s.spheres[a].position_m - s.spheres[b].position_m).norm() >= f * (rad[a] + rad[b])) continue;
+      if (!seen.insert({a, b}).second) continue;
+      s.bonds.push_back({a, b, cls});
+    }
+  }
+}
+
 void read_walls(const Reader& r, const YAML::Node& root, const std::filesystem::path& base, Scenario& s) {
   YAML::Node walls = r.sequence(root, "", "walls");
   for (size_t i = 0; i < walls.size(); ++i) {
@@ -405,7 +494,7 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   for (const auto& o : overrides) overridden.insert(apply_override(root, o));
   const Reader r(name, overridden);
   r.keys(root, "", {"schema", "name", "seed", "materials", "pairs", "gravity_m_s2", "time", "neighbor", "spheres",
-                    "sphere_files", "clouds", "walls", "probes", "output"});
+                    "sphere_files", "clouds", "bond_classes", "bonds", "bond_pairs", "walls", "probes", "output"});
   Scenario s;
   s.source_file = name;
   if (r.integer(root, "", "schema", 1, 1, 1) != 1) r.fail(root["schema"], "schema", "expected 1");
@@ -439,6 +528,8 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   read_sphere_files(r, root, base, s);
   read_clouds(r, root, s);
   if (s.spheres.empty()) r.fail(root, "spheres", "expected at least one sphere (spheres, sphere_files or clouds)");
+  read_bond_classes(r, root, s);
+  read_bonds(r, root, s);
   read_walls(r, root, base, s);
   read_probes(r, root, s);
   check_pairs_complete(r, root, s);

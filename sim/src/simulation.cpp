@@ -51,6 +51,131 @@ std::vector<int> morton_order(const std::vector<SphereSpec>& spheres) {
   return order;
 }
 
+void Simulation::init_bonds_and_loads() {
+  const Scenario& s = sc_;
+  const size_t n = s.spheres.size();
+  ext_x_.assign(n, 0.0); ext_y_.assign(n, 0.0); ext_z_.assign(n, 0.0); ext_ramp_.assign(n, 0.0);
+  for (size_t o = 0; o < n; ++o) {
+    const SphereSpec& sp = s.spheres[o];
+    if (sp.force_n.squaredNorm() == 0.0) continue;
+    const int i = slot_of_[o];
+    ext_x_[i] = sp.force_n.x(); ext_y_[i] = sp.force_n.y(); ext_z_[i] = sp.force_n.z();
+    ext_ramp_[i] = sp.force_ramp_s;
+    has_external_ = true;
+  }
+  for (const auto& c : s.bond_classes) {
+    barea_.push_back(ParallelBond::area(c));
+    bpolar_.push_back(ParallelBond::polar(c));
+  }
+  // Bonds in storage order: (first slot, second slot) ascending.
+  const size_t nb = s.bonds.size();
+  std::vector<std::pair<std::pair<int, int>, int>> keyed(nb);
+  for (size_t b = 0; b < nb; ++b) {
+    int a = slot_of_[s.bonds[b].a], c = slot_of_[s.bonds[b].b];
+    if (a > c) std::swap(a, c);
+    keyed[b] = {{a, c}, static_cast<int>(b)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  bi_.resize(nb); bj_.resize(nb); bcls_.resize(nb); bond_slot_.resize(nb); bond_scn_.resize(nb);
+  for (size_t k = 0; k < nb; ++k) {
+    bi_[k] = keyed[k].first.first;
+    bj_[k] = keyed[k].first.second;
+    bond_scn_[k] = keyed[k].second;
+    bond_slot_[keyed[k].second] = static_cast<int>(k);
+    bcls_[k] = s.bonds[keyed[k].second].bond_class;
+  }
+  bintact_.assign(nb, 1);
+  bstate_.assign(nb, ParallelBondState{});
+  for (auto* v : {&bf_x_, &bf_y_, &bf_z_, &bt_x_, &bt_y_, &bt_z_, &bm_x_, &bm_y_, &bm_z_, &bov_, &bbreak_t_, &bbreak_x_,
+                  &bbreak_y_, &bbreak_z_, &bbreak_sigma_, &bbreak_tau_})
+    v->assign(nb, 0.0);
+  bbreak_mode_.assign(nb, 0);
+  binc_offsets_.assign(n + 1, 0);
+  for (size_t k = 0; k < nb; ++k) {
+    ++binc_offsets_[bi_[k] + 1];
+    ++binc_offsets_[bj_[k] + 1];
+  }
+  for (size_t i = 0; i < n; ++i) binc_offsets_[i + 1] += binc_offsets_[i];
+  binc_.resize(2 * nb);
+  std::vector<int> fill(binc_offsets_.begin(), binc_offsets_.end() - 1);
+  for (size_t k = 0; k < nb; ++k) {
+    binc_[fill[bi_[k]]++] = static_cast<int>(2 * k);
+    binc_[fill[bj_[k]]++] = static_cast<int>(2 * k + 1);
+  }
+}
+
+long Simulation::bonds_broken() const {
+  long c = 0;
+  for (auto v : bintact_) c += v == 0;
+  return c;
+}
+
+std::vector<BondBreak> Simulation::bond_breaks() const {
+  std::vector<BondBreak> out;
+  for (size_t k = 0; k < bintact_.size(); ++k) {
+    if (bintact_[k]) continue;
+    BondBreak b;
+    b.t_s = bbreak_t_[k];
+    b.bond = bond_scn_[k];
+    b.mode = static_cast<BondBreakMode>(bbreak_mode_[k]);
+    b.x_m[0] = bbreak_x_[k]; b.x_m[1] = bbreak_y_[k]; b.x_m[2] = bbreak_z_[k];
+    b.sigma_pa = bbreak_sigma_[k];
+    b.tau_pa = bbreak_tau_[k];
+    out.push_back(b);
+  }
+  std::sort(out.begin(), out.end(), [](const BondBreak& a, const BondBreak& b) {
+    return a.t_s != b.t_s ? a.t_s < b.t_s : a.bond < b.bond;
+  });
+  return out;
+}
+
+void Simulation::bond_forces() {
+  const int nb = static_cast<int>(bi_.size());
+  if (nb == 0) return;
+  const double* x = st_.x.data(); const double* y = st_.y.data(); const double* z = st_.z.data();
+  const double* vx = st_.vx.data(); const double* vy = st_.vy.data(); const double* vz = st_.vz.data();
+  const double* wx = st_.wx.data(); const double* wy = st_.wy.data(); const double* wz = st_.wz.data();
+  const double* r = st_.radius.data();
+#pragma omp for schedule(static)
+  for (int k = 0; k < nb; ++k) {
+    if (!bintact_[k]) continue;
+    const int i = bi_[k], j = bj_[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz), inv = 1.0 / d;
+    const double n[3] = {dx * inv, dy * inv, dz * inv};
+    const double ov = r[i] + r[j] - d;  // negative across a gap
+    const double arm_i = r[i] - 0.5 * ov, arm_j = r[j] - 0.5 * ov;
+    const double sx = arm_i * wx[i] + arm_j * wx[j], sy = arm_i * wy[i] + arm_j * wy[j], sz = arm_i * wz[i] + arm_j * wz[j];
+    const double u[3] = {vx[i] - vx[j] + (sy * n[2] - sz * n[1]), vy[i] - vy[j] + (sz * n[0] - sx * n[2]),
+                         vz[i] - vz[j] + (sx * n[1] - sy * n[0])};
+    const double w_rel[3] = {wx[i] - wx[j], wy[i] - wy[j], wz[i] - wz[j]};
+    const double w_mean[3] = {0.5 * (wx[i] + wx[j]), 0.5 * (wy[i] + wy[j]), 0.5 * (wz[i] + wz[j])};
+    const int c = bcls_[k];
+    ParallelBondState& st = bstate_[k];
+    double sigma = 0.0, tau = 0.0;
+    const BondBreakMode mode = ParallelBond::update(sc_.bond_classes[c], barea_[c], bpolar_[c], n, u, w_rel, w_mean, dt_, st, sigma, tau);
+    if (mode != BondBreakMode::None) {
+      bintact_[k] = 0;
+      bbreak_t_[k] = t_;
+      bbreak_mode_[k] = static_cast<int>(mode);
+      bbreak_x_[k] = x[i] + arm_i * n[0]; bbreak_y_[k] = y[i] + arm_i * n[1]; bbreak_z_[k] = z[i] + arm_i * n[2];
+      bbreak_sigma_[k] = sigma;
+      bbreak_tau_[k] = tau;
+      continue;
+    }
+    bf_x_[k] = -st.fn * n[0] + st.ft[0];
+    bf_y_[k] = -st.fn * n[1] + st.ft[1];
+    bf_z_[k] = -st.fn * n[2] + st.ft[2];
+    bt_x_[k] = n[1] * st.ft[2] - n[2] * st.ft[1];
+    bt_y_[k] = n[2] * st.ft[0] - n[0] * st.ft[2];
+    bt_z_[k] = n[0] * st.ft[1] - n[1] * st.ft[0];
+    bm_x_[k] = st.mn * n[0] + st.mt[0];
+    bm_y_[k] = st.mn * n[1] + st.mt[1];
+    bm_z_[k] = st.mn * n[2] + st.mt[2];
+    bov_[k] = ov;
+  }
+}
+
 void State::resize(size_t n) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &rx, &ry, &rz, &radius,
                   &mass, &inv_mass, &inv_inertia})
@@ -85,11 +210,12 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
     st_.material[i] = sp.material;
     const double m = s.materials[sp.material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius_m, 3);
     st_.mass[i] = m;
-    st_.inv_mass[i] = 1.0 / m;
-    st_.inv_inertia[i] = 1.0 / (0.4 * m * sp.radius_m * sp.radius_m);  // solid sphere I = 2/5 m r^2
+    st_.inv_mass[i] = sp.fixed ? 0.0 : 1.0 / m;  // a fixed sphere keeps its velocity and spin
+    st_.inv_inertia[i] = sp.fixed ? 0.0 : 1.0 / (0.4 * m * sp.radius_m * sp.radius_m);  // solid sphere I = 2/5 m r^2
     rmin = std::min(rmin, sp.radius_m);
     rmax = std::max(rmax, sp.radius_m);
   }
+  init_bonds_and_loads();
   coeffs_.resize(static_cast<size_t>(nmat_ * nmat_));
   for (int a = 0; a < nmat_; ++a)
     for (int b = 0; b < nmat_; ++b)
@@ -195,6 +321,7 @@ void Simulation::rebuild() {
 
 void Simulation::compute_forces() {
   pair_forces();
+  bond_forces();
   std::swap(cur_, prev_);
   particle_forces(false);
 }
@@ -204,7 +331,7 @@ void Simulation::pair_forces() {
   const double* x = st_.x.data(); const double* y = st_.y.data(); const double* z = st_.z.data();
   const double* vx = st_.vx.data(); const double* vy = st_.vy.data(); const double* vz = st_.vz.data();
   const double* wx = st_.wx.data(); const double* wy = st_.wy.data(); const double* wz = st_.wz.data();
-  const double* r = st_.radius.data(); const double* m = st_.mass.data();
+  const double* r = st_.radius.data(); const double* m = st_.mass.data(); const double* im = st_.inv_mass.data();
   const int* mat = st_.material.data();
   const int* fi = pairs_.first.data(); const int* se = pairs_.second.data();
 #pragma omp for schedule(static)
@@ -228,7 +355,8 @@ void Simulation::pair_forces() {
     const double sx = arm_i * wx[i] + arm_j * wx[j], sy = arm_i * wy[i] + arm_j * wy[j], sz = arm_i * wz[i] + arm_j * wz[j];
     const double u[3] = {vx[i] - vx[j] + (sy * n[2] - sz * n[1]), vy[i] - vy[j] + (sz * n[0] - sx * n[2]),
                          vz[i] - vz[j] + (sx * n[1] - sy * n[0])};
-    const double r_eff = r[i] * r[j] / rs, m_eff = m[i] * m[j] / (m[i] + m[j]);
+    const double inv_sum = im[i] + im[j];
+    const double r_eff = r[i] * r[j] / rs, m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : m[i];
     const HertzMindlinCoefficients& c = coeff(mat[i], mat[j]);
     double h[3] = {hx_[k], hy_[k], hz_[k]};
     HertzMindlinResult res;
@@ -379,6 +507,20 @@ void Simulation::particle_forces(bool then_kick) {
       const int other = (e & 1) == 0 ? pairs_.second[k] : pairs_.first[k];
       M += RollingFrictionCDT::magnitude(crow[st_.material[other]].mu_r, pfn_[k], arm);
     }
+    for (int q = binc_offsets_[i]; q < binc_offsets_[i + 1]; ++q) {
+      const int e = binc_[q], k = e >> 1;
+      if (!bintact_[k]) continue;
+      const double sign = (e & 1) == 0 ? 1.0 : -1.0;
+      F[0] += sign * bf_x_[k]; F[1] += sign * bf_y_[k]; F[2] += sign * bf_z_[k];
+      const double arm = ri - 0.5 * bov_[k];
+      T[0] += arm * bt_x_[k] + sign * bm_x_[k];
+      T[1] += arm * bt_y_[k] + sign * bm_y_[k];
+      T[2] += arm * bt_z_[k] + sign * bm_z_[k];
+    }
+    if (has_external_) {
+      const double ramp = ext_ramp_[i] > 0.0 ? std::min(t_ / ext_ramp_[i], 1.0) : 1.0;
+      F[0] += ramp * ext_x_[i]; F[1] += ramp * ext_y_[i]; F[2] += ramp * ext_z_[i];
+    }
     const double m = st_.mass[i];
     st_.fx[i] = F[0] + m * g_.x(); st_.fy[i] = F[1] + m * g_.y(); st_.fz[i] = F[2] + m * g_.z();
     st_.tx[i] = T[0]; st_.ty[i] = T[1]; st_.tz[i] = T[2];
@@ -437,6 +579,7 @@ void Simulation::step_in_team() {
   for (size_t t = 0; t < thread_max_.size(); t += kPad) maxd2 = std::max(maxd2, thread_max_[t]);
   if (maxd2 > 0.25 * skin_ * skin_) rebuild();  // the same decision on every thread
   pair_forces();
+  bond_forces();
   particle_forces(true);
   if (!probes_.empty()) {
 #pragma omp single
@@ -462,10 +605,15 @@ Energies Simulation::energies() const {
   for (size_t i = 0; i < n; ++i) {
     const double m = st_.mass[i];
     e.kinetic_translational_j += 0.5 * m * (st_.vx[i] * st_.vx[i] + st_.vy[i] * st_.vy[i] + st_.vz[i] * st_.vz[i]);
-    e.kinetic_rotational_j += 0.5 / st_.inv_inertia[i] * (st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);
+    e.kinetic_rotational_j += 0.5 * 0.4 * m * st_.radius[i] * st_.radius[i] * (st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);
     e.gravitational_j -= m * (g_.x() * st_.x[i] + g_.y() * st_.y[i] + g_.z() * st_.z[i]);
     for (int s = 0; s < cur_.count[i]; ++s) e.elastic_normal_j += cur_.energy[i * kMaxWallContacts + s];
   }
+  for (size_t k = 0; k < bi_.size(); ++k)
+    if (bintact_[k]) {
+      const int c = bcls_[k];
+      e.bond_strain_j += ParallelBond::energy(sc_.bond_classes[c], barea_[c], bpolar_[c], bstate_[k]);
+    }
   for (size_t k = 0; k < pairs_.size(); ++k) {
     if (!pactive_[k]) continue;
     const int i = pairs_.first[k], j = pairs_.second[k];

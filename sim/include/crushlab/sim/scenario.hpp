@@ -10,6 +10,7 @@
 
 #include "crushlab/sim/material.hpp"
 #include "crushlab/sim/mesh.hpp"
+#include "crushlab/sim/parallel_bond.hpp"
 
 namespace crushlab::sim {
 
@@ -19,6 +20,16 @@ struct SphereSpec {
   Eigen::Vector3d angular_velocity_rad_s = Eigen::Vector3d::Zero();
   double radius_m = 0.0;
   int material = 0;
+  bool fixed = false;                                  // moves with its initial velocity and spin, whatever the forces
+  Eigen::Vector3d force_n = Eigen::Vector3d::Zero();   // constant external force (N) ...
+  double force_ramp_s = 0.0;                           // ... reached linearly over this time (s)
+  int part = -1;                                       // cohesive particle: part (crack-bounded region)
+  int type = -1;                                       // cohesive particle: particle type (two per part)
+};
+
+struct BondSpec {
+  int a = 0, b = 0;   // sphere indices
+  int bond_class = 0;
 };
 
 struct PairSpec {
@@ -67,12 +78,15 @@ struct Scenario {
   TimeSpec time;
   double skin_m = 0.0;               // Verlet skin; <= 0: 0.4 x smallest radius
   std::vector<SphereSpec> spheres;
+  std::vector<BondClass> bond_classes;
+  std::vector<BondSpec> bonds;       // created at t = 0 with zero force
   std::vector<WallSpec> walls;
   std::vector<ProbeSpec> probes;
   OutputSpec output;
   std::string resolved_yaml;         // the scenario after overrides, as YAML (written to the run dir)
 
   int material_index(const std::string& name) const;  // -1 if absent
+  int bond_class_index(const std::string& name) const;  // -1 if absent
   const PairProperties* pair(int a, int b) const;      // nullptr if absent
 };
 

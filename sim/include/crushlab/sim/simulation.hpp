@@ -9,6 +9,7 @@
 
 #include "crushlab/sim/hertz_mindlin.hpp"
 #include "crushlab/sim/neighbor_list.hpp"
+#include "crushlab/sim/parallel_bond.hpp"
 #include "crushlab/sim/scenario.hpp"
 
 namespace crushlab::sim {
@@ -32,7 +33,10 @@ struct Energies {
   double kinetic_rotational_j = 0.0;
   double elastic_normal_j = 0.0;   // Hertz normal strain energy in contacts (sphere-sphere and walls)
   double gravitational_j = 0.0;    // -m g.x
-  double total() const { return kinetic_translational_j + kinetic_rotational_j + elastic_normal_j + gravitational_j; }
+  double bond_strain_j = 0.0;      // elastic energy in intact parallel bonds
+  double total() const {
+    return kinetic_translational_j + kinetic_rotational_j + elastic_normal_j + gravitational_j + bond_strain_j;
+  }
 };
 
 // One probe sample (one step while the probed pair is in contact).
@@ -66,6 +70,15 @@ struct ProbeRecord {
   bool in_contact = false;
 };
 
+// A bond that broke: when, where (its centre), how, and the stresses that broke it.
+struct BondBreak {
+  double t_s = 0.0;
+  int bond = 0;              // index into Scenario::bonds
+  BondBreakMode mode = BondBreakMode::None;
+  double x_m[3] = {0, 0, 0};
+  double sigma_pa = 0.0, tau_pa = 0.0;
+};
+
 // Storage order for spheres: by Morton code of their cell (then by index).
 std::vector<int> morton_order(const std::vector<SphereSpec>& spheres);
 
@@ -87,6 +100,12 @@ class Simulation {
   const std::vector<ProbeRecord>& probes() const { return probes_; }
   size_t pair_count() const { return pairs_.size(); }
   long active_contacts() const;
+  // Bonds, indexed as in Scenario::bonds.
+  size_t bond_count() const { return bond_slot_.size(); }
+  bool bond_intact(size_t b) const { return bintact_[bond_slot_[b]] != 0; }
+  const ParallelBondState& bond_state(size_t b) const { return bstate_[bond_slot_[b]]; }
+  long bonds_broken() const;
+  std::vector<BondBreak> bond_breaks() const;  // in order of time, then bond index
   double skin_m() const { return skin_; }
 
  private:
@@ -95,8 +114,10 @@ class Simulation {
   static constexpr size_t kPad = 8;            // doubles between per-thread slots (no false sharing)
 
   void rebuild();
+  void init_bonds_and_loads();
   void compute_forces();  // outside a team: initial forces
   void pair_forces();
+  void bond_forces();
   void particle_forces(bool then_kick);  // gather + walls + gravity (+ second half kick)
   int wall_contacts(int i, int slot0);
   void kick_particle(int i, double half_dt);
@@ -142,6 +163,19 @@ class Simulation {
   std::vector<int> cand_count_;
   std::vector<std::vector<int>> cand_wall_blocks_, cand_tri_blocks_;
   long dropped_wall_contacts_ = 0;
+
+  // Parallel bonds (storage order: sorted by slot pair), with a fixed incidence index.
+  std::vector<int> bi_, bj_, bcls_, bond_slot_, bond_scn_;  // bond_slot_: scenario -> storage; bond_scn_: inverse
+  std::vector<std::uint8_t> bintact_;
+  std::vector<ParallelBondState> bstate_;
+  std::vector<double> barea_, bpolar_;                 // per class
+  std::vector<double> bf_x_, bf_y_, bf_z_, bt_x_, bt_y_, bt_z_, bm_x_, bm_y_, bm_z_, bov_;
+  std::vector<double> bbreak_t_, bbreak_x_, bbreak_y_, bbreak_z_, bbreak_sigma_, bbreak_tau_;
+  std::vector<int> bbreak_mode_;
+  std::vector<int> binc_offsets_, binc_;
+  // External forces (N) with their ramp times, per slot.
+  bool has_external_ = false;
+  std::vector<double> ext_x_, ext_y_, ext_z_, ext_ramp_;
 
   std::vector<ProbeRecord> probes_;
 };
