@@ -3,6 +3,8 @@ add_library(crushlab_sim
   src/scenario.cpp
   src/material.cpp
   src/hertz_mindlin.cpp
+  src/cohesive_particle.cpp
+  src/fragments.cpp
   src/mesh.cpp
   src/neighbor_list.cpp
   src/simulation.cpp

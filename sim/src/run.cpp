@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "crushlab/sim/fragments.hpp"
 #include "crushlab/sim/io.hpp"
 
 namespace crushlab::sim {
@@ -45,6 +46,77 @@ std::string final_state_csv(const Scenario& s, const State& st) {
                        st.vz[i], st.wx[i], st.wy[i], st.wz[i]);
   }
   return out;
+}
+
+std::string csv_row(std::initializer_list<double> v) {
+  std::string out;
+  for (double x : v) {
+    if (!out.empty()) out.push_back(',');
+    out.append(fmt::format("{:.10g}", x));
+  }
+  out.push_back('\n');
+  return out;
+}
+
+// Fragments, sieve analysis and broken bonds of the cohesive particle.
+void write_fragment_outputs(const Scenario& s, const Simulation& sim, const std::filesystem::path& dir, nlohmann::json& j) {
+  const CohesiveParticleInfo& info = s.particle;
+  const std::vector<Fragment> frags = find_fragments(s, sim);
+  const SieveAnalysis psd = sieve_analysis(frags, info.spec.diameter_m);
+  std::string fcsv =
+      "id,spheres,mass_kg,volume_m3,equivalent_diameter_m,a_m,b_m,c_m,sieve_size_m,cx_m,cy_m,cz_m,vx_m_s,vy_m_s,vz_m_s\n";
+  for (const Fragment& f : frags)
+    fcsv += fmt::format("{},{},", f.id, f.spheres.size()) +
+            csv_row({f.mass_kg, f.volume_m3, f.equivalent_diameter_m, f.a_m, f.b_m, f.c_m, f.sieve_size_m, f.centroid_m.x(),
+                     f.centroid_m.y(), f.centroid_m.z(), f.velocity_m_s.x(), f.velocity_m_s.y(), f.velocity_m_s.z()});
+  write_file_atomic(dir / "fragments.csv", fcsv);
+  std::string pcsv = "sieve_mm,retained_mass_kg,retained_mass_fraction,cumulative_passing\n";
+  for (size_t k = 0; k < psd.sieve_mm.size(); ++k)
+    pcsv += csv_row({psd.sieve_mm[k], psd.retained_mass_kg[k], psd.retained_mass_fraction[k], psd.cumulative_passing[k]});
+  write_file_atomic(dir / "psd.csv", pcsv);
+  std::string bcsv = "t_s,bond,sphere_a,sphere_b,class,mode,x_m,y_m,z_m,sigma_pa,tau_pa\n";
+  for (const BondBreak& b : sim.bond_breaks())
+    bcsv += fmt::format("{:.10g},{},{},{},{},{},", b.t_s, b.bond, s.bonds[b.bond].a, s.bonds[b.bond].b,
+                        s.bond_classes[s.bonds[b.bond].bond_class].name,
+                        b.mode == BondBreakMode::TensionBending ? "tension_bending" : "shear_twist") +
+            csv_row({b.x_m[0], b.x_m[1], b.x_m[2], b.sigma_pa, b.tau_pa});
+  write_file_atomic(dir / "bonds_broken.csv", bcsv);
+  double mass = 0.0;
+  for (const Fragment& f : frags) mass += f.mass_kg;
+  j["crushing_ratio"] = psd.crushing_ratio;
+  j["sand_ratio"] = psd.sand_ratio;
+  j["pieces"] = psd.pieces;
+  j["pieces_threshold_mm"] = psd.pieces_threshold_mm;
+  j["mean_size_mm"] = psd.mean_size_mm;
+  j["mass_initial_kg"] = info.mass_kg;
+  j["mass_fragments_kg"] = mass;
+  j["fragments"] = frags.size();
+  j["largest_fragment_mass_fraction"] = frags.empty() ? 0.0 : frags[0].mass_kg / mass;
+  j["psd"] = {{"sieve_mm", psd.sieve_mm},
+              {"retained_mass_fraction", psd.retained_mass_fraction},
+              {"cumulative_passing", psd.cumulative_passing}};
+  j["bonds_initial"] = info.bond_count;
+  j["bonds_broken"] = sim.bonds_broken();
+  long cracks = 0, tension = 0;
+  for (const BondBreak& b : sim.bond_breaks()) {
+    cracks += s.bonds[b.bond].bond_class == info.spec.crack_class;
+    tension += b.mode == BondBreakMode::TensionBending;
+  }
+  j["bonds_broken_crack"] = cracks;
+  j["bonds_broken_tension_bending"] = tension;
+  j["particle"] = {{"diameter_m", info.spec.diameter_m},
+                   {"impact_speed_m_s", info.speed_m_s},
+                   {"unit_impact_energy_j_m3", 0.5 * info.bulk_density_kg_m3 * info.speed_m_s * info.speed_m_s},
+                   {"sub_spheres", info.sphere_count},
+                   {"bonds", info.bond_count},
+                   {"coordination", info.coordination},
+                   {"crack_bonds", info.crack_bonds},
+                   {"defect_bonds", info.defect_bonds},
+                   {"solid_fraction", info.solid_fraction},
+                   {"max_overlap_of_min_radius", info.max_overlap_rel},
+                   {"sub_sphere_density_kg_m3", s.materials[info.sub_material].density_kg_m3},
+                   {"packing_iterations", info.packing_iterations},
+                   {"build_s", info.build_s}};
 }
 
 }  // namespace
@@ -131,10 +203,29 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   };
   energy_row();
   bool complete = true;
+  std::string end_reason = "duration";
   const auto t0 = std::chrono::steady_clock::now();
   double loop_s = 0.0;
+  const CohesiveParticleInfo& info = s.particle;
+  const long settle_every = info.present ? std::max(1L, static_cast<long>(info.settle_check_s / ts.step_s)) : 0;
+  const double contact_time = info.present && info.speed_m_s > 0.0 ? 5.0e-5 / info.speed_m_s : 0.0;
+  double last_break = 0.0;
+  long broken_seen = 0;
   for (long k = 1; k <= total; ++k) {
     sim.step();
+    if (settle_every > 0 && k % settle_every == 0) {
+      // Settled: no bond has broken for quiet_time_s since the impact (fragmentation is over).
+      const long broken = sim.bonds_broken();
+      if (broken != broken_seen) {
+        broken_seen = broken;
+        last_break = sim.time_s();
+      }
+      if (sim.time_s() > contact_time + info.quiet_time_s && sim.time_s() - last_break >= info.quiet_time_s) {
+        end_reason = "settled";
+        if (k % energy_every != 0) energy_row();
+        break;
+      }
+    }
     if (k % energy_every == 0 || k == total) energy_row();
     if (opt.progress && (k % progress_every == 0 || k == total)) {
       loop_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -149,6 +240,8 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
 
   nlohmann::json summary = make_summary(s, sim, ts, e0);
   summary["status"] = complete ? "complete" : "interrupted";
+  summary["end_reason"] = complete ? end_reason : "interrupted";
+  if (info.present) write_fragment_outputs(s, sim, opt.out_dir, summary);
   summary["performance"] = {{"wall_s", loop_s},
                             {"particle_steps_per_s", loop_s > 0.0 ? static_cast<double>(s.spheres.size()) *
                                                                         static_cast<double>(sim.steps()) / loop_s

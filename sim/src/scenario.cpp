@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -416,6 +417,128 @@ void read_bonds(const Reader& r, const YAML::Node& root, Scenario& s) {
   }
 }
 
+std::vector<int> class_list(const Reader& r, const Scenario& s, const YAML::Node& map, const std::string& path,
+                            const char* key, std::optional<std::vector<std::string>> def) {
+  YAML::Node n = map[key];
+  std::vector<std::string> names;
+  if (!n.IsDefined() || n.IsNull()) {
+    if (!def) r.fail(map, Reader::join(path, key), "required key is missing");
+    names = *def;
+  } else {
+    if (!n.IsSequence() || n.size() == 0) r.fail(n, Reader::join(path, key), "expected a list of bond class names");
+    for (const auto& e : n) names.push_back(e.as<std::string>());
+  }
+  std::vector<int> out;
+  for (const auto& nm : names) {
+    const int c = s.bond_class_index(nm);
+    if (c < 0) r.fail(n.IsDefined() ? n : map, Reader::join(path, key), fmt::format("expected bond class names, '{}' is not one", nm));
+    out.push_back(c);
+  }
+  return out;
+}
+
+// The cohesive particle and where it is shot from.
+void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s) {
+  YAML::Node n = root["cohesive_particle"];
+  if (!n.IsDefined() || n.IsNull()) return;
+  const std::string path = "cohesive_particle";
+  r.keys(n, path, {"diameter_m", "material", "sub_radii_m", "solid_fraction", "surface_protrusion", "contact_radius_factor",
+                   "part_classes", "crack_class", "defect_fraction", "defect_classes", "max_iterations", "overlap_tolerance"});
+  CohesiveParticleInfo& info = s.particle;
+  CohesiveParticleSpec& sp = info.spec;
+  info.present = true;
+  sp.diameter_m = r.number(n, path, "diameter_m", std::nullopt, kPositive, "> 0 (m)");
+  info.bulk_material = material_ref(r, s, n, path, "material");
+  YAML::Node radii = r.child(n, path, "sub_radii_m", true);
+  if (!radii.IsSequence() || radii.size() < 1 || radii.size() > 2) r.fail(radii, path + ".sub_radii_m", "expected [large, small] (m)");
+  sp.sub_radii_m.clear();
+  for (const auto& v : radii) sp.sub_radii_m.push_back(r.number(v, path + ".sub_radii_m", kPositive, "> 0 (m)"));
+  if (4.0 * sp.sub_radii_m[0] > sp.diameter_m) r.fail(radii, path + ".sub_radii_m", "expected sub-spheres below a quarter of the diameter");
+  sp.solid_fraction = r.number(n, path, "solid_fraction", 0.615, [](double v) { return v > 0.1 && v < 0.74; }, "in (0.1, 0.74)");
+  sp.surface_protrusion = r.number(n, path, "surface_protrusion", 0.0, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
+  sp.contact_radius_factor = r.number(n, path, "contact_radius_factor", 1.05, [](double v) { return v >= 1.0 && v <= 2.0; }, "in [1, 2]");
+  sp.part_classes = class_list(r, s, n, path, "part_classes", std::nullopt);
+  sp.parts = 4;
+  {
+    const std::string cname = r.text(n, path, "crack_class", std::nullopt);
+    sp.crack_class = s.bond_class_index(cname);
+    if (sp.crack_class < 0) r.fail(n["crack_class"], path + ".crack_class", fmt::format("expected a bond class name, '{}' is not one", cname));
+  }
+  sp.defect_fraction = r.number(n, path, "defect_fraction", 0.1, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
+  std::vector<std::string> part_names;
+  for (int c : sp.part_classes) part_names.push_back(s.bond_classes[c].name);
+  sp.defect_classes = class_list(r, s, n, path, "defect_classes", part_names);
+  sp.max_iterations = static_cast<int>(r.integer(n, path, "max_iterations", 6000, 10, 10'000'000));
+  sp.overlap_tolerance = r.number(n, path, "overlap_tolerance", 0.005, kPositive, "> 0 (share of the smallest radius)");
+
+  YAML::Node imp = r.child(root, "", "impact", true);
+  r.keys(imp, "impact", {"speed_m_s", "gap_m", "direction", "target_m"});
+  info.speed_m_s = r.number(imp, "impact", "speed_m_s", std::nullopt, kNonNegative, ">= 0 (m/s)");
+  const double gap = r.number(imp, "impact", "gap_m", 5.0e-5, kNonNegative, ">= 0 (m)");
+  info.direction = r.vec3(imp, "impact", "direction", Eigen::Vector3d(0, 0, -1));
+  if (info.direction.norm() <= 0.0) r.fail(imp["direction"], "impact.direction", "expected a non-zero vector");
+  info.direction.normalize();
+  const Eigen::Vector3d target = r.vec3(imp, "impact", "target_m", Eigen::Vector3d::Zero());
+
+  YAML::Node st = root["settle"];
+  if (st.IsDefined() && !st.IsNull()) {
+    r.keys(st, "settle", {"quiet_time_s", "check_every_s"});
+    info.quiet_time_s = r.number(st, "settle", "quiet_time_s", 2.0e-4, kPositive, "> 0 (s)");
+    info.settle_check_s = r.number(st, "settle", "check_every_s", 2.0e-5, kPositive, "> 0 (s)");
+  }
+
+  const CohesiveParticle p = build_cohesive_particle(sp, s.bond_classes, s.seed);
+  // Sub-sphere material: the bulk one with its density scaled so the particle's mass is the solid
+  // sphere's; it interacts like the bulk material (same pair properties).
+  const Material bulk = s.materials[info.bulk_material];  // a copy: materials grows below
+  info.bulk_density_kg_m3 = bulk.density_kg_m3;
+  Material sub = bulk;
+  sub.name = bulk.name + "_subsphere";
+  sub.density_kg_m3 = bulk.density_kg_m3 * p.density_scale;
+  info.sub_material = static_cast<int>(s.materials.size());
+  s.materials.push_back(sub);
+  const size_t npairs = s.pairs.size();
+  for (size_t k = 0; k < npairs; ++k) {
+    PairSpec q = s.pairs[k];
+    const bool a = q.material_a == info.bulk_material, b = q.material_b == info.bulk_material;
+    if (!a && !b) continue;
+    if (a && b) {
+      s.pairs.push_back({info.sub_material, info.sub_material, q.props});
+      s.pairs.push_back({info.sub_material, info.bulk_material, q.props});
+    } else {
+      s.pairs.push_back({info.sub_material, a ? q.material_b : q.material_a, q.props});
+    }
+  }
+  // Place the particle so that its lowest point along the direction is `gap` before the target.
+  double front = 0.0;
+  for (size_t i = 0; i < p.x.size(); ++i) front = std::max(front, p.x[i].dot(info.direction) + p.r[i]);
+  const Eigen::Vector3d centre = target - info.direction * (front + gap);
+  info.first_sphere = static_cast<int>(s.spheres.size());
+  info.sphere_count = static_cast<int>(p.x.size());
+  for (size_t i = 0; i < p.x.size(); ++i) {
+    SphereSpec q;
+    q.position_m = centre + p.x[i];
+    q.velocity_m_s = info.direction * info.speed_m_s;
+    q.radius_m = p.r[i];
+    q.material = info.sub_material;
+    q.part = p.part[i];
+    q.type = p.type[i];
+    s.spheres.push_back(q);
+  }
+  info.first_bond = static_cast<int>(s.bonds.size());
+  info.bond_count = static_cast<int>(p.bonds.size());
+  for (const auto& b : p.bonds) s.bonds.push_back({info.first_sphere + b.a, info.first_sphere + b.b, b.bond_class});
+  info.mass_kg = bulk.density_kg_m3 * std::numbers::pi / 6.0 * std::pow(sp.diameter_m, 3);
+  info.solid_fraction = p.solid_fraction;
+  info.max_overlap_rel = p.max_overlap_rel;
+  info.coordination = p.coordination;
+  info.density_scale = p.density_scale;
+  info.build_s = p.build_s;
+  info.packing_iterations = p.iterations;
+  info.crack_bonds = p.crack_bonds;
+  info.defect_bonds = p.defect_bonds;
+}
+
 void read_walls(const Reader& r, const YAML::Node& root, const std::filesystem::path& base, Scenario& s) {
   YAML::Node walls = r.sequence(root, "", "walls");
   for (size_t i = 0; i < walls.size(); ++i) {
@@ -494,7 +617,8 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   for (const auto& o : overrides) overridden.insert(apply_override(root, o));
   const Reader r(name, overridden);
   r.keys(root, "", {"schema", "name", "seed", "materials", "pairs", "gravity_m_s2", "time", "neighbor", "spheres",
-                    "sphere_files", "clouds", "bond_classes", "bonds", "bond_pairs", "walls", "probes", "output"});
+                    "sphere_files", "clouds", "bond_classes", "bonds", "bond_pairs", "cohesive_particle", "impact",
+                    "settle", "walls", "probes", "output"});
   Scenario s;
   s.source_file = name;
   if (r.integer(root, "", "schema", 1, 1, 1) != 1) r.fail(root["schema"], "schema", "expected 1");
@@ -527,9 +651,10 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   for (size_t i = 0; i < spheres.size(); ++i) s.spheres.push_back(read_sphere(r, s, spheres[i], fmt::format("spheres.{}", i)));
   read_sphere_files(r, root, base, s);
   read_clouds(r, root, s);
-  if (s.spheres.empty()) r.fail(root, "spheres", "expected at least one sphere (spheres, sphere_files or clouds)");
   read_bond_classes(r, root, s);
   read_bonds(r, root, s);
+  read_cohesive_particle(r, root, s);
+  if (s.spheres.empty()) r.fail(root, "spheres", "expected at least one sphere (spheres, sphere_files, clouds or cohesive_particle)");
   read_walls(r, root, base, s);
   read_probes(r, root, s);
   check_pairs_complete(r, root, s);

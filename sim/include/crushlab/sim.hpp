@@ -1,11 +1,14 @@
 #pragma once
 // crushlab::sim — the DEM core. One public header for the module.
+#include "crushlab/sim/cohesive_particle.hpp"
 #include "crushlab/sim/error.hpp"
+#include "crushlab/sim/fragments.hpp"
 #include "crushlab/sim/hertz_mindlin.hpp"
 #include "crushlab/sim/io.hpp"
 #include "crushlab/sim/material.hpp"
 #include "crushlab/sim/mesh.hpp"
 #include "crushlab/sim/neighbor_list.hpp"
+#include "crushlab/sim/parallel_bond.hpp"
 #include "crushlab/sim/random.hpp"
 #include "crushlab/sim/rolling_friction_cdt.hpp"
 #include "crushlab/sim/run.hpp"

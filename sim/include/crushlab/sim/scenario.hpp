@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "crushlab/sim/cohesive_particle.hpp"
 #include "crushlab/sim/material.hpp"
 #include "crushlab/sim/mesh.hpp"
 #include "crushlab/sim/parallel_bond.hpp"
@@ -64,6 +65,21 @@ struct TimeSpec {
   double steps_per_contact = 50.0;   // auto step: at least this many steps per Hertz contact
 };
 
+// The cohesive particle of the impact experiment, as built (see cohesive_particle.hpp).
+struct CohesiveParticleInfo {
+  bool present = false;
+  CohesiveParticleSpec spec;
+  int bulk_material = 0, sub_material = 0;   // sub_material: bulk elastic constants, scaled density
+  int first_sphere = 0, sphere_count = 0, first_bond = 0, bond_count = 0;
+  double bulk_density_kg_m3 = 0.0, mass_kg = 0.0;
+  double solid_fraction = 0.0, max_overlap_rel = 0.0, coordination = 0.0, density_scale = 1.0, build_s = 0.0;
+  int packing_iterations = 0, crack_bonds = 0, defect_bonds = 0;
+  double speed_m_s = 0.0;                     // impact speed
+  Eigen::Vector3d direction = -Eigen::Vector3d::UnitZ();
+  double quiet_time_s = 2.0e-4;               // settled: no bond broken for this long ...
+  double settle_check_s = 2.0e-5;             // ... checked this often, fragments separating
+};
+
 struct OutputSpec {
   int energy_samples = 200;          // rows of energy.csv over the run
 };
@@ -82,6 +98,7 @@ struct Scenario {
   std::vector<BondSpec> bonds;       // created at t = 0 with zero force
   std::vector<WallSpec> walls;
   std::vector<ProbeSpec> probes;
+  CohesiveParticleInfo particle;
   OutputSpec output;
   std::string resolved_yaml;         // the scenario after overrides, as YAML (written to the run dir)
 
