@@ -1,3 +1,11 @@
 add_executable(crushlab main.cpp)
 target_link_libraries(crushlab PRIVATE crushlab_sim crushlab_warnings CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX)
 set_target_properties(crushlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Campaigns across machines: OpenMPI when present (Debian libopenmpi-dev); the executable still runs
+# without mpirun.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  target_link_libraries(crushlab PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(crushlab PRIVATE CRUSHLAB_WITH_MPI)
+endif()

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "crushlab/sim.hpp"
+#include "mpi_gather.hpp"
 
 namespace {
 
@@ -68,7 +69,17 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "Threads (default: OMP_NUM_THREADS or all cores); results do not depend on it");
   run->add_flag("--quiet", quiet, "No progress output");
 
+  std::string campaign_file;
+  std::optional<int> repeats;
+  CLI::App* campaign = app.add_subcommand("campaign", "Run a campaign (conditions x repeats) over threads, and MPI ranks under mpirun");
+  campaign->add_option("campaign", campaign_file, "Campaign file (YAML), e.g. assets/campaigns/paper.yaml")->required();
+  campaign->add_option("--out", out_dir, "Output directory (campaign.json, campaign.csv, plots/, runs/)")->required();
+  campaign->add_option("--repeats", repeats, "Repeats per condition (replaces the file's)");
+  campaign->add_option("--threads", threads, "Threads (runs in parallel, one thread each)");
+  campaign->add_flag("--quiet", quiet, "No progress output");
+
   CLI11_PARSE(app, argc, argv);
+  crushlab::cli::Mpi mpi(&argc, &argv);
 
   try {
     if (run->parsed()) {
@@ -87,6 +98,37 @@ int main(int argc, char** argv) {
                    res.summary["time"]["steps"].get<long>(), res.summary["time"]["step_s"].get<double>(),
                    s.spheres.size(), perf["particle_steps_per_s"].get<double>(), perf["threads"].get<int>(), out_dir.c_str());
       return res.complete ? 0 : 130;
+    }
+    if (campaign->parsed()) {
+      const auto c = crushlab::sim::load_campaign(campaign_file, repeats);
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      crushlab::sim::CampaignOptions opt;
+      opt.out_dir = out_dir;
+      opt.threads = threads_or_default(threads);
+      opt.mpi_rank = mpi.rank();
+      opt.mpi_size = mpi.size();
+      if (mpi.size() > 1) opt.gather = [&](const auto& local) { return mpi.gather(local); };
+      const bool show = !quiet && mpi.rank() == 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      opt.progress = [&](int done, int total) {
+        if (show)
+          std::fprintf(stderr, "%scampaign: %d of %d runs on this rank, %.1f s%s", ::isatty(STDERR_FILENO) ? "\r" : "", done,
+                       total, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                       ::isatty(STDERR_FILENO) ? "  " : "\n");
+        return !g_stop;
+      };
+      const auto res = crushlab::sim::run_campaign(c, opt);
+      if (mpi.rank() == 0) {
+        std::fprintf(stderr, "%scrushlab: campaign %s: %zu runs in %.1f s on %d thread(s) x %d rank(s); wrote %s/campaign.json%s\n",
+                     show && ::isatty(STDERR_FILENO) ? "\n" : "", res["status"].get<std::string>().c_str(), res["runs"].size(),
+                     res["performance"]["wall_s"].get<double>(), opt.threads, mpi.size(), out_dir.c_str(),
+                     res.contains("comparison") ? (", paper_comparison.md: " + std::to_string(res["comparison"]["met"].get<int>()) +
+                                                   " of " + std::to_string(res["comparison"]["checks"].get<size_t>()) + " checks met").c_str()
+                                                : "");
+        return res["status"] == "complete" ? 0 : 130;
+      }
+      return 0;
     }
   } catch (const crushlab::InputError& e) {
     std::fprintf(stderr, "crushlab: error: %s\n", e.what());

@@ -5,6 +5,7 @@ add_library(crushlab_sim
   src/hertz_mindlin.cpp
   src/cohesive_particle.cpp
   src/fragments.cpp
+  src/campaign.cpp
   src/mesh.cpp
   src/neighbor_list.cpp
   src/simulation.cpp

@@ -52,11 +52,10 @@ void pack(const CohesiveParticleSpec& spec, Rng& rng, CohesiveParticle& out) {
   }
   std::vector<double> vx(n, 0.0), vy(n, 0.0), vz(n, 0.0), fx(n), fy(n), fz(n), sum_ov(n);
   const double skin = 0.5 * rmin;
-  PairBuilder builder;
   PairTopology pairs;
   std::vector<double> rx, ry, rz;
   auto rebuild = [&] {
-    builder.build(x.data(), y.data(), z.data(), rad.data(), n, skin, pairs);
+    build_pairs(x.data(), y.data(), z.data(), rad.data(), n, skin, 1, pairs);
     rx = x; ry = y; rz = z;
   };
   rebuild();

@@ -132,11 +132,7 @@ void PairBuilder::build(const double* x, const double* y, const double* z, const
 void build_pairs(const double* x, const double* y, const double* z, const double* r, int n, double skin,
                  int threads, PairTopology& out) {
   PairBuilder b;
-  if (omp_in_parallel() || threads <= 1) {
-    b.build(x, y, z, r, n, skin, out);
-    return;
-  }
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(std::max(1, threads))  // a region of our own, nested or not
   b.build(x, y, z, r, n, skin, out);
 }
 

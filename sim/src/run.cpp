@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 
 #include "crushlab/sim/fragments.hpp"
@@ -121,7 +122,8 @@ void write_fragment_outputs(const Scenario& s, const Simulation& sim, const std:
 
 }  // namespace
 
-nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const TimeStepReport& ts, const Energies& e0) {
+nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const TimeStepReport& ts, const Energies& e0,
+                            bool with_bodies) {
   nlohmann::json j;
   j["schema"] = 1;
   j["crushlab_version"] = CRUSHLAB_VERSION;
@@ -144,7 +146,7 @@ nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const Time
   j["energies"] = {{"initial", energies_json(e0)}, {"final", energies_json(sim.energies())}};
   const State& st = sim.state();
   nlohmann::json bodies = nlohmann::json::array();
-  if (st.size() <= 5000) {
+  if (with_bodies && st.size() <= 5000) {
     for (size_t o = 0; o < st.size(); ++o) {
       const size_t i = static_cast<size_t>(sim.slot_of(static_cast<int>(o)));
       bodies.push_back({{"id", o},
@@ -157,7 +159,7 @@ nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const Time
     }
   }
   j["bodies"] = bodies;
-  j["bodies_note"] = st.size() <= 5000 ? "all bodies" : "more than 5000 bodies: see final_state.csv";
+  j["bodies_note"] = !with_bodies ? "not written (campaign run)" : st.size() <= 5000 ? "all bodies" : "more than 5000 bodies: see final_state.csv";
   nlohmann::json probes = nlohmann::json::object();
   for (const auto& p : sim.probes()) {
     const ProbeSummary& m = p.summary;
@@ -211,8 +213,16 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   const double contact_time = info.present && info.speed_m_s > 0.0 ? 5.0e-5 / info.speed_m_s : 0.0;
   double last_break = 0.0;
   long broken_seen = 0;
-  for (long k = 1; k <= total; ++k) {
-    sim.step();
+  // Advance in chunks between events (energy rows, progress, settle checks): the OpenMP team of a
+  // chunk lives for all its steps.
+  auto next_multiple = [](long k, long every) { return every > 0 ? (k / every + 1) * every : std::numeric_limits<long>::max(); };
+  for (long k = 0; k < total;) {
+    const long next = std::min({total, next_multiple(k, energy_every), next_multiple(k, progress_every),
+                                next_multiple(k, settle_every)});
+    sim.run_steps(next - k);
+    k = next;
+    bool stop = false;
+    if (k % energy_every == 0 || k == total) energy_row();
     if (settle_every > 0 && k % settle_every == 0) {
       // Settled: no bond has broken for quiet_time_s since the impact (fragmentation is over).
       const long broken = sim.bonds_broken();
@@ -222,23 +232,23 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
       }
       if (sim.time_s() > contact_time + info.quiet_time_s && sim.time_s() - last_break >= info.quiet_time_s) {
         end_reason = "settled";
-        if (k % energy_every != 0) energy_row();
-        break;
+        if (k % energy_every != 0 && k != total) energy_row();
+        stop = true;
       }
     }
-    if (k % energy_every == 0 || k == total) energy_row();
-    if (opt.progress && (k % progress_every == 0 || k == total)) {
+    if (opt.progress && (k % progress_every == 0 || k == total || stop)) {
       loop_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (!opt.progress({static_cast<double>(k) / static_cast<double>(total), sim.time_s(), k})) {
+      if (!opt.progress({stop ? 1.0 : static_cast<double>(k) / static_cast<double>(total), sim.time_s(), k})) {
         complete = false;
-        break;
+        stop = true;
       }
       loop_s -= std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
+    if (stop) break;
   }
   loop_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  nlohmann::json summary = make_summary(s, sim, ts, e0);
+  nlohmann::json summary = make_summary(s, sim, ts, e0, !opt.light);
   summary["status"] = complete ? "complete" : "interrupted";
   summary["end_reason"] = complete ? end_reason : "interrupted";
   if (info.present) write_fragment_outputs(s, sim, opt.out_dir, summary);
@@ -248,8 +258,10 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
                                                                   : 0.0},
                             {"threads", sim.threads()}};
   for (const auto& p : sim.probes()) write_file_atomic(opt.out_dir / ("probe_" + p.spec.name + ".csv"), probe_csv(p));
-  write_file_atomic(opt.out_dir / "energy.csv", energy);
-  write_file_atomic(opt.out_dir / "final_state.csv", final_state_csv(s, sim.state()));
+  if (!opt.light) {
+    write_file_atomic(opt.out_dir / "energy.csv", energy);
+    write_file_atomic(opt.out_dir / "final_state.csv", final_state_csv(s, sim.state()));
+  }
   write_json_atomic(opt.out_dir / "summary.json", summary);
   write_file_atomic(opt.out_dir / "run.status", complete ? "complete\n" : "interrupted\n");
   return {summary, complete};

@@ -237,8 +237,13 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
     r.b = p.other_sphere >= 0 ? slot_of_[p.other_sphere] : -1;
     probes_.push_back(r);
   }
-  rebuild();
-  compute_forces();
+  // Orphaned work-sharing inside rebuild() binds to the innermost parallel region: give it its own
+  // (a team of one), so a Simulation can be built inside a caller's parallel region (campaigns).
+#pragma omp parallel num_threads(1)
+  {
+    rebuild();
+    compute_forces();
+  }
   for (auto& p : probes_) p.prev_overlap = probe_overlap(p);
 }
 
@@ -591,10 +596,7 @@ void Simulation::run_steps(long n) {
   // Small systems run on one thread: the result is the same, the barriers are not worth it.
   const int team = st_.size() > static_cast<size_t>(kSerialBelow) ? threads_ : 1;
   thread_max_.assign(static_cast<size_t>(team) * kPad, 0.0);
-  if (team == 1) {
-    for (long k = 0; k < n; ++k) step_in_team();
-    return;
-  }
+  // Always a region of our own (also for one thread): orphaned work-sharing must not bind to a caller's team.
 #pragma omp parallel num_threads(team)
   for (long k = 0; k < n; ++k) step_in_team();
 }

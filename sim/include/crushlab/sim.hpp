@@ -1,5 +1,6 @@
 #pragma once
 // crushlab::sim — the DEM core. One public header for the module.
+#include "crushlab/sim/campaign.hpp"
 #include "crushlab/sim/cohesive_particle.hpp"
 #include "crushlab/sim/error.hpp"
 #include "crushlab/sim/fragments.hpp"

@@ -20,8 +20,8 @@ struct PairTopology {
 };
 
 // Builds all pairs whose gap is below `skin` (|x_i - x_j| < r_i + r_j + skin).
-// build() is called by every thread of an OpenMP team (orphaned work-sharing), or outside any
-// parallel region; thread t scans the t-th contiguous block of particles and the blocks are joined
+// build() is called by every thread of an OpenMP team (orphaned work-sharing): always from inside a
+// parallel region of the caller's own (a team of one is fine); thread t scans the t-th contiguous block of particles and the blocks are joined
 // in order, so the list does not depend on the number of threads.
 class PairBuilder {
  public:
@@ -39,7 +39,7 @@ class PairBuilder {
   int coord(double v, int a) const;
 };
 
-// Convenience wrapper (serial, or parallel with `threads` when called outside a parallel region).
+// Convenience wrapper: opens its own parallel region of `threads` (nested inside a caller's region it runs on one).
 void build_pairs(const double* x, const double* y, const double* z, const double* r, int n, double skin,
                  int threads, PairTopology& out);
 

@@ -26,6 +26,7 @@ struct RunProgress {
 struct RunOptions {
   std::filesystem::path out_dir;
   int threads = 1;
+  bool light = false;  // campaigns: skip final_state.csv and energy.csv
   // Called at least 200 times over the run and every 2,000 steps; return false to stop (the run is
   // then marked interrupted, and its partial results are written).
   std::function<bool(const RunProgress&)> progress;
@@ -39,6 +40,7 @@ struct RunResult {
 RunResult run_scenario(const Scenario& s, const RunOptions& opt);
 
 // The summary.json body for a simulation (used by run_scenario and tests).
-nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const TimeStepReport& ts, const Energies& e0);
+nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const TimeStepReport& ts, const Energies& e0,
+                            bool with_bodies = true);
 
 }  // namespace crushlab::sim

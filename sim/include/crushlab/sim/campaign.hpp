@@ -1,0 +1,56 @@
+#pragma once
+// Campaigns: many runs of one scenario under named conditions (overrides), each repeated with
+// recorded seeds. Runs spread over threads (one thread each) and, built with MPI, over ranks; rank 0
+// gathers the results, which are identical to a run without MPI (every run is deterministic).
+// Writes campaign.json, campaign.csv, PNG plots (gnuplot) and, with measured observations,
+// paper_comparison.json and paper_comparison.md.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace crushlab::sim {
+
+struct CampaignCondition {
+  std::string name;
+  std::vector<std::string> overrides;  // dotted.key=value
+};
+
+struct CampaignPlot {
+  std::string name;                    // file stem of the PNG
+  std::string x;                       // "impact_speed_m_s" or "diameter_m"
+  std::vector<std::string> conditions;
+};
+
+struct Campaign {
+  std::string source_file, name;
+  std::filesystem::path scenario, measured;  // measured may be empty
+  int repeats = 10;
+  std::uint64_t seed_base = 1000;
+  std::vector<CampaignCondition> conditions;
+  std::vector<CampaignPlot> plots;
+};
+
+Campaign load_campaign(const std::filesystem::path& file, std::optional<int> repeats = std::nullopt);
+
+struct CampaignOptions {
+  std::filesystem::path out_dir;
+  int threads = 1;
+  int mpi_rank = 0, mpi_size = 1;      // set by the caller when running under MPI
+  std::function<bool(int done, int total)> progress;  // return false to stop
+  // Exchanges run results between ranks: given this rank's (index, json) results, returns all of
+  // them on rank 0 (MPI gather); null without MPI.
+  std::function<std::vector<std::pair<int, std::string>>(const std::vector<std::pair<int, std::string>>&)> gather;
+};
+
+// Runs the campaign; on rank 0 writes the outputs and returns campaign.json's content.
+nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt);
+
+// Compares campaign results with measured observations (assets/measured/*.yaml); also used by loop/.
+nlohmann::json compare_with_measured(const nlohmann::json& campaign, const std::filesystem::path& measured_file);
+
+}  // namespace crushlab::sim
