@@ -12,6 +12,8 @@ PKGS=(
   libassimp-dev                      # triangle meshes (OBJ, STL, PLY, glTF)
   libgtest-dev libgmock-dev          # tests
   libbenchmark-dev                   # benchmarks
+  libopenmpi-dev openmpi-bin         # campaigns across ranks (mpirun)
+  gnuplot-nox                        # PNG plots of campaigns
 )
 missing=()
 for p in "${PKGS[@]}"; do

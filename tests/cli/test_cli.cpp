@@ -151,3 +151,63 @@ TEST(Cli_Run, InterruptLeavesMarkedPartialResult) {
   EXPECT_LT(j["time"]["end_time_s"].get<double>(), 1.0);
   for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }
+
+namespace {
+nlohmann::json without_timing(nlohmann::json j) {
+  j.erase("performance");
+  j.erase("plots");
+  for (auto& r : j["runs"]) r.erase("wall_s");
+  return j;
+}
+}  // namespace
+
+TEST(Cli_Run, ImpactWritesFragmentsAndPsd) {
+  const auto out = fresh_dir("impact");
+  const auto r = crushlab("run " + asset("scenarios/impact.yaml") + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  for (const char* key : {"crushing_ratio", "sand_ratio", "pieces", "mass_initial_kg", "mass_fragments_kg", "bonds_broken"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["psd"]["sieve_mm"].size(), 13u);
+  EXPECT_EQ(j["psd"]["retained_mass_fraction"].size(), 13u);
+  EXPECT_NEAR(j["mass_fragments_kg"].get<double>(), j["mass_initial_kg"].get<double>(), 1e-9 * j["mass_initial_kg"].get<double>());
+  EXPECT_EQ(j["end_reason"], "settled");
+  for (const char* f : {"fragments.csv", "psd.csv", "bonds_broken.csv"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+TEST(Cli_Campaign, PaperCampaignWithPlotsAndComparison) {
+  const auto out = fresh_dir("campaign");
+  const auto r = crushlab("campaign " + asset("campaigns/paper.yaml") + " --out " + out.string() + " --repeats 1 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(out / "campaign.json"));
+  EXPECT_EQ(j["status"], "complete");
+  EXPECT_EQ(j["conditions"].size(), 8u);
+  EXPECT_EQ(j["runs"].size(), 8u);
+  for (const char* f : {"campaign.csv", "paper_comparison.json", "paper_comparison.md", "plots/psd.png",
+                        "plots/ratios_velocity.png", "plots/ratios_size.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto cmp = nlohmann::json::parse(std::ifstream(out / "paper_comparison.json"));
+  ASSERT_GE(cmp["checks"].size(), 10u);
+  for (const auto& c : cmp["checks"])
+    for (const char* k : {"name", "expected", "simulated", "met"}) EXPECT_TRUE(c.contains(k)) << k;
+  // Under mpirun with 2 ranks the results are the same.
+  const auto out2 = fresh_dir("campaign_mpi");
+  const auto m = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " +
+                       std::string(CRUSHLAB_BIN) + " campaign " + asset("campaigns/paper.yaml") + " --out " + out2.string() +
+                       " --repeats 1 --threads 1 --quiet");
+  ASSERT_EQ(m.code, 0) << m.output;
+  const auto j2 = nlohmann::json::parse(std::ifstream(out2 / "campaign.json"));
+  EXPECT_EQ(j2["performance"]["mpi_ranks"], 2);
+  EXPECT_EQ(without_timing(j), without_timing(j2));
+}
+
+TEST(Cli_Campaign, BadCampaignIsRefused) {
+  const auto dir = fresh_dir("badcampaign");
+  fs::create_directories(dir);
+  { std::ofstream(dir / "c.yaml") << "schema: 1\nscenario: " << asset("scenarios/impact.yaml")
+                                   << "\nconditions:\n  - {name: a, set: {impact.sped_m_s: 3}}\n"; }
+  const auto r = crushlab("campaign " + (dir / "c.yaml").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("impact.sped_m_s"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
