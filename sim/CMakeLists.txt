@@ -6,6 +6,7 @@ add_library(crushlab_sim
   src/cohesive_particle.cpp
   src/fragments.cpp
   src/campaign.cpp
+  src/vtk.cpp
   src/mesh.cpp
   src/neighbor_list.cpp
   src/simulation.cpp

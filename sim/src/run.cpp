@@ -9,6 +9,7 @@
 
 #include "crushlab/sim/fragments.hpp"
 #include "crushlab/sim/io.hpp"
+#include "crushlab/sim/vtk.hpp"
 
 namespace crushlab::sim {
 
@@ -57,6 +58,27 @@ std::string csv_row(std::initializer_list<double> v) {
   }
   out.push_back('\n');
   return out;
+}
+
+// The built cohesive particle (relative to its centre at t = 0): its spheres and bonds.
+void write_particle(const Scenario& s, const std::filesystem::path& dir) {
+  const CohesiveParticleInfo& info = s.particle;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i = 0; i < info.sphere_count; ++i) c += s.spheres[info.first_sphere + i].position_m / info.sphere_count;
+  std::string sp = "sphere,x_m,y_m,z_m,radius_m,part,type\n";
+  for (int i = 0; i < info.sphere_count; ++i) {
+    const SphereSpec& q = s.spheres[info.first_sphere + i];
+    const Eigen::Vector3d p = q.position_m - c;
+    sp += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{},{}\n", info.first_sphere + i, p.x(), p.y(), p.z(), q.radius_m, q.part, q.type);
+  }
+  write_file_atomic(dir / "particle_spheres.csv", sp);
+  std::string bd = "bond,sphere_a,sphere_b,class,crack\n";
+  for (int b = 0; b < info.bond_count; ++b) {
+    const BondSpec& q = s.bonds[info.first_bond + b];
+    bd += fmt::format("{},{},{},{},{}\n", info.first_bond + b, q.a, q.b, s.bond_classes[q.bond_class].name,
+                      s.spheres[q.a].part != s.spheres[q.b].part ? 1 : 0);
+  }
+  write_file_atomic(dir / "particle_bonds.csv", bd);
 }
 
 // Fragments, sieve analysis and broken bonds of the cohesive particle.
@@ -191,6 +213,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   std::filesystem::create_directories(opt.out_dir);
   write_file_atomic(opt.out_dir / "run.status", "running\n");
   write_file_atomic(opt.out_dir / "scenario.yaml", s.resolved_yaml);
+  if (s.particle.present && !opt.light) write_particle(s, opt.out_dir);
 
   Simulation sim(s, ts.step_s, opt.threads);
   const Energies e0 = sim.energies();
@@ -216,12 +239,26 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   // Advance in chunks between events (energy rows, progress, settle checks): the OpenMP team of a
   // chunk lives for all its steps.
   auto next_multiple = [](long k, long every) { return every > 0 ? (k / every + 1) * every : std::numeric_limits<long>::max(); };
+  VtkSeries vtk(opt.out_dir);
+  const long vtk_every = s.output.vtk_every_s > 0.0 ? std::max(1L, std::lround(s.output.vtk_every_s / ts.step_s)) : 0;
+  std::vector<long> state_steps;  // first step at or after each requested time
+  for (double t : s.output.state_times_s) state_steps.push_back(static_cast<long>(std::ceil(t / ts.step_s - 1e-9)));
+  size_t next_state = 0;
+  if (vtk_every > 0 || (!state_steps.empty() && state_steps[0] == 0)) vtk.write(s, sim);
+  while (next_state < state_steps.size() && state_steps[next_state] == 0) ++next_state;
   for (long k = 0; k < total;) {
-    const long next = std::min({total, next_multiple(k, energy_every), next_multiple(k, progress_every),
-                                next_multiple(k, settle_every)});
+    long next = std::min({total, next_multiple(k, energy_every), next_multiple(k, progress_every),
+                          next_multiple(k, settle_every), next_multiple(k, vtk_every)});
+    if (next_state < state_steps.size()) next = std::min(next, state_steps[next_state]);
     sim.run_steps(next - k);
     k = next;
     bool stop = false;
+    bool frame = vtk_every > 0 && k % vtk_every == 0;
+    while (next_state < state_steps.size() && state_steps[next_state] <= k) {
+      frame = true;
+      ++next_state;
+    }
+    if (frame) vtk.write(s, sim);
     if (k % energy_every == 0 || k == total) energy_row();
     if (settle_every > 0 && k % settle_every == 0) {
       // Settled: no bond has broken for quiet_time_s since the impact (fragmentation is over).
@@ -251,6 +288,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   nlohmann::json summary = make_summary(s, sim, ts, e0, !opt.light);
   summary["status"] = complete ? "complete" : "interrupted";
   summary["end_reason"] = complete ? end_reason : "interrupted";
+  if (vtk.frames() > 0) summary["paraview"] = {{"file", "run.pvd"}, {"frames", vtk.frames()}};
   if (info.present) write_fragment_outputs(s, sim, opt.out_dir, summary);
   summary["performance"] = {{"wall_s", loop_s},
                             {"particle_steps_per_s", loop_s > 0.0 ? static_cast<double>(s.spheres.size()) *

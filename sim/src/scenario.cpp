@@ -240,7 +240,15 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
     c.name = kv.first.as<std::string>();
     const std::string path = "bond_classes." + c.name;
     const YAML::Node& n = kv.second;
-    r.keys(n, path, {"normal_stiffness_n_m3", "shear_stiffness_n_m3", "normal_strength_pa", "shear_strength_pa", "disc_radius_m"});
+    r.keys(n, path, {"normal_stiffness_n_m3", "shear_stiffness_n_m3", "normal_strength_pa", "shear_strength_pa", "disc_radius_m",
+                     "compression_relieves"});
+    if (n["compression_relieves"].IsDefined()) {
+      try {
+        c.compression_relieves = n["compression_relieves"].as<bool>();
+      } catch (const YAML::Exception&) {
+        r.fail(n["compression_relieves"], path + ".compression_relieves", "expected true or false");
+      }
+    }
     c.normal_stiffness_n_m3 = r.number(n, path, "normal_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
     c.shear_stiffness_n_m3 = r.number(n, path, "shear_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
     c.normal_strength_pa = r.number(n, path, "normal_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");
@@ -546,8 +554,12 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
 
   YAML::Node out = root["output"];
   if (out.IsDefined() && !out.IsNull()) {
-    r.keys(out, "output", {"energy_samples"});
+    r.keys(out, "output", {"energy_samples", "vtk_every_s", "state_times_s"});
     s.output.energy_samples = static_cast<int>(r.integer(out, "output", "energy_samples", 200, 1, 1'000'000));
+    s.output.vtk_every_s = r.number(out, "output", "vtk_every_s", 0.0, kNonNegative, ">= 0 (s); 0 = no ParaView output");
+    for (const auto& t : r.sequence(out, "output", "state_times_s"))
+      s.output.state_times_s.push_back(r.number(t, "output.state_times_s", kNonNegative, ">= 0 (s)"));
+    std::sort(s.output.state_times_s.begin(), s.output.state_times_s.end());
   }
   YAML::Emitter em;
   em << root;

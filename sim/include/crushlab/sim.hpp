@@ -16,3 +16,4 @@
 #include "crushlab/sim/scenario.hpp"
 #include "crushlab/sim/simulation.hpp"
 #include "crushlab/sim/timestep.hpp"
+#include "crushlab/sim/vtk.hpp"

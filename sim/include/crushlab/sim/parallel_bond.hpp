@@ -11,6 +11,7 @@
 // moment are turned into the new tangent plane and rotated with the pair's mean spin about the
 // normal (P&C sec. 2.2, the PFC update), their lengths kept.
 #include <array>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -25,6 +26,7 @@ struct BondClass {
   double normal_strength_pa = 0.0;     // sigma_c (Pa)
   double shear_strength_pa = 0.0;      // tau_c (Pa)
   double disc_radius_m = 0.0;          // bonded-disc radius R_B (m)
+  bool compression_relieves = true;    // eq. 9 as printed: compression lowers sigma; false: sigma = max(-F_n/A, 0) + bending
 };
 
 // Per-bond state carried from step to step (force on the first sphere, moment on the first sphere).
@@ -82,7 +84,8 @@ class ParallelBond {
     s.mn -= kt * j * wn * dt;                                       // eq. 7
     const double ft = std::sqrt(s.ft[0] * s.ft[0] + s.ft[1] * s.ft[1] + s.ft[2] * s.ft[2]);
     const double mt = std::sqrt(s.mt[0] * s.mt[0] + s.mt[1] * s.mt[1] + s.mt[2] * s.mt[2]);
-    sigma = -s.fn / a + 2.0 * mt * c.disc_radius_m / j;             // eq. 9
+    const double normal = c.compression_relieves ? -s.fn / a : std::max(-s.fn / a, 0.0);
+    sigma = normal + 2.0 * mt * c.disc_radius_m / j;                // eq. 9
     tau = ft / a + std::abs(s.mn) * c.disc_radius_m / j;
     if (sigma > c.normal_strength_pa) return BondBreakMode::TensionBending;
     if (tau > c.shear_strength_pa) return BondBreakMode::ShearTwist;

@@ -82,6 +82,8 @@ struct CohesiveParticleInfo {
 
 struct OutputSpec {
   int energy_samples = 200;          // rows of energy.csv over the run
+  double vtk_every_s = 0.0;          // ParaView frames (vtk/, run.pvd) this often; 0 = none
+  std::vector<double> state_times_s; // also a frame at the first step at or after each of these times
 };
 
 struct Scenario {
