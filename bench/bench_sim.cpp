@@ -4,6 +4,8 @@
 // Counter particle_steps_per_s = N x steps / wall time of the time loop (the peers' definition).
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+#include <fmt/format.h>
 #include <string>
 
 #include "crushlab/sim.hpp"
@@ -46,5 +48,38 @@ static void BM_BuildPairs(benchmark::State& state) {
   state.counters["pairs"] = static_cast<double>(t.size());
 }
 BENCHMARK(BM_BuildPairs)->Unit(benchmark::kMicrosecond);
+
+// The default cohesive impact (assets/scenarios/impact.yaml: 15 mm, ~1,500 bonded sub-spheres,
+// 40 m/s) from t = 0 to settled fragmentation, outputs included; the packing is timed apart.
+static void BM_CohesiveImpactToSettled(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const Scenario s = load_scenario(asset("scenarios/impact.yaml"));
+  double steps = 0.0, wall = 0.0;
+  for (auto _ : state) {
+    RunOptions ro;
+    ro.out_dir = std::filesystem::temp_directory_path() / "crushlab_bench_impact";
+    ro.threads = threads;
+    ro.light = true;
+    const RunResult r = run_scenario(s, ro);
+    steps += r.summary["time"]["steps"].get<double>();
+    wall += r.summary["performance"]["wall_s"].get<double>();
+  }
+  state.counters["particle_steps_per_s"] = static_cast<double>(s.spheres.size()) * steps / wall;
+  state.counters["steps"] = steps / static_cast<double>(state.iterations());
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_CohesiveImpactToSettled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// Building (packing + bonding) a cohesive particle of D mm at the default resolution.
+static void BM_BuildCohesiveParticle(benchmark::State& state) {
+  const std::string d = fmt::format("cohesive_particle.diameter_m={}", static_cast<double>(state.range(0)) * 1e-3);
+  for (auto _ : state) {
+    const Scenario s = load_scenario(asset("scenarios/impact.yaml"), {d});
+    benchmark::DoNotOptimize(s.spheres.data());
+    state.counters["sub_spheres"] = s.particle.sphere_count;
+    state.counters["solid_fraction"] = s.particle.solid_fraction;
+  }
+}
+BENCHMARK(BM_BuildCohesiveParticle)->Arg(10)->Arg(15)->Arg(22)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

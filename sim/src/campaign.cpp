@@ -278,6 +278,15 @@ nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
   std::vector<int> mine;
   for (int i = 0; i < static_cast<int>(jobs.size()); ++i)
     if (i % opt.mpi_size == opt.mpi_rank) mine.push_back(i);
+  // Longest runs first (cost ~ sub-spheres ~ D^3), so the threads finish together; results are
+  // stored by job index, so the order does not change them.
+  std::vector<double> cost(jobs.size(), 1.0);
+  for (size_t k = 0; k < c.conditions.size(); ++k)
+    for (const auto& o : c.conditions[k].overrides)
+      if (o.rfind("cohesive_particle.diameter_m=", 0) == 0)
+        for (size_t q = 0; q < jobs.size(); ++q)
+          if (jobs[q].condition == static_cast<int>(k)) cost[q] = std::pow(std::stod(o.substr(o.find('=') + 1)), 3);
+  std::stable_sort(mine.begin(), mine.end(), [&](int a, int b) { return cost[a] > cost[b]; });
   std::vector<std::string> results(jobs.size());
   std::atomic<int> done{0};
   std::atomic<bool> stop{false};

@@ -131,7 +131,10 @@ std::vector<BondBreak> Simulation::bond_breaks() const {
 
 void Simulation::bond_forces() {
   const int nb = static_cast<int>(bi_.size());
-  if (nb == 0) return;
+  if (nb == 0) {
+#pragma omp barrier
+    return;
+  }
   const double* x = st_.x.data(); const double* y = st_.y.data(); const double* z = st_.z.data();
   const double* vx = st_.vx.data(); const double* vy = st_.vy.data(); const double* vz = st_.vz.data();
   const double* wx = st_.wx.data(); const double* wy = st_.wy.data(); const double* wz = st_.wz.data();
@@ -277,7 +280,7 @@ void Simulation::rebuild() {
     std::swap(hx_, nhx_); std::swap(hy_, nhy_); std::swap(hz_, nhz_);
     std::swap(pactive_, nact_);
     const size_t np = pairs_.size();
-    for (auto* v : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &poverlap_, &pfn_})
+    for (auto* v : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &poverlap_, &pfn_, &proll_})
       v->resize(np);
     cand_wall_blocks_.resize(static_cast<size_t>(omp_get_num_threads()));
     cand_tri_blocks_.resize(static_cast<size_t>(omp_get_num_threads()));
@@ -339,7 +342,7 @@ void Simulation::pair_forces() {
   const double* r = st_.radius.data(); const double* m = st_.mass.data(); const double* im = st_.inv_mass.data();
   const int* mat = st_.material.data();
   const int* fi = pairs_.first.data(); const int* se = pairs_.second.data();
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait  // the bond loop's barrier (or the one below) closes it
   for (int k = 0; k < np; ++k) {
     const int i = fi[k], j = se[k];
     const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
@@ -376,6 +379,7 @@ void Simulation::pair_forces() {
     pt_x_[k] = nxf[0]; pt_y_[k] = nxf[1]; pt_z_[k] = nxf[2];
     poverlap_[k] = ov;
     pfn_[k] = res.fn;
+    proll_[k] = RollingFrictionCDT::magnitude(c.mu_r, res.fn, 1.0);
     pactive_[k] = 1;
   }
 }
@@ -501,7 +505,6 @@ void Simulation::particle_forces(bool then_kick) {
   for (int i = 0; i < n; ++i) {
     double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, M = 0.0;
     const double ri = st_.radius[i];
-    const HertzMindlinCoefficients* crow = &coeffs_[static_cast<size_t>(st_.material[i] * nmat_)];
     for (int q = pairs_.inc_offsets[i]; q < pairs_.inc_offsets[i + 1]; ++q) {
       const int e = pairs_.inc[q], k = e >> 1;
       if (!pactive_[k]) continue;
@@ -509,8 +512,7 @@ void Simulation::particle_forces(bool then_kick) {
       F[0] += sign * pf_x_[k]; F[1] += sign * pf_y_[k]; F[2] += sign * pf_z_[k];
       const double arm = ri - 0.5 * poverlap_[k];
       T[0] += arm * pt_x_[k]; T[1] += arm * pt_y_[k]; T[2] += arm * pt_z_[k];
-      const int other = (e & 1) == 0 ? pairs_.second[k] : pairs_.first[k];
-      M += RollingFrictionCDT::magnitude(crow[st_.material[other]].mu_r, pfn_[k], arm);
+      M += proll_[k] * arm;  // RollingFrictionCDT: mu_r F_n per unit arm, from pair_forces
     }
     for (int q = binc_offsets_[i]; q < binc_offsets_[i + 1]; ++q) {
       const int e = binc_[q], k = e >> 1;

@@ -149,6 +149,7 @@ class Simulation {
   std::vector<double> pf_x_, pf_y_, pf_z_;           // force on first (N)
   std::vector<double> pt_x_, pt_y_, pt_z_;           // n x F_t (torque per unit arm)
   std::vector<double> poverlap_, pfn_;               // overlap (m), total normal force (N)
+  std::vector<double> proll_;                        // rolling torque per unit arm, mu_r max(F_n, 0) (N)
   std::vector<std::uint8_t> pactive_;
 
   // Wall contacts: kMaxWallContacts slots per particle, current and previous (for history).
