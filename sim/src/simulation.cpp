@@ -86,7 +86,8 @@ void Simulation::init_bonds_and_loads() {
   }
   bintact_.assign(nb, 1);
   bstate_.assign(nb, ParallelBondState{});
-  for (auto* v : {&bf_x_, &bf_y_, &bf_z_, &bt_x_, &bt_y_, &bt_z_, &bm_x_, &bm_y_, &bm_z_, &bov_, &bbreak_t_, &bbreak_x_,
+  bout_.assign(nb, BondOut{});
+  for (auto* v : {&bbreak_t_, &bbreak_x_,
                   &bbreak_y_, &bbreak_z_, &bbreak_sigma_, &bbreak_tau_})
     v->assign(nb, 0.0);
   bbreak_mode_.assign(nb, 0);
@@ -166,16 +167,15 @@ void Simulation::bond_forces() {
       bbreak_tau_[k] = tau;
       continue;
     }
-    bf_x_[k] = -st.fn * n[0] + st.ft[0];
-    bf_y_[k] = -st.fn * n[1] + st.ft[1];
-    bf_z_[k] = -st.fn * n[2] + st.ft[2];
-    bt_x_[k] = n[1] * st.ft[2] - n[2] * st.ft[1];
-    bt_y_[k] = n[2] * st.ft[0] - n[0] * st.ft[2];
-    bt_z_[k] = n[0] * st.ft[1] - n[1] * st.ft[0];
-    bm_x_[k] = st.mn * n[0] + st.mt[0];
-    bm_y_[k] = st.mn * n[1] + st.mt[1];
-    bm_z_[k] = st.mn * n[2] + st.mt[2];
-    bov_[k] = ov;
+    BondOut& o = bout_[k];  // one record per bond: the gather reads it as one block
+    for (int a = 0; a < 3; ++a) {
+      o.f[a] = -st.fn * n[a] + st.ft[a];
+      o.m[a] = st.mn * n[a] + st.mt[a];
+    }
+    o.t[0] = n[1] * st.ft[2] - n[2] * st.ft[1];
+    o.t[1] = n[2] * st.ft[0] - n[0] * st.ft[2];
+    o.t[2] = n[0] * st.ft[1] - n[1] * st.ft[0];
+    o.overlap = ov;
   }
 }
 
@@ -280,8 +280,7 @@ void Simulation::rebuild() {
     std::swap(hx_, nhx_); std::swap(hy_, nhy_); std::swap(hz_, nhz_);
     std::swap(pactive_, nact_);
     const size_t np = pairs_.size();
-    for (auto* v : {&pf_x_, &pf_y_, &pf_z_, &pt_x_, &pt_y_, &pt_z_, &poverlap_, &pfn_, &proll_})
-      v->resize(np);
+    pout_.resize(np);
     cand_wall_blocks_.resize(static_cast<size_t>(omp_get_num_threads()));
     cand_tri_blocks_.resize(static_cast<size_t>(omp_get_num_threads()));
     cand_count_.assign(n, 0);
@@ -370,16 +369,15 @@ void Simulation::pair_forces() {
     HertzMindlinResult res;
     HertzMindlin::evaluate(c, r_eff, m_eff, ov, n, u, dt_, h, res);
     hx_[k] = h[0]; hy_[k] = h[1]; hz_[k] = h[2];
-    pf_x_[k] = -res.fn * n[0] + res.ft[0];
-    pf_y_[k] = -res.fn * n[1] + res.ft[1];
-    pf_z_[k] = -res.fn * n[2] + res.ft[2];
+    PairOut& o = pout_[k];  // one 64-byte record per pair: the gather reads one cache line
+    for (int a = 0; a < 3; ++a) o.f[a] = -res.fn * n[a] + res.ft[a];
     double nxf[3];
     cross(n, res.ft.data(), nxf);
     // Torques: arm_i n x F_t on i, arm_j n x F_t on j (arms from the overlap in the gather).
-    pt_x_[k] = nxf[0]; pt_y_[k] = nxf[1]; pt_z_[k] = nxf[2];
-    poverlap_[k] = ov;
-    pfn_[k] = res.fn;
-    proll_[k] = RollingFrictionCDT::magnitude(c.mu_r, res.fn, 1.0);
+    o.t[0] = nxf[0]; o.t[1] = nxf[1]; o.t[2] = nxf[2];
+    o.overlap = ov;
+    o.fn = res.fn;
+    o.roll = RollingFrictionCDT::magnitude(c.mu_r, res.fn, 1.0);
     pactive_[k] = 1;
   }
 }
@@ -509,20 +507,22 @@ void Simulation::particle_forces(bool then_kick) {
       const int e = pairs_.inc[q], k = e >> 1;
       if (!pactive_[k]) continue;
       const double sign = (e & 1) == 0 ? 1.0 : -1.0;  // force on first, reaction on second
-      F[0] += sign * pf_x_[k]; F[1] += sign * pf_y_[k]; F[2] += sign * pf_z_[k];
-      const double arm = ri - 0.5 * poverlap_[k];
-      T[0] += arm * pt_x_[k]; T[1] += arm * pt_y_[k]; T[2] += arm * pt_z_[k];
-      M += proll_[k] * arm;  // RollingFrictionCDT: mu_r F_n per unit arm, from pair_forces
+      const PairOut& o = pout_[k];
+      F[0] += sign * o.f[0]; F[1] += sign * o.f[1]; F[2] += sign * o.f[2];
+      const double arm = ri - 0.5 * o.overlap;
+      T[0] += arm * o.t[0]; T[1] += arm * o.t[1]; T[2] += arm * o.t[2];
+      M += o.roll * arm;  // RollingFrictionCDT: mu_r F_n per unit arm, from pair_forces
     }
     for (int q = binc_offsets_[i]; q < binc_offsets_[i + 1]; ++q) {
       const int e = binc_[q], k = e >> 1;
       if (!bintact_[k]) continue;
       const double sign = (e & 1) == 0 ? 1.0 : -1.0;
-      F[0] += sign * bf_x_[k]; F[1] += sign * bf_y_[k]; F[2] += sign * bf_z_[k];
-      const double arm = ri - 0.5 * bov_[k];
-      T[0] += arm * bt_x_[k] + sign * bm_x_[k];
-      T[1] += arm * bt_y_[k] + sign * bm_y_[k];
-      T[2] += arm * bt_z_[k] + sign * bm_z_[k];
+      const BondOut& o = bout_[k];
+      F[0] += sign * o.f[0]; F[1] += sign * o.f[1]; F[2] += sign * o.f[2];
+      const double arm = ri - 0.5 * o.overlap;
+      T[0] += arm * o.t[0] + sign * o.m[0];
+      T[1] += arm * o.t[1] + sign * o.m[1];
+      T[2] += arm * o.t[2] + sign * o.m[2];
     }
     if (has_external_) {
       const double ramp = ext_ramp_[i] > 0.0 ? std::min(t_ / ext_ramp_[i], 1.0) : 1.0;
@@ -621,7 +621,7 @@ Energies Simulation::energies() const {
   for (size_t k = 0; k < pairs_.size(); ++k) {
     if (!pactive_[k]) continue;
     const int i = pairs_.first[k], j = pairs_.second[k];
-    const double r_eff = st_.radius[i] * st_.radius[j] / (st_.radius[i] + st_.radius[j]), d = poverlap_[k];
+    const double r_eff = st_.radius[i] * st_.radius[j] / (st_.radius[i] + st_.radius[j]), d = pout_[k].overlap;
     e.elastic_normal_j += 8.0 / 15.0 * coeff(st_.material[i], st_.material[j]).e_star_pa * std::sqrt(r_eff) * d * d * std::sqrt(d);
   }
   return e;
@@ -666,9 +666,10 @@ void Simulation::update_probes() {
       const int k = pairs_.find(a, b);
       contact = k >= 0 && pactive_[k];
       if (contact) {
-        smp.overlap_m = poverlap_[k];
-        smp.normal_force_n = pfn_[k];
-        smp.tangential_force_n = std::sqrt(pt_x_[k] * pt_x_[k] + pt_y_[k] * pt_y_[k] + pt_z_[k] * pt_z_[k]);  // |n x F_t|
+        const PairOut& o = pout_[k];
+        smp.overlap_m = o.overlap;
+        smp.normal_force_n = o.fn;
+        smp.tangential_force_n = std::sqrt(o.t[0] * o.t[0] + o.t[1] * o.t[1] + o.t[2] * o.t[2]);  // |n x F_t|
         smp.contact_points = 1;
         const double dx = st_.x[a] - st_.x[b], dy = st_.y[a] - st_.y[b], dz = st_.z[a] - st_.z[b];
         const double d = std::sqrt(dx * dx + dy * dy + dz * dz);

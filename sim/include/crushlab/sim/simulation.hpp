@@ -146,10 +146,15 @@ class Simulation {
   std::vector<double> thread_max_;                   // per-thread max displacement^2 (padded)
   bool has_mesh_ = false;
   std::vector<double> hx_, hy_, hz_;                 // tangential displacement history
-  std::vector<double> pf_x_, pf_y_, pf_z_;           // force on first (N)
-  std::vector<double> pt_x_, pt_y_, pt_z_;           // n x F_t (torque per unit arm)
-  std::vector<double> poverlap_, pfn_;               // overlap (m), total normal force (N)
-  std::vector<double> proll_;                        // rolling torque per unit arm, mu_r max(F_n, 0) (N)
+  // Per-pair results of a step, one record each (written by the pair loop, read whole by the gather).
+  struct PairOut {
+    double f[3];     // force on first (N)
+    double t[3];     // n x F_t: torque per unit arm (N)
+    double overlap;  // m
+    double roll;     // rolling torque per unit arm, mu_r max(F_n, 0) (N)
+    double fn;       // total normal force (N), for probes
+  };
+  std::vector<PairOut> pout_;
   std::vector<std::uint8_t> pactive_;
 
   // Wall contacts: kMaxWallContacts slots per particle, current and previous (for history).
@@ -170,7 +175,13 @@ class Simulation {
   std::vector<std::uint8_t> bintact_;
   std::vector<ParallelBondState> bstate_;
   std::vector<double> barea_, bpolar_;                 // per class
-  std::vector<double> bf_x_, bf_y_, bf_z_, bt_x_, bt_y_, bt_z_, bm_x_, bm_y_, bm_z_, bov_;
+  struct BondOut {
+    double f[3];     // force on first (N)
+    double t[3];     // n x F_t (N)
+    double m[3];     // moment on first (N m)
+    double overlap;  // m (negative across a gap)
+  };
+  std::vector<BondOut> bout_;
   std::vector<double> bbreak_t_, bbreak_x_, bbreak_y_, bbreak_z_, bbreak_sigma_, bbreak_tau_;
   std::vector<int> bbreak_mode_;
   std::vector<int> binc_offsets_, binc_;
