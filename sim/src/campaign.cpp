@@ -264,7 +264,7 @@ Campaign load_campaign(const std::filesystem::path& file, std::optional<int> rep
     c.plots.push_back(p);
   }
   // Every condition's overrides must make a valid scenario: check now, before any run.
-  for (const auto& cc : c.conditions) load_scenario(c.scenario, cc.overrides);
+  for (const auto& cc : c.conditions) load_scenario(c.scenario, cc.overrides, std::nullopt, false);
   return c;
 }
 

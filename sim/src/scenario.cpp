@@ -331,7 +331,7 @@ std::vector<int> class_list(const Reader& r, const Scenario& s, const YAML::Node
 }
 
 // The cohesive particle and where it is shot from.
-void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s) {
+void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s, bool build) {
   YAML::Node n = root["cohesive_particle"];
   if (!n.IsDefined() || n.IsNull()) return;
   const std::string path = "cohesive_particle";
@@ -380,6 +380,7 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
     info.settle_check_s = r.number(st, "settle", "check_every_s", 2.0e-5, kPositive, "> 0 (s)");
   }
 
+  if (!build) return;  // validation only (campaigns check every condition before running any)
   const CohesiveParticle p = build_cohesive_particle(sp, s.bond_classes, s.seed);
   // Sub-sphere material: the bulk one with its density scaled so the particle's mass is the solid
   // sphere's; it interacts like the bulk material (same pair properties).
@@ -505,7 +506,7 @@ void check_pairs_complete(const Reader& r, const YAML::Node& root, const Scenari
 }
 
 Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::path& base,
-               const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) {
+               const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed, bool build) {
   std::set<std::string> overridden;
   for (const auto& o : overrides) overridden.insert(apply_override(root, o));
   const Reader r(name, overridden);
@@ -546,8 +547,8 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   read_clouds(r, root, s);
   read_bond_classes(r, root, s);
   read_bonds(r, root, s);
-  read_cohesive_particle(r, root, s);
-  if (s.spheres.empty()) r.fail(root, "spheres", "expected at least one sphere (spheres, sphere_files, clouds or cohesive_particle)");
+  read_cohesive_particle(r, root, s, build);
+  if (s.spheres.empty() && !(s.particle.present && !build)) r.fail(root, "spheres", "expected at least one sphere (spheres, sphere_files, clouds or cohesive_particle)");
   read_walls(r, root, base, s);
   read_probes(r, root, s);
   check_pairs_complete(r, root, s);
@@ -570,7 +571,7 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
 }  // namespace
 
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides,
-                       std::optional<std::uint64_t> seed) {
+                       std::optional<std::uint64_t> seed, bool build) {
   if (!std::filesystem::is_regular_file(file)) throw InputError(file.string(), 0, "", "expected an existing scenario file");
   YAML::Node root;
   try {
@@ -578,7 +579,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
   } catch (const YAML::Exception& e) {
     throw InputError(file.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", fmt::format("expected valid YAML: {}", e.msg));
   }
-  return parse(root, file.string(), file.parent_path(), overrides, seed);
+  return parse(root, file.string(), file.parent_path(), overrides, seed, build);
 }
 
 Scenario load_scenario_text(const std::string& yaml, const std::string& name, const std::filesystem::path& base_dir,
@@ -589,7 +590,7 @@ Scenario load_scenario_text(const std::string& yaml, const std::string& name, co
   } catch (const YAML::Exception& e) {
     throw InputError(name, e.mark.is_null() ? 0 : e.mark.line + 1, "", fmt::format("expected valid YAML: {}", e.msg));
   }
-  return parse(root, name, base_dir, overrides, seed);
+  return parse(root, name, base_dir, overrides, seed, true);
 }
 
 }  // namespace crushlab::sim

@@ -111,8 +111,9 @@ struct Scenario {
 
 // Loads and validates a scenario. `overrides` are "dotted.key=value" strings (value in YAML syntax),
 // applied before validation; `seed` replaces the file's seed. Throws InputError on any problem.
+// build = false validates without building the cohesive particle (fast; its spheres are then absent).
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
-                       std::optional<std::uint64_t> seed = std::nullopt);
+                       std::optional<std::uint64_t> seed = std::nullopt, bool build = true);
 
 // The same from YAML text (tests); `name` stands for the file in messages, relative paths resolve against base_dir.
 Scenario load_scenario_text(const std::string& yaml, const std::string& name, const std::filesystem::path& base_dir,
