@@ -15,7 +15,7 @@ namespace crushlab::sim {
 namespace {
 
 constexpr int kStageIterations = 20;     // FIRE iterations per compression step at most
-constexpr double kStageGrowth = 0.002;   // radius growth per compression step
+constexpr double kStageGrowth = 0.004;   // radius growth per compression step
 constexpr int kJamPatience = 150;        // iterations at full size before the most overlapped spheres go
 constexpr double kJamRemoval = 0.002;    // share of spheres removed each time the packing jams
 
@@ -53,9 +53,11 @@ void pack(const CohesiveParticleSpec& spec, Rng& rng, CohesiveParticle& out) {
   std::vector<double> vx(n, 0.0), vy(n, 0.0), vz(n, 0.0), fx(n), fy(n), fz(n), sum_ov(n);
   const double skin = 0.5 * rmin;
   PairTopology pairs;
+  PairBuilder builder;  // kept: its grid and buffers are reused by every rebuild
   std::vector<double> rx, ry, rz;
   auto rebuild = [&] {
-    build_pairs(x.data(), y.data(), z.data(), rad.data(), n, skin, 1, pairs);
+#pragma omp parallel num_threads(1)
+    builder.build(x.data(), y.data(), z.data(), rad.data(), n, skin, pairs);
     rx = x; ry = y; rz = z;
   };
   rebuild();

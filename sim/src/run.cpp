@@ -220,11 +220,13 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   const long total = std::max(1L, static_cast<long>(std::ceil(s.time.duration_s / ts.step_s - 1e-9)));
   const long energy_every = std::max(1L, total / s.output.energy_samples);
   const long progress_every = std::clamp(total / 200, 1L, 2000L);  // also the latency of a stop request
-  std::string energy = "t_s,kinetic_translational_j,kinetic_rotational_j,elastic_normal_j,gravitational_j,total_j\n";
-  auto energy_row = [&] {
+  std::string energy =
+      "t_s,kinetic_translational_j,kinetic_rotational_j,elastic_normal_j,gravitational_j,bond_strain_j,total_j,dissipated_j\n";
+  auto energy_row = [&] {  // dissipated: what the mechanical energy lost (damping, friction, broken bonds' strain)
     const Energies e = sim.energies();
-    energy += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", sim.time_s(), e.kinetic_translational_j,
-                          e.kinetic_rotational_j, e.elastic_normal_j, e.gravitational_j, e.total());
+    energy += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", sim.time_s(), e.kinetic_translational_j,
+                          e.kinetic_rotational_j, e.elastic_normal_j, e.gravitational_j, e.bond_strain_j, e.total(),
+                          e0.total() - e.total());
   };
   energy_row();
   bool complete = true;
