@@ -1,6 +1,7 @@
 // End-to-end: the crushlab executable on small scenarios; files and exit codes checked.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -163,9 +164,29 @@ nlohmann::json without_timing(nlohmann::json j) {
 
 TEST(Cli_Run, ImpactWritesFragmentsAndPsd) {
   const auto out = fresh_dir("impact");
-  const auto r = crushlab("run " + asset("scenarios/impact.yaml") + " --out " + out.string() + " --quiet");
+  const auto r = crushlab("run " + asset("scenarios/impact.yaml") + " --out " + out.string() +
+                          " --quiet --set output.vtk_every_s=2e-4");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto j = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  // ParaView: a .pvd naming sphere and bond files per frame, each a PolyData with the documented arrays.
+  ASSERT_TRUE(j.contains("paraview"));
+  const int frames = j["paraview"]["frames"].get<int>();
+  EXPECT_GE(frames, 3);
+  std::ifstream pvd(out / "run.pvd");
+  std::stringstream pss;
+  pss << pvd.rdbuf();
+  const std::string pvd_text = pss.str();
+  EXPECT_EQ(static_cast<int>(std::count(pvd_text.begin(), pvd_text.end(), '\n')), 2 * frames + 5) << pvd_text;
+  std::ifstream vtp(out / "vtk/spheres_0001.vtp");
+  std::stringstream vss;
+  vss << vtp.rdbuf();
+  for (const char* a : {"NumberOfPoints=\"", "Name=\"fragment\"", "Name=\"part\"", "Name=\"type\"", "Name=\"radius_m\""})
+    EXPECT_NE(vss.str().find(a), std::string::npos) << a;
+  std::ifstream bvtp(out / "vtk/bonds_0001.vtp");
+  std::stringstream bss;
+  bss << bvtp.rdbuf();
+  for (const char* a : {"Name=\"bond_class\"", "Name=\"broken\"", "NumberOfLines=\""}) EXPECT_NE(bss.str().find(a), std::string::npos) << a;
+  for (const char* f : {"particle_spheres.csv", "particle_bonds.csv"}) EXPECT_TRUE(fs::exists(out / f)) << f;
   for (const char* key : {"crushing_ratio", "sand_ratio", "pieces", "mass_initial_kg", "mass_fragments_kg", "bonds_broken"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["psd"]["sieve_mm"].size(), 13u);
@@ -173,6 +194,21 @@ TEST(Cli_Run, ImpactWritesFragmentsAndPsd) {
   EXPECT_NEAR(j["mass_fragments_kg"].get<double>(), j["mass_initial_kg"].get<double>(), 1e-9 * j["mass_initial_kg"].get<double>());
   EXPECT_EQ(j["end_reason"], "settled");
   for (const char* f : {"fragments.csv", "psd.csv", "bonds_broken.csv"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+TEST(Cli_Run, ImpactSummaryIsThreadIndependent) {
+  nlohmann::json res[2];
+  for (int t = 1; t <= 2; ++t) {
+    const auto out = fresh_dir("impact_threads" + std::to_string(t));
+    const auto r = crushlab("run " + asset("scenarios/impact.yaml") + " --out " + out.string() +
+                            " --quiet --set time.duration_s=2e-4 --threads " + std::to_string(t));
+    ASSERT_EQ(r.code, 0) << r.output;
+    res[t - 1] = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+    res[t - 1].erase("performance");
+    res[t - 1]["particle"].erase("build_s");
+  }
+  EXPECT_GT(res[0]["bonds_broken"].get<int>(), 0);
+  EXPECT_EQ(res[0], res[1]);
 }
 
 TEST(Cli_Campaign, PaperCampaignWithPlotsAndComparison) {
