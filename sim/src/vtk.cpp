@@ -29,14 +29,18 @@ void VtkSeries::write(const Scenario& s, const Simulation& sim) {
     for (const Fragment& f : find_fragments(s, sim))
       for (int o : f.spheres) fragment[o] = f.id;
   auto slot = [&](size_t o) { return static_cast<size_t>(sim.slot_of(static_cast<int>(o))); };
-  std::string sp = fmt::format(
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n"
-      "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n<Points>\n",
-      n, n);
-  sp += data_array("Float64", "position_m", 3, n, [&](size_t o, int c) {
-    const size_t i = slot(o);
-    return c == 0 ? st.x[i] : c == 1 ? st.y[i] : st.z[i];
-  });
+  // Header and points of a PolyData piece with `verts` vertices and `lines` lines (the same points in both files).
+  auto piece = [&](size_t verts, size_t lines) {
+    return fmt::format(
+               "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n"
+               "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n<Points>\n",
+               n, verts, lines) +
+           data_array("Float64", "position_m", 3, n, [&](size_t o, int c) {
+             const size_t i = slot(o);
+             return c == 0 ? st.x[i] : c == 1 ? st.y[i] : st.z[i];
+           });
+  };
+  std::string sp = piece(n, 0);
   sp += "</Points>\n<PointData Scalars=\"radius_m\">\n";
   sp += data_array("Float64", "radius_m", 1, n, [&](size_t o, int) { return st.radius[slot(o)]; });
   sp += data_array("Float64", "velocity_m_s", 3, n, [&](size_t o, int c) {
@@ -57,14 +61,7 @@ void VtkSeries::write(const Scenario& s, const Simulation& sim) {
   const size_t nb = s.bonds.size();
   std::vector<int> mode(nb, 0);
   for (const BondBreak& b : sim.bond_breaks()) mode[b.bond] = static_cast<int>(b.mode);
-  std::string bp = fmt::format(
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n"
-      "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n<Points>\n",
-      n, nb);
-  bp += data_array("Float64", "position_m", 3, n, [&](size_t o, int c) {
-    const size_t i = slot(o);
-    return c == 0 ? st.x[i] : c == 1 ? st.y[i] : st.z[i];
-  });
+  std::string bp = piece(0, nb);
   bp += "</Points>\n<CellData Scalars=\"bond_class\">\n";
   bp += data_array("Int32", "bond_class", 1, nb, [&](size_t b, int) { return s.bonds[b].bond_class; });
   bp += data_array("UInt8", "broken", 1, nb, [&](size_t b, int) { return sim.bond_intact(b) ? 0 : 1; });
