@@ -14,6 +14,8 @@ PKGS=(
   libbenchmark-dev                   # benchmarks
   libopenmpi-dev openmpi-bin         # campaigns across ranks (mpirun)
   gnuplot-nox                        # PNG plots of campaigns
+  libosmesa6-dev                     # headless OpenGL (Mesa llvmpipe) for render/
+  libopencv-dev                      # images, camera files, video (render/, imaging/)
 )
 missing=()
 for p in "${PKGS[@]}"; do

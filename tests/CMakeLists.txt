@@ -31,3 +31,8 @@ target_compile_definitions(crushlab_e2e_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRU
   CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
 add_dependencies(crushlab_e2e_tests crushlab)
 gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
+
+# Renderer (OSMesa/llvmpipe; not in the sanitizer stage: Mesa's own allocations are not ours).
+add_executable(crushlab_render_tests render/test_render.cpp)
+target_link_libraries(crushlab_render_tests PRIVATE crushlab_render crushlab_warnings GTest::gtest_main)
+gtest_discover_tests(crushlab_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)

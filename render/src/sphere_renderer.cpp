@@ -1,0 +1,235 @@
+#include "crushlab/render/sphere_renderer.hpp"
+
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace crushlab::render {
+
+namespace {
+
+// Vertex shader: a quad in the plane through the sphere's centre, normal to the line of sight,
+// large enough to hold the silhouette (the tangent cone meets that plane at R d / sqrt(d^2 - R^2)).
+const char* kVertex = R"(#version 330 core
+layout(location = 0) in vec2 corner;
+layout(location = 1) in vec3 centre;
+layout(location = 2) in float radius;
+layout(location = 3) in vec3 albedo;
+layout(location = 4) in uint id;
+uniform mat4 view;
+uniform mat4 proj;
+out vec3 v_pos;
+flat out vec3 v_centre;
+flat out float v_radius;
+flat out vec3 v_albedo;
+flat out uint v_id;
+void main() {
+  vec3 c = (view * vec4(centre, 1.0)).xyz;
+  float d = length(c);
+  vec3 w = c / d;
+  vec3 helper = abs(w.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+  vec3 u = normalize(cross(w, helper));
+  vec3 v = cross(u, w);
+  float s = 1.02 * radius * d / sqrt(max(d * d - radius * radius, 1e-12));
+  v_pos = c + (corner.x * u + corner.y * v) * s;
+  v_centre = c;
+  v_radius = radius;
+  v_albedo = albedo;
+  v_id = id;
+  gl_Position = proj * vec4(v_pos, 1.0);
+}
+)";
+
+// Fragment shader: the ray through the pixel centre meets the sphere exactly; depth written from the hit.
+const char* kFragment = R"(#version 330 core
+in vec3 v_pos;
+flat in vec3 v_centre;
+flat in float v_radius;
+flat in vec3 v_albedo;
+flat in uint v_id;
+uniform mat4 proj;
+uniform vec3 lamp_view;
+uniform float intensity;
+uniform float ambient;
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out uint out_id;
+layout(location = 2) out float out_depth;
+void main() {
+  vec3 dir = normalize(v_pos);
+  float b = dot(dir, v_centre);
+  float c = dot(v_centre, v_centre) - v_radius * v_radius;
+  float disc = b * b - c;
+  if (disc < 0.0) discard;
+  float t = b - sqrt(disc);
+  vec3 hit = t * dir;
+  vec3 n = (hit - v_centre) / v_radius;
+  vec4 clip = proj * vec4(hit, 1.0);
+  gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
+  float light = ambient + intensity * max(dot(n, lamp_view), 0.0);
+  out_color = vec4(clamp(v_albedo * light, 0.0, 1.0), 1.0);
+  out_id = v_id;
+  out_depth = -hit.z;
+}
+)";
+
+GLuint compile(GLenum type, const char* src) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shader compile failed: ") + log);
+  }
+  return s;
+}
+
+}  // namespace
+
+struct SphereRenderer::Gl {
+  GLuint program = 0, vao = 0, quad = 0, inst[5] = {0, 0, 0, 0, 0};
+  GLuint fbo = 0, tex_color = 0, tex_id = 0, tex_depth = 0, rb_depth = 0;
+  int w = 0, h = 0;
+
+  void resize(int width, int height) {
+    if (width == w && height == h) return;
+    w = width;
+    h = height;
+    if (fbo) {
+      glDeleteFramebuffers(1, &fbo);
+      GLuint t[3] = {tex_color, tex_id, tex_depth};
+      glDeleteTextures(3, t);
+      glDeleteRenderbuffers(1, &rb_depth);
+    }
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    auto tex = [&](GLuint& t, GLenum internal, GLenum format, GLenum type, GLenum attach) {
+      glGenTextures(1, &t);
+      glBindTexture(GL_TEXTURE_2D, t);
+      glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), w, h, 0, format, type, nullptr);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, attach, GL_TEXTURE_2D, t, 0);
+    };
+    tex(tex_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, GL_COLOR_ATTACHMENT0);
+    tex(tex_id, GL_R16UI, GL_RED_INTEGER, GL_UNSIGNED_SHORT, GL_COLOR_ATTACHMENT1);
+    tex(tex_depth, GL_R32F, GL_RED, GL_FLOAT, GL_COLOR_ATTACHMENT2);
+    glGenRenderbuffers(1, &rb_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth);
+    const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glDrawBuffers(3, bufs);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("render: incomplete framebuffer");
+  }
+};
+
+SphereRenderer::SphereRenderer(GlContext& ctx) : ctx_(ctx), gl_(std::make_unique<Gl>()) {
+  ctx_.make_current();
+  Gl& g = *gl_;
+  const GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
+  g.program = glCreateProgram();
+  glAttachShader(g.program, vs);
+  glAttachShader(g.program, fs);
+  glLinkProgram(g.program);
+  GLint ok = 0;
+  glGetProgramiv(g.program, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("render: shader link failed");
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  glGenVertexArrays(1, &g.vao);
+  glBindVertexArray(g.vao);
+  const float corners[8] = {-1, -1, 1, -1, -1, 1, 1, 1};
+  glGenBuffers(1, &g.quad);
+  glBindBuffer(GL_ARRAY_BUFFER, g.quad);
+  glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glGenBuffers(5, g.inst);
+}
+
+SphereRenderer::~SphereRenderer() {
+  ctx_.make_current();
+  Gl& g = *gl_;
+  glDeleteBuffers(5, g.inst);
+  glDeleteBuffers(1, &g.quad);
+  glDeleteVertexArrays(1, &g.vao);
+  glDeleteProgram(g.program);
+  if (g.fbo) {
+    glDeleteFramebuffers(1, &g.fbo);
+    GLuint t[3] = {g.tex_color, g.tex_id, g.tex_depth};
+    glDeleteTextures(3, t);
+    glDeleteRenderbuffers(1, &g.rb_depth);
+  }
+}
+
+Frame SphereRenderer::render(const Camera& camera, const SphereInstances& s, const Lighting& light) {
+  ctx_.make_current();
+  Gl& g = *gl_;
+  g.resize(camera.width_px, camera.height_px);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+  glViewport(0, 0, g.w, g.h);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  const float bg[4] = {light.background.x(), light.background.y(), light.background.z(), 1.0f};
+  const GLuint zero_id[4] = {0, 0, 0, 0};
+  const float zero[4] = {0, 0, 0, 0};
+  glClearBufferfv(GL_COLOR, 0, bg);
+  glClearBufferuiv(GL_COLOR, 1, zero_id);
+  glClearBufferfv(GL_COLOR, 2, zero);
+  glClearDepth(1.0);
+  glClear(GL_DEPTH_BUFFER_BIT);
+
+  glUseProgram(g.program);
+  const Eigen::Matrix4f view = camera.gl_view(), proj = camera.gl_projection();
+  glUniformMatrix4fv(glGetUniformLocation(g.program, "view"), 1, GL_FALSE, view.data());
+  glUniformMatrix4fv(glGetUniformLocation(g.program, "proj"), 1, GL_FALSE, proj.data());
+  const Eigen::Vector3f lamp = (view.topLeftCorner<3, 3>() * light.direction_to_lamp).normalized();
+  glUniform3f(glGetUniformLocation(g.program, "lamp_view"), lamp.x(), lamp.y(), lamp.z());
+  glUniform1f(glGetUniformLocation(g.program, "intensity"), light.intensity);
+  glUniform1f(glGetUniformLocation(g.program, "ambient"), light.ambient);
+
+  const GLsizei n = static_cast<GLsizei>(s.centre_m.size());
+  glBindVertexArray(g.vao);
+  auto upload = [&](int slot, GLuint buf, const void* data, size_t bytes, int comps, GLenum type, bool integer) {
+    glBindBuffer(GL_ARRAY_BUFFER, buf);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, GL_STREAM_DRAW);
+    glEnableVertexAttribArray(slot);
+    if (integer)
+      glVertexAttribIPointer(slot, comps, type, 0, nullptr);
+    else
+      glVertexAttribPointer(slot, comps, type, GL_FALSE, 0, nullptr);
+    glVertexAttribDivisor(slot, 1);
+  };
+  upload(1, g.inst[0], s.centre_m.data(), n * sizeof(Eigen::Vector3f), 3, GL_FLOAT, false);
+  upload(2, g.inst[1], s.radius_m.data(), n * sizeof(float), 1, GL_FLOAT, false);
+  upload(3, g.inst[2], s.albedo.data(), n * sizeof(Eigen::Vector3f), 3, GL_FLOAT, false);
+  upload(4, g.inst[3], s.id.data(), n * sizeof(std::uint16_t), 1, GL_UNSIGNED_SHORT, true);
+  if (n > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, n);
+  glFinish();
+
+  Frame f;
+  cv::Mat rgba(g.h, g.w, CV_8UC4), id(g.h, g.w, CV_16UC1), depth(g.h, g.w, CV_32FC1);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, g.w, g.h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, g.w, g.h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, id.data);
+  glReadBuffer(GL_COLOR_ATTACHMENT2);
+  glReadPixels(0, 0, g.w, g.h, GL_RED, GL_FLOAT, depth.data);
+  if (glGetError() != GL_NO_ERROR) throw std::runtime_error("render: OpenGL error while reading the frame back");
+  // OpenGL rows run bottom-up.
+  cv::flip(rgba, rgba, 0);
+  cv::flip(id, f.id, 0);
+  cv::flip(depth, f.depth, 0);
+  cv::cvtColor(rgba, f.color, cv::COLOR_RGBA2BGR);
+  return f;
+}
+
+}  // namespace crushlab::render
