@@ -75,6 +75,35 @@ void main() {
 }
 )";
 
+const char* kMeshVertex = R"(#version 330 core
+layout(location = 0) in vec3 pos;
+uniform mat4 view;
+uniform mat4 proj;
+out vec3 v_pos;
+void main() {
+  v_pos = (view * vec4(pos, 1.0)).xyz;
+  gl_Position = proj * vec4(v_pos, 1.0);
+}
+)";
+
+const char* kMeshFragment = R"(#version 330 core
+in vec3 v_pos;
+uniform vec3 albedo;
+uniform vec3 lamp_view;
+uniform float intensity;
+uniform float ambient;
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out uint out_id;
+layout(location = 2) out float out_depth;
+void main() {
+  vec3 n = normalize(cross(dFdx(v_pos), dFdy(v_pos)));
+  if (dot(n, v_pos) > 0.0) n = -n;  // face the camera
+  out_color = vec4(clamp(albedo * (ambient + intensity * max(dot(n, lamp_view), 0.0)), 0.0, 1.0), 1.0);
+  out_id = 0u;
+  out_depth = -v_pos.z;
+}
+)";
+
 GLuint compile(GLenum type, const char* src) {
   const GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, nullptr);
@@ -91,8 +120,29 @@ GLuint compile(GLenum type, const char* src) {
 
 }  // namespace
 
+GLuint link(const char* vs_src, const char* fs_src) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, vs_src), fs = compile(GL_FRAGMENT_SHADER, fs_src);
+  const GLuint p = glCreateProgram();
+  glAttachShader(p, vs);
+  glAttachShader(p, fs);
+  glLinkProgram(p);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("render: shader link failed");
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  return p;
+}
+
+struct MeshGl {
+  GLuint vao = 0, vbo = 0;
+  GLsizei vertices = 0;
+  Eigen::Vector3f albedo;
+};
+
 struct SphereRenderer::Gl {
-  GLuint program = 0, vao = 0, quad = 0, inst[5] = {0, 0, 0, 0, 0};
+  GLuint program = 0, mesh_program = 0, vao = 0, quad = 0, inst[5] = {0, 0, 0, 0, 0};
+  std::vector<MeshGl> meshes;
   GLuint fbo = 0, tex_color = 0, tex_id = 0, tex_depth = 0, rb_depth = 0;
   int w = 0, h = 0;
 
@@ -133,16 +183,8 @@ struct SphereRenderer::Gl {
 SphereRenderer::SphereRenderer(GlContext& ctx) : ctx_(ctx), gl_(std::make_unique<Gl>()) {
   ctx_.make_current();
   Gl& g = *gl_;
-  const GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
-  g.program = glCreateProgram();
-  glAttachShader(g.program, vs);
-  glAttachShader(g.program, fs);
-  glLinkProgram(g.program);
-  GLint ok = 0;
-  glGetProgramiv(g.program, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("render: shader link failed");
-  glDeleteShader(vs);
-  glDeleteShader(fs);
+  g.program = link(kVertex, kFragment);
+  g.mesh_program = link(kMeshVertex, kMeshFragment);
   glGenVertexArrays(1, &g.vao);
   glBindVertexArray(g.vao);
   const float corners[8] = {-1, -1, 1, -1, -1, 1, 1, 1};
@@ -154,9 +196,29 @@ SphereRenderer::SphereRenderer(GlContext& ctx) : ctx_(ctx), gl_(std::make_unique
   glGenBuffers(5, g.inst);
 }
 
+void SphereRenderer::add_mesh(const std::vector<Eigen::Vector3f>& tv, const Eigen::Vector3f& albedo) {
+  ctx_.make_current();
+  MeshGl m;
+  m.albedo = albedo;
+  m.vertices = static_cast<GLsizei>(tv.size());
+  glGenVertexArrays(1, &m.vao);
+  glBindVertexArray(m.vao);
+  glGenBuffers(1, &m.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tv.size() * sizeof(Eigen::Vector3f)), tv.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  gl_->meshes.push_back(m);
+}
+
 SphereRenderer::~SphereRenderer() {
   ctx_.make_current();
   Gl& g = *gl_;
+  for (auto& m : g.meshes) {
+    glDeleteBuffers(1, &m.vbo);
+    glDeleteVertexArrays(1, &m.vao);
+  }
+  glDeleteProgram(g.mesh_program);
   glDeleteBuffers(5, g.inst);
   glDeleteBuffers(1, &g.quad);
   glDeleteVertexArrays(1, &g.vao);
@@ -212,6 +274,19 @@ Frame SphereRenderer::render(const Camera& camera, const SphereInstances& s, con
   upload(3, g.inst[2], s.albedo.data(), n * sizeof(Eigen::Vector3f), 3, GL_FLOAT, false);
   upload(4, g.inst[3], s.id.data(), n * sizeof(std::uint16_t), 1, GL_UNSIGNED_SHORT, true);
   if (n > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, n);
+  if (!g.meshes.empty()) {
+    glUseProgram(g.mesh_program);
+    glUniformMatrix4fv(glGetUniformLocation(g.mesh_program, "view"), 1, GL_FALSE, view.data());
+    glUniformMatrix4fv(glGetUniformLocation(g.mesh_program, "proj"), 1, GL_FALSE, proj.data());
+    glUniform3f(glGetUniformLocation(g.mesh_program, "lamp_view"), lamp.x(), lamp.y(), lamp.z());
+    glUniform1f(glGetUniformLocation(g.mesh_program, "intensity"), light.intensity);
+    glUniform1f(glGetUniformLocation(g.mesh_program, "ambient"), light.ambient);
+    for (const auto& m : g.meshes) {
+      glUniform3f(glGetUniformLocation(g.mesh_program, "albedo"), m.albedo.x(), m.albedo.y(), m.albedo.z());
+      glBindVertexArray(m.vao);
+      glDrawArrays(GL_TRIANGLES, 0, m.vertices);
+    }
+  }
   glFinish();
 
   Frame f;

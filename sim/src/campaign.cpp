@@ -8,7 +8,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cctype>
 #include <cstdlib>
+#include <exception>
+#include "crushlab/sim/timestep.hpp"
 #include <fstream>
 #include <map>
 #include <numeric>
@@ -245,6 +248,11 @@ Campaign load_campaign(const std::filesystem::path& file, std::optional<int> rep
     r.keys(conds[i], path, {"name", "set"});
     CampaignCondition cc;
     cc.name = r.text(conds[i], path, "name", std::nullopt);
+    for (char ch : cc.name)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
+        r.fail(conds[i]["name"], path + ".name", "expected letters, digits, '_', '-' or '.' (it names a folder)");
+    for (const auto& other : c.conditions)
+      if (other.name == cc.name) r.fail(conds[i]["name"], path + ".name", fmt::format("condition '{}' is already defined", cc.name));
     YAML::Node set = conds[i]["set"];
     if (set.IsDefined() && !set.IsNull()) {
       r.require_map(set, path + ".set");
@@ -264,7 +272,15 @@ Campaign load_campaign(const std::filesystem::path& file, std::optional<int> rep
     c.plots.push_back(p);
   }
   // Every condition's overrides must make a valid scenario: check now, before any run.
-  for (const auto& cc : c.conditions) load_scenario(c.scenario, cc.overrides, std::nullopt, false);
+  // Every condition must make a valid scenario with a stable time step: check now, before any run
+  // (the particle is built, so the check is complete; at the campaign's first seed).
+  for (const auto& cc : c.conditions) {
+    try {
+      choose_time_step(load_scenario(c.scenario, cc.overrides, c.seed_base));
+    } catch (const InputError& e) {
+      throw InputError(c.source_file, 0, "conditions." + cc.name, e.what());
+    }
+  }
   return c;
 }
 
@@ -290,22 +306,31 @@ nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
   std::vector<std::string> results(jobs.size());
   std::atomic<int> done{0};
   std::atomic<bool> stop{false};
+  std::exception_ptr first_error;
   const auto t0 = std::chrono::steady_clock::now();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, opt.threads))
   for (int q = 0; q < static_cast<int>(mine.size()); ++q) {
     if (stop) continue;
     const Job& j = jobs[mine[q]];
-    const Scenario s = load_scenario(c.scenario, c.conditions[j.condition].overrides, j.seed);
-    RunOptions ro;
-    ro.out_dir = opt.out_dir / j.dir;
-    ro.threads = 1;
-    ro.light = true;
-    ro.progress = [&](const RunProgress&) { return !stop.load(); };
-    const RunResult res = run_scenario(s, ro);
-    results[mine[q]] = run_record(res.summary, c.conditions[j.condition].name, j.repeat, j.seed, j.dir).dump();
+    try {  // an exception must not leave the parallel region: keep the first, stop, rethrow after
+      const Scenario s = load_scenario(c.scenario, c.conditions[j.condition].overrides, j.seed);
+      RunOptions ro;
+      ro.out_dir = opt.out_dir / j.dir;
+      ro.threads = 1;
+      ro.light = true;
+      ro.progress = [&](const RunProgress&) { return !stop.load(); };
+      const RunResult res = run_scenario(s, ro);
+      results[mine[q]] = run_record(res.summary, c.conditions[j.condition].name, j.repeat, j.seed, j.dir).dump();
+    } catch (...) {
+#pragma omp critical(crushlab_campaign_error)
+      if (!first_error) first_error = std::current_exception();
+      stop = true;
+      continue;
+    }
     const int d = ++done;
     if (opt.progress && omp_get_thread_num() == 0 && !opt.progress(d, static_cast<int>(mine.size()))) stop = true;
   }
+  if (first_error) std::rethrow_exception(first_error);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (opt.gather) {
     std::vector<std::pair<int, std::string>> local;

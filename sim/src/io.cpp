@@ -1,5 +1,6 @@
 #include "crushlab/sim/io.hpp"
 
+#include <omp.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -9,7 +10,8 @@ namespace crushlab {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  const std::filesystem::path tmp =
+      path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(omp_get_thread_num());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write " + tmp.string());

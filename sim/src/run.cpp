@@ -122,7 +122,7 @@ void write_fragment_outputs(const Scenario& s, const Simulation& sim, const std:
   j["bonds_broken"] = sim.bonds_broken();
   long cracks = 0, tension = 0;
   for (const BondBreak& b : sim.bond_breaks()) {
-    cracks += s.bonds[b.bond].bond_class == info.spec.crack_class;
+    cracks += s.bonds[b.bond].crack;
     tension += b.mode == BondBreakMode::TensionBending;
   }
   j["bonds_broken_crack"] = cracks;
@@ -235,7 +235,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   double loop_s = 0.0;
   const CohesiveParticleInfo& info = s.particle;
   const long settle_every = info.present ? std::max(1L, static_cast<long>(info.settle_check_s / ts.step_s)) : 0;
-  const double contact_time = info.present && info.speed_m_s > 0.0 ? 5.0e-5 / info.speed_m_s : 0.0;
+  const double contact_time = info.present && info.speed_m_s > 0.0 ? info.gap_m / info.speed_m_s : 0.0;
   double last_break = 0.0;
   long broken_seen = 0;
   // Advance in chunks between events (energy rows, progress, settle checks): the OpenMP team of a

@@ -346,7 +346,8 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
   if (!radii.IsSequence() || radii.size() < 1 || radii.size() > 2) r.fail(radii, path + ".sub_radii_m", "expected [large, small] (m)");
   sp.sub_radii_m.clear();
   for (const auto& v : radii) sp.sub_radii_m.push_back(r.number(v, path + ".sub_radii_m", kPositive, "> 0 (m)"));
-  if (4.0 * sp.sub_radii_m[0] > sp.diameter_m) r.fail(radii, path + ".sub_radii_m", "expected sub-spheres below a quarter of the diameter");
+  for (double rr : sp.sub_radii_m)
+    if (4.0 * rr > sp.diameter_m) r.fail(radii, path + ".sub_radii_m", "expected sub-spheres below a quarter of the diameter");
   sp.solid_fraction = r.number(n, path, "solid_fraction", 0.615, [](double v) { return v > 0.1 && v < 0.74; }, "in (0.1, 0.74)");
   sp.surface_protrusion = r.number(n, path, "surface_protrusion", 0.0, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
   sp.contact_radius_factor = r.number(n, path, "contact_radius_factor", 1.05, [](double v) { return v >= 1.0 && v <= 2.0; }, "in [1, 2]");
@@ -368,6 +369,7 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
   r.keys(imp, "impact", {"speed_m_s", "gap_m", "direction", "target_m"});
   info.speed_m_s = r.number(imp, "impact", "speed_m_s", std::nullopt, kNonNegative, ">= 0 (m/s)");
   const double gap = r.number(imp, "impact", "gap_m", 5.0e-5, kNonNegative, ">= 0 (m)");
+  info.gap_m = gap;
   info.direction = r.vec3(imp, "impact", "direction", Eigen::Vector3d(0, 0, -1));
   if (info.direction.norm() <= 0.0) r.fail(imp["direction"], "impact.direction", "expected a non-zero vector");
   info.direction.normalize();
@@ -421,7 +423,7 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
   }
   info.first_bond = static_cast<int>(s.bonds.size());
   info.bond_count = static_cast<int>(p.bonds.size());
-  for (const auto& b : p.bonds) s.bonds.push_back({info.first_sphere + b.a, info.first_sphere + b.b, b.bond_class});
+  for (const auto& b : p.bonds) s.bonds.push_back({info.first_sphere + b.a, info.first_sphere + b.b, b.bond_class, b.crack});
   info.mass_kg = bulk.density_kg_m3 * std::numbers::pi / 6.0 * std::pow(sp.diameter_m, 3);
   info.solid_fraction = p.solid_fraction;
   info.max_overlap_rel = p.max_overlap_rel;
@@ -489,6 +491,24 @@ void read_probes(const Reader& r, const YAML::Node& root, Scenario& s) {
   }
 }
 
+// Two spheres at the same place have no contact normal: refuse them.
+void check_coincident(const Reader& r, const YAML::Node& root, const Scenario& s) {
+  const int n = static_cast<int>(s.spheres.size());
+  std::vector<double> x(n), y(n), z(n), rad(n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = s.spheres[i].position_m.x(); y[i] = s.spheres[i].position_m.y(); z[i] = s.spheres[i].position_m.z();
+    rad[i] = s.spheres[i].radius_m;
+  }
+  PairTopology t;
+  build_pairs(x.data(), y.data(), z.data(), rad.data(), n, 0.0, 1, t);
+  for (size_t k = 0; k < t.size(); ++k) {
+    const int a = t.first[k], b = t.second[k];
+    if ((s.spheres[a].position_m - s.spheres[b].position_m).norm() <= 1e-9 * (rad[a] + rad[b]))
+      r.fail(root["spheres"].IsDefined() ? root["spheres"] : root, "spheres",
+             fmt::format("expected distinct sphere centres, spheres {} and {} coincide", a, b));
+  }
+}
+
 // Every pair of materials that can touch must have pair properties.
 void check_pairs_complete(const Reader& r, const YAML::Node& root, const Scenario& s) {
   std::set<int> sphere_mats;
@@ -549,6 +569,7 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   read_bonds(r, root, s);
   read_cohesive_particle(r, root, s, build);
   if (s.spheres.empty() && !(s.particle.present && !build)) r.fail(root, "spheres", "expected at least one sphere (spheres, sphere_files, clouds or cohesive_particle)");
+  check_coincident(r, root, s);
   read_walls(r, root, base, s);
   read_probes(r, root, s);
   check_pairs_complete(r, root, s);

@@ -242,11 +242,15 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
   }
   // Orphaned work-sharing inside rebuild() binds to the innermost parallel region: give it its own
   // (a team of one), so a Simulation can be built inside a caller's parallel region (campaigns).
+  // The t = 0 forces add no tangential or bond increment: the first step does (dt = 0 here).
+  const double dt_run = dt_;
+  dt_ = 0.0;
 #pragma omp parallel num_threads(1)
   {
     rebuild();
     compute_forces();
   }
+  dt_ = dt_run;
   for (auto& p : probes_) p.prev_overlap = probe_overlap(p);
 }
 
@@ -435,10 +439,7 @@ int Simulation::wall_contacts(int i, int slot0) {
     for (int q = 0; q < nc; ++q) {
       if (!cand[q].ok) continue;
       const double dist = std::sqrt(cand[q].d2);
-      if (dist <= 0.0 || nh >= kMaxWallContacts) {
-        ++dropped_wall_contacts_;
-        continue;
-      }
+      if (dist <= 0.0 || nh >= kMaxWallContacts) continue;  // more than kMaxWallContacts features: the rest are dropped
       const Eigen::Vector3d nn = (p - cand[q].q) / dist;
       hits[nh++] = {w, {nn.x(), nn.y(), nn.z()}, dist};
     }

@@ -152,3 +152,14 @@ TEST(Sim_Scenario, CloudIsReproducibleFromSeed) {
   }
   EXPECT_NE(a.spheres[1].position_m, c.spheres[1].position_m);
 }
+
+TEST(Sim_Scenario, CoincidentSpheresAndBadSubRadiiAreRefused) {
+  const std::string two = std::string(kGood) + "  - {position_m: [0, 0, 0], radius_m: 0.001, material: rock}\n";
+  EXPECT_EQ(expect_error(two).key(), "spheres");
+  try {
+    crushlab::sim::load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"cohesive_particle.sub_radii_m=[0.0006, 0.008]"});
+    ADD_FAILURE() << "a sub-sphere of half the diameter accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "cohesive_particle.sub_radii_m");
+  }
+}

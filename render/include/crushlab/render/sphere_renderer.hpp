@@ -41,6 +41,9 @@ class SphereRenderer {
   SphereRenderer(const SphereRenderer&) = delete;
   SphereRenderer& operator=(const SphereRenderer&) = delete;
 
+  // A static triangle mesh drawn with every frame (plate, chamber): lit flat, id 0 in the mask.
+  void add_mesh(const std::vector<Eigen::Vector3f>& triangle_vertices_m, const Eigen::Vector3f& albedo);
+
   Frame render(const Camera& camera, const SphereInstances& spheres, const Lighting& light);
 
  private:

@@ -31,6 +31,7 @@ struct SphereSpec {
 struct BondSpec {
   int a = 0, b = 0;   // sphere indices
   int bond_class = 0;
+  bool crack = false;  // across an internal crack surface of a cohesive particle
 };
 
 struct PairSpec {
@@ -75,6 +76,7 @@ struct CohesiveParticleInfo {
   double solid_fraction = 0.0, max_overlap_rel = 0.0, coordination = 0.0, density_scale = 1.0, build_s = 0.0;
   int packing_iterations = 0, crack_bonds = 0, defect_bonds = 0;
   double speed_m_s = 0.0;                     // impact speed
+  double gap_m = 0.0;                         // from the particle's front to the target at t = 0
   Eigen::Vector3d direction = -Eigen::Vector3d::UnitZ();
   double quiet_time_s = 2.0e-4;               // settled: no bond broken for this long ...
   double settle_check_s = 2.0e-5;             // ... checked this often, fragments separating

@@ -103,6 +103,8 @@ class Simulation {
   // Bonds, indexed as in Scenario::bonds.
   size_t bond_count() const { return bond_slot_.size(); }
   bool bond_intact(size_t b) const { return bintact_[bond_slot_[b]] != 0; }
+  // Forces and moments act on the bond's sphere with the lower storage slot (slot_of), which is
+  // Scenario::bonds[b].a or .b; negate them for the other one.
   const ParallelBondState& bond_state(size_t b) const { return bstate_[bond_slot_[b]]; }
   long bonds_broken() const;
   std::vector<BondBreak> bond_breaks() const;  // in order of time, then bond index
@@ -168,7 +170,6 @@ class Simulation {
   std::vector<int> cand_offsets_, cand_wall_, cand_tri_;  // mesh candidates per particle (CSR)
   std::vector<int> cand_count_;
   std::vector<std::vector<int>> cand_wall_blocks_, cand_tri_blocks_;
-  long dropped_wall_contacts_ = 0;
 
   // Parallel bonds (storage order: sorted by slot pair), with a fixed incidence index.
   std::vector<int> bi_, bj_, bcls_, bond_slot_, bond_scn_;  // bond_slot_: scenario -> storage; bond_scn_: inverse
