@@ -1,5 +1,6 @@
 add_executable(crushlab main.cpp)
-target_link_libraries(crushlab PRIVATE crushlab_sim crushlab_warnings CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX)
+target_link_libraries(crushlab PRIVATE crushlab_sim crushlab_render crushlab_warnings CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX)
+target_compile_definitions(crushlab PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 set_target_properties(crushlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Campaigns across machines: OpenMPI when present (Debian libopenmpi-dev); the executable still runs

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fmt/format.h>
 
+#include "crushlab/render.hpp"
 #include "crushlab/sim.hpp"
 #include "mpi_gather.hpp"
 
@@ -78,6 +79,19 @@ int main(int argc, char** argv) {
   campaign->add_option("--threads", threads, "Threads (runs in parallel, one thread each)");
   campaign->add_flag("--quiet", quiet, "No progress output");
 
+  std::string run_dir, camera_file = std::string(CRUSHLAB_ASSETS_DIR) + "/cameras/highspeed.yaml";
+  std::vector<double> times_us;
+  double fps = 0.0, from_us = -500.0, to_us = 300.0;
+  CLI::App* render = app.add_subcommand("render", "High-speed-camera frames of a run, with masks, depth and truth per frame");
+  render->add_option("run_dir", run_dir, "A run directory written by 'crushlab run' (its scenario.yaml is re-simulated)")->required();
+  render->add_option("--out", out_dir, "Output directory (frame_NNNN.png, mask_NNNN.png, depth_NNNN.tiff, frame_NNNN.json, contact_sheet.png, impact.avi)")->required();
+  render->add_option("--camera", camera_file, "Camera file (OpenCV FileStorage YAML)")->capture_default_str();
+  render->add_option("--times", times_us, "Frame times in us after first contact (default 0,78,152,295: the paper's Figure 7)")->delimiter(',');
+  render->add_option("--fps", fps, "Frames at this rate instead of --times");
+  render->add_option("--from", from_us, "With --fps: first frame (us after contact)")->capture_default_str();
+  render->add_option("--to", to_us, "With --fps: last frame (us after contact)")->capture_default_str();
+  render->add_option("--threads", threads, "Threads (simulation and llvmpipe)");
+
   CLI11_PARSE(app, argc, argv);
   crushlab::cli::Mpi mpi(&argc, &argv);
 
@@ -98,6 +112,21 @@ int main(int argc, char** argv) {
                    res.summary["time"]["steps"].get<long>(), res.summary["time"]["step_s"].get<double>(),
                    s.spheres.size(), perf["particle_steps_per_s"].get<double>(), perf["threads"].get<int>(), out_dir.c_str());
       return res.complete ? 0 : 130;
+    }
+    if (render->parsed()) {
+      crushlab::render::RenderRunOptions ro;
+      ro.run_dir = run_dir;
+      ro.out_dir = out_dir;
+      ro.camera_file = camera_file;
+      if (!times_us.empty()) ro.times_us = times_us;
+      ro.fps = fps;
+      ro.from_us = from_us;
+      ro.to_us = to_us;
+      ro.threads = threads_or_default(threads);
+      const auto res = crushlab::render::render_run(ro);
+      std::fprintf(stderr, "crushlab: rendered %zu frames of %s (%s); wrote %s (contact_sheet.png, render.json)\n",
+                   res["frames"].size(), run_dir.c_str(), res["gl"].get<std::string>().c_str(), out_dir.c_str());
+      return 0;
     }
     if (campaign->parsed()) {
       const auto c = crushlab::sim::load_campaign(campaign_file, repeats);

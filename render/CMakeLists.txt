@@ -2,15 +2,16 @@
 # never OpenGL::GL/libGL beside it, or GL calls reach do-nothing stubs and frames come out black.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
 add_library(crushlab_render
   src/camera.cpp
   src/osmesa_context.cpp
   src/sphere_renderer.cpp
+  src/render_run.cpp
 )
 target_include_directories(crushlab_render PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(crushlab_render PRIVATE GL_GLEXT_PROTOTYPES)
 target_link_libraries(crushlab_render
   PUBLIC crushlab_sim Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE crushlab_warnings PkgConfig::OSMESA)
+  PRIVATE crushlab_warnings PkgConfig::OSMESA fmt::fmt)

@@ -162,7 +162,9 @@ void read_sphere_files(const Reader& r, const YAML::Node& root, const std::files
     const std::string path = fmt::format("sphere_files.{}", i);
     const YAML::Node& n = files[i];
     r.keys(n, path, {"file", "material", "offset_m", "velocity_m_s", "angular_velocity_rad_s"});
-    const std::filesystem::path file = base / r.text(n, path, "file", std::nullopt);
+    const std::filesystem::path file = std::filesystem::absolute(base / r.text(n, path, "file", std::nullopt)).lexically_normal();
+    YAML::Node entry = files[i];
+    entry["file"] = file.string();  // the resolved scenario works from any folder
     const int mat = material_ref(r, s, n, path, "material");
     const Eigen::Vector3d off = r.vec3(n, path, "offset_m", Eigen::Vector3d::Zero());
     const Eigen::Vector3d vel = r.vec3(n, path, "velocity_m_s", Eigen::Vector3d::Zero());
@@ -452,7 +454,9 @@ void read_walls(const Reader& r, const YAML::Node& root, const std::filesystem::
     } else if (type == "mesh") {
       r.keys(n, path, {"type", "name", "material", "file", "scale", "translate_m"});
       w.type = WallType::Mesh;
-      const std::filesystem::path file = base / r.text(n, path, "file", std::nullopt);
+      const std::filesystem::path file = std::filesystem::absolute(base / r.text(n, path, "file", std::nullopt)).lexically_normal();
+      YAML::Node entry = walls[i];
+      entry["file"] = file.string();  // the resolved scenario works from any folder
       const double scale = r.number(n, path, "scale", 1.0, kPositive, "> 0 (metres per file unit)");
       const Eigen::Vector3d t = r.vec3(n, path, "translate_m", Eigen::Vector3d::Zero());
       const int line = n["file"].Mark().is_null() ? 0 : n["file"].Mark().line + 1;

@@ -247,3 +247,31 @@ TEST(Cli_Campaign, BadCampaignIsRefused) {
   EXPECT_NE(r.output.find("impact.sped_m_s"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
+
+TEST(Cli_Render, DefaultFramesMasksTruthSheetAndVideo) {
+  const auto run = fresh_dir("render_run");
+  ASSERT_EQ(crushlab("run " + asset("scenarios/impact.yaml") + " --out " + run.string() + " --quiet --set time.duration_s=1e-5").code, 0);
+  const auto out = fresh_dir("render_out");
+  const auto r = crushlab("render " + run.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"camera.yaml", "contact_sheet.png", "impact.avi", "render.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  for (int k = 0; k < 4; ++k)
+    for (const char* stem : {"frame_", "mask_", "depth_"}) {
+      const std::string ext = std::string(stem) == "depth_" ? ".tiff" : ".png";
+      EXPECT_TRUE(fs::exists(out / (stem + std::string("000") + std::to_string(k) + ext))) << stem << k;
+    }
+  const auto j = nlohmann::json::parse(std::ifstream(out / "frame_0003.json"));
+  EXPECT_EQ(j["time_after_contact_us"], 295.0);
+  ASSERT_GT(j["fragments"].size(), 0u);
+  long area = 0;
+  for (const auto& f : j["fragments"]) {
+    EXPECT_GT(f["projected_area_px"].get<long>(), 0);
+    area += f["projected_area_px"].get<long>();
+    for (const char* k : {"id", "mass_kg", "volume_m3", "sieve_size_m", "equivalent_diameter_m", "centroid_m", "velocity_m_s"})
+      EXPECT_TRUE(f.contains(k)) << k;
+  }
+  EXPECT_GT(area, 1000);
+  const auto bad = crushlab("render " + run.string() + " --out " + (out / "x").string() + " --camera /nonexistent.yaml");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("/nonexistent.yaml"), std::string::npos) << bad.output;
+}

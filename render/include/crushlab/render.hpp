@@ -2,4 +2,5 @@
 // crushlab::render — the headless high-speed camera. One public header for the module.
 #include "crushlab/render/camera.hpp"
 #include "crushlab/render/gl_context.hpp"
+#include "crushlab/render/render_run.hpp"
 #include "crushlab/render/sphere_renderer.hpp"

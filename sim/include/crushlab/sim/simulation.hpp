@@ -88,6 +88,14 @@ class Simulation {
 
   void step() { run_steps(1); }
   void run_steps(long n);  // one OpenMP team for all n steps
+  // One step of another length (landing exactly on a camera time); use it on a copy, so the run's
+  // own trajectory keeps its fixed step.
+  void step_with(double dt) {
+    const double keep = dt_;
+    dt_ = dt;
+    run_steps(1);
+    dt_ = keep;
+  }
 
   double time_s() const { return t_; }
   double dt() const { return dt_; }

@@ -1,0 +1,199 @@
+#include "crushlab/render/render_run.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+
+#include "crushlab/render/sphere_renderer.hpp"
+#include "crushlab/sim.hpp"
+
+namespace crushlab::render {
+
+namespace {
+
+// The paper's Figure 3 colours of the particle types (large, small sub-spheres of each part).
+const Eigen::Vector3f kTypeColour[8] = {{0.80f, 0.10f, 0.10f}, {0.05f, 0.35f, 0.10f}, {0.15f, 0.25f, 0.85f},
+                                        {0.45f, 0.85f, 0.45f}, {0.20f, 0.65f, 0.20f}, {0.50f, 0.30f, 0.10f},
+                                        {0.95f, 0.55f, 0.75f}, {0.18f, 0.18f, 0.18f}};
+
+Eigen::Vector3d vec3(const cv::FileNode& n, const Eigen::Vector3d& def) {
+  if (n.empty()) return def;
+  std::vector<double> v;
+  n >> v;
+  if (v.size() != 3) throw std::runtime_error("camera file: expected a list of 3 numbers");
+  return {v[0], v[1], v[2]};
+}
+
+// Fragment ids per scenario sphere.
+std::vector<int> fragment_ids(const sim::Scenario& s, const std::vector<sim::Fragment>& frags) {
+  std::vector<int> id(s.spheres.size(), 0);
+  for (const auto& f : frags)
+    for (int o : f.spheres) id[o] = f.id;
+  return id;
+}
+
+void write_atomic_image(const std::filesystem::path& path, const cv::Mat& img) {
+  std::vector<unsigned char> buf;
+  if (!cv::imencode(path.extension().string(), img, buf)) throw std::runtime_error("cannot encode " + path.string());
+  write_file_atomic(path, std::string(buf.begin(), buf.end()));
+}
+
+}  // namespace
+
+CameraRig load_camera_rig(const std::filesystem::path& file) {
+  cv::FileStorage fs(file.string(), cv::FileStorage::READ);
+  if (!fs.isOpened()) throw InputError(file.string(), 0, "", "expected a readable camera file (OpenCV FileStorage YAML)");
+  CameraRig rig;
+  if (!fs["camera_matrix"].empty()) {
+    rig.camera = Camera::load_yaml(file);
+  } else {
+    int w = 0, h = 0;
+    double f = 0, pitch = 0;
+    fs["image_width"] >> w;
+    fs["image_height"] >> h;
+    fs["focal_length_m"] >> f;
+    fs["pixel_pitch_m"] >> pitch;
+    if (w <= 0 || h <= 0) throw InputError(file.string(), 0, "image_width", "expected image_width and image_height > 0");
+    if (!(f > 0) || !(pitch > 0)) throw InputError(file.string(), 0, "focal_length_m", "expected focal_length_m and pixel_pitch_m > 0");
+    rig.camera = Camera::look_at(w, h, f, pitch, vec3(fs["eye_m"], {0, -0.3, 0.02}), vec3(fs["target_m"], {0, 0, 0.02}),
+                                 vec3(fs["up"], {0, 0, 1}));
+    std::vector<double> d;  // a plain list (k1, k2, p1, p2, k3)
+    if (!fs["distortion_coefficients"].empty()) fs["distortion_coefficients"] >> d;
+    for (size_t i = 0; i < 5 && i < d.size(); ++i) rig.camera.distortion[i] = d[i];
+  }
+  if (!fs["fps"].empty()) fs["fps"] >> rig.fps;
+  if (!fs["exposure_s"].empty()) fs["exposure_s"] >> rig.exposure_s;
+  return rig;
+}
+
+nlohmann::json render_run(const RenderRunOptions& opt) {
+  const auto scenario_file = opt.run_dir / "scenario.yaml";
+  const sim::Scenario s = sim::load_scenario(scenario_file);
+  const CameraRig rig = load_camera_rig(opt.camera_file);
+  if (!s.particle.present) throw InputError(scenario_file.string(), 0, "cohesive_particle", "expected a run of the impact experiment");
+  const double t_contact = s.particle.speed_m_s > 0.0 ? s.particle.gap_m / s.particle.speed_m_s : 0.0;
+  std::vector<double> times_us = opt.times_us;
+  if (opt.fps > 0.0) {
+    times_us.clear();
+    for (double t = opt.from_us; t <= opt.to_us + 1e-9; t += 1e6 / opt.fps) times_us.push_back(t);
+  }
+  std::sort(times_us.begin(), times_us.end());
+
+  auto ctx = make_osmesa_context(opt.threads);
+  SphereRenderer renderer(*ctx);
+  for (const auto& w : s.walls) {
+    if (w.type != sim::WallType::Mesh) continue;
+    std::vector<Eigen::Vector3f> tv;
+    for (const auto& t : w.mesh.triangles)
+      for (int k = 0; k < 3; ++k) tv.push_back(w.mesh.vertices[t[k]].cast<float>());
+    renderer.add_mesh(tv, Eigen::Vector3f(0.55f, 0.57f, 0.60f));  // steel
+  }
+  std::filesystem::create_directories(opt.out_dir);
+  rig.camera.save_yaml(opt.out_dir / "camera.yaml");
+
+  const sim::TimeStepReport ts = sim::choose_time_step(s);
+  sim::Simulation sim(s, ts.step_s, opt.threads);
+  nlohmann::json frames = nlohmann::json::array();
+  std::vector<cv::Mat> images;
+  for (size_t k = 0; k < times_us.size(); ++k) {
+    const double t = t_contact + 1e-6 * times_us[k];
+    // The state at exactly t: free flight before the start, else full steps then one shorter step on a copy.
+    sim::Simulation* at = &sim;
+    std::unique_ptr<sim::Simulation> copy;
+    double ballistic = 0.0;
+    if (t < 0.0) {
+      ballistic = t;
+    } else {
+      const long whole = static_cast<long>(std::floor(t / ts.step_s + 1e-9));
+      if (whole > sim.steps()) sim.run_steps(whole - sim.steps());
+      const double rest = t - sim.time_s();
+      if (rest > 1e-15) {
+        copy = std::make_unique<sim::Simulation>(sim);
+        copy->step_with(rest);
+        at = copy.get();
+      }
+    }
+    const sim::State& st = at->state();
+    const auto frags = sim::find_fragments(s, *at);
+    const std::vector<int> fid = fragment_ids(s, frags);
+    SphereInstances inst;
+    for (size_t o = 0; o < s.spheres.size(); ++o) {
+      const int i = at->slot_of(static_cast<int>(o));
+      Eigen::Vector3d x(st.x[i], st.y[i], st.z[i]);
+      if (ballistic < 0.0) x += Eigen::Vector3d(st.vx[i], st.vy[i], st.vz[i]) * ballistic + 0.5 * s.gravity_m_s2 * ballistic * ballistic;
+      inst.centre_m.push_back(x.cast<float>());
+      inst.radius_m.push_back(static_cast<float>(st.radius[i]));
+      const int type = s.spheres[o].type;
+      inst.albedo.push_back(type >= 0 ? kTypeColour[type % 8] : Eigen::Vector3f(0.6f, 0.6f, 0.6f));
+      inst.id.push_back(static_cast<std::uint16_t>(std::min(fid[o], 65535)));
+    }
+    const Frame f = renderer.render(rig.camera, inst, Lighting{});
+    const std::string stem = fmt::format("{:04d}", k);
+    write_atomic_image(opt.out_dir / ("frame_" + stem + ".png"), f.color);
+    write_atomic_image(opt.out_dir / ("mask_" + stem + ".png"), f.id);
+    write_atomic_image(opt.out_dir / ("depth_" + stem + ".tiff"), f.depth);
+    // Ground truth: each fragment in view with its projected area.
+    std::vector<long> area(frags.size() + 1, 0);
+    for (int v = 0; v < f.id.rows; ++v)
+      for (int u = 0; u < f.id.cols; ++u) {
+        const int id = f.id.at<std::uint16_t>(v, u);
+        if (id > 0 && id < static_cast<int>(area.size())) ++area[id];
+      }
+    nlohmann::json in_view = nlohmann::json::array();
+    for (const auto& fr : frags) {
+      if (area[fr.id] == 0) continue;
+      Eigen::Vector3d c = fr.centroid_m;
+      if (ballistic < 0.0) c += fr.velocity_m_s * ballistic + 0.5 * s.gravity_m_s2 * ballistic * ballistic;
+      in_view.push_back({{"id", fr.id}, {"mass_kg", fr.mass_kg}, {"volume_m3", fr.volume_m3}, {"sieve_size_m", fr.sieve_size_m},
+                         {"equivalent_diameter_m", fr.equivalent_diameter_m}, {"centroid_m", {c.x(), c.y(), c.z()}},
+                         {"velocity_m_s", {fr.velocity_m_s.x(), fr.velocity_m_s.y(), fr.velocity_m_s.z()}},
+                         {"projected_area_px", area[fr.id]}, {"spheres", fr.spheres.size()}});
+    }
+    const nlohmann::json truth = {{"schema", 1}, {"time_after_contact_us", times_us[k]}, {"time_s", t},
+                                  {"camera", "camera.yaml"}, {"frame", "frame_" + stem + ".png"},
+                                  {"mask", "mask_" + stem + ".png"}, {"depth", "depth_" + stem + ".tiff"},
+                                  {"depth_unit", "m along the camera axis, 0 = nothing"}, {"fragments", in_view}};
+    write_json_atomic(opt.out_dir / ("frame_" + stem + ".json"), truth);
+    frames.push_back({{"index", k}, {"time_after_contact_us", times_us[k]}, {"fragments_in_view", in_view.size()}});
+    images.push_back(f.color);
+  }
+  // Contact sheet: the first four frames labelled with their times, like the paper's Figure 7.
+  if (!images.empty()) {
+    const int cell = 512;
+    cv::Mat sheet(2 * cell, 2 * cell, CV_8UC3, cv::Scalar(0, 0, 0));
+    for (size_t k = 0; k < std::min<size_t>(4, images.size()); ++k) {
+      cv::Mat small;
+      cv::resize(images[k], small, cv::Size(cell, cell), 0, 0, cv::INTER_AREA);
+      const char label[4] = {'a', 'b', 'c', 'd'};
+      cv::putText(small, fmt::format("({}) {:g} us", label[k], times_us[k]), cv::Point(12, 36), cv::FONT_HERSHEY_SIMPLEX, 1.0,
+                  cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+      small.copyTo(sheet(cv::Rect(static_cast<int>(k % 2) * cell, static_cast<int>(k / 2) * cell, cell, cell)));
+    }
+    write_atomic_image(opt.out_dir / "contact_sheet.png", sheet);
+    // Video (Motion-JPEG AVI, 10 frames/s playback) through OpenCV's VideoWriter.
+    const auto tmp = opt.out_dir / "impact.avi.tmp.avi";
+    cv::VideoWriter video(tmp.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0, images[0].size());
+    if (video.isOpened()) {
+      for (const auto& im : images) video.write(im);
+      video.release();
+      std::filesystem::rename(tmp, opt.out_dir / "impact.avi");
+    }
+  }
+  nlohmann::json summary = {{"schema", 1},
+                            {"run", opt.run_dir.string()},
+                            {"camera", "camera.yaml"},
+                            {"first_contact_s", t_contact},
+                            {"frames", frames},
+                            {"contact_sheet", "contact_sheet.png"},
+                            {"video", std::filesystem::exists(opt.out_dir / "impact.avi") ? "impact.avi" : ""},
+                            {"gl", ctx->description()}};
+  write_json_atomic(opt.out_dir / "render.json", summary);
+  return summary;
+}
+
+}  // namespace crushlab::render
