@@ -3,6 +3,7 @@
 //   ./build/crushlab_bench --benchmark_filter=Impact
 // Counter particle_steps_per_s = N x steps / wall time of the time loop (the peers' definition).
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <filesystem>
 #include <fmt/format.h>
@@ -82,4 +83,11 @@ static void BM_BuildCohesiveParticle(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildCohesiveParticle)->Arg(10)->Arg(15)->Arg(22)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);  // as the crushlab executable does (cli/main.cpp)
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,4 +1,5 @@
 // crushlab: the one executable. It parses arguments and calls one library function per subcommand.
+#include <malloc.h>
 #include <omp.h>
 #include <unistd.h>
 
@@ -52,6 +53,10 @@ int threads_or_default(int t) { return t > 0 ? t : omp_get_max_threads(); }
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Frames and pair lists are large and short-lived: keep them in the heap instead of mapping and
+  // unmapping them each time (page faults cost a 4x slower render loop on this VM).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"crushlab: a rock-crushing lab in software (DEM impact, high-speed camera, image sizing, model-data loop)"};
   app.set_version_flag("--version", std::string(CRUSHLAB_VERSION));
   app.require_subcommand(1);

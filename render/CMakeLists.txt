@@ -2,13 +2,14 @@
 # never OpenGL::GL/libGL beside it, or GL calls reach do-nothing stubs and frames come out black.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 
 add_library(crushlab_render
   src/camera.cpp
   src/osmesa_context.cpp
   src/sphere_renderer.cpp
   src/render_run.cpp
+  src/sensor.cpp
 )
 target_include_directories(crushlab_render PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(crushlab_render PRIVATE GL_GLEXT_PROTOTYPES)

@@ -33,6 +33,6 @@ add_dependencies(crushlab_e2e_tests crushlab)
 gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
 
 # Renderer (OSMesa/llvmpipe; not in the sanitizer stage: Mesa's own allocations are not ours).
-add_executable(crushlab_render_tests render/test_render.cpp)
-target_link_libraries(crushlab_render_tests PRIVATE crushlab_render crushlab_warnings GTest::gtest_main)
+add_executable(crushlab_render_tests render/test_render.cpp render/test_sensor.cpp)
+target_link_libraries(crushlab_render_tests PRIVATE crushlab_render crushlab_warnings GTest::gtest_main ${OpenCV_LIBS})
 gtest_discover_tests(crushlab_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)

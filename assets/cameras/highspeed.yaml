@@ -5,6 +5,9 @@
 # OpenCV FileStorage YAML, so any OpenCV program reads it. Pose in the scenario's frame (m), where
 # the plate's top face is z = 0 and the particle flies along -z. 20 um pixels give a 61 mm field of
 # view at the 0.3 m working distance. Distortion follows OpenCV's model (k1, k2, p1, p2, k3).
+# Exposure: blur_samples renders over exposure_s (motion blur). Sensor: monochrome, bits (8/10/12),
+# full_well_e and read_noise_e (electrons), vignetting (fall-off at the corner), seeded noise.
+# The lamp (the lab's 1000 W carbon lamp, the only strong light): lamp_direction, lamp_intensity.
 image_width: 1024
 image_height: 1024
 focal_length_m: 0.1
@@ -15,3 +18,14 @@ up: [ 0.0, 0.0, 1.0 ]
 fps: 10000.0
 exposure_s: 1.0e-5
 distortion_coefficients: [ 0.0, 0.0, 0.0, 0.0, 0.0 ]
+blur_samples: 8
+monochrome: 1
+bits: 8
+full_well_e: 20000.0
+read_noise_e: 10.0
+vignetting: 0.2
+noise: 1
+noise_seed: 1
+lamp_direction: [ -0.3, -1.0, 0.6 ]
+lamp_intensity: 1.1
+ambient: 0.12

@@ -66,8 +66,31 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
     if (!fs["distortion_coefficients"].empty()) fs["distortion_coefficients"] >> d;
     for (size_t i = 0; i < 5 && i < d.size(); ++i) rig.camera.distortion[i] = d[i];
   }
-  if (!fs["fps"].empty()) fs["fps"] >> rig.fps;
-  if (!fs["exposure_s"].empty()) fs["exposure_s"] >> rig.exposure_s;
+  auto num = [&](const char* key, auto& value) {
+    if (!fs[key].empty()) fs[key] >> value;
+  };
+  num("fps", rig.fps);
+  num("exposure_s", rig.exposure_s);
+  num("blur_samples", rig.blur_samples);
+  int flag = rig.sensor.monochrome ? 1 : 0;
+  num("monochrome", flag);
+  rig.sensor.monochrome = flag != 0;
+  flag = rig.sensor.noise ? 1 : 0;
+  num("noise", flag);
+  rig.sensor.noise = flag != 0;
+  num("full_well_e", rig.sensor.full_well_e);
+  num("read_noise_e", rig.sensor.read_noise_e);
+  num("bits", rig.sensor.bits);
+  num("vignetting", rig.sensor.vignetting);
+  int seed = 1;
+  num("noise_seed", seed);
+  rig.sensor.seed = static_cast<std::uint64_t>(seed);
+  if (!fs["lamp_direction"].empty()) rig.light.direction_to_lamp = vec3(fs["lamp_direction"], {0, -1, 1}).normalized().cast<float>();
+  num("lamp_intensity", rig.light.intensity);
+  num("ambient", rig.light.ambient);
+  if (rig.sensor.bits != 8 && rig.sensor.bits != 10 && rig.sensor.bits != 12)
+    throw InputError(file.string(), 0, "bits", "expected 8, 10 or 12");
+  if (rig.blur_samples < 1) throw InputError(file.string(), 0, "blur_samples", "expected an integer >= 1");
   return rig;
 }
 
@@ -80,7 +103,8 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
   std::vector<double> times_us = opt.times_us;
   if (opt.fps > 0.0) {
     times_us.clear();
-    for (double t = opt.from_us; t <= opt.to_us + 1e-9; t += 1e6 / opt.fps) times_us.push_back(t);
+    const double from = std::isnan(opt.from_us) ? -5.0e6 / opt.fps : opt.from_us;  // five frames of free flight
+    for (double t = from; t <= opt.to_us + 1e-9; t += 1e6 / opt.fps) times_us.push_back(t);
   }
   std::sort(times_us.begin(), times_us.end());
 
@@ -100,43 +124,82 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
   sim::Simulation sim(s, ts.step_s, opt.threads);
   nlohmann::json frames = nlohmann::json::array();
   std::vector<cv::Mat> images;
-  for (size_t k = 0; k < times_us.size(); ++k) {
-    const double t = t_contact + 1e-6 * times_us[k];
-    // The state at exactly t: free flight before the start, else full steps then one shorter step on a copy.
-    sim::Simulation* at = &sim;
+  const DistortionMaps maps = distortion_maps(rig.camera);
+  // The state at exactly t (s after the start): free flight before the start, else full steps of the
+  // run, then one shorter step on a copy. Times must not decrease from call to call.
+  struct At {
+    const sim::Simulation* sim;
     std::unique_ptr<sim::Simulation> copy;
-    double ballistic = 0.0;
+    double ballistic;  // < 0: free-flight extrapolation back from the start by this time
+  };
+  auto state_at = [&](double t) {
+    At at{&sim, nullptr, 0.0};
     if (t < 0.0) {
-      ballistic = t;
-    } else {
-      const long whole = static_cast<long>(std::floor(t / ts.step_s + 1e-9));
-      if (whole > sim.steps()) sim.run_steps(whole - sim.steps());
-      const double rest = t - sim.time_s();
-      if (rest > 1e-15) {
-        copy = std::make_unique<sim::Simulation>(sim);
-        copy->step_with(rest);
-        at = copy.get();
-      }
+      at.ballistic = t;
+      return at;
     }
-    const sim::State& st = at->state();
-    const auto frags = sim::find_fragments(s, *at);
-    const std::vector<int> fid = fragment_ids(s, frags);
+    if (t < sim.time_s() - 1e-12)
+      throw std::runtime_error("render: frame times overlap (exposure longer than the frame interval)");
+    const long whole = static_cast<long>(std::floor(t / ts.step_s + 1e-9));
+    if (whole > sim.steps()) sim.run_steps(whole - sim.steps());
+    const double rest = t - sim.time_s();
+    if (rest > 1e-15) {
+      at.copy = std::make_unique<sim::Simulation>(sim);
+      at.copy->step_with(rest);
+      at.sim = at.copy.get();
+    }
+    return at;
+  };
+  auto instances = [&](const At& at, const std::vector<int>& fid) {
+    const sim::State& st = at.sim->state();
     SphereInstances inst;
     for (size_t o = 0; o < s.spheres.size(); ++o) {
-      const int i = at->slot_of(static_cast<int>(o));
+      const int i = at.sim->slot_of(static_cast<int>(o));
       Eigen::Vector3d x(st.x[i], st.y[i], st.z[i]);
-      if (ballistic < 0.0) x += Eigen::Vector3d(st.vx[i], st.vy[i], st.vz[i]) * ballistic + 0.5 * s.gravity_m_s2 * ballistic * ballistic;
+      const double b = at.ballistic;
+      if (b < 0.0) x += Eigen::Vector3d(st.vx[i], st.vy[i], st.vz[i]) * b + 0.5 * s.gravity_m_s2 * b * b;
       inst.centre_m.push_back(x.cast<float>());
       inst.radius_m.push_back(static_cast<float>(st.radius[i]));
       const int type = s.spheres[o].type;
       inst.albedo.push_back(type >= 0 ? kTypeColour[type % 8] : Eigen::Vector3f(0.6f, 0.6f, 0.6f));
       inst.id.push_back(static_cast<std::uint16_t>(std::min(fid[o], 65535)));
     }
-    const Frame f = renderer.render(rig.camera, inst, Lighting{});
+    return inst;
+  };
+  for (size_t k = 0; k < times_us.size(); ++k) {
+    const double t = t_contact + 1e-6 * times_us[k];
+    // Motion blur: renders sampled over the exposure, averaged; truth (mask, depth) at t itself.
+    std::vector<cv::Mat> exposures;
+    const std::vector<double> sub = exposure_times(t, rig.exposure_s, rig.blur_samples);
+    std::vector<double> before, after;
+    for (double ts_ : sub) (ts_ < t ? before : after).push_back(ts_);
+    auto render_at = [&](double tt) {
+      const At at = state_at(tt);
+      const std::vector<int> fid = fragment_ids(s, sim::find_fragments(s, *at.sim));
+      return renderer.render(rig.camera, instances(at, fid), rig.light).color;
+    };
+    for (double tt : before) exposures.push_back(render_at(tt));
+    const At at = state_at(t);
+    const auto frags = sim::find_fragments(s, *at.sim);
+    const double ballistic = at.ballistic;
+    const Frame truth_frame = renderer.render(rig.camera, instances(at, fragment_ids(s, frags)), rig.light);
+    for (double tt : after) {
+      if (tt == t) {
+        exposures.push_back(truth_frame.color);
+        continue;
+      }
+      exposures.push_back(render_at(tt));
+    }
+    const cv::Mat light = apply_distortion(maps, average_frames(exposures), cv::INTER_LINEAR);
+    Frame f;
+    f.id = apply_distortion(maps, truth_frame.id, cv::INTER_NEAREST);
+    f.depth = apply_distortion(maps, truth_frame.depth, cv::INTER_NEAREST);
+    const cv::Mat image = expose(light, rig.sensor, k);
     const std::string stem = fmt::format("{:04d}", k);
-    write_atomic_image(opt.out_dir / ("frame_" + stem + ".png"), f.color);
+    write_atomic_image(opt.out_dir / ("frame_" + stem + ".png"), image);
     write_atomic_image(opt.out_dir / ("mask_" + stem + ".png"), f.id);
     write_atomic_image(opt.out_dir / ("depth_" + stem + ".tiff"), f.depth);
+    f.color = image;
     // Ground truth: each fragment in view with its projected area.
     std::vector<long> area(frags.size() + 1, 0);
     for (int v = 0; v < f.id.rows; ++v)
@@ -155,12 +218,16 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
                          {"projected_area_px", area[fr.id]}, {"spheres", fr.spheres.size()}});
     }
     const nlohmann::json truth = {{"schema", 1}, {"time_after_contact_us", times_us[k]}, {"time_s", t},
+                                  {"exposure_s", rig.exposure_s}, {"blur_samples", rig.blur_samples},
                                   {"camera", "camera.yaml"}, {"frame", "frame_" + stem + ".png"},
                                   {"mask", "mask_" + stem + ".png"}, {"depth", "depth_" + stem + ".tiff"},
                                   {"depth_unit", "m along the camera axis, 0 = nothing"}, {"fragments", in_view}};
     write_json_atomic(opt.out_dir / ("frame_" + stem + ".json"), truth);
     frames.push_back({{"index", k}, {"time_after_contact_us", times_us[k]}, {"fragments_in_view", in_view.size()}});
-    images.push_back(f.color);
+    cv::Mat view8;  // 8-bit colour view for the contact sheet and the video
+    f.color.convertTo(view8, CV_8U, f.color.depth() == CV_16U ? 255.0 / (std::pow(2.0, rig.sensor.bits) - 1.0) : 1.0);
+    if (view8.channels() == 1) cv::cvtColor(view8, view8, cv::COLOR_GRAY2BGR);
+    images.push_back(view8);
   }
   // Contact sheet: the first four frames labelled with their times, like the paper's Figure 7.
   if (!images.empty()) {

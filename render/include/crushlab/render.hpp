@@ -3,4 +3,5 @@
 #include "crushlab/render/camera.hpp"
 #include "crushlab/render/gl_context.hpp"
 #include "crushlab/render/render_run.hpp"
+#include "crushlab/render/sensor.hpp"
 #include "crushlab/render/sphere_renderer.hpp"
