@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -271,6 +272,17 @@ TEST(Cli_Render, DefaultFramesMasksTruthSheetAndVideo) {
       EXPECT_TRUE(f.contains(k)) << k;
   }
   EXPECT_GT(area, 1000);
+  // The same run and seed render to the same bytes (noise included).
+  const auto again = fresh_dir("render_again");
+  ASSERT_EQ(crushlab("render " + run.string() + " --out " + again.string() + " --times 78").code, 0);
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(again / "mask_0000.png"), bytes(out / "mask_0001.png"));
+  const auto twice = fresh_dir("render_twice");
+  ASSERT_EQ(crushlab("render " + run.string() + " --out " + twice.string() + " --times 78").code, 0);
+  EXPECT_EQ(bytes(again / "frame_0000.png"), bytes(twice / "frame_0000.png"));
   const auto bad = crushlab("render " + run.string() + " --out " + (out / "x").string() + " --camera /nonexistent.yaml");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("/nonexistent.yaml"), std::string::npos) << bad.output;
