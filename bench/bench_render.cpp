@@ -9,6 +9,20 @@
 
 using namespace crushlab;
 
+namespace {
+// The default impact's sub-spheres at t = 0, as renderer instances.
+render::SphereInstances impact_spheres(const sim::Scenario& s) {
+  render::SphereInstances inst;
+  for (const auto& sp : s.spheres) {
+    inst.centre_m.push_back(sp.position_m.cast<float>());
+    inst.radius_m.push_back(static_cast<float>(sp.radius_m));
+    inst.albedo.emplace_back(0.7f, 0.7f, 0.7f);
+    inst.id.push_back(1);
+  }
+  return inst;
+}
+}  // namespace
+
 static void BM_RenderImpactFrame(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0)), samples = static_cast<int>(state.range(1));
   const sim::Scenario s = sim::load_scenario(std::string(CRUSHLAB_ASSETS_DIR) + "/scenarios/impact.yaml");
@@ -19,13 +33,7 @@ static void BM_RenderImpactFrame(benchmark::State& state) {
   for (const auto& t : s.walls[0].mesh.triangles)
     for (int k = 0; k < 3; ++k) tv.push_back(s.walls[0].mesh.vertices[t[k]].cast<float>());
   r.add_mesh(tv, Eigen::Vector3f(0.55f, 0.57f, 0.6f));
-  render::SphereInstances inst;
-  for (const auto& sp : s.spheres) {
-    inst.centre_m.push_back(sp.position_m.cast<float>());
-    inst.radius_m.push_back(static_cast<float>(sp.radius_m));
-    inst.albedo.emplace_back(0.7f, 0.7f, 0.7f);
-    inst.id.push_back(1);
-  }
+  const render::SphereInstances inst = impact_spheres(s);
   for (auto _ : state) {
     std::vector<cv::Mat> frames;
     for (int k = 0; k < samples; ++k) frames.push_back(r.render(rig.camera, inst, rig.light).color);
@@ -40,13 +48,7 @@ static void BM_RenderOnly(benchmark::State& state) {
   const render::CameraRig rig = render::load_camera_rig(std::string(CRUSHLAB_ASSETS_DIR) + "/cameras/highspeed.yaml");
   auto ctx = render::make_osmesa_context(static_cast<int>(state.range(0)));
   render::SphereRenderer r(*ctx);
-  render::SphereInstances inst;
-  for (const auto& sp : s.spheres) {
-    inst.centre_m.push_back(sp.position_m.cast<float>());
-    inst.radius_m.push_back(static_cast<float>(sp.radius_m));
-    inst.albedo.emplace_back(0.7f, 0.7f, 0.7f);
-    inst.id.push_back(1);
-  }
+  const render::SphereInstances inst = impact_spheres(s);
   for (auto _ : state) benchmark::DoNotOptimize(r.render(rig.camera, inst, rig.light).color.data);
 }
 BENCHMARK(BM_RenderOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
