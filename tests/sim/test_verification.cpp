@@ -200,3 +200,28 @@ TEST(Sim_Threads, OneAndTwoThreadsBitIdentical) {
   EXPECT_EQ(ea.total(), eb.total());
   EXPECT_GT(ea.elastic_normal_j, 0.0) << "the ball must be in contact with the plate";
 }
+
+TEST(Sim_RollingFriction, StopsTheSpinWithoutReversingIt) {
+  // A sphere spinning about the vertical on the floor: only rolling friction (no tangential slip
+  // resistance about the normal in this model) slows it; it must come to rest, never spin back.
+  const auto f = run_scenario_file("verification/rolling_friction.yaml",
+                                   {"spheres.0.velocity_m_s=[0, 0, 0]", "spheres.0.angular_velocity_rad_s=[0, 0, 3]",
+                                    "time.duration_s=0.5"});
+  const auto& samples = f.sim->probes()[0].samples;
+  ASSERT_GT(samples.size(), 100u);
+  const double mu_r = f.scenario.pairs[0].props.rolling_friction, r = f.scenario.spheres[0].radius_m;
+  // Spin decays at mu_r F_n R / I = mu_r m g R / (2/5 m R^2) = 2.5 mu_r g / R until it stops.
+  const double decay = 2.5 * mu_r * 9.81 / r, t_stop = 3.0 / decay;
+  double prev = 3.0;
+  for (const auto& s : samples) {
+    EXPECT_GE(s.w[2], -1e-12) << "spin reversed at t = " << s.t_s;
+    EXPECT_LE(s.w[2], prev + 1e-9) << "spin grew at t = " << s.t_s;
+    prev = s.w[2];
+    if (s.t_s < 0.8 * t_stop) {
+      EXPECT_NEAR(s.w[2], 3.0 - decay * s.t_s, 0.02 * 3.0) << s.t_s;
+    }
+  }
+  EXPECT_EQ(samples.back().w[2], 0.0) << "at rest after t_stop = " << t_stop << " s";
+  std::printf("[rolling spin] decays at %.3f rad/s^2 (theory %.3f), stops at %.3f s, ends at %.3g rad/s\n",
+              (3.0 - samples[samples.size() / 10].w[2]) / samples[samples.size() / 10].t_s, decay, t_stop, samples.back().w[2]);
+}
