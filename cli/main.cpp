@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <limits>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -86,14 +87,14 @@ int main(int argc, char** argv) {
 
   std::string run_dir, camera_file = std::string(CRUSHLAB_ASSETS_DIR) + "/cameras/highspeed.yaml";
   std::vector<double> times_us;
-  double fps = 0.0, from_us = -500.0, to_us = 300.0;
+  double fps = 0.0, from_us = std::numeric_limits<double>::quiet_NaN(), to_us = 300.0;
   CLI::App* render = app.add_subcommand("render", "High-speed-camera frames of a run, with masks, depth and truth per frame");
   render->add_option("run_dir", run_dir, "A run directory written by 'crushlab run' (its scenario.yaml is re-simulated)")->required();
   render->add_option("--out", out_dir, "Output directory (frame_NNNN.png, mask_NNNN.png, depth_NNNN.tiff, frame_NNNN.json, contact_sheet.png, impact.avi)")->required();
   render->add_option("--camera", camera_file, "Camera file (OpenCV FileStorage YAML)")->capture_default_str();
   render->add_option("--times", times_us, "Frame times in us after first contact (default 0,78,152,295: the paper's Figure 7)")->delimiter(',');
-  render->add_option("--fps", fps, "Frames at this rate instead of --times");
-  render->add_option("--from", from_us, "With --fps: first frame (us after contact)")->capture_default_str();
+  render->add_option("--fps", fps, "Frames at this rate instead of --times")->check(CLI::PositiveNumber);
+  render->add_option("--from", from_us, "With --fps: first frame in us after contact (default: five frames of free flight)");
   render->add_option("--to", to_us, "With --fps: last frame (us after contact)")->capture_default_str();
   render->add_option("--threads", threads, "Threads (simulation and llvmpipe)");
 

@@ -4,6 +4,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
+#include "crushlab/sim/error.hpp"
+
 namespace crushlab::render {
 
 Camera Camera::look_at(int width_px, int height_px, double focal_length_m, double pixel_pitch_m, const Eigen::Vector3d& eye,
@@ -78,16 +80,21 @@ Camera Camera::load_yaml(const std::filesystem::path& file) {
   cv::Mat k, d, r, t;
   fs["camera_matrix"] >> k;
   fs["distortion_coefficients"] >> d;
-  if (k.rows != 3 || k.cols != 3) throw std::runtime_error(file.string() + ": camera_matrix must be 3x3");
+  if (k.rows != 3 || k.cols != 3) throw InputError(file.string(), 0, "camera_matrix", "expected a 3x3 matrix");
+  k.convertTo(k, CV_64F);
+  if (!d.empty()) d.convertTo(d, CV_64F);
   c.fx_px = k.at<double>(0, 0); c.fy_px = k.at<double>(1, 1);
   c.cx_px = k.at<double>(0, 2); c.cy_px = k.at<double>(1, 2);
   for (int i = 0; i < 5 && i < static_cast<int>(d.total()); ++i) c.distortion[i] = d.at<double>(i);
+  if (c.width_px <= 0 || c.height_px <= 0) throw InputError(file.string(), 0, "image_width", "expected image_width and image_height > 0");
+  if (!(c.fx_px > 0.0) || !(c.fy_px > 0.0)) throw InputError(file.string(), 0, "camera_matrix", "expected fx, fy > 0");
   fs["rotation_world_to_camera"] >> r;
   fs["translation_world_to_camera_m"] >> t;
   if (!r.empty()) cv::cv2eigen(r, c.rotation);
   if (!t.empty()) cv::cv2eigen(t, c.translation);
   if (!fs["near_m"].empty()) fs["near_m"] >> c.near_m;
   if (!fs["far_m"].empty()) fs["far_m"] >> c.far_m;
+  if (!(c.near_m > 0.0 && c.far_m > c.near_m)) throw InputError(file.string(), 0, "near_m", "expected 0 < near_m < far_m");
   return c;
 }
 

@@ -59,6 +59,11 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
     fs["focal_length_m"] >> f;
     fs["pixel_pitch_m"] >> pitch;
     if (w <= 0 || h <= 0) throw InputError(file.string(), 0, "image_width", "expected image_width and image_height > 0");
+    const Eigen::Vector3d eye = vec3(fs["eye_m"], {0, -0.3, 0.02}), target = vec3(fs["target_m"], {0, 0, 0.02}),
+                          up = vec3(fs["up"], {0, 0, 1});
+    if ((target - eye).norm() <= 0.0) throw InputError(file.string(), 0, "target_m", "expected a target away from eye_m");
+    if ((target - eye).normalized().cross(up).norm() < 1e-6)
+      throw InputError(file.string(), 0, "up", "expected an up direction not along the line of sight");
     if (!(f > 0) || !(pitch > 0)) throw InputError(file.string(), 0, "focal_length_m", "expected focal_length_m and pixel_pitch_m > 0");
     rig.camera = Camera::look_at(w, h, f, pitch, vec3(fs["eye_m"], {0, -0.3, 0.02}), vec3(fs["target_m"], {0, 0, 0.02}),
                                  vec3(fs["up"], {0, 0, 1}));
@@ -91,6 +96,10 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
   if (rig.sensor.bits != 8 && rig.sensor.bits != 10 && rig.sensor.bits != 12)
     throw InputError(file.string(), 0, "bits", "expected 8, 10 or 12");
   if (rig.blur_samples < 1) throw InputError(file.string(), 0, "blur_samples", "expected an integer >= 1");
+  if (!(rig.sensor.full_well_e > 0.0)) throw InputError(file.string(), 0, "full_well_e", "expected a number > 0 (electrons)");
+  if (!(rig.sensor.read_noise_e >= 0.0)) throw InputError(file.string(), 0, "read_noise_e", "expected a number >= 0 (electrons)");
+  if (!(rig.sensor.vignetting >= 0.0 && rig.sensor.vignetting < 1.0)) throw InputError(file.string(), 0, "vignetting", "expected a number in [0, 1)");
+  if (!(rig.exposure_s >= 0.0)) throw InputError(file.string(), 0, "exposure_s", "expected a number >= 0 (s)");
   return rig;
 }
 
@@ -104,7 +113,10 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
   if (opt.fps > 0.0) {
     times_us.clear();
     const double from = std::isnan(opt.from_us) ? -5.0e6 / opt.fps : opt.from_us;  // five frames of free flight
-    for (double t = from; t <= opt.to_us + 1e-9; t += 1e6 / opt.fps) times_us.push_back(t);
+    const double step = 1e6 / opt.fps;
+    const long count = static_cast<long>(std::floor((opt.to_us - from) / step + 1e-9)) + 1;
+    if (count < 1 || count > 100000) throw std::runtime_error(fmt::format("render: {} frames asked for; expected 1 to 100,000", count));
+    for (long i = 0; i < count; ++i) times_us.push_back(from + static_cast<double>(i) * step);
   }
   std::sort(times_us.begin(), times_us.end());
 
@@ -135,6 +147,7 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
   auto state_at = [&](double t) {
     At at{&sim, nullptr, 0.0};
     if (t < 0.0) {
+      if (sim.steps() > 0) throw std::runtime_error("render: frame times overlap (exposure longer than the frame interval)");
       at.ballistic = t;
       return at;
     }
@@ -162,7 +175,8 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
       inst.radius_m.push_back(static_cast<float>(st.radius[i]));
       const int type = s.spheres[o].type;
       inst.albedo.push_back(type >= 0 ? kTypeColour[type % 8] : Eigen::Vector3f(0.6f, 0.6f, 0.6f));
-      inst.id.push_back(static_cast<std::uint16_t>(std::min(fid[o], 65535)));
+      if (fid[o] > 65535) throw std::runtime_error("render: more than 65,535 fragments do not fit the 16-bit mask");
+      inst.id.push_back(static_cast<std::uint16_t>(fid[o]));
     }
     return inst;
   };
@@ -173,10 +187,10 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
     const std::vector<double> sub = exposure_times(t, rig.exposure_s, rig.blur_samples);
     std::vector<double> before, after;
     for (double ts_ : sub) (ts_ < t ? before : after).push_back(ts_);
+    const std::vector<int> no_ids(s.spheres.size(), 0);  // blur samples give colour only
     auto render_at = [&](double tt) {
       const At at = state_at(tt);
-      const std::vector<int> fid = fragment_ids(s, sim::find_fragments(s, *at.sim));
-      return renderer.render(rig.camera, instances(at, fid), rig.light).color;
+      return renderer.render(rig.camera, instances(at, no_ids), rig.light).color;
     };
     for (double tt : before) exposures.push_back(render_at(tt));
     const At at = state_at(t);

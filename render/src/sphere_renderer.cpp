@@ -212,7 +212,11 @@ void SphereRenderer::add_mesh(const std::vector<Eigen::Vector3f>& tv, const Eige
 }
 
 SphereRenderer::~SphereRenderer() {
-  ctx_.make_current();
+  try {
+    ctx_.make_current();
+  } catch (...) {
+    return;  // the context is gone: its objects went with it
+  }
   Gl& g = *gl_;
   for (auto& m : g.meshes) {
     glDeleteBuffers(1, &m.vbo);
@@ -239,6 +243,7 @@ Frame SphereRenderer::render(const Camera& camera, const SphereInstances& s, con
   glViewport(0, 0, g.w, g.h);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
+  glDisable(GL_DITHER);  // exact, portable colours
   const float bg[4] = {light.background.x(), light.background.y(), light.background.z(), 1.0f};
   const GLuint zero_id[4] = {0, 0, 0, 0};
   const float zero[4] = {0, 0, 0, 0};
