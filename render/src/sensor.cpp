@@ -19,7 +19,7 @@ cv::Mat average_frames(const std::vector<cv::Mat>& frames) {
   cv::Mat acc = cv::Mat::zeros(frames.at(0).size(), CV_32FC3);
   for (const auto& f : frames) {
     cv::Mat g;
-    f.convertTo(g, CV_32FC3, 1.0 / 255.0);
+    f.convertTo(g, CV_32FC3, f.depth() == CV_8U ? 1.0 / 255.0 : 1.0);
     acc += g;
   }
   return acc / static_cast<double>(frames.size());

@@ -166,7 +166,7 @@ struct SphereRenderer::Gl {
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
       glFramebufferTexture2D(GL_FRAMEBUFFER, attach, GL_TEXTURE_2D, t, 0);
     };
-    tex(tex_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, GL_COLOR_ATTACHMENT0);
+    tex(tex_color, GL_RGBA32F, GL_RGBA, GL_FLOAT, GL_COLOR_ATTACHMENT0);  // float light: no 8-bit rounding before the sensor
     tex(tex_id, GL_R16UI, GL_RED_INTEGER, GL_UNSIGNED_SHORT, GL_COLOR_ATTACHMENT1);
     tex(tex_depth, GL_R32F, GL_RED, GL_FLOAT, GL_COLOR_ATTACHMENT2);
     glGenRenderbuffers(1, &rb_depth);
@@ -295,10 +295,10 @@ Frame SphereRenderer::render(const Camera& camera, const SphereInstances& s, con
   glFinish();
 
   Frame f;
-  cv::Mat rgba(g.h, g.w, CV_8UC4), id(g.h, g.w, CV_16UC1), depth(g.h, g.w, CV_32FC1);
+  cv::Mat rgba(g.h, g.w, CV_32FC4), id(g.h, g.w, CV_16UC1), depth(g.h, g.w, CV_32FC1);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, g.w, g.h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  glReadPixels(0, 0, g.w, g.h, GL_RGBA, GL_FLOAT, rgba.data);
   glReadBuffer(GL_COLOR_ATTACHMENT1);
   glReadPixels(0, 0, g.w, g.h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, id.data);
   glReadBuffer(GL_COLOR_ATTACHMENT2);

@@ -107,7 +107,7 @@ TEST(Render_SphereProjection, SameInputSameBytes) {
   const Frame a = renderer.render(cam, s, Lighting{}), b = renderer.render(cam, s, Lighting{});
   EXPECT_EQ(cv::norm(a.color, b.color, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(a.id, b.id, cv::NORM_INF), 0.0);
-  EXPECT_GT(cv::norm(a.color, cv::NORM_INF), 50.0) << "the frame must not be black";
+  EXPECT_GT(cv::norm(a.color, cv::NORM_INF), 0.2) << "the frame must not be black";
 }
 
 TEST(Render_Camera, FileStorageRoundTrip) {

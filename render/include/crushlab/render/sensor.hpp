@@ -24,7 +24,7 @@ struct SensorModel {
 // Sample times for an exposure centred on t, endpoints included so the streak spans v x exposure.
 std::vector<double> exposure_times(double t, double exposure_s, int samples);
 
-// Mean of colour frames (CV_8UC3) as linear floats in [0, 1] (CV_32FC3).
+// Mean of colour frames (CV_32FC3 in [0, 1], or CV_8UC3) as linear floats in [0, 1] (CV_32FC3).
 cv::Mat average_frames(const std::vector<cv::Mat>& frames);
 
 // Maps for cv::remap that turn an ideal pinhole image into the distorted one (OpenCV's k1, k2, p1, p2,

@@ -22,7 +22,7 @@ struct SphereInstances {
 };
 
 struct Frame {
-  cv::Mat color;  // CV_8UC3, BGR (OpenCV's order), rows top-down
+  cv::Mat color;  // CV_32FC3, linear light in [0, 1], BGR (OpenCV's order), rows top-down
   cv::Mat id;     // CV_16UC1
   cv::Mat depth;  // CV_32FC1, camera z (m); 0 where nothing was hit
 };
