@@ -121,7 +121,7 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
   std::sort(times_us.begin(), times_us.end());
 
   auto ctx = make_osmesa_context(opt.threads);
-  SphereRenderer renderer(*ctx);
+  SphereRenderer renderer(*ctx, rig.sensor.bits > 8);
   for (const auto& w : s.walls) {
     if (w.type != sim::WallType::Mesh) continue;
     std::vector<Eigen::Vector3f> tv;

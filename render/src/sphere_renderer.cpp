@@ -141,6 +141,7 @@ struct MeshGl {
 };
 
 struct SphereRenderer::Gl {
+  bool float_light = false;
   GLuint program = 0, mesh_program = 0, vao = 0, quad = 0, inst[5] = {0, 0, 0, 0, 0};
   std::vector<MeshGl> meshes;
   GLuint fbo = 0, tex_color = 0, tex_id = 0, tex_depth = 0, rb_depth = 0;
@@ -166,7 +167,10 @@ struct SphereRenderer::Gl {
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
       glFramebufferTexture2D(GL_FRAMEBUFFER, attach, GL_TEXTURE_2D, t, 0);
     };
-    tex(tex_color, GL_RGBA32F, GL_RGBA, GL_FLOAT, GL_COLOR_ATTACHMENT0);  // float light: no 8-bit rounding before the sensor
+    if (float_light)
+      tex(tex_color, GL_RGBA32F, GL_RGBA, GL_FLOAT, GL_COLOR_ATTACHMENT0);  // no 8-bit rounding before the sensor
+    else
+      tex(tex_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, GL_COLOR_ATTACHMENT0);
     tex(tex_id, GL_R16UI, GL_RED_INTEGER, GL_UNSIGNED_SHORT, GL_COLOR_ATTACHMENT1);
     tex(tex_depth, GL_R32F, GL_RED, GL_FLOAT, GL_COLOR_ATTACHMENT2);
     glGenRenderbuffers(1, &rb_depth);
@@ -180,9 +184,10 @@ struct SphereRenderer::Gl {
   }
 };
 
-SphereRenderer::SphereRenderer(GlContext& ctx) : ctx_(ctx), gl_(std::make_unique<Gl>()) {
+SphereRenderer::SphereRenderer(GlContext& ctx, bool float_light) : ctx_(ctx), gl_(std::make_unique<Gl>()) {
   ctx_.make_current();
   Gl& g = *gl_;
+  g.float_light = float_light;
   g.program = link(kVertex, kFragment);
   g.mesh_program = link(kMeshVertex, kMeshFragment);
   glGenVertexArrays(1, &g.vao);
@@ -295,10 +300,10 @@ Frame SphereRenderer::render(const Camera& camera, const SphereInstances& s, con
   glFinish();
 
   Frame f;
-  cv::Mat rgba(g.h, g.w, CV_32FC4), id(g.h, g.w, CV_16UC1), depth(g.h, g.w, CV_32FC1);
+  cv::Mat rgba(g.h, g.w, g.float_light ? CV_32FC4 : CV_8UC4), id(g.h, g.w, CV_16UC1), depth(g.h, g.w, CV_32FC1);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, g.w, g.h, GL_RGBA, GL_FLOAT, rgba.data);
+  glReadPixels(0, 0, g.w, g.h, GL_RGBA, g.float_light ? GL_FLOAT : GL_UNSIGNED_BYTE, rgba.data);
   glReadBuffer(GL_COLOR_ATTACHMENT1);
   glReadPixels(0, 0, g.w, g.h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, id.data);
   glReadBuffer(GL_COLOR_ATTACHMENT2);

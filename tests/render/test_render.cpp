@@ -107,7 +107,13 @@ TEST(Render_SphereProjection, SameInputSameBytes) {
   const Frame a = renderer.render(cam, s, Lighting{}), b = renderer.render(cam, s, Lighting{});
   EXPECT_EQ(cv::norm(a.color, b.color, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(a.id, b.id, cv::NORM_INF), 0.0);
-  EXPECT_GT(cv::norm(a.color, cv::NORM_INF), 0.2) << "the frame must not be black";
+  EXPECT_GT(cv::norm(a.color, cv::NORM_INF), 50.0) << "the frame must not be black";
+  SphereRenderer precise(*ctx, true);
+  const Frame p = precise.render(cam, s, Lighting{});
+  EXPECT_EQ(p.color.type(), CV_32FC3);
+  cv::Mat p8;
+  p.color.convertTo(p8, CV_8UC3, 255.0);
+  EXPECT_LE(cv::norm(p8, a.color, cv::NORM_INF), 1.0) << "float and 8-bit light agree to rounding";
 }
 
 TEST(Render_Camera, FileStorageRoundTrip) {

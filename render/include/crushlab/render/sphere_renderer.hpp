@@ -22,7 +22,7 @@ struct SphereInstances {
 };
 
 struct Frame {
-  cv::Mat color;  // CV_32FC3, linear light in [0, 1], BGR (OpenCV's order), rows top-down
+  cv::Mat color;  // BGR (OpenCV's order), rows top-down: CV_32FC3 in [0, 1] with float_light, else CV_8UC3
   cv::Mat id;     // CV_16UC1
   cv::Mat depth;  // CV_32FC1, camera z (m); 0 where nothing was hit
 };
@@ -36,7 +36,9 @@ struct Lighting {
 
 class SphereRenderer {
  public:
-  explicit SphereRenderer(GlContext& ctx);
+  // float_light: keep light in float (RGBA32F) up to the sensor, for 10/12-bit output; else 8 bits
+  // per channel (half the read-back: the default for 8-bit frames).
+  explicit SphereRenderer(GlContext& ctx, bool float_light = false);
   ~SphereRenderer();
   SphereRenderer(const SphereRenderer&) = delete;
   SphereRenderer& operator=(const SphereRenderer&) = delete;
