@@ -43,20 +43,23 @@ void main() {
 }
 )";
 
+// What every fragment shader shares: the lamp and the three outputs (colour, id, depth).
+#define CRUSHLAB_FRAGMENT_COMMON \
+  "uniform vec3 lamp_view;\n"     \
+  "uniform float intensity;\n"    \
+  "uniform float ambient;\n"      \
+  "layout(location = 0) out vec4 out_color;\n" \
+  "layout(location = 1) out uint out_id;\n"    \
+  "layout(location = 2) out float out_depth;\n"
+
 // Fragment shader: the ray through the pixel centre meets the sphere exactly; depth written from the hit.
-const char* kFragment = R"(#version 330 core
+const char* kFragment = "#version 330 core\n" CRUSHLAB_FRAGMENT_COMMON R"(
 in vec3 v_pos;
 flat in vec3 v_centre;
 flat in float v_radius;
 flat in vec3 v_albedo;
 flat in uint v_id;
 uniform mat4 proj;
-uniform vec3 lamp_view;
-uniform float intensity;
-uniform float ambient;
-layout(location = 0) out vec4 out_color;
-layout(location = 1) out uint out_id;
-layout(location = 2) out float out_depth;
 void main() {
   vec3 dir = normalize(v_pos);
   float b = dot(dir, v_centre);
@@ -86,15 +89,9 @@ void main() {
 }
 )";
 
-const char* kMeshFragment = R"(#version 330 core
+const char* kMeshFragment = "#version 330 core\n" CRUSHLAB_FRAGMENT_COMMON R"(
 in vec3 v_pos;
 uniform vec3 albedo;
-uniform vec3 lamp_view;
-uniform float intensity;
-uniform float ambient;
-layout(location = 0) out vec4 out_color;
-layout(location = 1) out uint out_id;
-layout(location = 2) out float out_depth;
 void main() {
   vec3 n = normalize(cross(dFdx(v_pos), dFdy(v_pos)));
   if (dot(n, v_pos) > 0.0) n = -n;  // face the camera
