@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "crushlab/sim/material.hpp"
 #include "crushlab/sim/neighbor_list.hpp"
 #include "crushlab/sim/random.hpp"
 
@@ -29,11 +30,11 @@ constexpr double kJamRemoval = 0.002;    // share of spheres removed each time t
 //     tolerance. The solid fraction actually reached is reported.
 void pack(const CohesiveParticleSpec& spec, Rng& rng, CohesiveParticle& out) {
   const double R = 0.5 * spec.diameter_m;
-  const double vball = 4.0 / 3.0 * std::numbers::pi * R * R * R;
+  const double vball = sphere_volume(R);
   const int ntypes = static_cast<int>(spec.sub_radii_m.size());
   double vmean = 0.0, rmin = spec.sub_radii_m[0];
   for (double r : spec.sub_radii_m) {
-    vmean += 4.0 / 3.0 * std::numbers::pi * r * r * r / ntypes;
+    vmean += sphere_volume(r) / ntypes;
     rmin = std::min(rmin, r);
   }
   int n = std::max(1, static_cast<int>(std::lround(spec.solid_fraction * vball / vmean)));
@@ -160,7 +161,7 @@ void pack(const CohesiveParticleSpec& spec, Rng& rng, CohesiveParticle& out) {
   double vsub = 0.0;
   for (int i = 0; i < n; ++i) {
     out.x[i] = Eigen::Vector3d(x[i], y[i], z[i]);
-    vsub += 4.0 / 3.0 * std::numbers::pi * rad[i] * rad[i] * rad[i];
+    vsub += sphere_volume(rad[i]);
   }
   out.solid_fraction = vsub / vball;
   out.density_scale = vball / vsub;

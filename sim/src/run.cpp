@@ -98,7 +98,8 @@ void write_fragment_outputs(const Scenario& s, const Simulation& sim, const std:
     pcsv += csv_row({psd.sieve_mm[k], psd.retained_mass_kg[k], psd.retained_mass_fraction[k], psd.cumulative_passing[k]});
   write_file_atomic(dir / "psd.csv", pcsv);
   std::string bcsv = "t_s,bond,sphere_a,sphere_b,class,mode,x_m,y_m,z_m,sigma_pa,tau_pa\n";
-  for (const BondBreak& b : sim.bond_breaks())
+  const std::vector<BondBreak> breaks = sim.bond_breaks();  // sorted once, used twice
+  for (const BondBreak& b : breaks)
     bcsv += fmt::format("{:.10g},{},{},{},{},{},", b.t_s, b.bond, s.bonds[b.bond].a, s.bonds[b.bond].b,
                         s.bond_classes[s.bonds[b.bond].bond_class].name,
                         b.mode == BondBreakMode::TensionBending ? "tension_bending" : "shear_twist") +
@@ -121,7 +122,7 @@ void write_fragment_outputs(const Scenario& s, const Simulation& sim, const std:
   j["bonds_initial"] = info.bond_count;
   j["bonds_broken"] = sim.bonds_broken();
   long cracks = 0, tension = 0;
-  for (const BondBreak& b : sim.bond_breaks()) {
+  for (const BondBreak& b : breaks) {
     cracks += s.bonds[b.bond].crack;
     tension += b.mode == BondBreakMode::TensionBending;
   }

@@ -138,14 +138,7 @@ SphereSpec read_sphere(const Reader& r, const Scenario& s, const YAML::Node& n, 
   r.keys(n, path, {"position_m", "velocity_m_s", "angular_velocity_rad_s", "radius_m", "material", "fixed", "force_n",
                    "force_ramp_s"});
   SphereSpec sp;
-  YAML::Node fixed = n["fixed"];
-  if (fixed.IsDefined()) {
-    try {
-      sp.fixed = fixed.as<bool>();
-    } catch (const YAML::Exception&) {
-      r.fail(fixed, path + ".fixed", "expected true or false");
-    }
-  }
+  sp.fixed = r.flag(n, path, "fixed", false);
   sp.force_n = r.vec3(n, path, "force_n", Eigen::Vector3d::Zero());
   sp.force_ramp_s = r.number(n, path, "force_ramp_s", 0.0, kNonNegative, ">= 0 (s)");
   sp.position_m = r.vec3(n, path, "position_m", std::nullopt);
@@ -244,13 +237,7 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
     const YAML::Node& n = kv.second;
     r.keys(n, path, {"normal_stiffness_n_m3", "shear_stiffness_n_m3", "normal_strength_pa", "shear_strength_pa", "disc_radius_m",
                      "compression_relieves"});
-    if (n["compression_relieves"].IsDefined()) {
-      try {
-        c.compression_relieves = n["compression_relieves"].as<bool>();
-      } catch (const YAML::Exception&) {
-        r.fail(n["compression_relieves"], path + ".compression_relieves", "expected true or false");
-      }
-    }
+    c.compression_relieves = r.flag(n, path, "compression_relieves", true);
     c.normal_stiffness_n_m3 = r.number(n, path, "normal_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
     c.shear_stiffness_n_m3 = r.number(n, path, "shear_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
     c.normal_strength_pa = r.number(n, path, "normal_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");

@@ -105,6 +105,16 @@ class Reader {
     return n.Scalar();
   }
 
+  bool flag(const YAML::Node& map, const std::string& path, const char* key, bool def) const {
+    YAML::Node n = map[key];
+    if (!n.IsDefined() || n.IsNull()) return def;
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(n, join(path, key), "expected true or false");
+    }
+  }
+
   Eigen::Vector3d vec3(const YAML::Node& map, const std::string& path, const char* key,
                        std::optional<Eigen::Vector3d> def) const {
     YAML::Node n = child(map, path, key, !def.has_value());

@@ -1,5 +1,6 @@
 #pragma once
 // Materials and pair (interaction) properties, as given in scenario files. SI units.
+#include <numbers>
 #include <string>
 
 namespace crushlab::sim {
@@ -18,6 +19,9 @@ struct PairProperties {
   double static_friction = 0.0;   // Coulomb coefficient mu_s >= 0
   double rolling_friction = 0.0;  // EDEM constant-directional-torque coefficient mu_r >= 0
 };
+
+// Volume of a sphere of radius r (m^3).
+inline double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 // Completes an isotropic material from Poisson's ratio and one of E or G.
 void complete_elastic_constants(Material& m);
