@@ -28,7 +28,7 @@ static void BM_RenderImpactFrame(benchmark::State& state) {
   const sim::Scenario s = sim::load_scenario(std::string(CRUSHLAB_ASSETS_DIR) + "/scenarios/impact.yaml");
   const render::CameraRig rig = render::load_camera_rig(std::string(CRUSHLAB_ASSETS_DIR) + "/cameras/highspeed.yaml");
   auto ctx = render::make_osmesa_context(threads);
-  render::SphereRenderer r(*ctx);
+  render::SceneRenderer r(*ctx);
   std::vector<Eigen::Vector3f> tv;
   for (const auto& t : s.walls[0].mesh.triangles)
     for (int k = 0; k < 3; ++k) tv.push_back(s.walls[0].mesh.vertices[t[k]].cast<float>());
@@ -47,7 +47,7 @@ static void BM_RenderOnly(benchmark::State& state) {
   const sim::Scenario s = sim::load_scenario(std::string(CRUSHLAB_ASSETS_DIR) + "/scenarios/impact.yaml");
   const render::CameraRig rig = render::load_camera_rig(std::string(CRUSHLAB_ASSETS_DIR) + "/cameras/highspeed.yaml");
   auto ctx = render::make_osmesa_context(static_cast<int>(state.range(0)));
-  render::SphereRenderer r(*ctx);
+  render::SceneRenderer r(*ctx);
   const render::SphereInstances inst = impact_spheres(s);
   for (auto _ : state) benchmark::DoNotOptimize(r.render(rig.camera, inst, rig.light).color.data);
 }

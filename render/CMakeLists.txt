@@ -7,12 +7,17 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d
 add_library(crushlab_render
   src/camera.cpp
   src/osmesa_context.cpp
-  src/sphere_renderer.cpp
+  src/scene_renderer.cpp
   src/render_run.cpp
   src/sensor.cpp
+  src/rock_cells.cpp
 )
+# voro++ (Debian voro++-dev) ships no CMake or pkg-config file.
+find_path(VOROPP_INCLUDE_DIR voro++/voro++.hh REQUIRED)
+find_library(VOROPP_LIBRARY voro++ REQUIRED)
 target_include_directories(crushlab_render PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(crushlab_render PRIVATE GL_GLEXT_PROTOTYPES)
 target_link_libraries(crushlab_render
   PUBLIC crushlab_sim Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE crushlab_warnings PkgConfig::OSMESA fmt::fmt)
+  PRIVATE crushlab_warnings PkgConfig::OSMESA fmt::fmt assimp::assimp ${VOROPP_LIBRARY})
+target_include_directories(crushlab_render SYSTEM PRIVATE ${VOROPP_INCLUDE_DIR})

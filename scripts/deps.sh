@@ -16,6 +16,7 @@ PKGS=(
   gnuplot-nox                        # PNG plots of campaigns
   libosmesa6-dev                     # headless OpenGL (Mesa llvmpipe) for render/
   libopencv-dev                      # images, camera files, video (render/, imaging/)
+  voro++-dev                         # radical Voronoi cells: the photo look's rock pieces (render/)
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -13,6 +13,7 @@ add_library(crushlab_sim
   src/timestep.cpp
   src/run.cpp
   src/io.cpp
+  src/rigid_settle.cpp
 )
 target_include_directories(crushlab_sim PUBLIC include)
 target_link_libraries(crushlab_sim

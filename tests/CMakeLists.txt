@@ -7,6 +7,7 @@ add_executable(crushlab_unit_tests
   sim/test_hertz_mindlin.cpp
   sim/test_mesh.cpp
   sim/test_neighbor_list.cpp
+  sim/test_rigid_settle.cpp
 )
 target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt)
 target_compile_definitions(crushlab_unit_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
@@ -33,6 +34,7 @@ add_dependencies(crushlab_e2e_tests crushlab)
 gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
 
 # Renderer (OSMesa/llvmpipe; not in the sanitizer stage: Mesa's own allocations are not ours).
-add_executable(crushlab_render_tests render/test_render.cpp render/test_sensor.cpp)
-target_link_libraries(crushlab_render_tests PRIVATE crushlab_render crushlab_warnings GTest::gtest_main ${OpenCV_LIBS})
+add_executable(crushlab_render_tests render/test_render.cpp render/test_sensor.cpp render/test_rock.cpp)
+target_link_libraries(crushlab_render_tests PRIVATE crushlab_render crushlab_warnings GTest::gtest_main ${OpenCV_LIBS} assimp::assimp)
+target_compile_definitions(crushlab_render_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)

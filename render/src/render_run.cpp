@@ -9,7 +9,7 @@
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
-#include "crushlab/render/sphere_renderer.hpp"
+#include "crushlab/render/scene_renderer.hpp"
 #include "crushlab/sim.hpp"
 
 namespace crushlab::render {
@@ -121,7 +121,7 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
   std::sort(times_us.begin(), times_us.end());
 
   auto ctx = make_osmesa_context(opt.threads);
-  SphereRenderer renderer(*ctx, rig.sensor.bits > 8);
+  SceneRenderer renderer(*ctx, rig.sensor.bits > 8);
   for (const auto& w : s.walls) {
     if (w.type != sim::WallType::Mesh) continue;
     std::vector<Eigen::Vector3f> tv;

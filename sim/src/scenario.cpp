@@ -398,6 +398,7 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
   double front = 0.0;
   for (size_t i = 0; i < p.x.size(); ++i) front = std::max(front, p.x[i].dot(info.direction) + p.r[i]);
   const Eigen::Vector3d centre = target - info.direction * (front + gap);
+  info.centre_m = centre;
   info.first_sphere = static_cast<int>(s.spheres.size());
   info.sphere_count = static_cast<int>(p.x.size());
   for (size_t i = 0; i < p.x.size(); ++i) {

@@ -63,7 +63,7 @@ SphereInstances one_sphere(const Eigen::Vector3d& c, double r, std::uint16_t id 
 TEST(Render_SphereProjection, MaskMatchesThePinholeEllipse) {
   auto ctx = make_osmesa_context(2);
   std::printf("[render] %s\n", ctx->description().c_str());
-  SphereRenderer renderer(*ctx);
+  SceneRenderer renderer(*ctx);
   const Camera cam = test_camera();
   const double r = 0.0075;
   for (const Eigen::Vector3d& c : {Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d(0.01, 0.0, 0.025), Eigen::Vector3d(-0.012, 0.02, 0.018)}) {
@@ -81,7 +81,7 @@ TEST(Render_SphereProjection, MaskMatchesThePinholeEllipse) {
 
 TEST(Render_SphereProjection, IdsDepthAndOcclusion) {
   auto ctx = make_osmesa_context(2);
-  SphereRenderer renderer(*ctx);
+  SceneRenderer renderer(*ctx);
   const Camera cam = test_camera();
   SphereInstances s = one_sphere(Eigen::Vector3d(0, 0, 0.02), 0.005, 7);
   // A second, larger sphere behind the first, partly hidden by it.
@@ -101,14 +101,14 @@ TEST(Render_SphereProjection, IdsDepthAndOcclusion) {
 
 TEST(Render_SphereProjection, SameInputSameBytes) {
   auto ctx = make_osmesa_context(2);
-  SphereRenderer renderer(*ctx);
+  SceneRenderer renderer(*ctx);
   const Camera cam = test_camera();
   const auto s = one_sphere(Eigen::Vector3d(0.01, 0, 0.02), 0.006);
   const Frame a = renderer.render(cam, s, Lighting{}), b = renderer.render(cam, s, Lighting{});
   EXPECT_EQ(cv::norm(a.color, b.color, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(a.id, b.id, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(a.color, cv::NORM_INF), 50.0) << "the frame must not be black";
-  SphereRenderer precise(*ctx, true);
+  SceneRenderer precise(*ctx, true);
   const Frame p = precise.render(cam, s, Lighting{});
   EXPECT_EQ(p.color.type(), CV_32FC3);
   cv::Mat p8;

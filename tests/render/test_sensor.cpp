@@ -37,7 +37,7 @@ int lit_extent(const cv::Mat& light, int v, float background) {
 
 TEST(Render_Exposure, BlurLengthIsSpeedTimesExposure) {
   auto ctx = make_osmesa_context(2);
-  SphereRenderer renderer(*ctx);
+  SceneRenderer renderer(*ctx);
   const Camera cam = side_camera();
   Lighting light;
   const double r = 0.002, speed = 40.0, exposure = 100e-6;  // 4 mm of travel during the exposure
@@ -54,7 +54,7 @@ TEST(Render_Exposure, BlurLengthIsSpeedTimesExposure) {
 
 TEST(Render_Distortion, MatchesProjectPoints) {
   auto ctx = make_osmesa_context(2);
-  SphereRenderer renderer(*ctx);
+  SceneRenderer renderer(*ctx);
   // A wide lens (8 mm, 20 um pixels) 0.1 m away, so the distortion moves points by pixels.
   Camera cam = Camera::look_at(800, 600, 0.008, 20e-6, Eigen::Vector3d(0, -0.1, 0.0), Eigen::Vector3d(0, 0, 0.0), Eigen::Vector3d::UnitZ());
   cam.distortion = {-0.25, 0.08, 0.001, -0.0015, 0.0};

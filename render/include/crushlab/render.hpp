@@ -4,4 +4,4 @@
 #include "crushlab/render/gl_context.hpp"
 #include "crushlab/render/render_run.hpp"
 #include "crushlab/render/sensor.hpp"
-#include "crushlab/render/sphere_renderer.hpp"
+#include "crushlab/render/scene_renderer.hpp"

@@ -11,6 +11,7 @@
 #include "crushlab/sim/neighbor_list.hpp"
 #include "crushlab/sim/parallel_bond.hpp"
 #include "crushlab/sim/random.hpp"
+#include "crushlab/sim/rigid_settle.hpp"
 #include "crushlab/sim/rolling_friction_cdt.hpp"
 #include "crushlab/sim/run.hpp"
 #include "crushlab/sim/scenario.hpp"

@@ -11,7 +11,7 @@
 
 #include "crushlab/render/camera.hpp"
 #include "crushlab/render/sensor.hpp"
-#include "crushlab/render/sphere_renderer.hpp"
+#include "crushlab/render/scene_renderer.hpp"
 
 namespace crushlab::render {
 

@@ -78,6 +78,7 @@ struct CohesiveParticleInfo {
   double speed_m_s = 0.0;                     // impact speed
   double gap_m = 0.0;                         // from the particle's front to the target at t = 0
   Eigen::Vector3d direction = -Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();  // the particle's centre at t = 0 (sphere of diameter_m)
   double quiet_time_s = 2.0e-4;               // settled: no bond broken for this long ...
   double settle_check_s = 2.0e-5;             // ... checked this often, fragments separating
 };

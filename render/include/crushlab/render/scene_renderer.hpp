@@ -1,7 +1,11 @@
 #pragma once
-// Spheres drawn as impostors: one instanced quad each, ray-cast in the fragment shader, so
-// silhouettes and depth are exact (no tessellation). Three outputs per frame: colour (lit by one
-// directional lamp, Lambert), a 16-bit id mask (0 = background) and the depth along the camera's z (m).
+// The scene: static meshes (plate, chamber, tray) and either the sub-spheres (dem look) or the rock
+// cells (photo look). Spheres are impostors: one instanced quad each, ray-cast in the fragment shader,
+// so silhouettes and depth are exact (no tessellation). Rock cells are triangles moved per cell on
+// the GPU (a texture buffer of per-cell transforms), shaded as limestone: procedural albedo variation
+// (value-noise fBm fixed to the rock) and the Oren–Nayar rough-diffuse model (Oren & Nayar 1994,
+// the qualitative form, sigma = 0.5). Three outputs per frame: colour (one directional lamp plus
+// ambient), a 16-bit id mask (0 = background) and the depth along the camera's z (m).
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -11,6 +15,7 @@
 
 #include "crushlab/render/camera.hpp"
 #include "crushlab/render/gl_context.hpp"
+#include "crushlab/render/rock_cells.hpp"
 
 namespace crushlab::render {
 
@@ -32,24 +37,33 @@ struct Lighting {
   float intensity = 1.0f;
   float ambient = 0.15f;
   Eigen::Vector3f background = Eigen::Vector3f(0.02f, 0.02f, 0.02f);
+  Eigen::Vector3f rock_albedo = Eigen::Vector3f(0.62f, 0.60f, 0.56f);  // limestone, linear RGB
+  float rock_variation = 0.25f;                                       // relative albedo variation
 };
 
-class SphereRenderer {
+class SceneRenderer {
  public:
   // float_light: keep light in float (RGBA32F) up to the sensor, for 10/12-bit output; else 8 bits
   // per channel (half the read-back: the default for 8-bit frames).
-  explicit SphereRenderer(GlContext& ctx, bool float_light = false);
-  ~SphereRenderer();
-  SphereRenderer(const SphereRenderer&) = delete;
-  SphereRenderer& operator=(const SphereRenderer&) = delete;
+  explicit SceneRenderer(GlContext& ctx, bool float_light = false);
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
 
   // A static triangle mesh drawn with every frame (plate, chamber): lit flat, id 0 in the mask.
   void add_mesh(const std::vector<Eigen::Vector3f>& triangle_vertices_m, const Eigen::Vector3f& albedo);
 
   Frame render(const Camera& camera, const SphereInstances& spheres, const Lighting& light);
 
+  // The photo look: the rock's cells, uploaded once, then drawn in any pose.
+  void set_rock(const RockCells& cells);
+  Frame render_rock(const Camera& camera, const RockPose& pose, const Lighting& light);
+
  private:
   struct Gl;
+  void begin_frame(const Camera& camera, const Lighting& light);
+  void draw_meshes(const Camera& camera, const Lighting& light);
+  Frame read_frame();
   GlContext& ctx_;
   std::unique_ptr<Gl> gl_;
 };

@@ -1,0 +1,500 @@
+#include "crushlab/render/scene_renderer.hpp"
+
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace crushlab::render {
+
+namespace {
+
+// Vertex shader: a quad in the plane through the sphere's centre, normal to the line of sight,
+// large enough to hold the silhouette (the tangent cone meets that plane at R d / sqrt(d^2 - R^2)).
+const char* kVertex = R"(#version 330 core
+layout(location = 0) in vec2 corner;
+layout(location = 1) in vec3 centre;
+layout(location = 2) in float radius;
+layout(location = 3) in vec3 albedo;
+layout(location = 4) in uint id;
+uniform mat4 view;
+uniform mat4 proj;
+out vec3 v_pos;
+flat out vec3 v_centre;
+flat out float v_radius;
+flat out vec3 v_albedo;
+flat out uint v_id;
+void main() {
+  vec3 c = (view * vec4(centre, 1.0)).xyz;
+  float d = length(c);
+  vec3 w = c / d;
+  vec3 helper = abs(w.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+  vec3 u = normalize(cross(w, helper));
+  vec3 v = cross(u, w);
+  float s = 1.02 * radius * d / sqrt(max(d * d - radius * radius, 1e-12));
+  v_pos = c + (corner.x * u + corner.y * v) * s;
+  v_centre = c;
+  v_radius = radius;
+  v_albedo = albedo;
+  v_id = id;
+  gl_Position = proj * vec4(v_pos, 1.0);
+}
+)";
+
+// What every fragment shader shares: the lamp and the three outputs (colour, id, depth).
+#define CRUSHLAB_FRAGMENT_COMMON \
+  "uniform vec3 lamp_view;\n"     \
+  "uniform float intensity;\n"    \
+  "uniform float ambient;\n"      \
+  "layout(location = 0) out vec4 out_color;\n" \
+  "layout(location = 1) out uint out_id;\n"    \
+  "layout(location = 2) out float out_depth;\n"
+
+// Fragment shader: the ray through the pixel centre meets the sphere exactly; depth written from the hit.
+const char* kFragment = "#version 330 core\n" CRUSHLAB_FRAGMENT_COMMON R"(
+in vec3 v_pos;
+flat in vec3 v_centre;
+flat in float v_radius;
+flat in vec3 v_albedo;
+flat in uint v_id;
+uniform mat4 proj;
+void main() {
+  vec3 dir = normalize(v_pos);
+  float b = dot(dir, v_centre);
+  float c = dot(v_centre, v_centre) - v_radius * v_radius;
+  float disc = b * b - c;
+  if (disc < 0.0) discard;
+  float t = b - sqrt(disc);
+  vec3 hit = t * dir;
+  vec3 n = (hit - v_centre) / v_radius;
+  vec4 clip = proj * vec4(hit, 1.0);
+  gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
+  float light = ambient + intensity * max(dot(n, lamp_view), 0.0);
+  out_color = vec4(clamp(v_albedo * light, 0.0, 1.0), 1.0);
+  out_id = v_id;
+  out_depth = -hit.z;
+}
+)";
+
+const char* kMeshVertex = R"(#version 330 core
+layout(location = 0) in vec3 pos;
+uniform mat4 view;
+uniform mat4 proj;
+out vec3 v_pos;
+void main() {
+  v_pos = (view * vec4(pos, 1.0)).xyz;
+  gl_Position = proj * vec4(v_pos, 1.0);
+}
+)";
+
+const char* kMeshFragment = "#version 330 core\n" CRUSHLAB_FRAGMENT_COMMON R"(
+in vec3 v_pos;
+uniform vec3 albedo;
+void main() {
+  vec3 n = normalize(cross(dFdx(v_pos), dFdy(v_pos)));
+  if (dot(n, v_pos) > 0.0) n = -n;  // face the camera
+  out_color = vec4(clamp(albedo * (ambient + intensity * max(dot(n, lamp_view), 0.0)), 0.0, 1.0), 1.0);
+  out_id = 0u;
+  out_depth = -v_pos.z;
+}
+)";
+
+// Rock cells: each vertex moved by its cell's transform (a texture buffer, three texels per cell: the
+// rows of [R | t]); the body-frame position carries the rock's texture with it.
+const char* kRockVertex = R"(#version 330 core
+layout(location = 0) in vec3 pos;
+layout(location = 1) in vec3 nrm;
+layout(location = 2) in uint cell;
+uniform samplerBuffer xform;
+uniform usamplerBuffer cell_id;
+uniform mat4 view;
+uniform mat4 proj;
+out vec3 v_pos;
+out vec3 v_normal;
+out vec3 v_body;
+flat out uint v_id;
+void main() {
+  int b = int(cell) * 3;
+  vec4 r0 = texelFetch(xform, b), r1 = texelFetch(xform, b + 1), r2 = texelFetch(xform, b + 2);
+  vec3 w = vec3(dot(r0.xyz, pos) + r0.w, dot(r1.xyz, pos) + r1.w, dot(r2.xyz, pos) + r2.w);
+  vec3 n = vec3(dot(r0.xyz, nrm), dot(r1.xyz, nrm), dot(r2.xyz, nrm));
+  v_pos = (view * vec4(w, 1.0)).xyz;
+  v_normal = mat3(view) * n;
+  v_body = pos;
+  v_id = texelFetch(cell_id, int(cell)).r;
+  gl_Position = proj * vec4(v_pos, 1.0);
+}
+)";
+
+// Limestone: albedo from value-noise fBm (grains about 0.5 mm) with darker specks, lit with the
+// qualitative Oren–Nayar model (Oren & Nayar 1994, eq. 30) for a rough diffuse surface.
+const char* kRockFragment = "#version 330 core\n" CRUSHLAB_FRAGMENT_COMMON R"(
+in vec3 v_pos;
+in vec3 v_normal;
+in vec3 v_body;
+flat in uint v_id;
+uniform vec3 rock_albedo;
+uniform float variation;
+float hash(vec3 p) {
+  p = fract(p * 0.3183099 + 0.1);
+  p *= 17.0;
+  return fract(p.x * p.y * p.z * (p.x + p.y + p.z));
+}
+float vnoise(vec3 x) {
+  vec3 i = floor(x), f = fract(x);
+  f = f * f * (3.0 - 2.0 * f);
+  return mix(mix(mix(hash(i), hash(i + vec3(1, 0, 0)), f.x), mix(hash(i + vec3(0, 1, 0)), hash(i + vec3(1, 1, 0)), f.x), f.y),
+             mix(mix(hash(i + vec3(0, 0, 1)), hash(i + vec3(1, 0, 1)), f.x), mix(hash(i + vec3(0, 1, 1)), hash(i + vec3(1, 1, 1)), f.x), f.y),
+             f.z);
+}
+void main() {
+  vec3 n = normalize(v_normal);
+  vec3 v = normalize(-v_pos);
+  float nv = dot(n, v);
+  if (nv < 0.0) { n = -n; nv = -nv; }
+  vec3 p = v_body * 2000.0;
+  float g = 0.5 * vnoise(p) + 0.25 * vnoise(2.03 * p) + 0.125 * vnoise(4.01 * p) + 0.0625 * vnoise(8.07 * p);
+  float speck = step(0.8, vnoise(v_body * 9000.0));
+  vec3 albedo = rock_albedo * (1.0 + variation * (2.0 * g - 0.94)) * (1.0 - 0.3 * speck);
+  const float s2 = 0.25;  // sigma^2, roughness 0.5 rad
+  float A = 1.0 - 0.5 * s2 / (s2 + 0.33), B = 0.45 * s2 / (s2 + 0.09);
+  float nl = dot(n, lamp_view);
+  float diffuse = 0.0;
+  if (nl > 0.0) {
+    vec3 lp = lamp_view - n * nl, vp = v - n * nv;
+    float cphi = max(0.0, dot(lp, vp) / max(length(lp) * length(vp), 1e-6));
+    float ti = acos(clamp(nl, 0.0, 1.0)), tr = acos(clamp(nv, 0.0, 1.0));
+    float alpha = max(ti, tr), beta = min(ti, tr);
+    diffuse = nl * (A + B * cphi * sin(alpha) * tan(beta));
+  }
+  out_color = vec4(clamp(albedo * (ambient + intensity * diffuse), 0.0, 1.0), 1.0);
+  out_id = v_id;
+  out_depth = -v_pos.z;
+}
+)";
+
+GLuint compile(GLenum type, const char* src) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shader compile failed: ") + log);
+  }
+  return s;
+}
+
+}  // namespace
+
+GLuint link(const char* vs_src, const char* fs_src) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, vs_src), fs = compile(GL_FRAGMENT_SHADER, fs_src);
+  const GLuint p = glCreateProgram();
+  glAttachShader(p, vs);
+  glAttachShader(p, fs);
+  glLinkProgram(p);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("render: shader link failed");
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  return p;
+}
+
+struct MeshGl {
+  GLuint vao = 0, vbo = 0;
+  GLsizei vertices = 0;
+  Eigen::Vector3f albedo;
+};
+
+struct RockGl {
+  GLuint vao = 0, vbo[3] = {0, 0, 0}, ebo = 0, xform_buf = 0, xform_tex = 0, id_buf = 0, id_tex = 0;
+  size_t cells = 0;
+  std::vector<RockCells::Face> faces;
+  std::vector<std::uint32_t> indices;
+  std::vector<std::uint32_t> visible;  // this frame's indices
+  bool ready = false;
+};
+
+struct SceneRenderer::Gl {
+  bool float_light = false;
+  GLuint program = 0, mesh_program = 0, rock_program = 0, vao = 0, quad = 0, inst[5] = {0, 0, 0, 0, 0};
+  RockGl rock;
+  std::vector<MeshGl> meshes;
+  GLuint fbo = 0, tex_color = 0, tex_id = 0, tex_depth = 0, rb_depth = 0;
+  int w = 0, h = 0;
+
+  void resize(int width, int height) {
+    if (width == w && height == h) return;
+    w = width;
+    h = height;
+    if (fbo) {
+      glDeleteFramebuffers(1, &fbo);
+      GLuint t[3] = {tex_color, tex_id, tex_depth};
+      glDeleteTextures(3, t);
+      glDeleteRenderbuffers(1, &rb_depth);
+    }
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    auto tex = [&](GLuint& t, GLenum internal, GLenum format, GLenum type, GLenum attach) {
+      glGenTextures(1, &t);
+      glBindTexture(GL_TEXTURE_2D, t);
+      glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), w, h, 0, format, type, nullptr);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, attach, GL_TEXTURE_2D, t, 0);
+    };
+    if (float_light)
+      tex(tex_color, GL_RGBA32F, GL_RGBA, GL_FLOAT, GL_COLOR_ATTACHMENT0);  // no 8-bit rounding before the sensor
+    else
+      tex(tex_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, GL_COLOR_ATTACHMENT0);
+    tex(tex_id, GL_R16UI, GL_RED_INTEGER, GL_UNSIGNED_SHORT, GL_COLOR_ATTACHMENT1);
+    tex(tex_depth, GL_R32F, GL_RED, GL_FLOAT, GL_COLOR_ATTACHMENT2);
+    glGenRenderbuffers(1, &rb_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth);
+    const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glDrawBuffers(3, bufs);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("render: incomplete framebuffer");
+  }
+};
+
+SceneRenderer::SceneRenderer(GlContext& ctx, bool float_light) : ctx_(ctx), gl_(std::make_unique<Gl>()) {
+  ctx_.make_current();
+  Gl& g = *gl_;
+  g.float_light = float_light;
+  g.program = link(kVertex, kFragment);
+  g.mesh_program = link(kMeshVertex, kMeshFragment);
+  g.rock_program = link(kRockVertex, kRockFragment);
+  glGenVertexArrays(1, &g.vao);
+  glBindVertexArray(g.vao);
+  const float corners[8] = {-1, -1, 1, -1, -1, 1, 1, 1};
+  glGenBuffers(1, &g.quad);
+  glBindBuffer(GL_ARRAY_BUFFER, g.quad);
+  glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glGenBuffers(5, g.inst);
+}
+
+void SceneRenderer::add_mesh(const std::vector<Eigen::Vector3f>& tv, const Eigen::Vector3f& albedo) {
+  ctx_.make_current();
+  MeshGl m;
+  m.albedo = albedo;
+  m.vertices = static_cast<GLsizei>(tv.size());
+  glGenVertexArrays(1, &m.vao);
+  glBindVertexArray(m.vao);
+  glGenBuffers(1, &m.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tv.size() * sizeof(Eigen::Vector3f)), tv.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  gl_->meshes.push_back(m);
+}
+
+SceneRenderer::~SceneRenderer() {
+  try {
+    ctx_.make_current();
+  } catch (...) {
+    return;  // the context is gone: its objects went with it
+  }
+  Gl& g = *gl_;
+  for (auto& m : g.meshes) {
+    glDeleteBuffers(1, &m.vbo);
+    glDeleteVertexArrays(1, &m.vao);
+  }
+  glDeleteProgram(g.mesh_program);
+  glDeleteProgram(g.rock_program);
+  if (g.rock.ready) {
+    glDeleteBuffers(3, g.rock.vbo);
+    GLuint b[3] = {g.rock.ebo, g.rock.xform_buf, g.rock.id_buf}, t[2] = {g.rock.xform_tex, g.rock.id_tex};
+    glDeleteBuffers(3, b);
+    glDeleteTextures(2, t);
+    glDeleteVertexArrays(1, &g.rock.vao);
+  }
+  glDeleteBuffers(5, g.inst);
+  glDeleteBuffers(1, &g.quad);
+  glDeleteVertexArrays(1, &g.vao);
+  glDeleteProgram(g.program);
+  if (g.fbo) {
+    glDeleteFramebuffers(1, &g.fbo);
+    GLuint t[3] = {g.tex_color, g.tex_id, g.tex_depth};
+    glDeleteTextures(3, t);
+    glDeleteRenderbuffers(1, &g.rb_depth);
+  }
+}
+
+void SceneRenderer::begin_frame(const Camera& camera, const Lighting& light) {
+  ctx_.make_current();
+  Gl& g = *gl_;
+  g.resize(camera.width_px, camera.height_px);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+  glViewport(0, 0, g.w, g.h);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_DITHER);  // exact, portable colours
+  const float bg[4] = {light.background.x(), light.background.y(), light.background.z(), 1.0f};
+  const GLuint zero_id[4] = {0, 0, 0, 0};
+  const float zero[4] = {0, 0, 0, 0};
+  glClearBufferfv(GL_COLOR, 0, bg);
+  glClearBufferuiv(GL_COLOR, 1, zero_id);
+  glClearBufferfv(GL_COLOR, 2, zero);
+  glClearDepth(1.0);
+  glClear(GL_DEPTH_BUFFER_BIT);
+}
+
+namespace {
+void set_common_uniforms(GLuint program, const Camera& camera, const Lighting& light) {
+  glUseProgram(program);
+  const Eigen::Matrix4f view = camera.gl_view(), proj = camera.gl_projection();
+  glUniformMatrix4fv(glGetUniformLocation(program, "view"), 1, GL_FALSE, view.data());
+  glUniformMatrix4fv(glGetUniformLocation(program, "proj"), 1, GL_FALSE, proj.data());
+  const Eigen::Vector3f lamp = (view.topLeftCorner<3, 3>() * light.direction_to_lamp).normalized();
+  glUniform3f(glGetUniformLocation(program, "lamp_view"), lamp.x(), lamp.y(), lamp.z());
+  glUniform1f(glGetUniformLocation(program, "intensity"), light.intensity);
+  glUniform1f(glGetUniformLocation(program, "ambient"), light.ambient);
+}
+}  // namespace
+
+void SceneRenderer::draw_meshes(const Camera& camera, const Lighting& light) {
+  Gl& g = *gl_;
+  if (g.meshes.empty()) return;
+  set_common_uniforms(g.mesh_program, camera, light);
+  for (const auto& m : g.meshes) {
+    glUniform3f(glGetUniformLocation(g.mesh_program, "albedo"), m.albedo.x(), m.albedo.y(), m.albedo.z());
+    glBindVertexArray(m.vao);
+    glDrawArrays(GL_TRIANGLES, 0, m.vertices);
+  }
+}
+
+Frame SceneRenderer::read_frame() {
+  Gl& g = *gl_;
+  glFinish();
+  Frame f;
+  cv::Mat rgba(g.h, g.w, g.float_light ? CV_32FC4 : CV_8UC4), id(g.h, g.w, CV_16UC1), depth(g.h, g.w, CV_32FC1);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, g.w, g.h, GL_RGBA, g.float_light ? GL_FLOAT : GL_UNSIGNED_BYTE, rgba.data);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, g.w, g.h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, id.data);
+  glReadBuffer(GL_COLOR_ATTACHMENT2);
+  glReadPixels(0, 0, g.w, g.h, GL_RED, GL_FLOAT, depth.data);
+  if (glGetError() != GL_NO_ERROR) throw std::runtime_error("render: OpenGL error while reading the frame back");
+  // OpenGL rows run bottom-up.
+  cv::flip(rgba, rgba, 0);
+  cv::flip(id, f.id, 0);
+  cv::flip(depth, f.depth, 0);
+  cv::cvtColor(rgba, f.color, cv::COLOR_RGBA2BGR);
+  return f;
+}
+
+Frame SceneRenderer::render(const Camera& camera, const SphereInstances& s, const Lighting& light) {
+  begin_frame(camera, light);
+  Gl& g = *gl_;
+  set_common_uniforms(g.program, camera, light);
+  const GLsizei n = static_cast<GLsizei>(s.centre_m.size());
+  glBindVertexArray(g.vao);
+  auto upload = [&](int slot, GLuint buf, const void* data, size_t bytes, int comps, GLenum type, bool integer) {
+    glBindBuffer(GL_ARRAY_BUFFER, buf);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, GL_STREAM_DRAW);
+    glEnableVertexAttribArray(slot);
+    if (integer)
+      glVertexAttribIPointer(slot, comps, type, 0, nullptr);
+    else
+      glVertexAttribPointer(slot, comps, type, GL_FALSE, 0, nullptr);
+    glVertexAttribDivisor(slot, 1);
+  };
+  upload(1, g.inst[0], s.centre_m.data(), n * sizeof(Eigen::Vector3f), 3, GL_FLOAT, false);
+  upload(2, g.inst[1], s.radius_m.data(), n * sizeof(float), 1, GL_FLOAT, false);
+  upload(3, g.inst[2], s.albedo.data(), n * sizeof(Eigen::Vector3f), 3, GL_FLOAT, false);
+  upload(4, g.inst[3], s.id.data(), n * sizeof(std::uint16_t), 1, GL_UNSIGNED_SHORT, true);
+  if (n > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, n);
+  draw_meshes(camera, light);
+  return read_frame();
+}
+
+void SceneRenderer::set_rock(const RockCells& cells) {
+  ctx_.make_current();
+  RockGl& r = gl_->rock;
+  if (!r.ready) {
+    glGenVertexArrays(1, &r.vao);
+    glGenBuffers(3, r.vbo);
+    glGenBuffers(1, &r.ebo);
+    glGenBuffers(1, &r.xform_buf);
+    glGenBuffers(1, &r.id_buf);
+    glGenTextures(1, &r.xform_tex);
+    glGenTextures(1, &r.id_tex);
+    r.ready = true;
+  }
+  glBindVertexArray(r.vao);
+  auto attrib = [&](int slot, const void* data, size_t bytes, int comps, bool integer) {
+    glBindBuffer(GL_ARRAY_BUFFER, r.vbo[slot]);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, GL_STATIC_DRAW);
+    glEnableVertexAttribArray(slot);
+    if (integer)
+      glVertexAttribIPointer(slot, comps, GL_UNSIGNED_INT, 0, nullptr);
+    else
+      glVertexAttribPointer(slot, comps, GL_FLOAT, GL_FALSE, 0, nullptr);
+  };
+  attrib(0, cells.position_m.data(), cells.position_m.size() * sizeof(Eigen::Vector3f), 3, false);
+  attrib(1, cells.normal.data(), cells.normal.size() * sizeof(Eigen::Vector3f), 3, false);
+  attrib(2, cells.vertex_cell.data(), cells.vertex_cell.size() * sizeof(std::uint32_t), 1, true);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.ebo);
+  r.cells = cells.site_m.size();
+  r.faces = cells.faces;
+  r.indices = cells.indices;
+}
+
+Frame SceneRenderer::render_rock(const Camera& camera, const RockPose& pose, const Lighting& light) {
+  Gl& g = *gl_;
+  RockGl& r = g.rock;
+  if (!r.ready) throw std::logic_error("render_rock: set_rock first");
+  if (pose.rotation.size() != r.cells || pose.translation_m.size() != r.cells || pose.group.size() != r.cells ||
+      pose.mask_id.size() != r.cells)
+    throw std::invalid_argument("render_rock: the pose does not match the rock's cells");
+  begin_frame(camera, light);
+  // Faces between two cells of one fragment are inside it.
+  r.visible.clear();
+  for (const auto& f : r.faces) {
+    if (f.neighbour >= 0 && pose.group[f.neighbour] == pose.group[f.cell]) continue;
+    r.visible.insert(r.visible.end(), r.indices.begin() + f.first_index, r.indices.begin() + f.first_index + f.index_count);
+  }
+  std::vector<float> xf(12 * r.cells);
+  for (size_t c = 0; c < r.cells; ++c)
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col) xf[12 * c + 4 * row + col] = pose.rotation[c](row, col);
+      xf[12 * c + 4 * row + 3] = pose.translation_m[c][row];
+    }
+  set_common_uniforms(g.rock_program, camera, light);
+  glUniform3f(glGetUniformLocation(g.rock_program, "rock_albedo"), light.rock_albedo.x(), light.rock_albedo.y(), light.rock_albedo.z());
+  glUniform1f(glGetUniformLocation(g.rock_program, "variation"), light.rock_variation);
+  glActiveTexture(GL_TEXTURE0);
+  glBindBuffer(GL_TEXTURE_BUFFER, r.xform_buf);
+  glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(xf.size() * sizeof(float)), xf.data(), GL_STREAM_DRAW);
+  glBindTexture(GL_TEXTURE_BUFFER, r.xform_tex);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, r.xform_buf);
+  glUniform1i(glGetUniformLocation(g.rock_program, "xform"), 0);
+  glActiveTexture(GL_TEXTURE1);
+  glBindBuffer(GL_TEXTURE_BUFFER, r.id_buf);
+  glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(pose.mask_id.size() * sizeof(std::uint16_t)), pose.mask_id.data(),
+               GL_STREAM_DRAW);
+  glBindTexture(GL_TEXTURE_BUFFER, r.id_tex);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_R16UI, r.id_buf);
+  glUniform1i(glGetUniformLocation(g.rock_program, "cell_id"), 1);
+  glBindVertexArray(r.vao);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.ebo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(r.visible.size() * sizeof(std::uint32_t)), r.visible.data(),
+               GL_STREAM_DRAW);
+  if (!r.visible.empty()) glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(r.visible.size()), GL_UNSIGNED_INT, nullptr);
+  glActiveTexture(GL_TEXTURE0);
+  draw_meshes(camera, light);
+  return read_frame();
+}
+
+}  // namespace crushlab::render
