@@ -85,13 +85,24 @@ int main(int argc, char** argv) {
   campaign->add_option("--threads", threads, "Threads (runs in parallel, one thread each)");
   campaign->add_flag("--quiet", quiet, "No progress output");
 
-  std::string run_dir, camera_file = std::string(CRUSHLAB_ASSETS_DIR) + "/cameras/highspeed.yaml";
+  std::string run_dir, camera_file;
+  std::string scene = "flight", look, export_meshes;
+  bool touching = false;
+  double min_sieve_mm = 0.0;
   std::vector<double> times_us;
   double fps = 0.0, from_us = std::numeric_limits<double>::quiet_NaN(), to_us = 300.0;
   CLI::App* render = app.add_subcommand("render", "High-speed-camera frames of a run, with masks, depth and truth per frame");
   render->add_option("run_dir", run_dir, "A run directory written by 'crushlab run' (its scenario.yaml is re-simulated)")->required();
-  render->add_option("--out", out_dir, "Output directory (frame_NNNN.png, mask_NNNN.png, depth_NNNN.tiff, frame_NNNN.json, contact_sheet.png, impact.avi)")->required();
-  render->add_option("--camera", camera_file, "Camera file (OpenCV FileStorage YAML)")->capture_default_str();
+  render->add_option("--out", out_dir, "Output directory (flight: frame_NNNN.png, mask_NNNN.png, depth_NNNN.tiff, frame_NNNN.json, contact_sheet.png, impact.avi; tray: tray.png, tray_mask.png, tray_depth.tiff, tray.json)")->required();
+  render->add_option("--scene", scene, "flight: the high-speed camera's side view of the impact; tray: the collected fragments, settled and laid out apart under a top-down camera")
+      ->check(CLI::IsMember({"flight", "tray"}))->capture_default_str();
+  render->add_option("--look", look, "dem: sub-spheres coloured by type (paper Fig. 3); photo: rock pieces from Voronoi cells, limestone material (default: photo)")
+      ->check(CLI::IsMember({"dem", "photo"}));
+  render->add_option("--camera", camera_file, "Camera file (OpenCV FileStorage YAML; default assets/cameras/highspeed.yaml, or tray.yaml for --scene tray)");
+  render->add_flag("--touching", touching, "Tray: lay fragments with touching footprints (to test splitting)");
+  render->add_option("--min-sieve-mm", min_sieve_mm, "Tray: only fragments retained on this sieve (the lab sizes > 4.75 mm optically)")->capture_default_str();
+  render->add_option("--export-meshes", export_meshes, "Photo look: also write the fragment meshes of each frame (obj, ply or gltf)")
+      ->check(CLI::IsMember({"obj", "ply", "gltf"}));
   render->add_option("--times", times_us, "Frame times in us after first contact (default 0,78,152,295: the paper's Figure 7)")->delimiter(',');
   render->add_option("--fps", fps, "Frames at this rate instead of --times")->check(CLI::PositiveNumber);
   render->add_option("--from", from_us, "With --fps: first frame in us after contact (default: five frames of free flight)");
@@ -123,15 +134,26 @@ int main(int argc, char** argv) {
       crushlab::render::RenderRunOptions ro;
       ro.run_dir = run_dir;
       ro.out_dir = out_dir;
-      ro.camera_file = camera_file;
+      ro.scene = scene;
+      ro.look = look.empty() ? "photo" : look;
+      ro.camera_file = !camera_file.empty() ? camera_file
+                                            : std::string(CRUSHLAB_ASSETS_DIR) + (scene == "tray" ? "/cameras/tray.yaml" : "/cameras/highspeed.yaml");
+      ro.touching = touching;
+      ro.min_sieve_mm = min_sieve_mm;
+      ro.export_meshes = export_meshes;
       if (!times_us.empty()) ro.times_us = times_us;
       ro.fps = fps;
       ro.from_us = from_us;
       ro.to_us = to_us;
       ro.threads = threads_or_default(threads);
       const auto res = crushlab::render::render_run(ro);
-      std::fprintf(stderr, "crushlab: rendered %zu frames of %s (%s); wrote %s (contact_sheet.png, render.json)\n",
-                   res["frames"].size(), run_dir.c_str(), res["gl"].get<std::string>().c_str(), out_dir.c_str());
+      if (scene == "tray")
+        std::fprintf(stderr, "crushlab: tray photo of %zu fragments of %s (%s look, %s); wrote %s (tray.png, tray_mask.png, tray.json)\n",
+                     res["frames"][0]["fragments_in_view"].get<size_t>(), run_dir.c_str(), ro.look.c_str(),
+                     res["gl"].get<std::string>().c_str(), out_dir.c_str());
+      else
+        std::fprintf(stderr, "crushlab: rendered %zu frames of %s (%s look, %s); wrote %s (contact_sheet.png, render.json)\n",
+                     res["frames"].size(), run_dir.c_str(), ro.look.c_str(), res["gl"].get<std::string>().c_str(), out_dir.c_str());
       return 0;
     }
     if (campaign->parsed()) {

@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <Eigen/Geometry>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -30,17 +33,94 @@ Eigen::Vector3d vec3(const cv::FileNode& n, const Eigen::Vector3d& def) {
 }
 
 // Fragment ids per scenario sphere.
-std::vector<int> fragment_ids(const sim::Scenario& s, const std::vector<sim::Fragment>& frags) {
-  std::vector<int> id(s.spheres.size(), 0);
-  for (const auto& f : frags)
-    for (int o : f.spheres) id[o] = f.id;
-  return id;
-}
-
 void write_atomic_image(const std::filesystem::path& path, const cv::Mat& img) {
   std::vector<unsigned char> buf;
   if (!cv::imencode(path.extension().string(), img, buf)) throw std::runtime_error("cannot encode " + path.string());
   write_file_atomic(path, std::string(buf.begin(), buf.end()));
+}
+
+// The particle's spheres in its body frame (relative to its centre at t = 0) and, for the photo
+// look, their Voronoi cells.
+struct Rock {
+  int first = 0, count = 0;
+  std::vector<Eigen::Vector3d> body;
+  RockCells cells;
+  bool photo = false;
+};
+
+Rock make_rock(const sim::Scenario& s, bool photo) {
+  Rock r;
+  r.first = s.particle.first_sphere;
+  r.count = s.particle.sphere_count;
+  r.photo = photo;
+  std::vector<double> radius;
+  for (int i = 0; i < r.count; ++i) {
+    r.body.push_back(s.spheres[r.first + i].position_m - s.particle.centre_m);
+    radius.push_back(s.spheres[r.first + i].radius_m);
+  }
+  if (photo) r.cells = build_rock_cells(r.body, radius, 0.5 * s.particle.spec.diameter_m);
+  return r;
+}
+
+// Best rotation of a fragment from the body frame to now (Umeyama 1991, no scaling); identity for
+// fewer than three spheres, whose turn the sphere centres do not fix.
+Eigen::Matrix3d fragment_rotation(const Rock& rock, const std::vector<Eigen::Vector3d>& now, const sim::Fragment& f) {
+  if (f.spheres.size() < 3) return Eigen::Matrix3d::Identity();
+  Eigen::Matrix3Xd a(3, f.spheres.size()), b(3, f.spheres.size());
+  for (size_t k = 0; k < f.spheres.size(); ++k) {
+    a.col(static_cast<long>(k)) = rock.body[f.spheres[k] - rock.first];
+    b.col(static_cast<long>(k)) = now[f.spheres[k] - rock.first];
+  }
+  return Eigen::umeyama(a, b, false).topLeftCorner<3, 3>();
+}
+
+// Photo look in flight: each cell follows its sub-sphere and turns with its fragment.
+RockPose flight_pose(const Rock& rock, const std::vector<Eigen::Vector3d>& now, const std::vector<sim::Fragment>& frags,
+                     bool with_ids) {
+  RockPose p;
+  p.rotation.resize(rock.count);
+  p.translation_m.resize(rock.count);
+  p.group.assign(rock.count, -1);
+  p.mask_id.assign(rock.count, 0);
+  for (size_t g = 0; g < frags.size(); ++g) {
+    const Eigen::Matrix3d rot = fragment_rotation(rock, now, frags[g]);
+    for (int o : frags[g].spheres) {
+      const int i = o - rock.first;
+      p.rotation[i] = rot.cast<float>();
+      p.translation_m[i] = (now[i] - rot * rock.body[i]).cast<float>();
+      p.group[i] = static_cast<int>(g);
+      if (with_ids) p.mask_id[i] = static_cast<std::uint16_t>(frags[g].id);
+    }
+  }
+  return p;
+}
+
+void check_mask_capacity(const std::vector<sim::Fragment>& frags) {
+  for (const auto& f : frags)
+    if (f.id > 65535) throw std::runtime_error("render: more than 65,535 fragments do not fit the 16-bit mask");
+}
+
+nlohmann::json fragment_truth(const sim::Fragment& fr, const Eigen::Vector3d& c, long area_px) {
+  return {{"id", fr.id}, {"mass_kg", fr.mass_kg}, {"volume_m3", fr.volume_m3}, {"sieve_size_m", fr.sieve_size_m},
+          {"equivalent_diameter_m", fr.equivalent_diameter_m}, {"principal_dimensions_m", {fr.a_m, fr.b_m, fr.c_m}},
+          {"centroid_m", {c.x(), c.y(), c.z()}}, {"projected_area_px", area_px}, {"spheres", fr.spheres.size()}};
+}
+
+std::vector<long> mask_areas(const cv::Mat& id, size_t max_id) {
+  std::vector<long> area(max_id + 1, 0);
+  for (int v = 0; v < id.rows; ++v)
+    for (int u = 0; u < id.cols; ++u) {
+      const int k = id.at<std::uint16_t>(v, u);
+      if (k > 0 && k < static_cast<int>(area.size())) ++area[k];
+    }
+  return area;
+}
+
+cv::Mat view8(const cv::Mat& image, int bits) {  // 8-bit colour view for sheets and video
+  cv::Mat v;
+  image.convertTo(v, CV_8U, image.depth() == CV_16U ? 255.0 / (std::pow(2.0, bits) - 1.0) : 1.0);
+  if (v.channels() == 1) cv::cvtColor(v, v, cv::COLOR_GRAY2BGR);
+  return v;
 }
 
 }  // namespace
@@ -93,6 +173,19 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
   if (!fs["lamp_direction"].empty()) rig.light.direction_to_lamp = vec3(fs["lamp_direction"], {0, -1, 1}).normalized().cast<float>();
   num("lamp_intensity", rig.light.intensity);
   num("ambient", rig.light.ambient);
+  if (!fs["background"].empty()) rig.light.background = vec3(fs["background"], {0, 0, 0}).cast<float>();
+  if (!fs["rock_albedo"].empty()) rig.light.rock_albedo = vec3(fs["rock_albedo"], {0, 0, 0}).cast<float>();
+  num("rock_variation", rig.light.rock_variation);
+  flag = rig.fit_view ? 1 : 0;
+  num("fit_view", flag);
+  rig.fit_view = flag != 0;
+  num("fit_margin", rig.fit_margin);
+  num("tray_gap_m", rig.tray_gap_m);
+  num("tray_friction", rig.tray_friction);
+  if (!fs["tray_albedo"].empty()) rig.tray_albedo = vec3(fs["tray_albedo"], {0, 0, 0}).cast<float>();
+  if (!(rig.fit_margin >= 0.0 && rig.fit_margin < 1.0)) throw InputError(file.string(), 0, "fit_margin", "expected a number in [0, 1)");
+  if (!(rig.tray_gap_m >= 0.0)) throw InputError(file.string(), 0, "tray_gap_m", "expected a number >= 0 (m)");
+  if (!(rig.tray_friction >= 0.0)) throw InputError(file.string(), 0, "tray_friction", "expected a number >= 0");
   if (rig.sensor.bits != 8 && rig.sensor.bits != 10 && rig.sensor.bits != 12)
     throw InputError(file.string(), 0, "bits", "expected 8, 10 or 12");
   if (rig.blur_samples < 1) throw InputError(file.string(), 0, "blur_samples", "expected an integer >= 1");
@@ -103,11 +196,62 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
   return rig;
 }
 
-nlohmann::json render_run(const RenderRunOptions& opt) {
-  const auto scenario_file = opt.run_dir / "scenario.yaml";
-  const sim::Scenario s = sim::load_scenario(scenario_file);
-  const CameraRig rig = load_camera_rig(opt.camera_file);
-  if (!s.particle.present) throw InputError(scenario_file.string(), 0, "cohesive_particle", "expected a run of the impact experiment");
+namespace {
+
+void add_wall_meshes(const sim::Scenario& s, SceneRenderer& renderer) {
+  for (const auto& w : s.walls) {
+    if (w.type != sim::WallType::Mesh) continue;
+    std::vector<Eigen::Vector3f> tv;
+    for (const auto& t : w.mesh.triangles)
+      for (int k = 0; k < 3; ++k) tv.push_back(w.mesh.vertices[t[k]].cast<float>());
+    renderer.add_mesh(tv, Eigen::Vector3f(0.55f, 0.57f, 0.60f));  // steel
+  }
+}
+
+// Particle sphere positions (scenario order) of a simulation, extrapolated back by `ballistic` (< 0) in free flight.
+std::vector<Eigen::Vector3d> positions(const sim::Scenario& s, const Rock& rock, const sim::Simulation& sim, double ballistic) {
+  const sim::State& st = sim.state();
+  std::vector<Eigen::Vector3d> x(rock.count);
+  for (int k = 0; k < rock.count; ++k) {
+    const int i = sim.slot_of(rock.first + k);
+    x[k] = Eigen::Vector3d(st.x[i], st.y[i], st.z[i]);
+    if (ballistic < 0.0) x[k] += Eigen::Vector3d(st.vx[i], st.vy[i], st.vz[i]) * ballistic + 0.5 * s.gravity_m_s2 * ballistic * ballistic;
+  }
+  return x;
+}
+
+SphereInstances dem_instances(const sim::Scenario& s, const Rock& rock, const std::vector<Eigen::Vector3d>& x,
+                              const std::vector<sim::Fragment>& frags, bool with_ids) {
+  SphereInstances inst;
+  std::vector<std::uint16_t> id(rock.count, 0);
+  if (with_ids)
+    for (const auto& f : frags)
+      for (int o : f.spheres) id[o - rock.first] = static_cast<std::uint16_t>(f.id);
+  for (int k = 0; k < rock.count; ++k) {
+    inst.centre_m.push_back(x[k].cast<float>());
+    inst.radius_m.push_back(static_cast<float>(s.spheres[rock.first + k].radius_m));
+    const int type = s.spheres[rock.first + k].type;
+    inst.albedo.push_back(type >= 0 ? kTypeColour[type % 8] : Eigen::Vector3f(0.6f, 0.6f, 0.6f));
+    inst.id.push_back(id[k]);
+  }
+  return inst;
+}
+
+Frame draw(SceneRenderer& renderer, const CameraRig& rig, const sim::Scenario& s, const Rock& rock,
+           const std::vector<Eigen::Vector3d>& x, const std::vector<sim::Fragment>& frags, bool with_ids) {
+  if (rock.photo) return renderer.render_rock(rig.camera, flight_pose(rock, x, frags, with_ids), rig.light);
+  return renderer.render(rig.camera, dem_instances(s, rock, x, frags, with_ids), rig.light);
+}
+
+void write_meshes(const Rock& rock, const RockPose& pose, const std::vector<sim::Fragment>& frags,
+                  const std::filesystem::path& file, const std::string& format) {
+  const auto meshes = fragment_meshes(rock.cells, pose);
+  std::vector<int> ids;
+  for (const auto& m : meshes) ids.push_back(frags[m.group].id);
+  export_fragment_meshes(meshes, ids, file, format);
+}
+
+nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s, const CameraRig& rig) {
   const double t_contact = s.particle.speed_m_s > 0.0 ? s.particle.gap_m / s.particle.speed_m_s : 0.0;
   std::vector<double> times_us = opt.times_us;
   if (opt.fps > 0.0) {
@@ -122,13 +266,9 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
 
   auto ctx = make_osmesa_context(opt.threads);
   SceneRenderer renderer(*ctx, rig.sensor.bits > 8);
-  for (const auto& w : s.walls) {
-    if (w.type != sim::WallType::Mesh) continue;
-    std::vector<Eigen::Vector3f> tv;
-    for (const auto& t : w.mesh.triangles)
-      for (int k = 0; k < 3; ++k) tv.push_back(w.mesh.vertices[t[k]].cast<float>());
-    renderer.add_mesh(tv, Eigen::Vector3f(0.55f, 0.57f, 0.60f));  // steel
-  }
+  add_wall_meshes(s, renderer);
+  const Rock rock = make_rock(s, opt.look == "photo");
+  if (rock.photo) renderer.set_rock(rock.cells);
   std::filesystem::create_directories(opt.out_dir);
   rig.camera.save_yaml(opt.out_dir / "camera.yaml");
 
@@ -163,23 +303,6 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
     }
     return at;
   };
-  auto instances = [&](const At& at, const std::vector<int>& fid) {
-    const sim::State& st = at.sim->state();
-    SphereInstances inst;
-    for (size_t o = 0; o < s.spheres.size(); ++o) {
-      const int i = at.sim->slot_of(static_cast<int>(o));
-      Eigen::Vector3d x(st.x[i], st.y[i], st.z[i]);
-      const double b = at.ballistic;
-      if (b < 0.0) x += Eigen::Vector3d(st.vx[i], st.vy[i], st.vz[i]) * b + 0.5 * s.gravity_m_s2 * b * b;
-      inst.centre_m.push_back(x.cast<float>());
-      inst.radius_m.push_back(static_cast<float>(st.radius[i]));
-      const int type = s.spheres[o].type;
-      inst.albedo.push_back(type >= 0 ? kTypeColour[type % 8] : Eigen::Vector3f(0.6f, 0.6f, 0.6f));
-      if (fid[o] > 65535) throw std::runtime_error("render: more than 65,535 fragments do not fit the 16-bit mask");
-      inst.id.push_back(static_cast<std::uint16_t>(fid[o]));
-    }
-    return inst;
-  };
   for (size_t k = 0; k < times_us.size(); ++k) {
     const double t = t_contact + 1e-6 * times_us[k];
     // Motion blur: renders sampled over the exposure, averaged; truth (mask, depth) at t itself.
@@ -187,61 +310,49 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
     const std::vector<double> sub = exposure_times(t, rig.exposure_s, rig.blur_samples);
     std::vector<double> before, after;
     for (double ts_ : sub) (ts_ < t ? before : after).push_back(ts_);
-    const std::vector<int> no_ids(s.spheres.size(), 0);  // blur samples give colour only
-    auto render_at = [&](double tt) {
+    auto render_at = [&](double tt) {  // blur samples give colour only
       const At at = state_at(tt);
-      return renderer.render(rig.camera, instances(at, no_ids), rig.light).color;
+      const auto frags = rock.photo ? sim::find_fragments(s, *at.sim) : std::vector<sim::Fragment>{};
+      return draw(renderer, rig, s, rock, positions(s, rock, *at.sim, at.ballistic), frags, false).color;
     };
     for (double tt : before) exposures.push_back(render_at(tt));
     const At at = state_at(t);
     const auto frags = sim::find_fragments(s, *at.sim);
+    check_mask_capacity(frags);
     const double ballistic = at.ballistic;
-    const Frame truth_frame = renderer.render(rig.camera, instances(at, fragment_ids(s, frags)), rig.light);
-    for (double tt : after) {
-      if (tt == t) {
-        exposures.push_back(truth_frame.color);
-        continue;
-      }
-      exposures.push_back(render_at(tt));
-    }
+    const std::vector<Eigen::Vector3d> x = positions(s, rock, *at.sim, ballistic);
+    const Frame truth_frame = draw(renderer, rig, s, rock, x, frags, true);
+    for (double tt : after) exposures.push_back(tt == t ? truth_frame.color : render_at(tt));
     const cv::Mat light = apply_distortion(maps, average_frames(exposures), cv::INTER_LINEAR);
-    Frame f;
-    f.id = apply_distortion(maps, truth_frame.id, cv::INTER_NEAREST);
-    f.depth = apply_distortion(maps, truth_frame.depth, cv::INTER_NEAREST);
+    const cv::Mat id = apply_distortion(maps, truth_frame.id, cv::INTER_NEAREST);
+    const cv::Mat depth = apply_distortion(maps, truth_frame.depth, cv::INTER_NEAREST);
     const cv::Mat image = expose(light, rig.sensor, k);
     const std::string stem = fmt::format("{:04d}", k);
     write_atomic_image(opt.out_dir / ("frame_" + stem + ".png"), image);
-    write_atomic_image(opt.out_dir / ("mask_" + stem + ".png"), f.id);
-    write_atomic_image(opt.out_dir / ("depth_" + stem + ".tiff"), f.depth);
-    f.color = image;
+    write_atomic_image(opt.out_dir / ("mask_" + stem + ".png"), id);
+    write_atomic_image(opt.out_dir / ("depth_" + stem + ".tiff"), depth);
+    if (!opt.export_meshes.empty())
+      write_meshes(rock, flight_pose(rock, x, frags, true), frags, opt.out_dir / ("fragments_" + stem + mesh_extension(opt.export_meshes)),
+                   opt.export_meshes);
     // Ground truth: each fragment in view with its projected area.
-    std::vector<long> area(frags.size() + 1, 0);
-    for (int v = 0; v < f.id.rows; ++v)
-      for (int u = 0; u < f.id.cols; ++u) {
-        const int id = f.id.at<std::uint16_t>(v, u);
-        if (id > 0 && id < static_cast<int>(area.size())) ++area[id];
-      }
+    const std::vector<long> area = mask_areas(id, frags.size());
     nlohmann::json in_view = nlohmann::json::array();
     for (const auto& fr : frags) {
       if (area[fr.id] == 0) continue;
       Eigen::Vector3d c = fr.centroid_m;
       if (ballistic < 0.0) c += fr.velocity_m_s * ballistic + 0.5 * s.gravity_m_s2 * ballistic * ballistic;
-      in_view.push_back({{"id", fr.id}, {"mass_kg", fr.mass_kg}, {"volume_m3", fr.volume_m3}, {"sieve_size_m", fr.sieve_size_m},
-                         {"equivalent_diameter_m", fr.equivalent_diameter_m}, {"centroid_m", {c.x(), c.y(), c.z()}},
-                         {"velocity_m_s", {fr.velocity_m_s.x(), fr.velocity_m_s.y(), fr.velocity_m_s.z()}},
-                         {"projected_area_px", area[fr.id]}, {"spheres", fr.spheres.size()}});
+      nlohmann::json j = fragment_truth(fr, c, area[fr.id]);
+      j["velocity_m_s"] = {fr.velocity_m_s.x(), fr.velocity_m_s.y(), fr.velocity_m_s.z()};
+      in_view.push_back(j);
     }
-    const nlohmann::json truth = {{"schema", 1}, {"time_after_contact_us", times_us[k]}, {"time_s", t},
-                                  {"exposure_s", rig.exposure_s}, {"blur_samples", rig.blur_samples},
+    const nlohmann::json truth = {{"schema", 1}, {"scene", "flight"}, {"look", opt.look}, {"time_after_contact_us", times_us[k]},
+                                  {"time_s", t}, {"exposure_s", rig.exposure_s}, {"blur_samples", rig.blur_samples},
                                   {"camera", "camera.yaml"}, {"frame", "frame_" + stem + ".png"},
                                   {"mask", "mask_" + stem + ".png"}, {"depth", "depth_" + stem + ".tiff"},
                                   {"depth_unit", "m along the camera axis, 0 = nothing"}, {"fragments", in_view}};
     write_json_atomic(opt.out_dir / ("frame_" + stem + ".json"), truth);
     frames.push_back({{"index", k}, {"time_after_contact_us", times_us[k]}, {"fragments_in_view", in_view.size()}});
-    cv::Mat view8;  // 8-bit colour view for the contact sheet and the video
-    f.color.convertTo(view8, CV_8U, f.color.depth() == CV_16U ? 255.0 / (std::pow(2.0, rig.sensor.bits) - 1.0) : 1.0);
-    if (view8.channels() == 1) cv::cvtColor(view8, view8, cv::COLOR_GRAY2BGR);
-    images.push_back(view8);
+    images.push_back(view8(image, rig.sensor.bits));
   }
   // Contact sheet: the first four frames labelled with their times, like the paper's Figure 7.
   if (!images.empty()) {
@@ -265,14 +376,283 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
       std::filesystem::rename(tmp, opt.out_dir / "impact.avi");
     }
   }
-  nlohmann::json summary = {{"schema", 1},
-                            {"run", opt.run_dir.string()},
-                            {"camera", "camera.yaml"},
-                            {"first_contact_s", t_contact},
-                            {"frames", frames},
-                            {"contact_sheet", "contact_sheet.png"},
-                            {"video", std::filesystem::exists(opt.out_dir / "impact.avi") ? "impact.avi" : ""},
-                            {"gl", ctx->description()}};
+  return {{"schema", 1},
+          {"scene", "flight"},
+          {"look", opt.look},
+          {"run", opt.run_dir.string()},
+          {"camera", "camera.yaml"},
+          {"first_contact_s", t_contact},
+          {"frames", frames},
+          {"contact_sheet", "contact_sheet.png"},
+          {"video", std::filesystem::exists(opt.out_dir / "impact.avi") ? "impact.avi" : ""},
+          {"gl", ctx->description()}};
+}
+
+// Footprint of points on the tray (top view), as a convex polygon in mm.
+std::vector<cv::Point2f> footprint(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector2d& shift) {
+  std::vector<cv::Point2f> p, hull;
+  for (const auto& q : pts) p.emplace_back(static_cast<float>(1e3 * (q.x() + shift.x())), static_cast<float>(1e3 * (q.y() + shift.y())));
+  cv::convexHull(p, hull);
+  return hull;
+}
+
+bool overlaps(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
+  std::vector<cv::Point2f> inter;
+  return cv::intersectConvexConvex(a, b, inter, true) > 0.0f;
+}
+
+nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, CameraRig rig) {
+  const auto t_start = std::chrono::steady_clock::now();
+  // The run's end, re-simulated (deterministic): its step count from summary.json.
+  std::ifstream in(opt.run_dir / "summary.json");
+  if (!in) throw InputError((opt.run_dir / "summary.json").string(), 0, "", "expected the summary.json of a finished run");
+  const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
+  if (summary.is_discarded() || !summary.contains("time") || !summary["time"].contains("steps"))
+    throw InputError((opt.run_dir / "summary.json").string(), 0, "time.steps", "expected the step count of the run");
+  const sim::TimeStepReport ts = sim::choose_time_step(s);
+  sim::Simulation sim(s, ts.step_s, opt.threads);
+  sim.run_steps(summary["time"]["steps"].get<long>());
+  const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const auto t_tray = std::chrono::steady_clock::now();
+  const auto frags = sim::find_fragments(s, sim);
+  check_mask_capacity(frags);
+  const Rock rock = make_rock(s, opt.look == "photo");
+  const std::vector<Eigen::Vector3d> now = positions(s, rock, sim, 0.0);
+  auto lap = [last = std::chrono::steady_clock::now()]() mutable {
+    const auto t = std::chrono::steady_clock::now();
+    const double d = std::chrono::duration<double>(t - last).count();
+    last = t;
+    return d;
+  };
+  nlohmann::json phase_s;
+  phase_s["rock_cells"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_tray).count();
+
+  // The collected fragments (those on the sieve, if asked), each turned as it ended the run.
+  std::vector<int> kept;
+  for (size_t g = 0; g < frags.size(); ++g)
+    if (frags[g].sieve_size_m >= 1e-3 * opt.min_sieve_mm) kept.push_back(static_cast<int>(g));
+  if (kept.empty()) throw std::runtime_error(fmt::format("render: no fragment is retained on {} mm", opt.min_sieve_mm));
+  RockPose body_pose;  // identity, for the cells' outer faces in the body frame
+  for (int i = 0; i < rock.count; ++i) {
+    body_pose.rotation.push_back(Eigen::Matrix3f::Identity());
+    body_pose.translation_m.emplace_back(0.f, 0.f, 0.f);
+    body_pose.group.push_back(-1);
+    body_pose.mask_id.push_back(0);
+  }
+  for (int g : kept)
+    for (int o : frags[g].spheres) body_pose.group[o - rock.first] = g;
+  std::vector<std::vector<Eigen::Vector3d>> outline(frags.size());  // body-frame points of each fragment's surface
+  if (rock.photo) {
+    for (const auto& m : fragment_meshes(rock.cells, body_pose))
+      for (const auto& v : m.vertices_m) outline[m.group].push_back(v.cast<double>());
+  } else {
+    for (int g : kept)
+      for (int o : frags[g].spheres) {  // points on each sub-sphere: axes and diagonals
+        const double r = s.spheres[o].radius_m;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz)
+              if (dx || dy || dz) outline[g].push_back(rock.body[o - rock.first] + r * Eigen::Vector3d(dx, dy, dz).normalized());
+      }
+  }
+  std::vector<Eigen::Matrix3d> turn(frags.size(), Eigen::Matrix3d::Identity());
+  std::vector<sim::RigidBody> bodies;
+  for (int g : kept) {
+    turn[g] = fragment_rotation(rock, now, frags[g]);
+    std::vector<Eigen::Vector3d> c, pts;
+    std::vector<double> r, m;
+    const sim::State& st = sim.state();
+    for (int o : frags[g].spheres) {
+      c.push_back(turn[g] * rock.body[o - rock.first]);
+      r.push_back(s.spheres[o].radius_m);
+      m.push_back(st.mass[sim.slot_of(o)]);
+    }
+    sim::RigidBody b = sim::clump_body(c, r, m);
+    std::vector<Eigen::Vector3d> unique = outline[g];  // cell corners repeat on every face they bound
+    std::sort(unique.begin(), unique.end(), [](const auto& p, const auto& q) {
+      return p.x() < q.x() || (p.x() == q.x() && (p.y() < q.y() || (p.y() == q.y() && p.z() < q.z())));
+    });
+    unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+    for (const auto& q : unique) pts.push_back(turn[g] * q);
+    b.points_m = sim::extreme_points(pts);
+    bodies.push_back(std::move(b));
+  }
+  sim::SettleParams sp;
+  sp.gravity_m_s2 = std::max(s.gravity_m_s2.norm(), 1e-3);
+  sp.friction = rig.tray_friction;
+  phase_s["bodies"] = lap();
+  const std::vector<sim::SettleResult> rest = sim::settle_on_plane(bodies, sp, opt.threads);
+  phase_s["settle"] = lap();
+
+  // Rest poses, then the layout: shelves of footprints, tallest first, gap_m apart (or touching).
+  struct Placed {
+    Eigen::Matrix3d rot;
+    Eigen::Vector3d shift;  // world = rot * body + shift
+    std::vector<Eigen::Vector3d> outline;  // world points at rest, before the layout's move
+  };
+  std::vector<Placed> placed(kept.size());
+  const double gap = opt.touching ? 0.0 : rig.tray_gap_m;
+  double area = 0.0;
+  std::vector<cv::Rect2d> box(kept.size());
+  for (size_t j = 0; j < kept.size(); ++j) {
+    const int g = kept[j];
+    const Eigen::Matrix3d q = rest[j].orientation.toRotationMatrix();
+    placed[j].rot = q * turn[g];
+    placed[j].shift = rest[j].centre_of_mass_m - q * bodies[j].centre_of_mass_m;
+    for (const auto& p : outline[g]) placed[j].outline.push_back(placed[j].rot * p + placed[j].shift);
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const auto& p : placed[j].outline) {
+      x0 = std::min(x0, p.x());
+      y0 = std::min(y0, p.y());
+      x1 = std::max(x1, p.x());
+      y1 = std::max(y1, p.y());
+    }
+    box[j] = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
+    area += (box[j].width + gap) * (box[j].height + gap);
+  }
+  const double row_width = (opt.touching ? 0.85 : 1.15) * std::sqrt(area);  // about square (sliding shortens touching rows)
+  std::vector<size_t> order(kept.size());
+  for (size_t j = 0; j < order.size(); ++j) order[j] = j;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return box[a].height > box[b].height; });
+  double x = 0.0, y = 0.0, row_h = 0.0, width = 0.0;
+  std::vector<cv::Point2f> prev_hull;
+  for (size_t j : order) {
+    if (x > 0.0 && x + box[j].width > row_width) {
+      y += row_h + gap;
+      x = row_h = 0.0;
+      prev_hull.clear();
+    }
+    Eigen::Vector2d move(x - box[j].x, -y - (box[j].y + box[j].height));  // rows downwards from the top of the image
+    if (opt.touching && !prev_hull.empty()) {  // slide left until the convex footprints touch
+      double lo = 0.0, hi = box[j].width;
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (overlaps(prev_hull, footprint(placed[j].outline, move - Eigen::Vector2d(mid, 0.0))) ? hi : lo) = mid;
+      }
+      move.x() -= lo;
+    }
+    placed[j].shift.head<2>() += move;
+    for (auto& p : placed[j].outline) p.head<2>() += move;
+    prev_hull = footprint(placed[j].outline, Eigen::Vector2d::Zero());
+    x = move.x() + box[j].x + box[j].width + gap;  // right edge of the bounding box, then the gap
+    row_h = std::max(row_h, box[j].height);
+    width = std::max(width, x - gap);
+  }
+  const double height = y + row_h;
+  const Eigen::Vector3d centre(0.5 * width, -0.5 * height, 0.0);
+
+  // The top-down camera over the layout.
+  if (rig.fit_view) {
+    const double extent = std::max(width, height) * (1.0 + 2.0 * rig.fit_margin);
+    const double distance = rig.camera.fx_px * extent / std::min(rig.camera.width_px, rig.camera.height_px);  // pinhole
+    Camera cam = Camera::look_at(rig.camera.width_px, rig.camera.height_px, 1.0, 1.0 / rig.camera.fx_px, centre + Eigen::Vector3d(0, 0, distance),
+                                 centre, Eigen::Vector3d::UnitY());
+    cam.distortion = rig.camera.distortion;
+    cam.far_m = std::max(cam.far_m, 2.0 * distance);
+    rig.camera = cam;
+  }
+  phase_s["layout"] = lap();
+  auto ctx = make_osmesa_context(opt.threads);
+  SceneRenderer renderer(*ctx, rig.sensor.bits > 8);
+  {
+    const double e = 4.0 * std::max({width, height, 0.05});
+    const float z = -1e-6f;  // a micrometre below the resting points: no depth fight
+    const Eigen::Vector3f a((centre.x() - e), (centre.y() - e), z), b((centre.x() + e), (centre.y() - e), z),
+        c((centre.x() + e), (centre.y() + e), z), d((centre.x() - e), (centre.y() + e), z);
+    renderer.add_mesh({a, b, c, a, c, d}, rig.tray_albedo);
+  }
+  RockPose pose = body_pose;
+  for (size_t j = 0; j < kept.size(); ++j)
+    for (int o : frags[kept[j]].spheres) {
+      const int i = o - rock.first;
+      pose.rotation[i] = placed[j].rot.cast<float>();
+      pose.translation_m[i] = placed[j].shift.cast<float>();
+      pose.mask_id[i] = static_cast<std::uint16_t>(frags[kept[j]].id);
+    }
+  Frame frame;
+  if (rock.photo) {
+    renderer.set_rock(rock.cells);
+    frame = renderer.render_rock(rig.camera, pose, rig.light);
+  } else {
+    std::vector<Eigen::Vector3d> xr(rock.count, Eigen::Vector3d(0, 0, -1e3));  // not on the tray: out of view
+    for (int i = 0; i < rock.count; ++i)
+      if (pose.group[i] >= 0) xr[i] = pose.rotation[i].cast<double>() * rock.body[i] + pose.translation_m[i].cast<double>();
+    SphereInstances inst = dem_instances(s, rock, xr, frags, true);
+    SphereInstances on_tray;
+    for (int i = 0; i < rock.count; ++i)
+      if (pose.group[i] >= 0) {
+        on_tray.centre_m.push_back(inst.centre_m[i]);
+        on_tray.radius_m.push_back(inst.radius_m[i]);
+        on_tray.albedo.push_back(inst.albedo[i]);
+        on_tray.id.push_back(inst.id[i]);
+      }
+    frame = renderer.render(rig.camera, on_tray, rig.light);
+  }
+  phase_s["render"] = lap();
+  const DistortionMaps maps = distortion_maps(rig.camera);
+  const cv::Mat light = apply_distortion(maps, average_frames({frame.color}), cv::INTER_LINEAR);
+  const cv::Mat id = apply_distortion(maps, frame.id, cv::INTER_NEAREST);
+  const cv::Mat depth = apply_distortion(maps, frame.depth, cv::INTER_NEAREST);
+  const cv::Mat image = expose(light, rig.sensor, 0);
+  std::filesystem::create_directories(opt.out_dir);
+  rig.camera.save_yaml(opt.out_dir / "camera.yaml");
+  write_atomic_image(opt.out_dir / "tray.png", image);
+  write_atomic_image(opt.out_dir / "tray_mask.png", id);
+  write_atomic_image(opt.out_dir / "tray_depth.tiff", depth);
+  if (!opt.export_meshes.empty() && rock.photo)
+    write_meshes(rock, pose, frags, opt.out_dir / ("tray_fragments" + mesh_extension(opt.export_meshes)), opt.export_meshes);
+  phase_s["sensor_and_files"] = lap();
+  // Truth: fragments on the tray, their rest pose, projected area, and whether they touch another.
+  const std::vector<long> area_px = mask_areas(id, frags.size());
+  std::vector<char> touches(frags.size() + 1, 0);
+  for (int v = 0; v + 1 < id.rows; ++v)
+    for (int u = 0; u + 1 < id.cols; ++u) {
+      const int a = id.at<std::uint16_t>(v, u);
+      for (const int b : {static_cast<int>(id.at<std::uint16_t>(v, u + 1)), static_cast<int>(id.at<std::uint16_t>(v + 1, u)),
+                          static_cast<int>(id.at<std::uint16_t>(v + 1, u + 1))})
+        if (a > 0 && b > 0 && a != b && a < static_cast<int>(touches.size()) && b < static_cast<int>(touches.size()))
+          touches[a] = touches[b] = 1;
+    }
+  nlohmann::json list = nlohmann::json::array();
+  int settled = 0;
+  for (size_t j = 0; j < kept.size(); ++j) {
+    const sim::Fragment& fr = frags[kept[j]];
+    const Eigen::Vector3d centroid = placed[j].rot * (turn[kept[j]].transpose() * bodies[j].centre_of_mass_m) + placed[j].shift;
+    nlohmann::json t = fragment_truth(fr, centroid, area_px[fr.id]);
+    t["touching"] = touches[fr.id] != 0;
+    t["settle"] = {{"settled", rest[j].settled}, {"time_s", rest[j].time_s}, {"steps", rest[j].steps}, {"contacts", rest[j].contacts}};
+    settled += rest[j].settled ? 1 : 0;
+    list.push_back(t);
+  }
+  const double tray_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_tray).count();
+  const double distance = (rig.camera.rotation.transpose() * -rig.camera.translation).z();
+  const nlohmann::json truth = {{"schema", 1}, {"scene", "tray"}, {"look", opt.look}, {"camera", "camera.yaml"},
+                                {"frame", "tray.png"}, {"mask", "tray_mask.png"}, {"depth", "tray_depth.tiff"},
+                                {"depth_unit", "m along the camera axis, 0 = nothing"},
+                                {"mm_per_px_at_tray", 1e3 * distance / rig.camera.fx_px},
+                                {"touching_requested", opt.touching}, {"min_sieve_mm", opt.min_sieve_mm},
+                                {"fragments_on_tray", kept.size()}, {"fragments_settled", settled},
+                                {"layout_m", {width, height}}, {"fragments", list}};
+  write_json_atomic(opt.out_dir / "tray.json", truth);
+  return {{"schema", 1}, {"scene", "tray"}, {"look", opt.look}, {"run", opt.run_dir.string()}, {"camera", "camera.yaml"},
+          {"frames", nlohmann::json::array({{{"index", 0}, {"frame", "tray.png"}, {"fragments_in_view", kept.size()}}})},
+          {"truth", "tray.json"}, {"resimulate_s", sim_s}, {"tray_s", tray_s}, {"tray_phases_s", phase_s}, {"gl", ctx->description()}};
+}
+
+}  // namespace
+
+nlohmann::json render_run(const RenderRunOptions& opt) {
+  const auto scenario_file = opt.run_dir / "scenario.yaml";
+  const sim::Scenario s = sim::load_scenario(scenario_file);
+  const CameraRig rig = load_camera_rig(opt.camera_file);
+  if (!s.particle.present) throw InputError(scenario_file.string(), 0, "cohesive_particle", "expected a run of the impact experiment");
+  if (opt.look != "dem" && opt.look != "photo") throw InputError("--look", 0, "", "expected dem or photo, got '" + opt.look + "'");
+  if (opt.scene != "flight" && opt.scene != "tray") throw InputError("--scene", 0, "", "expected flight or tray, got '" + opt.scene + "'");
+  if (!opt.export_meshes.empty()) {
+    mesh_extension(opt.export_meshes);  // refuses an unknown format
+    if (opt.look != "photo") throw InputError("--export-meshes", 0, "", "expected --look photo (meshes are the photo look's rock pieces)");
+  }
+  nlohmann::json summary = opt.scene == "tray" ? render_tray(opt, s, rig) : render_flight(opt, s, rig);
   write_json_atomic(opt.out_dir / "render.json", summary);
   return summary;
 }

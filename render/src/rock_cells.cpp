@@ -116,6 +116,7 @@ std::vector<FragmentMesh> fragment_meshes(const RockCells& cells, const RockPose
   std::map<int, FragmentMesh> by_group;
   for (const auto& f : cells.faces) {
     const int g = pose.group[f.cell];
+    if (g < 0) continue;  // hidden
     if (f.neighbour >= 0 && pose.group[f.neighbour] == g) continue;  // inside the fragment
     FragmentMesh& m = by_group[g];
     m.group = g;

@@ -462,6 +462,7 @@ Frame SceneRenderer::render_rock(const Camera& camera, const RockPose& pose, con
   // Faces between two cells of one fragment are inside it.
   r.visible.clear();
   for (const auto& f : r.faces) {
+    if (pose.group[f.cell] < 0) continue;  // hidden
     if (f.neighbour >= 0 && pose.group[f.neighbour] == pose.group[f.cell]) continue;
     r.visible.insert(r.visible.end(), r.indices.begin() + f.first_index, r.indices.begin() + f.first_index + f.index_count);
   }

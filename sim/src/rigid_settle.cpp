@@ -51,12 +51,17 @@ SettleResult settle_on_plane(const RigidBody& body, const Eigen::Quaterniond& q0
   }
   const double size = std::max(2.0 * reach, 1e-9), m = body.mass_kg;
   const double k = p.stiffness_factor * m * p.gravity_m_s2 / size;  // N/m per contact point
-  const double c = 2.0 * p.damping_ratio * std::sqrt(k * m);          // N s/m
   const Eigen::Matrix3d inv_i_body = body.inertia_kg_m2.inverse();
   const double i_min = body.inertia_kg_m2.eigenvalues().real().minCoeff();
-  // Step: a tenth of the fastest period, with up to ten points in contact turning the body.
-  const double omega = std::sqrt(10.0 * k / m * (1.0 + m * reach * reach / std::max(i_min, 1e-30)));
-  const double dt = 0.1 * 2.0 * std::numbers::pi / omega / 2.0;
+  // Step: from the fastest mode, kMaxContacts points in contact turning the body about its weakest
+  // axis; their dashpots stay stable too (kMaxContacts zeta omega_0 dt < 1). A curved skin face within
+  // the sink holds up to about twenty points (0.3 mm facets); with ten, some rocked without end.
+  constexpr double kMaxContacts = 24.0;
+  // Dashpots: damping_ratio of the critical damping of kMaxContacts springs in parallel, shared among
+  // them (each dashpot alone as strong would make the explicit step unstable: a period-2 cycle).
+  const double c = 2.0 * p.damping_ratio * std::sqrt(k * m / kMaxContacts);  // N s/m per contact
+  const double omega = std::sqrt(kMaxContacts * k / m * (1.0 + m * reach * reach / std::max(i_min, 1e-30)));
+  const double dt = 0.1 * std::numbers::pi / omega;  // omega dt = 0.31, well inside symplectic Euler's bound of 2
   Eigen::Quaterniond q = q0.normalized();
   auto lowest = [&](const Eigen::Quaterniond& qq) {
     double zmin = 1e300;
@@ -78,13 +83,19 @@ SettleResult settle_on_plane(const RigidBody& body, const Eigen::Quaterniond& q0
       vmax = std::max(vmax, vp.norm());
       const double z = x.z() + r.z();
       if (z >= 0.0) continue;
-      const double fn = std::max(0.0, -k * z - c * vp.z());       // spring–dashpot, never pulling
+      const double fn = std::max(0.0, -k * z - c * vp.z());  // spring–dashpot, never pulling
       Eigen::Vector3d vt(vp.x(), vp.y(), 0.0);
       const double vt_norm = vt.norm();
       Eigen::Vector3d f(0.0, 0.0, fn);
       if (vt_norm > 0.0) f -= std::min(p.friction * fn, c * vt_norm) * vt / vt_norm;  // Coulomb, regularised
       force += f;
       torque += r.cross(f);
+    }
+    // Local non-viscous damping (Cundall 1987): each component of force and torque loses the share
+    // local_damping of its magnitude against its velocity; it stops rocking on curved skin faces.
+    for (int d = 0; d < 3; ++d) {
+      force[d] -= p.local_damping * std::abs(force[d]) * (v[d] > 0.0 ? 1.0 : v[d] < 0.0 ? -1.0 : 0.0);
+      torque[d] -= p.local_damping * std::abs(torque[d]) * (w[d] > 0.0 ? 1.0 : w[d] < 0.0 ? -1.0 : 0.0);
     }
     const Eigen::Matrix3d inv_i_world = rot * inv_i_body * rot.transpose();
     const Eigen::Matrix3d i_world = rot * body.inertia_kg_m2 * rot.transpose();
@@ -110,6 +121,14 @@ SettleResult settle_on_plane(const RigidBody& body, const Eigen::Quaterniond& q0
   res.orientation = q;
   res.centre_of_mass_m = x;
   return res;
+}
+
+std::vector<SettleResult> settle_on_plane(const std::vector<RigidBody>& bodies, const SettleParams& p, int threads) {
+  std::vector<SettleResult> out(bodies.size());
+  const long n = static_cast<long>(bodies.size());
+#pragma omp parallel for schedule(dynamic, 4) num_threads(std::max(1, threads))
+  for (long i = 0; i < n; ++i) out[i] = settle_on_plane(bodies[i], Eigen::Quaterniond::Identity(), p);
+  return out;
 }
 
 }  // namespace crushlab::sim

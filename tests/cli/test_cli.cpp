@@ -287,3 +287,72 @@ TEST(Cli_Render, DefaultFramesMasksTruthSheetAndVideo) {
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("/nonexistent.yaml"), std::string::npos) << bad.output;
 }
+
+namespace {
+// A small impact that breaks (8 mm at 40 m/s), run once for the tray tests.
+const fs::path& broken_run() {
+  static const fs::path run = [] {
+    const auto d = fresh_dir("tray_run");
+    const auto r = crushlab("run " + asset("scenarios/impact.yaml") + " --out " + d.string() +
+                            " --quiet --set cohesive_particle.diameter_m=0.008");
+    EXPECT_EQ(r.code, 0) << r.output;
+    return d;
+  }();
+  return run;
+}
+
+size_t fragment_rows(const fs::path& run) {
+  std::ifstream in(run / "fragments.csv");
+  std::string line;
+  size_t n = 0;
+  while (std::getline(in, line)) ++n;
+  return n - 1;  // header
+}
+}  // namespace
+
+TEST(Cli_Render, TrayPhotoSettlesEveryFragmentApart) {
+  const auto out = fresh_dir("tray_out");
+  const auto r = crushlab("render " + broken_run().string() + " --out " + out.string() + " --scene tray --export-meshes obj");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"tray.png", "tray_mask.png", "tray_depth.tiff", "tray.json", "camera.yaml", "render.json", "tray_fragments.obj"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto j = nlohmann::json::parse(std::ifstream(out / "tray.json"));
+  const size_t n = fragment_rows(broken_run());
+  ASSERT_GT(n, 2u);
+  EXPECT_EQ(j["fragments"].size(), n);  // everything collected lies on the tray ...
+  EXPECT_EQ(j["fragments_settled"].get<size_t>(), n);
+  EXPECT_GT(j["mm_per_px_at_tray"].get<double>(), 0.0);
+  for (const auto& f : j["fragments"]) {
+    EXPECT_GT(f["projected_area_px"].get<long>(), 0) << f["id"];  // ... in view,
+    EXPECT_FALSE(f["touching"].get<bool>()) << f["id"];            // apart,
+    EXPECT_GE(f["settle"]["contacts"].get<int>(), 3) << f["id"];   // and resting on at least three points
+  }
+  // --touching lays neighbours against each other; the sieve keeps only the coarse ones.
+  const auto touch = fresh_dir("tray_touch");
+  ASSERT_EQ(crushlab("render " + broken_run().string() + " --out " + touch.string() + " --scene tray --touching").code, 0);
+  const auto t = nlohmann::json::parse(std::ifstream(touch / "tray.json"));
+  size_t touching = 0;
+  for (const auto& f : t["fragments"]) touching += f["touching"].get<bool>() ? 1 : 0;
+  EXPECT_GT(touching, n / 2);
+  const auto sieved = fresh_dir("tray_sieved");
+  ASSERT_EQ(crushlab("render " + broken_run().string() + " --out " + sieved.string() + " --scene tray --look dem --min-sieve-mm 1.5").code, 0);
+  const auto sv = nlohmann::json::parse(std::ifstream(sieved / "tray.json"));
+  EXPECT_LT(sv["fragments"].size(), n);
+  for (const auto& f : sv["fragments"]) EXPECT_GE(f["sieve_size_m"].get<double>(), 1.5e-3);
+}
+
+TEST(Cli_Render, PhotoFlightExportsMeshesAndRefusesBadOptions) {
+  const auto out = fresh_dir("photo_flight");
+  const auto r = crushlab("render " + broken_run().string() + " --out " + out.string() + " --look photo --times 0,295 --export-meshes ply");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"frame_0000.png", "frame_0001.png", "mask_0001.png", "fragments_0000.ply", "fragments_0001.ply"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto j = nlohmann::json::parse(std::ifstream(out / "frame_0001.json"));
+  EXPECT_EQ(j["look"], "photo");
+  EXPECT_GT(j["fragments"].size(), 1u);
+  EXPECT_NE(crushlab("render " + broken_run().string() + " --out " + out.string() + " --look cartoon").code, 0);
+  EXPECT_NE(crushlab("render " + broken_run().string() + " --out " + out.string() + " --scene moon").code, 0);
+  const auto dem = crushlab("render " + broken_run().string() + " --out " + out.string() + " --look dem --export-meshes obj");
+  EXPECT_EQ(dem.code, 2);
+  EXPECT_NE(dem.output.find("--export-meshes"), std::string::npos) << dem.output;
+}

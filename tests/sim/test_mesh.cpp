@@ -84,4 +84,8 @@ TEST(Sim_MeshLoad, MissingOrEmptyFileIsAnInputError) {
     EXPECT_EQ(e.line(), 3);
     EXPECT_EQ(e.key(), "walls.0.file");
   }
+  // Broken: a face naming vertices the file does not have.
+  const auto b = std::filesystem::temp_directory_path() / "crushlab_broken.obj";
+  { std::ofstream(b) << "v 0 0 0\nv 1 0 0\nf 1 2 7\n"; }
+  EXPECT_THROW(load_mesh(b, 1.0, Vector3d::Zero(), "s.yaml", 3, "walls.0.file"), crushlab::InputError);
 }

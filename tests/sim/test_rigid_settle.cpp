@@ -114,7 +114,7 @@ TEST(Sim_RigidSettle, RandomClumpsRestStablyOnThePlane) {
     for (const auto& p : b.points_m) {
       const Eigen::Vector3d w = r.orientation * (p - b.centre_of_mass_m) + r.centre_of_mass_m;
       zmin = std::min(zmin, w.z());
-      if (w.z() < 5e-6) support.push_back(w.head<2>());
+      if (w.z() < 2.0 * 4e-3 / SettleParams{}.stiffness_factor) support.push_back(w.head<2>());  // within the sink
     }
     EXPECT_NEAR(zmin, 0.0, 1e-12) << "trial " << trial;  // on the tray, not floating, not sunk
     EXPECT_TRUE(inside_hull(support, r.centre_of_mass_m.head<2>())) << "trial " << trial << ": not statically stable";

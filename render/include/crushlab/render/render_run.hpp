@@ -3,8 +3,13 @@
 // scenario.yaml is re-simulated (runs are deterministic) and stepped exactly onto each camera time
 // (a copy of the simulation takes one shorter step; nothing is interpolated). t = 0 is the first
 // contact with the plate (gap / speed after the start); negative times show the free flight.
+// Two scenes: flight (the high-speed camera's side view, frames at the camera times) and tray (the
+// collected fragments at the run's end, each settled as a rigid body on a flat tray, laid out apart
+// under a top-down camera). Two looks: dem (the sub-spheres, coloured by type as in the paper's
+// Figure 3) and photo (rock pieces: each fragment the union of its sub-spheres' Voronoi cells).
 #include <filesystem>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -24,6 +29,12 @@ struct CameraRig {
   int blur_samples = 8;     // renders per exposure (1 = no motion blur)
   SensorModel sensor;
   Lighting light;           // the lamp (the lab's 1000 W carbon lamp)
+  // Tray scene only.
+  bool fit_view = false;    // raise the camera above the layout's centre until the layout fills the view
+  double fit_margin = 0.05; // empty border, a fraction of the layout's extent on each side
+  double tray_gap_m = 1e-3; // between neighbouring fragments' footprints
+  Eigen::Vector3f tray_albedo = Eigen::Vector3f(0.05f, 0.06f, 0.08f);
+  double tray_friction = 0.6;
 };
 CameraRig load_camera_rig(const std::filesystem::path& file);
 
@@ -34,6 +45,11 @@ struct RenderRunOptions {
   double from_us = std::numeric_limits<double>::quiet_NaN();  // default: five frames of free flight
   double to_us = 300.0;
   int threads = 1;
+  std::string scene = "flight";      // flight | tray
+  std::string look = "photo";        // photo | dem
+  bool touching = false;             // tray: neighbours' footprints (convex hulls) touch
+  double min_sieve_mm = 0.0;         // tray: only fragments retained on this sieve (the lab sieves first)
+  std::string export_meshes;         // "", obj, ply or gltf: fragment meshes per frame (photo look)
 };
 
 nlohmann::json render_run(const RenderRunOptions& opt);

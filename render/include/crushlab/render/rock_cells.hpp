@@ -40,7 +40,7 @@ RockCells build_rock_cells(const std::vector<Eigen::Vector3d>& centres_m, const 
 struct RockPose {
   std::vector<Eigen::Matrix3f> rotation;
   std::vector<Eigen::Vector3f> translation_m;
-  std::vector<int> group;                 // fragment index per cell
+  std::vector<int> group;                 // fragment index per cell; < 0: not drawn
   std::vector<std::uint16_t> mask_id;     // written to the mask (0 = background)
 };
 

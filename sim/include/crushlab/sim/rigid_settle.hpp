@@ -4,7 +4,8 @@
 // the plane: a linear spring–dashpot normal force (Cundall & Strack 1979) and Coulomb friction with a
 // viscous regularisation below the sliding limit. The settle is quasi-static: its stiffness is chosen
 // for a static sink of size / stiffness_factor under the body's weight, not the rock's modulus, which
-// changes the rest pose by less than that sink. Rigid-body motion: Newton–Euler equations with the
+// changes the rest pose by less than that sink. Cundall's local damping (Cundall 1987, as in PFC and
+// Yade's NewtonIntegrator) removes the kinetic energy of rocking. Rigid-body motion: Newton–Euler equations with the
 // world-frame inertia R I R^T, orientation as a unit quaternion.
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -30,8 +31,9 @@ std::vector<Eigen::Vector3d> extreme_points(const std::vector<Eigen::Vector3d>& 
 struct SettleParams {
   double gravity_m_s2 = 9.81;
   double friction = 0.6;            // Coulomb coefficient, body on tray
-  double stiffness_factor = 2000.0; // static sink = size / stiffness_factor
-  double damping_ratio = 0.7;       // of the normal contact
+  double stiffness_factor = 500.0;  // static sink = size / stiffness_factor
+  double local_damping = 0.2;       // Cundall's local damping coefficient (quasi-static settling)
+  double damping_ratio = 0.7;       // of the contacts (normal and tangential), see rigid_settle.cpp
   double max_time_s = 1.0;
   double rest_speed_m_s = 1e-4;     // at rest: every point slower than this ...
   double rest_time_s = 0.01;        // ... for this long
@@ -49,5 +51,9 @@ struct SettleResult {
 // Drops the body, starting in `orientation` with its lowest point on the tray, and lets it come to rest.
 // The result's pose is shifted so that its lowest point lies exactly on z = 0 (nothing floats or sinks).
 SettleResult settle_on_plane(const RigidBody& body, const Eigen::Quaterniond& orientation, const SettleParams& p);
+
+// Many bodies, each on its own tray (they never meet), over `threads` OpenMP threads; results in order,
+// the same whatever the thread count.
+std::vector<SettleResult> settle_on_plane(const std::vector<RigidBody>& bodies, const SettleParams& p, int threads);
 
 }  // namespace crushlab::sim
