@@ -62,37 +62,21 @@ Rock make_rock(const sim::Scenario& s, bool photo) {
   return r;
 }
 
-// Best rotation of a fragment from the body frame to now (Umeyama 1991, no scaling); identity for
-// fewer than three spheres, whose turn the sphere centres do not fix.
-Eigen::Matrix3d fragment_rotation(const Rock& rock, const std::vector<Eigen::Vector3d>& now, const sim::Fragment& f) {
-  if (f.spheres.size() < 3) return Eigen::Matrix3d::Identity();
-  Eigen::Matrix3Xd a(3, f.spheres.size()), b(3, f.spheres.size());
-  for (size_t k = 0; k < f.spheres.size(); ++k) {
-    a.col(static_cast<long>(k)) = rock.body[f.spheres[k] - rock.first];
-    b.col(static_cast<long>(k)) = now[f.spheres[k] - rock.first];
-  }
-  return Eigen::umeyama(a, b, false).topLeftCorner<3, 3>();
+// Cell indices per fragment (particle spheres are cells first_sphere.. in order).
+std::vector<std::vector<int>> members(const Rock& rock, const std::vector<sim::Fragment>& frags) {
+  std::vector<std::vector<int>> m(frags.size());
+  for (size_t g = 0; g < frags.size(); ++g)
+    for (int o : frags[g].spheres) m[g].push_back(o - rock.first);
+  return m;
 }
 
 // Photo look in flight: each cell follows its sub-sphere and turns with its fragment.
 RockPose flight_pose(const Rock& rock, const std::vector<Eigen::Vector3d>& now, const std::vector<sim::Fragment>& frags,
                      bool with_ids) {
-  RockPose p;
-  p.rotation.resize(rock.count);
-  p.translation_m.resize(rock.count);
-  p.group.assign(rock.count, -1);
-  p.mask_id.assign(rock.count, 0);
-  for (size_t g = 0; g < frags.size(); ++g) {
-    const Eigen::Matrix3d rot = fragment_rotation(rock, now, frags[g]);
-    for (int o : frags[g].spheres) {
-      const int i = o - rock.first;
-      p.rotation[i] = rot.cast<float>();
-      p.translation_m[i] = (now[i] - rot * rock.body[i]).cast<float>();
-      p.group[i] = static_cast<int>(g);
-      if (with_ids) p.mask_id[i] = static_cast<std::uint16_t>(frags[g].id);
-    }
-  }
-  return p;
+  std::vector<std::uint16_t> ids;
+  if (with_ids)
+    for (const auto& f : frags) ids.push_back(static_cast<std::uint16_t>(f.id));
+  return fragment_pose(rock.body, now, members(rock, frags), ids);
 }
 
 void check_mask_capacity(const std::vector<sim::Fragment>& frags) {
@@ -458,7 +442,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   std::vector<Eigen::Matrix3d> turn(frags.size(), Eigen::Matrix3d::Identity());
   std::vector<sim::RigidBody> bodies;
   for (int g : kept) {
-    turn[g] = fragment_rotation(rock, now, frags[g]);
+    turn[g] = fragment_rotation(rock.body, now, members(rock, {frags[g]})[0]);
     std::vector<Eigen::Vector3d> c, pts;
     std::vector<double> r, m;
     const sim::State& st = sim.state();

@@ -2,6 +2,7 @@
 
 #include <assimp/Exporter.hpp>
 #include <assimp/scene.h>
+#include <Eigen/Geometry>
 #include <voro++/voro++.hh>
 
 #include <algorithm>
@@ -110,6 +111,37 @@ RockCells build_rock_cells(const std::vector<Eigen::Vector3d>& c, const std::vec
     }
   }
   return out;
+}
+
+Eigen::Matrix3d fragment_rotation(const std::vector<Eigen::Vector3d>& body, const std::vector<Eigen::Vector3d>& now,
+                                  const std::vector<int>& members) {
+  if (members.size() < 3) return Eigen::Matrix3d::Identity();
+  Eigen::Matrix3Xd a(3, members.size()), b(3, members.size());
+  for (size_t k = 0; k < members.size(); ++k) {
+    a.col(static_cast<long>(k)) = body[members[k]];
+    b.col(static_cast<long>(k)) = now[members[k]];
+  }
+  return Eigen::umeyama(a, b, false).topLeftCorner<3, 3>();
+}
+
+RockPose fragment_pose(const std::vector<Eigen::Vector3d>& body, const std::vector<Eigen::Vector3d>& now,
+                       const std::vector<std::vector<int>>& fragments, const std::vector<std::uint16_t>& mask_ids) {
+  RockPose p;
+  const size_t n = body.size();
+  p.rotation.resize(n);
+  p.translation_m.resize(n);
+  p.group.assign(n, -1);
+  p.mask_id.assign(n, 0);
+  for (size_t g = 0; g < fragments.size(); ++g) {
+    const Eigen::Matrix3d rot = fragment_rotation(body, now, fragments[g]);
+    for (int i : fragments[g]) {
+      p.rotation[i] = rot.cast<float>();
+      p.translation_m[i] = (now[i] - rot * body[i]).cast<float>();
+      p.group[i] = static_cast<int>(g);
+      if (!mask_ids.empty()) p.mask_id[i] = mask_ids[g];
+    }
+  }
+  return p;
 }
 
 std::vector<FragmentMesh> fragment_meshes(const RockCells& cells, const RockPose& pose) {

@@ -44,6 +44,16 @@ struct RockPose {
   std::vector<std::uint16_t> mask_id;     // written to the mask (0 = background)
 };
 
+// The best rotation of a fragment (cells `members`) from the body frame to now (Umeyama 1991, no
+// scaling): identity for fewer than three, whose turn their centres do not fix.
+Eigen::Matrix3d fragment_rotation(const std::vector<Eigen::Vector3d>& body_m, const std::vector<Eigen::Vector3d>& now_m,
+                                  const std::vector<int>& members);
+
+// Cells in flight: each follows its own sub-sphere (body_m -> now_m) and turns with its fragment.
+// fragments: cell indices per fragment; mask_ids: one per fragment (empty: all 0).
+RockPose fragment_pose(const std::vector<Eigen::Vector3d>& body_m, const std::vector<Eigen::Vector3d>& now_m,
+                       const std::vector<std::vector<int>>& fragments, const std::vector<std::uint16_t>& mask_ids);
+
 // The outer faces of each group as one closed triangle mesh per group, in the world frame.
 struct FragmentMesh {
   int group = 0;
