@@ -289,10 +289,11 @@ TEST(Cli_Render, DefaultFramesMasksTruthSheetAndVideo) {
 }
 
 namespace {
-// A small impact that breaks (8 mm at 40 m/s), run once for the tray tests.
+// A small impact that breaks (8 mm at 40 m/s), run once per test process (ctest runs tests in
+// parallel processes: each gets its own directory).
 const fs::path& broken_run() {
   static const fs::path run = [] {
-    const auto d = fresh_dir("tray_run");
+    const auto d = fresh_dir("tray_run_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     const auto r = crushlab("run " + asset("scenarios/impact.yaml") + " --out " + d.string() +
                             " --quiet --set cohesive_particle.diameter_m=0.008");
     EXPECT_EQ(r.code, 0) << r.output;
