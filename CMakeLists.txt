@@ -36,6 +36,8 @@ set(CRUSHLAB_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
 add_subdirectory(sim)
 add_subdirectory(render)
+add_subdirectory(imaging)
+add_subdirectory(loop)
 add_subdirectory(cli)
 if(CRUSHLAB_BUILD_TESTS)
   enable_testing()

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <fmt/format.h>
 
+#include "crushlab/imaging.hpp"
+#include "crushlab/loop.hpp"
 #include "crushlab/render.hpp"
 #include "crushlab/sim.hpp"
 #include "mpi_gather.hpp"
@@ -109,6 +111,61 @@ int main(int argc, char** argv) {
   render->add_option("--to", to_us, "With --fps: last frame (us after contact)")->capture_default_str();
   render->add_option("--threads", threads, "Threads (simulation and llvmpipe)");
 
+  std::vector<std::string> calib_images;
+  std::string board = "9x6", calib_out;
+  double square_mm = 25.0;
+  CLI::App* calibrate = app.add_subcommand("calibrate", "Camera calibration from chessboard photos (OpenCV), written as a camera file");
+  calibrate->add_option("images", calib_images, "Chessboard images")->required();
+  calibrate->add_option("--board", board, "Inner corners, columns x rows")->capture_default_str();
+  calibrate->add_option("--square", square_mm, "Square side (mm)")->capture_default_str()->check(CLI::PositiveNumber);
+  calibrate->add_option("--out", calib_out, "Camera file to write (OpenCV FileStorage YAML)")->required();
+
+  crushlab::imaging::SizeOptions so;
+  std::string size_input, size_calib, size_background, sizing_file, plane_point, plane_normal;
+  double size_fps = 0.0, scale_mm = 0.0;
+  CLI::App* size = app.add_subcommand("size", "Video size-detection: fragment sizes, PSD and impact velocity from frames, a video or a photo");
+  size->add_option("input", size_input, "A folder of frames (frame_NNNN.png with frame_NNNN.json, as render writes), a video or one image")->required();
+  size->add_option("--calib", size_calib, "Camera file (OpenCV FileStorage YAML: camera_matrix, distortion_coefficients, pose)");
+  size->add_option("--out", out_dir, "Output directory (sizes.csv, psd.csv, velocity.json, overlay_NNNN.png, size.json)")->required();
+  size->add_option("--background", size_background, "The empty scene (default: background.png in the frames' folder)");
+  size->add_option("--sizing", sizing_file, "Sizing parameters (FileStorage YAML; default assets/imaging/sizing.yaml)");
+  size->add_option("--fps", size_fps, "Frame rate, when the frames carry no times")->check(CLI::PositiveNumber);
+  size->add_option("--scale-mm-per-px", scale_mm, "A uniform scale (scale bar) instead of the camera's pose")->check(CLI::PositiveNumber);
+  size->add_option("--plane-point", plane_point, "x,y,z (m): a point of the measuring plane (default 0,0,0: the plate's centre, the tray)");
+  size->add_option("--plane-normal", plane_normal, "x,y,z: the plane's normal (default: facing the camera)");
+  size->add_option("--feed-mass-kg", so.feed_mass_kg, "Feed mass: what the images miss is reported as undetected");
+  size->add_option("--psd-frame", so.psd_frame, "Frame index for psd.csv (default: the last)");
+  size->add_option("--threads", threads, "Threads (OpenCV)");
+
+  crushlab::loop::ValidateOptions vo;
+  std::string v_run, sweep_file;
+  bool sweep = false;
+  CLI::App* validate = app.add_subcommand("validate-sizing", "Render a run's flight footage and tray photo, measure them with imaging/, score against the exact truth");
+  validate->add_option("run_dir", v_run, "A run directory written by 'crushlab run'")->required();
+  validate->add_option("--out", out_dir, "Output directory (validation.json, report.md, matches.csv, flight/, tray/, *_size/)")->required();
+  validate->add_option("--look", vo.look, "photo or dem")->check(CLI::IsMember({"dem", "photo"}))->capture_default_str();
+  validate->add_flag("--touching", vo.touching, "Lay the tray's fragments touching (tests the watershed split)");
+  validate->add_flag("--sweep", sweep, "Repeat over a grid of exposure, noise and resolution (assets/imaging/sweep.yaml): sweep.csv, sweep.png");
+  validate->add_option("--sweep-file", sweep_file, "The sweep's grid (FileStorage YAML: exposure_s, read_noise_e, resolution_px)");
+  validate->add_option("--sizing", sizing_file, "Sizing parameters (default assets/imaging/sizing.yaml)");
+  validate->add_option("--threads", threads, "Threads");
+
+  crushlab::imaging::CompareOptions co;
+  std::string c_render, c_photo, c_rcal, c_pcal, c_rbg, c_pbg;
+  double c_scale = 0.0, c_rscale = 0.0, c_pscale = 0.0;
+  CLI::App* compare = app.add_subcommand("compare", "Size a rendered frame and a lab photo with the same pipeline; compare PSDs and shape descriptors");
+  compare->add_option("--render", c_render, "Rendered frame (e.g. a tray.png)")->required();
+  compare->add_option("--photo", c_photo, "Lab photo")->required();
+  compare->add_option("--out", out_dir, "Output directory (compare.json, descriptors.csv, compare.png)")->required();
+  compare->add_option("--scale-mm-per-px", c_scale, "One scale for both images")->check(CLI::PositiveNumber);
+  compare->add_option("--render-scale-mm-per-px", c_rscale, "Scale of the rendered frame")->check(CLI::PositiveNumber);
+  compare->add_option("--photo-scale-mm-per-px", c_pscale, "Scale of the photo")->check(CLI::PositiveNumber);
+  compare->add_option("--render-calib", c_rcal, "Camera file of the rendered frame (instead of a scale)");
+  compare->add_option("--photo-calib", c_pcal, "Camera file of the photo (instead of a scale)");
+  compare->add_option("--render-background", c_rbg, "Empty scene of the rendered frame");
+  compare->add_option("--photo-background", c_pbg, "Empty scene of the photo");
+  compare->add_option("--sizing", sizing_file, "Sizing parameters (default assets/imaging/sizing.yaml)");
+
   CLI11_PARSE(app, argc, argv);
   crushlab::cli::Mpi mpi(&argc, &argv);
 
@@ -154,6 +211,80 @@ int main(int argc, char** argv) {
       else
         std::fprintf(stderr, "crushlab: rendered %zu frames of %s (%s look, %s); wrote %s (contact_sheet.png, render.json)\n",
                      res["frames"].size(), run_dir.c_str(), ro.look.c_str(), res["gl"].get<std::string>().c_str(), out_dir.c_str());
+      return 0;
+    }
+    if (calibrate->parsed()) {
+      int bw = 0, bh = 0;
+      if (std::sscanf(board.c_str(), "%dx%d", &bw, &bh) != 2) throw crushlab::InputError("--board", 0, "", "expected columns x rows, like 9x6");
+      std::vector<std::filesystem::path> files(calib_images.begin(), calib_images.end());
+      const auto res = crushlab::imaging::calibrate_chessboard(files, {bw, bh}, 1e-3 * square_mm);
+      res.camera.save(calib_out);
+      std::fprintf(stderr, "crushlab: calibrated from %zu of %zu images: RMS reprojection error %.3f px, fx %.1f px, fy %.1f px; wrote %s\n",
+                   res.used.size(), files.size(), res.rms_px, res.camera.K(0, 0), res.camera.K(1, 1), calib_out.c_str());
+      for (const auto& r : res.rejected) std::fprintf(stderr, "crushlab: no %s board found in %s\n", board.c_str(), r.c_str());
+      return 0;
+    }
+    if (size->parsed()) {
+      auto vec3 = [](const std::string& text, const char* key) {
+        cv::Vec3d v;
+        if (std::sscanf(text.c_str(), "%lf,%lf,%lf", &v[0], &v[1], &v[2]) != 3) throw crushlab::InputError(key, 0, "", "expected x,y,z");
+        return v;
+      };
+      so.input = size_input;
+      so.calib = size_calib;
+      so.out_dir = out_dir;
+      so.background = size_background;
+      so.sizing_file = !sizing_file.empty() ? sizing_file : std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml";
+      so.fps = size_fps;
+      if (scale_mm > 0.0) so.mm_per_px = scale_mm;
+      if (!plane_point.empty()) so.plane_point = vec3(plane_point, "--plane-point");
+      if (!plane_normal.empty()) so.plane_normal = vec3(plane_normal, "--plane-normal");
+      so.threads = threads_or_default(threads);
+      const auto res = crushlab::imaging::size_command(so);
+      const auto& v = res["velocity"];
+      std::fprintf(stderr, "crushlab: sized %zu frame(s): %zu fragments in %s; velocity %s; wrote %s (sizes.csv, psd.csv, velocity.json, overlays)\n",
+                   res["frames"].size(), res["frames"].back()["fragments"].get<size_t>(), res["psd_frame"].get<std::string>().c_str(),
+                   v["measured"].get<bool>() ? fmt::format("{:.4f} +- {:.4f} m/s", v["velocity_mps"].get<double>(), v["uncertainty_mps"].get<double>()).c_str()
+                                             : v["reason"].get<std::string>().c_str(),
+                   out_dir.c_str());
+      return 0;
+    }
+    if (validate->parsed()) {
+      const std::string assets = CRUSHLAB_ASSETS_DIR;
+      vo.run_dir = v_run;
+      vo.out_dir = out_dir;
+      vo.flight_camera = assets + "/cameras/highspeed.yaml";
+      vo.tray_camera = assets + "/cameras/tray.yaml";
+      vo.sizing_file = !sizing_file.empty() ? sizing_file : assets + "/imaging/sizing.yaml";
+      vo.threads = threads_or_default(threads);
+      if (sweep) {
+        const auto grid = crushlab::loop::load_sweep_grid(!sweep_file.empty() ? sweep_file : assets + "/imaging/sweep.yaml");
+        const auto res = crushlab::loop::sweep_sizing(vo, grid);
+        std::fprintf(stderr, "crushlab: sizing sweep of %zu cases; wrote %s (sweep.csv, sweep.png, sweep.json)\n", res["rows"].size(), out_dir.c_str());
+        return 0;
+      }
+      const auto v = crushlab::loop::validate_sizing(vo);
+      std::fprintf(stderr, "crushlab: validation: velocity rel. error %.2e, recall %.3f, precision %.3f, median size error %.3f, psd_agreement %.4f (image only %.4f); wrote %s (validation.json, report.md)\n",
+                   v["velocity_rel_error"].get<double>(), v["count_recall"].get<double>(), v["count_precision"].get<double>(),
+                   v["median_size_rel_error"].get<double>(), v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>(),
+                   out_dir.c_str());
+      return 0;
+    }
+    if (compare->parsed()) {
+      co.render_frame = c_render;
+      co.photo = c_photo;
+      co.out_dir = out_dir;
+      co.sizing_file = !sizing_file.empty() ? sizing_file : std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml";
+      co.render_calib = c_rcal;
+      co.photo_calib = c_pcal;
+      co.render_background = c_rbg;
+      co.photo_background = c_pbg;
+      if (c_scale > 0.0) co.mm_per_px = c_scale;
+      if (c_rscale > 0.0) co.render_mm_per_px = c_rscale;
+      if (c_pscale > 0.0) co.photo_mm_per_px = c_pscale;
+      const auto res = crushlab::imaging::compare_command(co);
+      std::fprintf(stderr, "crushlab: compared %zu rendered with %zu photographed fragments: PSD agreement %.3f; wrote %s (compare.json, compare.png)\n",
+                   res["render"]["fragments"].get<size_t>(), res["photo"]["fragments"].get<size_t>(), res["psd_agreement"].get<double>(), out_dir.c_str());
       return 0;
     }
     if (campaign->parsed()) {

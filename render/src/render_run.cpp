@@ -39,6 +39,8 @@ void write_atomic_image(const std::filesystem::path& path, const cv::Mat& img) {
   write_file_atomic(path, std::string(buf.begin(), buf.end()));
 }
 
+constexpr std::uint64_t kBackgroundFrame = 1u << 30;  // noise stream of the empty-scene frame
+
 // The particle's spheres in its body frame (relative to its centre at t = 0) and, for the photo
 // look, their Voronoi cells.
 struct Rock {
@@ -326,7 +328,8 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
       Eigen::Vector3d c = fr.centroid_m;
       if (ballistic < 0.0) c += fr.velocity_m_s * ballistic + 0.5 * s.gravity_m_s2 * ballistic * ballistic;
       nlohmann::json j = fragment_truth(fr, c, area[fr.id]);
-      j["velocity_m_s"] = {fr.velocity_m_s.x(), fr.velocity_m_s.y(), fr.velocity_m_s.z()};
+      const Eigen::Vector3d u = fr.velocity_m_s + (ballistic < 0.0 ? Eigen::Vector3d(s.gravity_m_s2 * ballistic) : Eigen::Vector3d::Zero());
+      j["velocity_m_s"] = {u.x(), u.y(), u.z()};
       in_view.push_back(j);
     }
     const nlohmann::json truth = {{"schema", 1}, {"scene", "flight"}, {"look", opt.look}, {"time_after_contact_us", times_us[k]},
@@ -337,6 +340,12 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
     write_json_atomic(opt.out_dir / ("frame_" + stem + ".json"), truth);
     frames.push_back({{"index", k}, {"time_after_contact_us", times_us[k]}, {"fragments_in_view", in_view.size()}});
     images.push_back(view8(image, rig.sensor.bits));
+  }
+  // The empty scene (as a lab records before the shot), for background subtraction; its own noise.
+  {
+    const Frame empty = renderer.render(rig.camera, SphereInstances{}, rig.light);
+    const cv::Mat light = apply_distortion(maps, average_frames({empty.color}), cv::INTER_LINEAR);
+    write_atomic_image(opt.out_dir / "background.png", expose(light, rig.sensor, kBackgroundFrame));
   }
   // Contact sheet: the first four frames labelled with their times, like the paper's Figure 7.
   if (!images.empty()) {
@@ -368,6 +377,7 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
           {"first_contact_s", t_contact},
           {"frames", frames},
           {"contact_sheet", "contact_sheet.png"},
+          {"background", "background.png"},
           {"video", std::filesystem::exists(opt.out_dir / "impact.avi") ? "impact.avi" : ""},
           {"gl", ctx->description()}};
 }
@@ -581,6 +591,11 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   std::filesystem::create_directories(opt.out_dir);
   rig.camera.save_yaml(opt.out_dir / "camera.yaml");
   write_atomic_image(opt.out_dir / "tray.png", image);
+  {
+    const Frame empty = renderer.render(rig.camera, SphereInstances{}, rig.light);
+    write_atomic_image(opt.out_dir / "background.png",
+                       expose(apply_distortion(maps, average_frames({empty.color}), cv::INTER_LINEAR), rig.sensor, kBackgroundFrame));
+  }
   write_atomic_image(opt.out_dir / "tray_mask.png", id);
   write_atomic_image(opt.out_dir / "tray_depth.tiff", depth);
   if (!opt.export_meshes.empty() && rock.photo)
@@ -611,7 +626,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   const double tray_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_tray).count();
   const double distance = (rig.camera.rotation.transpose() * -rig.camera.translation).z();
   const nlohmann::json truth = {{"schema", 1}, {"scene", "tray"}, {"look", opt.look}, {"camera", "camera.yaml"},
-                                {"frame", "tray.png"}, {"mask", "tray_mask.png"}, {"depth", "tray_depth.tiff"},
+                                {"frame", "tray.png"}, {"background", "background.png"}, {"mask", "tray_mask.png"}, {"depth", "tray_depth.tiff"},
                                 {"depth_unit", "m along the camera axis, 0 = nothing"},
                                 {"mm_per_px_at_tray", 1e3 * distance / rig.camera.fx_px},
                                 {"touching_requested", opt.touching}, {"min_sieve_mm", opt.min_sieve_mm},
@@ -625,10 +640,23 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
 
 }  // namespace
 
+CameraRig with_resolution(CameraRig rig, int w, int h) {
+  if (w <= 0 || h <= 0) throw std::invalid_argument("with_resolution: expected a size > 0");
+  Camera& c = rig.camera;
+  const double sx = static_cast<double>(w) / c.width_px, sy = static_cast<double>(h) / c.height_px;
+  c.fx_px *= sx;
+  c.fy_px *= sy;
+  c.cx_px = (c.cx_px + 0.5) * sx - 0.5;
+  c.cy_px = (c.cy_px + 0.5) * sy - 0.5;
+  c.width_px = w;
+  c.height_px = h;
+  return rig;
+}
+
 nlohmann::json render_run(const RenderRunOptions& opt) {
   const auto scenario_file = opt.run_dir / "scenario.yaml";
   const sim::Scenario s = sim::load_scenario(scenario_file);
-  const CameraRig rig = load_camera_rig(opt.camera_file);
+  const CameraRig rig = opt.rig ? *opt.rig : load_camera_rig(opt.camera_file);
   if (!s.particle.present) throw InputError(scenario_file.string(), 0, "cohesive_particle", "expected a run of the impact experiment");
   if (opt.look != "dem" && opt.look != "photo") throw InputError("--look", 0, "", "expected dem or photo, got '" + opt.look + "'");
   if (opt.scene != "flight" && opt.scene != "tray") throw InputError("--scene", 0, "", "expected flight or tray, got '" + opt.scene + "'");

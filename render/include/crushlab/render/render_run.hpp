@@ -9,6 +9,7 @@
 // Figure 3) and photo (rock pieces: each fragment the union of its sub-spheres' Voronoi cells).
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,11 @@ struct RenderRunOptions {
   bool touching = false;             // tray: neighbours' footprints (convex hulls) touch
   double min_sieve_mm = 0.0;         // tray: only fragments retained on this sieve (the lab sieves first)
   std::string export_meshes;         // "", obj, ply or gltf: fragment meshes per frame (photo look)
+  std::optional<CameraRig> rig;      // instead of camera_file (sweeps change a loaded rig)
 };
+
+// The rig at another resolution, the same field of view (pixel pitch scaled).
+CameraRig with_resolution(CameraRig rig, int width_px, int height_px);
 
 nlohmann::json render_run(const RenderRunOptions& opt);
 

@@ -1,0 +1,17 @@
+%YAML:1.0
+---
+# Sizing parameters of `crushlab size` (OpenCV FileStorage YAML). See imaging/include/crushlab/imaging/sizing.hpp.
+# threshold: otsu | adaptive | fixed, on the difference to the background frame (or the image itself).
+threshold: otsu
+fixed_threshold: 40.0      # DN (8-bit scale), for "fixed"
+adaptive_block_px: 51      # odd, for "adaptive"
+adaptive_offset: -10.0     # DN, for "adaptive"
+dark_objects: 0            # 1: objects darker than the background (without a background frame)
+open_radius_px: 1          # morphological opening against noise specks (0 = none)
+min_area_px: 6             # smaller blobs are noise, not fragments
+split_touching: 1          # watershed split of touching fragments
+split_level: 0.4           # markers where the distance transform exceeds this share of the blob's peak
+# Shape model (our choice, not measured here): a fragment rests on its largest face, so the view shows
+# a x b (b = Feret min); its thickness is c = thickness_ratio x b (crushed rock: c/b about 0.6-0.8).
+thickness_ratio: 0.7
+density_kg_m3: 2650.0      # limestone, the paper's Table 1

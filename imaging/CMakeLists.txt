@@ -1,0 +1,14 @@
+# imaging/: video size-detection with OpenCV. Reads images and camera files only.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+add_library(crushlab_imaging
+  src/camera_model.cpp
+  src/calibration.cpp
+  src/sizing.cpp
+  src/velocity.cpp
+  src/size_command.cpp
+  src/compare.cpp
+)
+target_include_directories(crushlab_imaging PUBLIC include ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(crushlab_imaging
+  PUBLIC crushlab_sim ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+  PRIVATE crushlab_warnings fmt::fmt)

@@ -1,0 +1,34 @@
+#pragma once
+// `crushlab size INPUT --calib camera.yaml --out DIR`: INPUT is a folder of frames (frame_*.png, as
+// render writes, with frame_NNNN.json for their times), a video (OpenCV VideoCapture) or one image.
+// Writes sizes.csv (every fragment of every frame), psd.csv (of the last frame, or the one chosen),
+// velocity.json (from the free-flight frames, when there are two or more) and overlay_NNNN.png.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "crushlab/imaging/sizing.hpp"
+#include "crushlab/imaging/velocity.hpp"
+
+namespace crushlab::imaging {
+
+struct SizeOptions {
+  std::filesystem::path input, calib, out_dir, background, sizing_file;
+  double fps = 0.0;                                  // frame rate when no frame_NNNN.json gives times
+  std::optional<double> mm_per_px;                   // scale bar instead of the calibration's pose
+  cv::Vec3d plane_point = cv::Vec3d(0, 0, 0);        // world plane for the scale (needs a pose)
+  std::optional<cv::Vec3d> plane_normal;             // absent: the plane faces the camera
+  double feed_mass_kg = 0.0;                         // > 0: mass not seen is reported as undetected
+  int psd_frame = -1;                                // -1: the last frame
+  VelocityParams velocity;
+  int threads = 1;
+};
+
+nlohmann::json size_command(const SizeOptions& opt);
+
+// PlaneScale for the options (uniform, or through the camera onto the plane).
+PlaneScale make_scale(const CameraModel& cam, const SizeOptions& opt);
+
+}  // namespace crushlab::imaging

@@ -1,0 +1,81 @@
+#pragma once
+// Fragment sizing, as a video size-detection system does: background subtraction against a reference
+// frame (or the image itself when there is none), a threshold (Otsu 1979, adaptive or fixed),
+// morphological opening and hole filling, connected components, a watershed split of touching
+// fragments (Beucher & Meyer 1993; markers from the distance transform), then per fragment the
+// descriptors ImageJ reports (Ferreira & Rasband, ImageJ User Guide, "Set Measurements"): area,
+// perimeter, equivalent circle diameter, Feret max/min (rotating calipers over the convex hull of
+// the pixel outline), the moments-equivalent ellipse, circularity 4 pi A / P^2, solidity A / hull,
+// roundness 4 A / (pi major^2), aspect ratio. Sieve size and mass follow from a shape model: a fragment
+// rests on its largest face, so the view shows its a x b outline with b = Feret min; its thickness is
+// c = thickness_ratio x b; sieve size sqrt((b^2 + c^2) / 2) as in sim/ (fragments.hpp); volume of the
+// ellipsoid with that outline, V = 2/3 A c.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "crushlab/imaging/camera_model.hpp"
+
+namespace crushlab::imaging {
+
+struct SizingParams {
+  std::string threshold = "otsu";   // otsu | adaptive | fixed
+  double fixed_threshold = 40.0;    // DN (8-bit), for "fixed"
+  int adaptive_block_px = 51;       // for "adaptive"
+  double adaptive_offset = -10.0;   // DN, for "adaptive"
+  bool dark_objects = false;        // objects darker than the background
+  int background_radius_px = 0;     // > 0: uneven light removed first by a top-hat (image minus its
+                                    // opening with a disc of this radius, larger than any object),
+                                    // the morphological form of ImageJ's rolling-ball background
+  int open_radius_px = 1;           // morphological opening (0 = none)
+  int close_radius_px = 0;          // morphological closing before hole filling: mends broken outlines (0 = none)
+  int min_area_px = 6;              // smaller blobs are noise: not fragments
+  bool split_touching = true;       // watershed
+  double split_level = 0.4;         // markers: distance transform above this share of the component's peak
+  double thickness_ratio = 0.7;     // c / b of resting fragments (our choice: crushed-rock flakiness ~0.6-0.8)
+  double density_kg_m3 = 2650.0;    // limestone (paper Table 1)
+  std::vector<double> sieve_mm;     // empty: the paper's series (sim/fragments.hpp)
+};
+// Sizing parameters from a FileStorage YAML file (keys as above); missing keys keep their defaults.
+SizingParams load_sizing_params(const std::filesystem::path& file);
+
+struct Particle {
+  int id = 0;                       // 1.. in raster order of the first pixel
+  double area_px = 0.0;
+  cv::Point2d centroid_px;
+  cv::Rect bbox;
+  bool touches_edge = false;        // cut by the image border: its size is a lower bound
+  double area_mm2 = 0.0, perimeter_mm = 0.0, ecd_mm = 0.0;
+  double feret_max_mm = 0.0, feret_min_mm = 0.0, feret_angle_deg = 0.0;
+  double major_mm = 0.0, minor_mm = 0.0, ellipse_angle_deg = 0.0;
+  double circularity = 0.0, solidity = 0.0, roundness = 0.0, aspect_ratio = 0.0;
+  double sieve_mm = 0.0, volume_mm3 = 0.0, mass_kg = 0.0;
+  std::vector<cv::Point> contour;   // outer boundary (pixels)
+};
+
+struct SizingResult {
+  std::vector<Particle> particles;
+  cv::Mat labels;                   // CV_32S, particle id per pixel, 0 = background
+  double threshold_dn = 0.0;        // the threshold used (on the difference image)
+};
+
+// image: 8- or 16-bit, grey or colour; background: the same scene without fragments, or empty.
+SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, const PlaneScale& scale, const SizingParams& p);
+
+// Mass-weighted size distribution on a sieve series (largest first, then the pan).
+struct Psd {
+  std::vector<double> sieve_mm;                       // apertures, then 0 for the pan
+  std::vector<double> retained_kg, retained_fraction, cumulative_passing;
+  double detected_kg = 0.0, undetected_kg = 0.0;      // undetected: feed mass not seen (below resolution)
+  double total_kg = 0.0;                              // feed mass, or the detected mass when unknown
+};
+Psd particle_psd(const std::vector<Particle>& particles, const std::vector<double>& sieve_mm, double feed_mass_kg = 0.0);
+// Agreement of two distributions on the same classes: 1 - 1/2 sum |w1 - w2| (1 = identical).
+double psd_agreement(const std::vector<double>& w1, const std::vector<double>& w2);
+
+// Contours, ids and sieve sizes drawn on the image (8-bit colour).
+cv::Mat draw_overlay(const cv::Mat& image, const SizingResult& r);
+
+}  // namespace crushlab::imaging

@@ -1,0 +1,182 @@
+#include "crushlab/imaging/size_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <fstream>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "crushlab/sim/error.hpp"
+#include "crushlab/sim/io.hpp"
+
+namespace crushlab::imaging {
+
+namespace {
+
+struct Footage {
+  std::vector<cv::Mat> frames;
+  std::vector<double> times_s;
+  std::vector<std::string> names;
+  bool timed = false;  // times from the frames' truth files or a frame rate
+  cv::Mat background;
+};
+
+bool is_image(const std::filesystem::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".tif" || e == ".tiff" || e == ".bmp";
+}
+
+cv::Mat read_image(const std::filesystem::path& p) {
+  const cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+  if (m.empty()) throw InputError(p.string(), 0, "", "expected a readable image");
+  return m;
+}
+
+Footage load_footage(const SizeOptions& opt) {
+  Footage f;
+  namespace fs = std::filesystem;
+  if (!fs::exists(opt.input)) throw InputError(opt.input.string(), 0, "", "expected a folder of frames, a video or an image");
+  if (fs::is_directory(opt.input)) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(opt.input))
+      if (is_image(e.path()) && e.path().filename().string().rfind("frame_", 0) == 0) files.push_back(e.path());
+    if (files.empty())
+      for (const auto& e : fs::directory_iterator(opt.input))
+        if (is_image(e.path()) && e.path().stem() != "background") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw InputError(opt.input.string(), 0, "", "expected frame_NNNN.png (or other images) in the folder");
+    f.timed = true;
+    for (size_t i = 0; i < files.size(); ++i) {
+      f.frames.push_back(read_image(files[i]));
+      f.names.push_back(files[i].stem().string());
+      auto truth = files[i];
+      truth.replace_extension(".json");
+      double t = opt.fps > 0.0 ? static_cast<double>(i) / opt.fps : static_cast<double>(i);
+      if (fs::exists(truth)) {
+        std::ifstream in(truth);
+        const auto j = nlohmann::json::parse(in, nullptr, false);
+        if (!j.is_discarded() && j.contains("time_s")) t = j["time_s"].get<double>();
+        else if (opt.fps <= 0.0) f.timed = false;
+      } else if (opt.fps <= 0.0) {
+        f.timed = false;
+      }
+      f.times_s.push_back(t);
+    }
+    const auto bg = opt.input / "background.png";
+    if (opt.background.empty() && fs::exists(bg)) f.background = read_image(bg);
+  } else if (is_image(opt.input)) {
+    f.frames.push_back(read_image(opt.input));
+    f.names.push_back(opt.input.stem().string());
+    f.times_s.push_back(0.0);
+  } else {
+    cv::VideoCapture cap(opt.input.string());
+    if (!cap.isOpened()) throw InputError(opt.input.string(), 0, "", "expected a video OpenCV can read (or a folder of frames, or an image)");
+    cv::Mat m;
+    for (int i = 0; cap.read(m); ++i) {
+      f.frames.push_back(m.clone());
+      f.names.push_back(fmt::format("frame_{:04d}", i));
+      f.times_s.push_back(opt.fps > 0.0 ? i / opt.fps : static_cast<double>(i));
+    }
+    f.timed = opt.fps > 0.0;
+    if (f.frames.empty()) throw InputError(opt.input.string(), 0, "", "expected a video with frames");
+  }
+  if (!opt.background.empty()) f.background = read_image(opt.background);
+  return f;
+}
+
+std::string sizes_csv_header() {
+  return "frame,id,area_px,centroid_x_px,centroid_y_px,area_mm2,perimeter_mm,ecd_mm,feret_max_mm,feret_min_mm,feret_angle_deg,"
+         "major_mm,minor_mm,ellipse_angle_deg,circularity,solidity,roundness,aspect_ratio,sieve_mm,volume_mm3,mass_kg,touches_edge\n";
+}
+
+std::string sizes_csv_rows(const std::string& frame, const std::vector<Particle>& ps) {
+  std::string s;
+  for (const auto& q : ps)
+    s += fmt::format("{},{},{},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.3f},{:.6g},{:.6g},{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{}\n",
+                     frame, q.id, q.area_px, q.centroid_px.x, q.centroid_px.y, q.area_mm2, q.perimeter_mm, q.ecd_mm, q.feret_max_mm, q.feret_min_mm,
+                     q.feret_angle_deg, q.major_mm, q.minor_mm, q.ellipse_angle_deg, q.circularity, q.solidity, q.roundness, q.aspect_ratio,
+                     q.sieve_mm, q.volume_mm3, q.mass_kg, q.touches_edge ? 1 : 0);
+  return s;
+}
+
+}  // namespace
+
+PlaneScale make_scale(const CameraModel& cam, const SizeOptions& opt) {
+  if (opt.mm_per_px) return PlaneScale::uniform(*opt.mm_per_px);
+  if (opt.plane_normal) return PlaneScale::on_plane(cam, opt.plane_point, *opt.plane_normal);
+  return PlaneScale::facing_camera(cam, opt.plane_point);
+}
+
+nlohmann::json size_command(const SizeOptions& opt) {
+  cv::setNumThreads(std::max(1, opt.threads));
+  const SizingParams sp = opt.sizing_file.empty() ? SizingParams{} : load_sizing_params(opt.sizing_file);
+  CameraModel cam;
+  if (!opt.calib.empty()) cam = CameraModel::load(opt.calib);
+  else if (!opt.mm_per_px) throw InputError("--calib", 0, "", "expected a camera file (--calib) or a scale (--scale-mm-per-px)");
+  const PlaneScale scale = make_scale(cam, opt);
+  const Footage f = load_footage(opt);
+  std::filesystem::create_directories(opt.out_dir);
+
+  std::string csv = sizes_csv_header();
+  nlohmann::json frames = nlohmann::json::array();
+  const int psd_frame = opt.psd_frame >= 0 ? std::min<int>(opt.psd_frame, static_cast<int>(f.frames.size()) - 1)
+                                            : static_cast<int>(f.frames.size()) - 1;
+  SizingResult psd_sizes;
+  for (size_t i = 0; i < f.frames.size(); ++i) {
+    SizingResult r = size_particles(f.frames[i], f.background, scale, sp);
+    csv += sizes_csv_rows(f.names[i], r.particles);
+    const cv::Mat overlay = draw_overlay(f.frames[i], r);
+    std::vector<unsigned char> png;
+    cv::imencode(".png", overlay, png);
+    write_file_atomic(opt.out_dir / fmt::format("overlay_{:04d}.png", i), std::string(png.begin(), png.end()));
+    frames.push_back({{"frame", f.names[i]}, {"time_s", f.times_s[i]}, {"fragments", r.particles.size()}, {"threshold_dn", r.threshold_dn}});
+    if (static_cast<int>(i) == psd_frame) psd_sizes = std::move(r);
+  }
+  write_file_atomic(opt.out_dir / "sizes.csv", csv);
+
+  const Psd psd = particle_psd(psd_sizes.particles, sp.sieve_mm, opt.feed_mass_kg);
+  std::string pcsv = "sieve_mm,retained_kg,retained_fraction,cumulative_passing\n";
+  for (size_t k = 0; k < psd.sieve_mm.size(); ++k)
+    pcsv += fmt::format("{},{:.6g},{:.6g},{:.6g}\n", psd.sieve_mm[k], psd.retained_kg[k], psd.retained_fraction[k], psd.cumulative_passing[k]);
+  pcsv += fmt::format("undetected,{:.6g},{:.6g},\n", psd.undetected_kg, psd.total_kg > 0.0 ? psd.undetected_kg / psd.total_kg : 0.0);
+  write_file_atomic(opt.out_dir / "psd.csv", pcsv);
+
+  nlohmann::json vel = {{"schema", 1}, {"measured", false}};
+  if (f.frames.size() >= 2 && f.timed) {
+    const VelocityResult v = measure_velocity(f.frames, f.times_s, f.background, scale, opt.velocity);
+    vel["measured"] = v.measured;
+    if (!v.measured) vel["reason"] = v.reason;
+    else {
+      vel["velocity_mps"] = v.velocity_mps;
+      vel["uncertainty_mps"] = v.uncertainty_mps;
+      vel["method"] = "least squares over the free-flight frames";
+      vel["two_point"] = {{"velocity_mps", v.two_point_mps}, {"uncertainty_mps", v.two_point_uncertainty_mps},
+                          {"frame_a", f.names[v.frame_a]}, {"frame_b", f.names[v.frame_b]}};
+      vel["centroid_noise_px"] = v.centroid_noise_px;
+      vel["direction_in_plane"] = {v.direction.x, v.direction.y};
+      nlohmann::json tr = nlohmann::json::array();
+      for (const auto& t : v.track)
+        tr.push_back({{"frame", f.names[t.frame]}, {"t_s", t.t_s}, {"centroid_px", {t.centroid_px.x, t.centroid_px.y}},
+                      {"position_m", {t.position_m.x, t.position_m.y}}, {"area_px", t.area_px}});
+      vel["track"] = tr;
+    }
+  } else {
+    vel["reason"] = f.frames.size() < 2 ? "one image: no velocity" : "frame times unknown: give --fps or frame_NNNN.json";
+  }
+  write_json_atomic(opt.out_dir / "velocity.json", vel);
+
+  nlohmann::json summary = {{"schema", 1},
+                            {"input", opt.input.string()},
+                            {"frames", frames},
+                            {"psd_frame", f.names[psd_frame]},
+                            {"psd", {{"sieve_mm", psd.sieve_mm}, {"retained_fraction", psd.retained_fraction},
+                                     {"detected_kg", psd.detected_kg}, {"undetected_kg", psd.undetected_kg}, {"total_kg", psd.total_kg}}},
+                            {"velocity", vel}};
+  write_json_atomic(opt.out_dir / "size.json", summary);
+  return summary;
+}
+
+}  // namespace crushlab::imaging

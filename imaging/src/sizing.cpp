@@ -1,0 +1,346 @@
+#include "crushlab/imaging/sizing.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "crushlab/sim/error.hpp"
+#include "crushlab/sim/fragments.hpp"
+
+namespace crushlab::imaging {
+
+namespace {
+
+// Grey levels as floats on the 8-bit scale.
+cv::Mat grey_dn(const cv::Mat& img) {
+  cv::Mat g = img;
+  if (img.channels() == 3) cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  if (img.channels() == 4) cv::cvtColor(img, g, cv::COLOR_BGRA2GRAY);
+  cv::Mat f;
+  g.convertTo(f, CV_32F, g.depth() == CV_16U ? 255.0 / 65535.0 : 1.0);
+  return f;
+}
+
+// Holes inside objects (pixels not reachable from the border through background) become object.
+void fill_holes(cv::Mat& mask) {
+  cv::Mat flood;
+  cv::copyMakeBorder(mask, flood, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::floodFill(flood, cv::Point(0, 0), 255);
+  cv::Mat holes = ~flood(cv::Rect(1, 1, mask.cols, mask.rows));
+  mask |= holes;
+}
+
+double cross(const cv::Point2d& o, const cv::Point2d& a, const cv::Point2d& b) {
+  return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+}
+
+// Feret diameters of a convex polygon (metric): max by all vertex pairs, min by rotating calipers
+// (the smallest over edges of the farthest vertex from the edge's line; Toussaint 1983).
+void feret(const std::vector<cv::Point2d>& hull, double& fmax, double& fmin, double& angle_deg) {
+  fmax = 0.0;
+  fmin = hull.size() < 3 ? 0.0 : 1e300;
+  angle_deg = 0.0;
+  for (size_t i = 0; i < hull.size(); ++i)
+    for (size_t j = i + 1; j < hull.size(); ++j) {
+      const double d = cv::norm(hull[i] - hull[j]);
+      if (d > fmax) {
+        fmax = d;
+        angle_deg = std::atan2(-(hull[j].y - hull[i].y), hull[j].x - hull[i].x) * 180.0 / std::numbers::pi;
+      }
+    }
+  for (size_t i = 0; i < hull.size() && hull.size() >= 3; ++i) {
+    const cv::Point2d& a = hull[i];
+    const cv::Point2d& b = hull[(i + 1) % hull.size()];
+    const double len = cv::norm(b - a);
+    if (len <= 0.0) continue;
+    double far = 0.0;
+    for (const auto& p : hull) far = std::max(far, std::abs(cross(a, b, p)) / len);
+    fmin = std::min(fmin, far);
+  }
+  if (angle_deg < 0.0) angle_deg += 180.0;
+}
+
+// Splits touching objects: markers where the distance transform exceeds `level` of each component's
+// peak; a component with two or more markers is flooded from them (cv::watershed on the inverted
+// distance). Boundary pixels become background.
+void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, const cv::Mat& mask, double level, int min_area) {
+  cv::Mat dist;
+  cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  int next = count + 1;
+  cv::Mat relabel = labels.clone();
+  for (int id = 1; id <= count; ++id) {
+    if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * min_area) continue;
+    const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
+                       stats.at<int>(id, cv::CC_STAT_HEIGHT));
+    const cv::Mat c = labels(box) == id, d = dist(box);
+    double peak = 0.0;
+    cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
+    if (peak < 2.0) continue;
+    cv::Mat seeds = (d > level * peak) & c;
+    cv::Mat seed_labels;
+    const int n = cv::connectedComponents(seeds, seed_labels, 8, CV_32S) - 1;
+    if (n < 2) continue;
+    cv::Mat markers = cv::Mat::zeros(box.size(), CV_32S);
+    markers.setTo(n + 1, ~c);  // the outside floods as its own region
+    for (int y = 0; y < c.rows; ++y)
+      for (int x = 0; x < c.cols; ++x)
+        if (seed_labels.at<int>(y, x) > 0) markers.at<int>(y, x) = seed_labels.at<int>(y, x);
+    cv::Mat topo;
+    cv::normalize(d, topo, 0, 255, cv::NORM_MINMAX);
+    topo.convertTo(topo, CV_8U);
+    topo = 255 - topo;
+    cv::Mat topo3;
+    cv::cvtColor(topo, topo3, cv::COLOR_GRAY2BGR);
+    cv::watershed(topo3, markers);
+    // Pixels of the blob on watershed lines or claimed by the outside go to a neighbouring region, so
+    // the split keeps the blob's area.
+    for (int pass = 0; pass < 32; ++pass) {
+      bool open = false;
+      for (int y = 0; y < c.rows; ++y)
+        for (int x = 0; x < c.cols; ++x) {
+          int& m = markers.at<int>(y, x);
+          if (!c.at<unsigned char>(y, x) || (m >= 1 && m <= n)) continue;
+          const int nb[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+          for (const auto& step : nb) {
+            const int yy = y + step[0], xx = x + step[1];
+            if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols || !c.at<unsigned char>(yy, xx)) continue;
+            const int o = markers.at<int>(yy, xx);
+            if (o >= 1 && o <= n) {
+              m = -100 - o;  // assigned in this pass (not used as a source until the next)
+              break;
+            }
+          }
+          open = true;
+        }
+      for (int y = 0; y < c.rows; ++y)
+        for (int x = 0; x < c.cols; ++x)
+          if (markers.at<int>(y, x) <= -100) markers.at<int>(y, x) = -markers.at<int>(y, x) - 100;
+      if (!open) break;
+    }
+    cv::Mat r = relabel(box);
+    for (int y = 0; y < c.rows; ++y)
+      for (int x = 0; x < c.cols; ++x) {
+        if (!c.at<unsigned char>(y, x)) continue;
+        const int m = markers.at<int>(y, x);
+        r.at<int>(y, x) = m >= 1 && m <= n ? (m == 1 ? id : next + m - 2) : 0;
+      }
+    next += n - 1;
+  }
+  labels = relabel;
+  count = next - 1;
+}
+
+}  // namespace
+
+SizingParams load_sizing_params(const std::filesystem::path& file) {
+  cv::FileStorage fs;
+  try {
+    fs.open(file.string(), cv::FileStorage::READ);
+  } catch (const cv::Exception&) {
+  }
+  if (!fs.isOpened()) throw InputError(file.string(), 0, "", "expected a readable sizing file (OpenCV FileStorage YAML)");
+  SizingParams p;
+  auto get = [&](const char* key, auto& v) {
+    if (!fs[key].empty()) fs[key] >> v;
+  };
+  get("threshold", p.threshold);
+  get("fixed_threshold", p.fixed_threshold);
+  get("adaptive_block_px", p.adaptive_block_px);
+  get("adaptive_offset", p.adaptive_offset);
+  int dark = p.dark_objects ? 1 : 0, split = p.split_touching ? 1 : 0;
+  get("dark_objects", dark);
+  get("split_touching", split);
+  p.dark_objects = dark != 0;
+  p.split_touching = split != 0;
+  get("open_radius_px", p.open_radius_px);
+  get("close_radius_px", p.close_radius_px);
+  get("background_radius_px", p.background_radius_px);
+  get("min_area_px", p.min_area_px);
+  get("split_level", p.split_level);
+  get("thickness_ratio", p.thickness_ratio);
+  get("density_kg_m3", p.density_kg_m3);
+  get("sieve_mm", p.sieve_mm);
+  if (p.threshold != "otsu" && p.threshold != "adaptive" && p.threshold != "fixed")
+    throw InputError(file.string(), 0, "threshold", "expected otsu, adaptive or fixed");
+  if (p.adaptive_block_px < 3 || p.adaptive_block_px % 2 == 0) throw InputError(file.string(), 0, "adaptive_block_px", "expected an odd number >= 3");
+  if (p.background_radius_px < 0) throw InputError(file.string(), 0, "background_radius_px", "expected a radius >= 0 (px)");
+  if (p.open_radius_px < 0 || p.close_radius_px < 0 || p.min_area_px < 1) throw InputError(file.string(), 0, "min_area_px", "expected open_radius_px >= 0 and min_area_px >= 1");
+  if (!(p.split_level > 0.0 && p.split_level < 1.0)) throw InputError(file.string(), 0, "split_level", "expected a number in (0, 1)");
+  if (!(p.thickness_ratio > 0.0 && p.thickness_ratio <= 1.0)) throw InputError(file.string(), 0, "thickness_ratio", "expected a number in (0, 1]");
+  if (!(p.density_kg_m3 > 0.0)) throw InputError(file.string(), 0, "density_kg_m3", "expected a density > 0");
+  return p;
+}
+
+SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, const PlaneScale& scale, const SizingParams& p) {
+  if (image.empty()) throw std::invalid_argument("size_particles: empty image");
+  cv::Mat g = grey_dn(image);
+  if (!background.empty()) {
+    if (background.size() != image.size()) throw std::invalid_argument("size_particles: background and image differ in size");
+    cv::absdiff(g, grey_dn(background), g);
+  } else if (p.dark_objects) {
+    g = 255.0 - g;
+  }
+  if (p.background_radius_px > 0) {  // top-hat: what sticks out of the slowly varying background
+    cv::Mat opened;
+    const int d = 2 * p.background_radius_px + 1;
+    cv::morphologyEx(g, opened, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d)));
+    g = g - opened;
+  }
+  cv::Mat g8;
+  g.convertTo(g8, CV_8U);
+  cv::Mat mask;
+  SizingResult res;
+  if (p.threshold == "otsu") {
+    res.threshold_dn = cv::threshold(g8, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  } else if (p.threshold == "adaptive") {
+    cv::adaptiveThreshold(g8, mask, 255, cv::ADAPTIVE_THRESH_GAUSSIAN_C, cv::THRESH_BINARY, p.adaptive_block_px, p.adaptive_offset);
+    res.threshold_dn = -1.0;
+  } else {
+    res.threshold_dn = cv::threshold(g8, mask, p.fixed_threshold, 255, cv::THRESH_BINARY);
+  }
+  if (p.open_radius_px > 0) {
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * p.open_radius_px + 1, 2 * p.open_radius_px + 1));
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k);
+  }
+  if (p.close_radius_px > 0) {
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * p.close_radius_px + 1, 2 * p.close_radius_px + 1));
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
+  }
+  fill_holes(mask);
+  cv::Mat labels, stats, centroids;
+  int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
+  if (p.split_touching) split_touching(labels, count, stats, mask, p.split_level, p.min_area_px);
+
+  // Pixels per label, in one pass.
+  std::vector<double> n(count + 1, 0.0), sx(count + 1, 0.0), sy(count + 1, 0.0), sxx(count + 1, 0.0), syy(count + 1, 0.0),
+      sxy(count + 1, 0.0);
+  std::vector<cv::Rect> box(count + 1);
+  std::vector<int> x0(count + 1, labels.cols), y0(count + 1, labels.rows), x1(count + 1, -1), y1(count + 1, -1);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* row = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      const int l = row[x];
+      if (l <= 0) continue;
+      n[l] += 1;
+      sx[l] += x;
+      sy[l] += y;
+      sxx[l] += double(x) * x;
+      syy[l] += double(y) * y;
+      sxy[l] += double(x) * y;
+      x0[l] = std::min(x0[l], x);
+      y0[l] = std::min(y0[l], y);
+      x1[l] = std::max(x1[l], x);
+      y1[l] = std::max(y1[l], y);
+    }
+  }
+  const double kappa = p.thickness_ratio;
+  res.labels = cv::Mat::zeros(labels.size(), CV_32S);
+  int next_id = 0;
+  for (int l = 1; l <= count; ++l) {
+    if (n[l] < p.min_area_px) continue;
+    Particle q;
+    q.id = ++next_id;
+    q.area_px = n[l];
+    q.centroid_px = {sx[l] / n[l], sy[l] / n[l]};
+    q.bbox = cv::Rect(x0[l], y0[l], x1[l] - x0[l] + 1, y1[l] - y0[l] + 1);
+    q.touches_edge = x0[l] == 0 || y0[l] == 0 || x1[l] == labels.cols - 1 || y1[l] == labels.rows - 1;
+    const cv::Mat roi = labels(q.bbox) == l;
+    res.labels(q.bbox).setTo(q.id, roi);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(roi, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, q.bbox.tl());
+    size_t best = 0;
+    for (size_t k = 1; k < contours.size(); ++k)
+      if (contours[k].size() > contours[best].size()) best = k;
+    q.contour = contours.empty() ? std::vector<cv::Point>{} : contours[best];
+    // Convex hull of the pixel outline (pixel corners), in metres on the plane.
+    std::vector<cv::Point2f> corners, hull_px;
+    for (const auto& c : q.contour)
+      for (const float dx : {-0.5f, 0.5f})
+        for (const float dy : {-0.5f, 0.5f}) corners.emplace_back(static_cast<float>(c.x) + dx, static_cast<float>(c.y) + dy);
+    cv::convexHull(corners, hull_px);
+    std::vector<cv::Point2d> hull_m;
+    for (const auto& h : hull_px) hull_m.push_back(scale.to_plane_m(h) * 1e3);  // mm
+    feret(hull_m, q.feret_max_mm, q.feret_min_mm, q.feret_angle_deg);
+    const double s = scale.mm_per_px(q.centroid_px);
+    q.area_mm2 = q.area_px * s * s;
+    const double perimeter_px = q.contour.size() > 1 ? cv::arcLength(q.contour, true) : 4.0;
+    q.perimeter_mm = perimeter_px * s;
+    q.ecd_mm = 2.0 * std::sqrt(q.area_mm2 / std::numbers::pi);
+    // The moments-equivalent ellipse: axes 4 sqrt(eigenvalues of the pixel covariance), plus the
+    // pixels' own extent (1/12 px^2 per axis).
+    const double cxx = sxx[l] / n[l] - q.centroid_px.x * q.centroid_px.x + 1.0 / 12.0;
+    const double cyy = syy[l] / n[l] - q.centroid_px.y * q.centroid_px.y + 1.0 / 12.0;
+    const double cxy = sxy[l] / n[l] - q.centroid_px.x * q.centroid_px.y;
+    const double tr = 0.5 * (cxx + cyy), det = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+    q.major_mm = 4.0 * std::sqrt(tr + det) * s;
+    q.minor_mm = 4.0 * std::sqrt(std::max(tr - det, 0.0)) * s;
+    q.ellipse_angle_deg = 0.5 * std::atan2(-2.0 * cxy, cxx - cyy) * 180.0 / std::numbers::pi;
+    if (q.ellipse_angle_deg < 0.0) q.ellipse_angle_deg += 180.0;
+    const double hull_area_px = cv::contourArea(hull_px);
+    q.circularity = std::min(1.0, 4.0 * std::numbers::pi * q.area_px / (perimeter_px * perimeter_px));
+    q.solidity = hull_area_px > 0.0 ? std::min(1.0, q.area_px / hull_area_px) : 1.0;
+    q.roundness = q.major_mm > 0.0 ? 4.0 * q.area_mm2 / (std::numbers::pi * q.major_mm * q.major_mm) : 1.0;
+    q.aspect_ratio = q.minor_mm > 0.0 ? q.major_mm / q.minor_mm : 1.0;
+    // Shape model: b = Feret min, c = kappa b; sieve size as sim/ defines it; ellipsoid volume.
+    const double b = q.feret_min_mm, c = kappa * b;
+    q.sieve_mm = std::sqrt(0.5 * (b * b + c * c));
+    q.volume_mm3 = 2.0 / 3.0 * q.area_mm2 * c;
+    q.mass_kg = p.density_kg_m3 * q.volume_mm3 * 1e-9;
+    res.particles.push_back(std::move(q));
+  }
+  return res;
+}
+
+Psd particle_psd(const std::vector<Particle>& particles, const std::vector<double>& sieve_mm, double feed_mass_kg) {
+  Psd psd;
+  psd.sieve_mm = sieve_mm.empty() ? sim::sieve_series_mm() : sieve_mm;
+  psd.sieve_mm.push_back(0.0);  // pan
+  const size_t nk = psd.sieve_mm.size();
+  psd.retained_kg.assign(nk, 0.0);
+  for (const auto& q : particles) {
+    size_t k = 0;  // retained on the first (largest) sieve it does not pass, as sim/ sieves
+    while (k + 1 < nk && psd.sieve_mm[k] >= q.sieve_mm) ++k;
+    psd.retained_kg[k] += q.mass_kg;
+    psd.detected_kg += q.mass_kg;
+  }
+  psd.total_kg = feed_mass_kg > 0.0 ? std::max(feed_mass_kg, psd.detected_kg) : psd.detected_kg;
+  psd.undetected_kg = psd.total_kg - psd.detected_kg;
+  double passing = 1.0;
+  for (size_t k = 0; k < nk; ++k) {
+    const double w = psd.total_kg > 0.0 ? psd.retained_kg[k] / psd.total_kg : 0.0;
+    psd.retained_fraction.push_back(w);
+    passing -= w;
+    psd.cumulative_passing.push_back(std::max(passing, 0.0));
+  }
+  return psd;
+}
+
+double psd_agreement(const std::vector<double>& w1, const std::vector<double>& w2) {
+  if (w1.size() != w2.size()) throw std::invalid_argument("psd_agreement: different sieve classes");
+  double d = 0.0;
+  for (size_t k = 0; k < w1.size(); ++k) d += std::abs(w1[k] - w2[k]);
+  return 1.0 - 0.5 * d;
+}
+
+cv::Mat draw_overlay(const cv::Mat& image, const SizingResult& r) {
+  cv::Mat out;
+  cv::Mat src = image;
+  if (src.depth() == CV_16U) src.convertTo(src, CV_8U, 255.0 / 65535.0);
+  if (src.channels() == 1) cv::cvtColor(src, out, cv::COLOR_GRAY2BGR);
+  else out = src.clone();
+  std::vector<std::vector<cv::Point>> contours;
+  for (const auto& q : r.particles) contours.push_back(q.contour);
+  cv::drawContours(out, contours, -1, cv::Scalar(0, 220, 0), 1, cv::LINE_8);
+  const double font = std::max(0.3, out.cols / 2500.0);
+  for (const auto& q : r.particles) {
+    if (q.area_px < 30) continue;
+    const std::string label = std::to_string(q.id) + ": " + cv::format("%.2f", q.sieve_mm) + " mm";
+    cv::putText(out, label, cv::Point(static_cast<int>(q.centroid_px.x), static_cast<int>(q.centroid_px.y)), cv::FONT_HERSHEY_SIMPLEX, font,
+                cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
+  }
+  return out;
+}
+
+}  // namespace crushlab::imaging

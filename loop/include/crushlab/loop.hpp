@@ -1,0 +1,5 @@
+#pragma once
+// crushlab::loop — closes the loop between the model and measurements: the measurement chain
+// (render -> imaging) validated against the simulation's exact truth, and (next) the residual ->
+// missing-effect -> refit loop. Uses sim, render and imaging.
+#include "crushlab/loop/validate_sizing.hpp"

@@ -1,0 +1,334 @@
+#include "crushlab/loop/validate_sizing.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <unordered_map>
+
+#include "crushlab/imaging.hpp"
+#include "crushlab/render.hpp"
+#include "crushlab/sim.hpp"
+
+namespace crushlab::loop {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kLabSieveMm = 4.75;  // the lab sizes optically above this sieve, sieves below (paper sec. 2.4)
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  return nlohmann::json::parse(in);
+}
+
+render::CameraRig adjusted(const fs::path& file, const ValidateOptions& o, bool flight) {
+  render::CameraRig rig = render::load_camera_rig(file);
+  if (flight && o.exposure_s >= 0.0) rig.exposure_s = o.exposure_s;
+  if (o.read_noise_e >= 0.0) {
+    rig.sensor.noise = o.read_noise_e > 0.0;  // 0: a noiseless sensor
+    rig.sensor.read_noise_e = o.read_noise_e;
+  }
+  if (o.resolution_px > 0) rig = render::with_resolution(rig, o.resolution_px, o.resolution_px);
+  return rig;
+}
+
+struct Match {
+  int det = 0, truth = 0;
+  double iou = 0.0;
+};
+
+// Greedy one-to-one matching of detections to truth fragments by intersection over union.
+std::vector<Match> match_by_iou(const cv::Mat& det, const cv::Mat& truth, std::map<int, long>& det_area, std::map<int, long>& truth_area) {
+  std::unordered_map<long long, long> overlap;
+  for (int y = 0; y < det.rows; ++y) {
+    const int* d = det.ptr<int>(y);
+    const std::uint16_t* t = truth.ptr<std::uint16_t>(y);
+    for (int x = 0; x < det.cols; ++x) {
+      if (d[x] > 0) ++det_area[d[x]];
+      if (t[x] > 0) ++truth_area[t[x]];
+      if (d[x] > 0 && t[x] > 0) ++overlap[(static_cast<long long>(d[x]) << 20) | t[x]];
+    }
+  }
+  std::vector<Match> cand;
+  for (const auto& [key, n] : overlap) {
+    const int d = static_cast<int>(key >> 20), t = static_cast<int>(key & 0xFFFFF);
+    const double iou = static_cast<double>(n) / static_cast<double>(det_area[d] + truth_area[t] - n);
+    if (iou >= 0.5) cand.push_back({d, t, iou});
+  }
+  std::sort(cand.begin(), cand.end(), [](const Match& a, const Match& b) {
+    return a.iou != b.iou ? a.iou > b.iou : (a.det != b.det ? a.det < b.det : a.truth < b.truth);
+  });
+  std::map<int, bool> used_d, used_t;
+  std::vector<Match> out;
+  for (const auto& m : cand) {
+    if (used_d[m.det] || used_t[m.truth]) continue;
+    used_d[m.det] = used_t[m.truth] = true;
+    out.push_back(m);
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+nlohmann::json validate_sizing(const ValidateOptions& opt) {
+  fs::create_directories(opt.out_dir);
+  const sim::Scenario s = sim::load_scenario(opt.run_dir / "scenario.yaml");
+  const Eigen::Vector3d c = s.particle.centre_m;
+  const imaging::SizingParams sp = opt.sizing_file.empty() ? imaging::SizingParams{} : imaging::load_sizing_params(opt.sizing_file);
+
+  // Flight footage: free flight up to contact at the camera's frame rate.
+  render::RenderRunOptions fo;
+  fo.run_dir = opt.run_dir;
+  fo.out_dir = opt.out_dir / "flight";
+  fo.rig = adjusted(opt.flight_camera, opt, true);
+  fo.fps = fo.rig->fps;
+  fo.to_us = 0.0;
+  fo.look = opt.look;
+  fo.threads = opt.threads;
+  render::render_run(fo);
+  imaging::SizeOptions fso;
+  fso.input = fo.out_dir;
+  fso.calib = fo.out_dir / "camera.yaml";
+  fso.out_dir = opt.out_dir / "flight_size";
+  fso.sizing_file = opt.sizing_file;
+  fso.plane_point = cv::Vec3d(c.x(), c.y(), c.z());  // the launch axis: known geometry of the rig
+  fso.threads = opt.threads;
+  const nlohmann::json fsz = imaging::size_command(fso);
+  const nlohmann::json& vel = fsz["velocity"];
+  double v_true = 0.0;
+  int n_true = 0;
+  if (vel["measured"].get<bool>())
+    for (const auto& t : vel["track"]) {
+      const auto j = read_json(fo.out_dir / (t["frame"].get<std::string>() + ".json"));
+      for (const auto& f : j["fragments"])
+        if (f["id"] == 1) {
+          const auto& u = f["velocity_m_s"];
+          v_true += std::sqrt(u[0].get<double>() * u[0].get<double>() + u[1].get<double>() * u[1].get<double>() + u[2].get<double>() * u[2].get<double>());
+          ++n_true;
+        }
+    }
+  if (n_true > 0) v_true /= n_true;
+  const double v_meas = vel["measured"].get<bool>() ? vel["velocity_mps"].get<double>() : 0.0;
+
+  // Tray photo: sizes, matched against the truth mask.
+  render::RenderRunOptions to;
+  to.run_dir = opt.run_dir;
+  to.out_dir = opt.out_dir / "tray";
+  to.rig = adjusted(opt.tray_camera, opt, false);
+  to.scene = "tray";
+  to.look = opt.look;
+  to.touching = opt.touching;
+  to.threads = opt.threads;
+  render::render_run(to);
+  const nlohmann::json truth = read_json(to.out_dir / "tray.json");
+  double feed_kg = 0.0;
+  std::map<int, const nlohmann::json*> by_id;
+  std::vector<imaging::Particle> truth_particles;
+  for (const auto& f : truth["fragments"]) {
+    feed_kg += f["mass_kg"].get<double>();
+    by_id[f["id"].get<int>()] = &f;
+    imaging::Particle q;
+    q.sieve_mm = 1e3 * f["sieve_size_m"].get<double>();
+    q.mass_kg = f["mass_kg"].get<double>();
+    truth_particles.push_back(q);
+  }
+  imaging::SizeOptions tso;
+  tso.input = to.out_dir / "tray.png";
+  tso.background = to.out_dir / "background.png";
+  tso.calib = to.out_dir / "camera.yaml";
+  tso.out_dir = opt.out_dir / "tray_size";
+  tso.sizing_file = opt.sizing_file;
+  tso.plane_normal = cv::Vec3d(0, 0, 1);  // the tray, z = 0
+  tso.feed_mass_kg = feed_kg;
+  tso.threads = opt.threads;
+  imaging::size_command(tso);
+  const imaging::CameraModel tray_cam = imaging::CameraModel::load(tso.calib);
+  const imaging::PlaneScale scale = imaging::make_scale(tray_cam, tso);
+  const imaging::SizingResult det = imaging::size_particles(cv::imread(tso.input.string(), cv::IMREAD_UNCHANGED),
+                                                            cv::imread(tso.background.string(), cv::IMREAD_UNCHANGED), scale, sp);
+  const cv::Mat truth_mask = cv::imread((to.out_dir / "tray_mask.png").string(), cv::IMREAD_UNCHANGED);
+  std::map<int, long> det_area, truth_area;
+  const std::vector<Match> matches = match_by_iou(det.labels, truth_mask, det_area, truth_area);
+  std::vector<double> size_err, mass_err;
+  std::string mcsv = "detection,truth_id,iou,sieve_measured_mm,sieve_true_mm,mass_measured_kg,mass_true_kg\n";
+  for (const auto& m : matches) {
+    const imaging::Particle& q = det.particles[m.det - 1];
+    const nlohmann::json& f = *by_id.at(m.truth);
+    const double st = 1e3 * f["sieve_size_m"].get<double>(), mt = f["mass_kg"].get<double>();
+    size_err.push_back(std::abs(q.sieve_mm - st) / st);
+    mass_err.push_back(std::abs(q.mass_kg - mt) / mt);
+    mcsv += fmt::format("{},{},{:.4f},{:.5g},{:.5g},{:.5g},{:.5g}\n", m.det, m.truth, m.iou, q.sieve_mm, st, q.mass_kg, mt);
+  }
+  write_file_atomic(opt.out_dir / "matches.csv", mcsv);
+
+  // PSDs on the sieve series: truth (DEM) and the photo alone (undetected mass as its own class).
+  const imaging::Psd pt = imaging::particle_psd(truth_particles, sp.sieve_mm);
+  const imaging::Psd pi = imaging::particle_psd(det.particles, sp.sieve_mm, feed_kg);
+  // The lab's way: the 4.75 mm sieve keeps the coarse fraction, which is weighed and photographed on
+  // a tray of its own; the photo splits the weighed mass over the classes by its fragments' measured
+  // sieve sizes and masses; the sieves weigh the finer classes (here from the truth).
+  double coarse_kg = 0.0;
+  for (const auto& q : truth_particles)
+    if (q.sieve_mm > kLabSieveMm) coarse_kg += q.mass_kg;
+  std::vector<double> lab(pt.sieve_mm.size(), 0.0);
+  for (size_t k = 0; k < lab.size(); ++k)
+    if (pt.sieve_mm[k] < kLabSieveMm) lab[k] = pt.retained_kg[k];
+  nlohmann::json coarse_json = {{"fragments_true", 0}, {"fragments_detected", 0}, {"mass_weighed_kg", coarse_kg}};
+  if (coarse_kg > 0.0) {
+    render::RenderRunOptions co = to;
+    co.out_dir = opt.out_dir / "tray_coarse";
+    co.min_sieve_mm = kLabSieveMm;
+    render::render_run(co);
+    imaging::SizeOptions cso = tso;
+    cso.input = co.out_dir / "tray.png";
+    cso.background = co.out_dir / "background.png";
+    cso.calib = co.out_dir / "camera.yaml";
+    cso.out_dir = opt.out_dir / "tray_coarse_size";
+    cso.feed_mass_kg = 0.0;
+    imaging::size_command(cso);
+    const imaging::PlaneScale cscale = imaging::make_scale(imaging::CameraModel::load(cso.calib), cso);
+    const imaging::SizingResult cdet = imaging::size_particles(cv::imread(cso.input.string(), cv::IMREAD_UNCHANGED),
+                                                               cv::imread(cso.background.string(), cv::IMREAD_UNCHANGED), cscale, sp);
+    const imaging::Psd pc = imaging::particle_psd(cdet.particles, sp.sieve_mm);
+    for (size_t k = 0; k < lab.size(); ++k) lab[k] += pc.detected_kg > 0.0 ? coarse_kg * pc.retained_kg[k] / pc.detected_kg : 0.0;
+    coarse_json = {{"fragments_true", read_json(co.out_dir / "tray.json")["fragments"].size()}, {"fragments_detected", cdet.particles.size()},
+                   {"mass_weighed_kg", coarse_kg}, {"mass_estimated_from_photo_kg", pc.detected_kg}};
+  }
+  double lab_total = 0.0;
+  for (double w : lab) lab_total += w;
+  for (double& w : lab) w = lab_total > 0.0 ? w / lab_total : 0.0;
+  std::vector<double> image_w = pi.retained_fraction, truth_w = pt.retained_fraction;
+  image_w.push_back(pi.total_kg > 0.0 ? pi.undetected_kg / pi.total_kg : 0.0);  // undetected as its own class
+  truth_w.push_back(0.0);
+  const size_t in_view = truth_area.size();
+  nlohmann::json out = {
+      {"schema", 1},
+      {"run", opt.run_dir.string()},
+      {"look", opt.look},
+      {"velocity_rel_error", n_true > 0 && v_true > 0.0 ? std::abs(v_meas - v_true) / v_true : 1.0},
+      {"velocity_measured_mps", v_meas},
+      {"velocity_uncertainty_mps", vel.value("uncertainty_mps", 0.0)},
+      {"velocity_true_mps", v_true},
+      {"velocity_frames", vel.contains("track") ? vel["track"].size() : 0},
+      {"count_recall", in_view > 0 ? static_cast<double>(matches.size()) / static_cast<double>(in_view) : 0.0},
+      {"count_precision", det.particles.empty() ? 0.0 : static_cast<double>(matches.size()) / static_cast<double>(det.particles.size())},
+      {"fragments_true", in_view},
+      {"fragments_detected", det.particles.size()},
+      {"fragments_matched", matches.size()},
+      {"median_size_rel_error", median(size_err)},
+      {"median_mass_rel_error", median(mass_err)},
+      {"psd_agreement", imaging::psd_agreement(lab, pt.retained_fraction)},
+      {"psd_agreement_image_only", imaging::psd_agreement(image_w, truth_w)},
+      {"psd_note", coarse_kg <= 0.0 ? "no fragment is retained on the 4.75 mm sieve: psd_agreement then compares sieve-weighed fines with themselves; "
+                                      "psd_agreement_image_only is the photo's own score"
+                                    : "the coarse fraction (retained on 4.75 mm) weighed and photographed on its own tray, split over its classes by the photo; "
+                                      "finer classes from the truth, as the lab sieves them"},
+      {"coarse_fraction", coarse_json},
+      {"psd",
+       {{"sieve_mm", pt.sieve_mm}, {"truth", pt.retained_fraction}, {"lab", lab}, {"image", pi.retained_fraction},
+        {"image_undetected", pi.total_kg > 0.0 ? pi.undetected_kg / pi.total_kg : 0.0}}},
+      {"mm_per_px_tray", truth["mm_per_px_at_tray"]},
+      {"files", {{"flight", "flight/"}, {"flight_size", "flight_size/"}, {"tray", "tray/"}, {"tray_size", "tray_size/"},
+                 {"tray_coarse", coarse_kg > 0.0 ? "tray_coarse/" : ""}, {"matches", "matches.csv"}}}};
+  write_json_atomic(opt.out_dir / "validation.json", out);
+  std::string md = fmt::format(
+      "# Sizing validation of {}\n\n| measure | value |\n|---|---|\n"
+      "| velocity (measured, true) | {:.4f} ± {:.4f} m/s, {:.4f} m/s (rel. error {:.2e}, {} frames) |\n"
+      "| fragments (true in view, detected, matched IoU >= 0.5) | {}, {}, {} |\n| count recall, precision | {:.3f}, {:.3f} |\n"
+      "| median sieve-size rel. error (matched) | {:.3f} |\n| median mass rel. error (matched) | {:.3f} |\n"
+      "| psd_agreement (coarse fraction from its photo, sieves below 4.75 mm) | {:.4f} |\n| psd_agreement_image_only | {:.4f} |\n\n{}\n\n"
+      "Overlays: `flight_size/overlay_NNNN.png`, `tray_size/overlay_0000.png`.\n",
+      opt.run_dir.string(), v_meas, out["velocity_uncertainty_mps"].get<double>(), v_true, out["velocity_rel_error"].get<double>(),
+      out["velocity_frames"].get<size_t>(), in_view, det.particles.size(), matches.size(), out["count_recall"].get<double>(),
+      out["count_precision"].get<double>(), out["median_size_rel_error"].get<double>(), out["median_mass_rel_error"].get<double>(),
+      out["psd_agreement"].get<double>(), out["psd_agreement_image_only"].get<double>(), out["psd_note"].get<std::string>());
+  write_file_atomic(opt.out_dir / "report.md", md);
+  return out;
+}
+
+SweepGrid load_sweep_grid(const fs::path& file) {
+  cv::FileStorage f;
+  try {
+    f.open(file.string(), cv::FileStorage::READ);
+  } catch (const cv::Exception&) {
+  }
+  if (!f.isOpened()) throw InputError(file.string(), 0, "", "expected a readable sweep file (OpenCV FileStorage YAML)");
+  SweepGrid g;
+  if (!f["exposure_s"].empty()) f["exposure_s"] >> g.exposure_s;
+  if (!f["read_noise_e"].empty()) f["read_noise_e"] >> g.read_noise_e;
+  if (!f["resolution_px"].empty()) f["resolution_px"] >> g.resolution_px;
+  if (g.exposure_s.empty() || g.read_noise_e.empty() || g.resolution_px.empty())
+    throw InputError(file.string(), 0, "exposure_s", "expected non-empty lists exposure_s, read_noise_e, resolution_px");
+  for (int r : g.resolution_px)
+    if (r < 16) throw InputError(file.string(), 0, "resolution_px", "expected resolutions >= 16 px");
+  return g;
+}
+
+nlohmann::json sweep_sizing(const ValidateOptions& base, const SweepGrid& grid) {
+  fs::create_directories(base.out_dir);
+  std::string csv = "exposure_s,read_noise_e,resolution_px,velocity_rel_error,count_recall,count_precision,median_size_rel_error,psd_agreement,psd_agreement_image_only\n";
+  nlohmann::json rows = nlohmann::json::array();
+  int k = 0;
+  for (int r : grid.resolution_px)
+    for (double n : grid.read_noise_e)
+      for (double e : grid.exposure_s) {
+        ValidateOptions o = base;
+        o.out_dir = base.out_dir / "cases" / fmt::format("{:03d}", k++);
+        o.exposure_s = e;
+        o.read_noise_e = n;
+        o.resolution_px = r;
+        const nlohmann::json v = validate_sizing(o);
+        csv += fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", e, n, r, v["velocity_rel_error"].get<double>(),
+                           v["count_recall"].get<double>(), v["count_precision"].get<double>(), v["median_size_rel_error"].get<double>(),
+                           v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>());
+        rows.push_back({{"exposure_s", e}, {"read_noise_e", n}, {"resolution_px", r}, {"case", o.out_dir.filename().string()},
+                        {"velocity_rel_error", v["velocity_rel_error"]}, {"count_recall", v["count_recall"]},
+                        {"count_precision", v["count_precision"]}, {"median_size_rel_error", v["median_size_rel_error"]},
+                        {"psd_agreement", v["psd_agreement"]}, {"psd_agreement_image_only", v["psd_agreement_image_only"]}});
+        fs::remove_all(o.out_dir / "flight");  // keep the measurements, not every rendered frame
+      }
+  write_file_atomic(base.out_dir / "sweep.csv", csv);
+  // The plot: each measure against each factor, the other two at their first values... and every
+  // resolution as its own line, so the breakdown shows where a line falls away.
+  std::string gp = "set terminal pngcairo size 1400,900\nset output 'sweep.png'\nset datafile separator ','\nset key autotitle columnhead\n"
+                   "set multiplot layout 2,2 title 'Where video size-detection breaks down (one line per resolution)'\nset grid\n";
+  const double e0 = grid.exposure_s.front(), n0 = grid.read_noise_e.size() > 1 ? grid.read_noise_e[1] : grid.read_noise_e.front();
+  auto panel = [&](const std::string& xcol, int xi, const std::string& fixcol, int fi, double fixv, int yi, const std::string& ylabel,
+                   const std::string& xlabel, bool logy) {
+    gp += fmt::format("set xlabel '{}'\nset ylabel '{}'\n{}\nplot ", xlabel, ylabel, logy ? "set logscale y" : "unset logscale y");
+    for (size_t i = 0; i < grid.resolution_px.size(); ++i) {
+      const int r = grid.resolution_px[i];
+      gp += fmt::format("{}'sweep.csv' using (${}=={} && abs(${}-{})<1e-12 ? ${} : 1/0):{} with linespoints title '{} px' ", i ? ", " : "", 3,
+                        r, fi, fixv, xi, yi, r);
+    }
+    gp += "\n";
+    (void)xcol;
+    (void)fixcol;
+  };
+  panel("exposure_s", 1, "read_noise_e", 2, n0, 4, "velocity rel. error", fmt::format("exposure (s), read noise {} e", n0), true);
+  panel("read_noise_e", 2, "exposure_s", 1, e0, 5, "count recall", fmt::format("read noise (e), exposure {} s", e0), false);
+  panel("read_noise_e", 2, "exposure_s", 1, e0, 7, "median sieve-size rel. error", fmt::format("read noise (e), exposure {} s", e0), false);
+  panel("read_noise_e", 2, "exposure_s", 1, e0, 9, "PSD agreement, photo only", fmt::format("read noise (e), exposure {} s", e0), false);
+  gp += "unset multiplot\n";
+  write_file_atomic(base.out_dir / "sweep.gp", gp);
+  const std::string cmd = fmt::format("cd '{}' && gnuplot sweep.gp > /dev/null 2>&1", base.out_dir.string());
+  const bool plotted = std::system(cmd.c_str()) == 0 && fs::exists(base.out_dir / "sweep.png");
+  nlohmann::json out = {{"schema", 1}, {"rows", rows}, {"table", "sweep.csv"}, {"plot", plotted ? "sweep.png" : ""}};
+  write_json_atomic(base.out_dir / "sweep.json", out);
+  return out;
+}
+
+}  // namespace crushlab::loop

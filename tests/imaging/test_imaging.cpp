@@ -1,0 +1,230 @@
+// imaging/ against closed form (synthetic shapes, projection), and against real photos: OpenCV's
+// sample chessboards (Debian opencv-doc) and scikit-image's coins.png (Debian python3-skimage).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <filesystem>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "crushlab/imaging.hpp"
+#include "crushlab/sim/error.hpp"
+
+using namespace crushlab;
+using namespace crushlab::imaging;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kChessboards = "/usr/share/doc/opencv-doc/examples/data";
+const fs::path kCoins = "/usr/lib/python3/dist-packages/skimage/data/coins.png";
+
+SizingParams plain() {
+  SizingParams p;
+  p.open_radius_px = 0;
+  p.split_touching = false;
+  return p;
+}
+
+TEST(Imaging_Sizing, EllipseAndRectangleDescriptorsMatchClosedForm) {
+  // An ellipse with axes 120 x 60 px and a 100 x 30 px rectangle, at 0.05 mm per pixel.
+  // The ellipse digitised exactly: a pixel is in when its centre is.
+  cv::Mat img = cv::Mat::zeros(400, 600, CV_8UC1);
+  const double ca = std::cos(-30.0 * std::numbers::pi / 180.0), sa = std::sin(-30.0 * std::numbers::pi / 180.0);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < 300; ++x) {
+      const double u = (x - 150) * ca + (y - 200) * sa, v = -(x - 150) * sa + (y - 200) * ca;
+      if (u * u / 3600.0 + v * v / 900.0 <= 1.0) img.at<unsigned char>(y, x) = 200;
+    }
+  cv::rectangle(img, cv::Rect(380, 150, 100, 30), cv::Scalar(200), cv::FILLED);
+  const double s = 0.05;
+  const SizingResult r = size_particles(img, {}, PlaneScale::uniform(s), plain());
+  ASSERT_EQ(r.particles.size(), 2u);
+  const Particle& e = r.particles[0].centroid_px.x < 300 ? r.particles[0] : r.particles[1];
+  const Particle& q = &e == &r.particles[0] ? r.particles[1] : r.particles[0];
+  EXPECT_NEAR(e.area_mm2 / (std::numbers::pi * 60 * 30 * s * s), 1.0, 0.01);
+  EXPECT_NEAR(e.feret_max_mm, 120 * s, 1.5 * s);
+  EXPECT_NEAR(e.feret_min_mm, 60 * s, 1.5 * s);
+  EXPECT_NEAR(e.major_mm / (120 * s), 1.0, 0.02);
+  EXPECT_NEAR(e.minor_mm / (60 * s), 1.0, 0.02);
+  EXPECT_NEAR(e.ellipse_angle_deg, 30.0, 1.0);  // counter-clockwise as seen (image y down), as ImageJ
+  EXPECT_GT(e.solidity, 0.97);
+  EXPECT_NEAR(e.centroid_px.x, 150.0, 0.05);
+  EXPECT_NEAR(e.centroid_px.y, 200.0, 0.05);
+  // The rectangle: Feret min its short side, max its diagonal, area exact.
+  EXPECT_NEAR(q.area_mm2, 100 * 30 * s * s, 1e-9);
+  EXPECT_NEAR(q.feret_min_mm, 30 * s, 1e-9);
+  EXPECT_NEAR(q.feret_max_mm, std::hypot(100, 30) * s, 1e-9);
+  EXPECT_NEAR(q.solidity, 1.0, 1e-9);
+  // The shape model: sieve sqrt((b^2 + c^2) / 2) with c = 0.7 b, ellipsoid volume 2/3 A c.
+  const double b = q.feret_min_mm, c = 0.7 * b;
+  EXPECT_NEAR(q.sieve_mm, std::sqrt(0.5 * (b * b + c * c)), 1e-12);
+  EXPECT_NEAR(q.mass_kg, 2650.0 * 2.0 / 3.0 * q.area_mm2 * c * 1e-9, 1e-15);
+}
+
+TEST(Imaging_Sizing, WatershedSplitsTouchingDiscsOnly) {
+  cv::Mat img = cv::Mat::zeros(200, 300, CV_8UC1);
+  cv::circle(img, cv::Point(100, 100), 40, cv::Scalar(255), cv::FILLED);
+  cv::circle(img, cv::Point(175, 100), 40, cv::Scalar(255), cv::FILLED);  // overlapping by 5 px
+  cv::ellipse(img, cv::Point(150, 170), cv::Size(60, 15), 0, 0, 360, cv::Scalar(255), cv::FILLED);  // elongated, one body
+  SizingParams p = plain();
+  EXPECT_EQ(size_particles(img, {}, PlaneScale::uniform(0.1), p).particles.size(), 2u);  // discs merged + ellipse
+  p.split_touching = true;
+  const SizingResult r = size_particles(img, {}, PlaneScale::uniform(0.1), p);
+  ASSERT_EQ(r.particles.size(), 3u);
+  for (const auto& q : r.particles) {
+    if (q.centroid_px.y < 150) {
+      EXPECT_NEAR(q.ecd_mm, 8.0, 0.3);  // each disc near its own 80 px diameter (less half the lens)
+    }
+  }
+}
+
+TEST(Imaging_Sizing, BackgroundSubtractionAndPsdWithUndetectedMass) {
+  cv::Mat bg(300, 300, CV_8UC1, cv::Scalar(90));
+  cv::Mat img = bg.clone();
+  cv::circle(img, cv::Point(80, 80), 30, cv::Scalar(160), cv::FILLED);
+  cv::circle(img, cv::Point(200, 200), 12, cv::Scalar(30), cv::FILLED);  // darker than the background: still found
+  const SizingResult r = size_particles(img, bg, PlaneScale::uniform(0.2), plain());
+  ASSERT_EQ(r.particles.size(), 2u);
+  double detected = 0.0;
+  for (const auto& q : r.particles) detected += q.mass_kg;
+  const Psd psd = particle_psd(r.particles, {}, 2.0 * detected);
+  EXPECT_NEAR(psd.detected_kg, detected, 1e-15);
+  EXPECT_NEAR(psd.undetected_kg, detected, 1e-15);  // what the image misses is reported, not dropped
+  double sum = 0.0;
+  for (double w : psd.retained_fraction) sum += w;
+  EXPECT_NEAR(sum, 0.5, 1e-12);
+  // Class: a 12 mm disc (Feret min 61 px x 0.2 mm) retained on 9.5 mm, a 4.8 mm one on 2.36 mm.
+  const auto cls = [&](double sieve) {
+    size_t k = 0;
+    while (k + 1 < psd.sieve_mm.size() && psd.sieve_mm[k] >= sieve) ++k;
+    return psd.sieve_mm[k];
+  };
+  for (const auto& q : r.particles) EXPECT_GT(psd.retained_kg[std::find(psd.sieve_mm.begin(), psd.sieve_mm.end(), cls(q.sieve_mm)) - psd.sieve_mm.begin()], 0.0);
+  EXPECT_DOUBLE_EQ(psd_agreement(psd.retained_fraction, psd.retained_fraction), 1.0);
+  EXPECT_DOUBLE_EQ(ks_distance({1, 2, 3}, {1, 2, 3}), 0.0);
+  EXPECT_DOUBLE_EQ(ks_distance({1, 2}, {3, 4}), 1.0);
+}
+
+TEST(Imaging_Camera, PlaneScaleInvertsTheProjectionWithDistortion) {
+  CameraModel cam;
+  cam.size = {1024, 768};
+  cam.K = cv::Matx33d(1200, 0, 511.5, 0, 1210, 383.5, 0, 0, 1);
+  cam.distortion = (cv::Mat_<double>(1, 5) << -0.2, 0.05, 0.001, -0.002, 0.0);
+  cv::Vec3d rv(2.6, 0.1, 0.05);  // looking down at the plane z = 0 from about 0.5 m
+  cv::Mat r;
+  cv::Rodrigues(rv, r);
+  cam.R = cv::Matx33d(r);
+  cam.t = cv::Vec3d(0.01, -0.02, 0.5);
+  cam.has_pose = true;
+  const PlaneScale ps = PlaneScale::on_plane(cam, {0, 0, 0}, {0, 0, 1});
+  const std::vector<cv::Point3d> world{{0.0, 0.0, 0.0}, {0.05, 0.02, 0.0}, {-0.04, 0.06, 0.0}, {0.08, -0.05, 0.0}};
+  std::vector<cv::Point2d> px;
+  cv::projectPoints(world, rv, cam.t, cv::Mat(cam.K), cam.distortion, px);
+  // Distances between plane points come back through pixels to within a micrometre.
+  for (size_t i = 1; i < world.size(); ++i) {
+    const double truth = cv::norm(world[i] - world[0]);
+    EXPECT_NEAR(cv::norm(ps.to_plane_m(px[i]) - ps.to_plane_m(px[0])), truth, 1e-6) << i;
+  }
+  const auto file = fs::temp_directory_path() / "crushlab_camera_model.yaml";
+  cam.save(file);
+  const CameraModel back = CameraModel::load(file);
+  EXPECT_TRUE(back.has_pose);
+  EXPECT_NEAR(cv::norm(cv::Mat(back.K), cv::Mat(cam.K)), 0.0, 1e-9);
+  EXPECT_NEAR(cv::norm(back.distortion, cam.distortion), 0.0, 1e-12);
+  EXPECT_THROW(CameraModel::load("/nonexistent/camera.yaml"), InputError);
+  EXPECT_THROW(PlaneScale::uniform(0.0), InputError);
+}
+
+TEST(Imaging_Velocity, DiscTrackGivesItsSpeedAndStopsAtContact) {
+  // A disc moving 40.3 px per frame at 10,000 frames/s, 0.05 mm per pixel (20.15 m/s), with noise;
+  // from frame 6 it sticks (contact): the fit must use frames 0-5 only.
+  cv::RNG rng(3);
+  const cv::Mat bg(600, 300, CV_8UC1, cv::Scalar(20));
+  std::vector<cv::Mat> frames;
+  std::vector<double> t;
+  for (int k = 0; k < 9; ++k) {
+    cv::Mat f(600, 300, CV_32F, cv::Scalar(20));
+    const double y = 60.0 + 40.3 * std::min(k, 6) + (k > 6 ? 0.0 : 0.0);
+    // Anti-aliased disc by supersampling, so the centroid moves sub-pixel.
+    cv::Mat big = cv::Mat::zeros(600 * 4, 300 * 4, CV_32F);
+    cv::circle(big, cv::Point2d(150.0 * 4 + 1.5, y * 4 + 1.5), 25 * 4, cv::Scalar(180), cv::FILLED, cv::LINE_8);
+    cv::Mat small;
+    cv::resize(big, small, f.size(), 0, 0, cv::INTER_AREA);
+    f += small;
+    cv::Mat noise(f.size(), CV_32F);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 2.0);
+    f += noise;
+    cv::Mat f8;
+    f.convertTo(f8, CV_8U);
+    frames.push_back(f8);
+    t.push_back(k * 1e-4);
+  }
+  const VelocityResult v = measure_velocity(frames, t, bg, PlaneScale::uniform(0.05), {});
+  ASSERT_TRUE(v.measured) << v.reason;
+  EXPECT_EQ(v.track.size(), 7u);  // frames 0-6: frame 7 leaves the constant-velocity track
+  EXPECT_NEAR(v.velocity_mps, 40.3 * 0.05e-3 / 1e-4, 0.005 * 20.15);
+  EXPECT_NEAR(v.two_point_mps, 20.15, 0.01 * 20.15);
+  EXPECT_GT(v.uncertainty_mps, 0.0);
+  EXPECT_LT(std::abs(v.velocity_mps - 20.15), 5.0 * v.uncertainty_mps + 1e-3);  // the stated uncertainty covers the error
+}
+
+TEST(Imaging_Calibration, OpenCvSampleChessboardsCalibrateBelowHalfAPixel) {
+  std::vector<fs::path> files;
+  for (int i = 1; i <= 14; ++i) {
+    const auto f = kChessboards / cv::format("left%02d.jpg", i);
+    if (fs::exists(f)) files.push_back(f);
+  }
+  ASSERT_GE(files.size(), 12u) << "OpenCV's sample images are missing: run scripts/deps.sh (Debian opencv-doc)";
+  const CalibrationResult r = calibrate_chessboard(files, {9, 6}, 0.025);
+  std::printf("chessboard calibration: %zu of %zu images, RMS %.4f px, fx %.2f, fy %.2f, cx %.2f, cy %.2f\n", r.used.size(),
+              files.size(), r.rms_px, r.camera.K(0, 0), r.camera.K(1, 1), r.camera.K(0, 2), r.camera.K(1, 2));
+  EXPECT_LT(r.rms_px, 0.5);
+  EXPECT_GE(r.used.size(), 12u);
+  EXPECT_NEAR(r.camera.K(0, 0), r.camera.K(1, 1), 0.02 * r.camera.K(0, 0));  // square pixels
+  EXPECT_NEAR(r.camera.K(0, 2), 0.5 * r.camera.size.width, 0.1 * r.camera.size.width);
+  EXPECT_THROW(calibrate_chessboard({files[0]}, {9, 6}, 0.025), std::runtime_error);  // one view is not enough
+}
+
+TEST(Imaging_Coins, FindsTheTwentyFourCoinsAndTheirSizes) {
+  ASSERT_TRUE(fs::exists(kCoins)) << "scikit-image's coins.png is missing: run scripts/deps.sh (Debian python3-skimage)";
+  const SizingParams p = load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/coins.yaml");
+  const SizingResult r = size_particles(cv::imread(kCoins.string(), cv::IMREAD_UNCHANGED), {}, PlaneScale::uniform(0.1), p);
+  ASSERT_EQ(r.particles.size(), 24u);
+  // Coins are round: the area's diameter agrees with the mean Feret diameter for nearly all of them.
+  int round = 0;
+  std::vector<std::pair<double, cv::Point2d>> by_size;
+  double row2 = 0.0, row4 = 0.0;
+  int n2 = 0, n4 = 0;
+  for (const auto& q : r.particles) {
+    if (std::abs(0.5 * (q.feret_max_mm + q.feret_min_mm) / q.ecd_mm - 1.0) < 0.05) ++round;
+    by_size.push_back({q.ecd_mm, q.centroid_px});
+    if (q.centroid_px.y > 100 && q.centroid_px.y < 150) { row2 += q.ecd_mm; ++n2; }
+    if (q.centroid_px.y > 240) { row4 += q.ecd_mm; ++n4; }
+  }
+  EXPECT_GE(round, 20);
+  // The sizes follow the coin types: the two large coins at the right ends of rows 1 and 3 are the
+  // largest found, and the bottom row's coins are larger than the second row's.
+  std::sort(by_size.begin(), by_size.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (int k = 0; k < 2; ++k) EXPECT_GT(by_size[k].second.x, 320.0) << k;
+  ASSERT_EQ(n2, 6);
+  ASSERT_EQ(n4, 6);
+  EXPECT_GT(row4 / n4, 1.1 * row2 / n2);
+}
+
+TEST(Imaging_Sizing, BadSizingFileIsRefused) {
+  const auto f = fs::temp_directory_path() / "crushlab_bad_sizing.yaml";
+  { std::ofstream(f) << "%YAML:1.0\n---\nthreshold: magic\n"; }
+  try {
+    load_sizing_params(f);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "threshold");
+  }
+  EXPECT_THROW(load_sizing_params("/nonexistent/sizing.yaml"), InputError);
+}
+
+}  // namespace
