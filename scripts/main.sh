@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, runs the default impact (15 mm cohesive limestone at 40 m/s)
-# renders its high-speed-camera frames and photographs its fragments on a tray.
+# The main job: installs what is missing, builds, and runs the whole chain on the default scenario
+# (15 mm cohesive limestone at 40 m/s): the impact, its high-speed footage and tray photo, the
+# velocity and fragment sizes measured from them, and a report comparing measured with true.
 # Usage: bash scripts/main.sh [OUT_DIR]   (default: out/main)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -9,7 +10,10 @@ bash "$root/scripts/deps.sh"
 bash "$root/scripts/build.sh" "$root/build" Release
 "$root/build/crushlab" run "$root/assets/scenarios/impact.yaml" --out "$out" --set output.vtk_every_s=5e-5
 "$root/build/crushlab" render "$out" --out "$out/render"
-"$root/build/crushlab" render "$out" --out "$out/tray" --scene tray
-echo "crushlab: outputs of the default impact are in $out (summary.json, fragments.csv, psd.csv, bonds_broken.csv, particle_*.csv, run.pvd for ParaView)"
-echo "crushlab: its high-speed-camera frames are in $out/render (frame_/mask_/depth_NNNN, frame_NNNN.json, contact_sheet.png, impact.avi)"
-echo "crushlab: the tray photo of its fragments is in $out/tray (tray.png, tray_mask.png, tray_depth.tiff, tray.json)"
+"$root/build/crushlab" validate-sizing "$out" --out "$out/measured"
+echo "crushlab: the impact (run directory) is in $out (summary.json, fragments.csv, psd.csv, bonds_broken.csv, particle_*.csv, run.pvd for ParaView)"
+echo "crushlab: its high-speed-camera frames at 0, 78, 152, 295 us are in $out/render (frame_/mask_/depth_NNNN, frame_NNNN.json, contact_sheet.png, impact.avi)"
+echo "crushlab: footage and tray photo measured with imaging/ are in $out/measured: report.md (measured against true), validation.json,"
+echo "          flight/ + flight_size/ (free flight at 10,000 frames/s, velocity.json), tray/ + tray_size/ (tray photo, sizes.csv, psd.csv, overlays)"
+echo
+cat "$out/measured/report.md"

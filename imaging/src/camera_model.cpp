@@ -69,6 +69,9 @@ PlaneScale PlaneScale::on_plane(const CameraModel& cam, const cv::Vec3d& point_m
   s.cam_ = cam;
   s.point_ = point_m;
   s.normal_ = unit(normal);
+  // The normal points away from the camera, so the plane's second axis runs down the image (as pixel
+  // rows do) and angles keep their sense.
+  if (s.normal_.dot(cam.R.t() * cv::Vec3d(0, 0, 1)) < 0.0) s.normal_ = -s.normal_;
   // In-plane axes: the image's x axis projected onto the plane, and normal x that.
   const cv::Vec3d x_cam_world = cam.R.t() * cv::Vec3d(1, 0, 0);
   cv::Vec3d e1 = x_cam_world - s.normal_ * x_cam_world.dot(s.normal_);
@@ -95,7 +98,9 @@ cv::Point2d PlaneScale::to_plane_m(const cv::Point2d& px) const {
   cv::undistortPoints(in, out, cv::Mat(cam_.K), cam_.distortion);
   const cv::Vec3d dir = cam_.R.t() * cv::Vec3d(out[0].x, out[0].y, 1.0);
   const cv::Vec3d c = cam_.centre_world();
-  const double s = normal_.dot(point_ - c) / normal_.dot(dir);  // ray meets the plane
+  const double along = normal_.dot(dir);
+  const double s = std::abs(along) > 1e-12 ? normal_.dot(point_ - c) / along : -1.0;  // ray meets the plane
+  if (!(s > 0.0)) throw std::runtime_error("pixel ray does not meet the measuring plane in front of the camera");
   const cv::Vec3d x = c + s * dir - point_;
   return {x.dot(e1_), x.dot(e2_)};
 }
@@ -104,7 +109,8 @@ double PlaneScale::mm_per_px(const cv::Point2d& px) const {
   if (uniform_) return mm_per_px_;
   const cv::Point2d a = to_plane_m(px + cv::Point2d(-0.5, 0)), b = to_plane_m(px + cv::Point2d(0.5, 0));
   const cv::Point2d c = to_plane_m(px + cv::Point2d(0, -0.5)), d = to_plane_m(px + cv::Point2d(0, 0.5));
-  return 1e3 * std::sqrt(cv::norm(b - a) * cv::norm(d - c));
+  const cv::Point2d du = b - a, dv = d - c;
+  return 1e3 * std::sqrt(std::abs(du.x * dv.y - du.y * dv.x));  // the Jacobian's determinant: area per pixel
 }
 
 }  // namespace crushlab::imaging

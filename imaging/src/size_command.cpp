@@ -46,7 +46,10 @@ Footage load_footage(const SizeOptions& opt) {
     if (files.empty())
       for (const auto& e : fs::directory_iterator(opt.input))
         if (is_image(e.path()) && e.path().stem() != "background") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
+    std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {  // frame_9999 before frame_10000
+      const std::string x = a.filename().string(), y = b.filename().string();
+      return x.size() != y.size() ? x.size() < y.size() : x < y;
+    });
     if (files.empty()) throw InputError(opt.input.string(), 0, "", "expected frame_NNNN.png (or other images) in the folder");
     f.timed = true;
     for (size_t i = 0; i < files.size(); ++i) {
@@ -153,8 +156,9 @@ nlohmann::json size_command(const SizeOptions& opt) {
       vel["velocity_mps"] = v.velocity_mps;
       vel["uncertainty_mps"] = v.uncertainty_mps;
       vel["method"] = "least squares over the free-flight frames";
-      vel["two_point"] = {{"velocity_mps", v.two_point_mps}, {"uncertainty_mps", v.two_point_uncertainty_mps},
-                          {"frame_a", f.names[v.frame_a]}, {"frame_b", f.names[v.frame_b]}};
+      if (v.frame_a >= 0 && v.frame_b >= 0)
+        vel["two_point"] = {{"velocity_mps", v.two_point_mps}, {"uncertainty_mps", v.two_point_uncertainty_mps},
+                            {"frame_a", f.names[v.frame_a]}, {"frame_b", f.names[v.frame_b]}};
       vel["centroid_noise_px"] = v.centroid_noise_px;
       vel["direction_in_plane"] = {v.direction.x, v.direction.y};
       nlohmann::json tr = nlohmann::json::array();

@@ -65,16 +65,18 @@ void feret(const std::vector<cv::Point2d>& hull, double& fmax, double& fmin, dou
 // Splits touching objects: markers where the distance transform exceeds `level` of each component's
 // peak; a component with two or more markers is flooded from them (cv::watershed on the inverted
 // distance). Boundary pixels become background.
-void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, const cv::Mat& mask, double level, int min_area) {
-  cv::Mat dist;
-  cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double level, int min_area) {
   int next = count + 1;
   cv::Mat relabel = labels.clone();
   for (int id = 1; id <= count; ++id) {
     if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * min_area) continue;
     const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
                        stats.at<int>(id, cv::CC_STAT_HEIGHT));
-    const cv::Mat c = labels(box) == id, d = dist(box);
+    const cv::Mat c = labels(box) == id;
+    cv::Mat d, padded;  // distance to the blob's outside, with a one-pixel frame so the box edge counts as outside
+    cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+    cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    d = d(cv::Rect(1, 1, c.cols, c.rows));
     double peak = 0.0;
     cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
     if (peak < 2.0) continue;
@@ -175,21 +177,35 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
 
 SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, const PlaneScale& scale, const SizingParams& p) {
   if (image.empty()) throw std::invalid_argument("size_particles: empty image");
-  cv::Mat g = grey_dn(image);
-  if (!background.empty()) {
-    if (background.size() != image.size()) throw std::invalid_argument("size_particles: background and image differ in size");
-    cv::absdiff(g, grey_dn(background), g);
-  } else if (p.dark_objects) {
-    g = 255.0 - g;
+  if (!background.empty() && background.size() != image.size()) throw std::invalid_argument("size_particles: background and image differ in size");
+  cv::Mat g;
+  if (image.depth() == CV_8U && (background.empty() || background.depth() == CV_8U)) {  // 8-bit: no float copies
+    auto grey8 = [](const cv::Mat& m) {
+      cv::Mat out = m;
+      if (m.channels() == 3) cv::cvtColor(m, out, cv::COLOR_BGR2GRAY);
+      if (m.channels() == 4) cv::cvtColor(m, out, cv::COLOR_BGRA2GRAY);
+      return out;
+    };
+    const cv::Mat gi = grey8(image);  // may share the caller's pixels: never written
+    if (!background.empty()) cv::absdiff(gi, grey8(background), g);
+    else if (p.dark_objects) g = 255 - gi;
+    else g = gi;
+  } else {
+    g = grey_dn(image);
+    if (!background.empty()) cv::absdiff(g, grey_dn(background), g);
+    else if (p.dark_objects) g = 255.0 - g;
   }
   if (p.background_radius_px > 0) {  // top-hat: what sticks out of the slowly varying background
     cv::Mat opened;
     const int d = 2 * p.background_radius_px + 1;
     cv::morphologyEx(g, opened, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d)));
-    g = g - opened;
+    cv::Mat top;
+    cv::subtract(g, opened, top);  // a new image: g may share the caller's pixels
+    g = top;
   }
   cv::Mat g8;
-  g.convertTo(g8, CV_8U);
+  if (g.depth() == CV_8U) g8 = g;
+  else g.convertTo(g8, CV_8U);
   cv::Mat mask;
   SizingResult res;
   if (p.threshold == "otsu") {
@@ -211,7 +227,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   fill_holes(mask);
   cv::Mat labels, stats, centroids;
   int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
-  if (p.split_touching) split_touching(labels, count, stats, mask, p.split_level, p.min_area_px);
+  if (p.split_touching) split_touching(labels, count, stats, p.split_level, p.min_area_px);
 
   // Pixels per label, in one pass.
   std::vector<double> n(count + 1, 0.0), sx(count + 1, 0.0), sy(count + 1, 0.0), sxx(count + 1, 0.0), syy(count + 1, 0.0),
@@ -329,6 +345,7 @@ cv::Mat draw_overlay(const cv::Mat& image, const SizingResult& r) {
   cv::Mat src = image;
   if (src.depth() == CV_16U) src.convertTo(src, CV_8U, 255.0 / 65535.0);
   if (src.channels() == 1) cv::cvtColor(src, out, cv::COLOR_GRAY2BGR);
+  else if (src.channels() == 4) cv::cvtColor(src, out, cv::COLOR_BGRA2BGR);
   else out = src.clone();
   std::vector<std::vector<cv::Point>> contours;
   for (const auto& q : r.particles) contours.push_back(q.contour);

@@ -12,6 +12,7 @@ namespace {
 cv::Mat grey32(const cv::Mat& img) {
   cv::Mat g = img;
   if (img.channels() == 3) cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  if (img.channels() == 4) cv::cvtColor(img, g, cv::COLOR_BGRA2GRAY);
   cv::Mat f;
   g.convertTo(f, CV_32F, g.depth() == CV_16U ? 255.0 / 65535.0 : 1.0);
   return f;

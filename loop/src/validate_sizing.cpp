@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <unordered_map>
@@ -160,6 +161,8 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
   const imaging::SizingResult det = imaging::size_particles(cv::imread(tso.input.string(), cv::IMREAD_UNCHANGED),
                                                             cv::imread(tso.background.string(), cv::IMREAD_UNCHANGED), scale, sp);
   const cv::Mat truth_mask = cv::imread((to.out_dir / "tray_mask.png").string(), cv::IMREAD_UNCHANGED);
+  if (truth_mask.type() != CV_16UC1 || truth_mask.size() != det.labels.size())
+    throw std::runtime_error("validate-sizing: the truth mask is not a 16-bit image of the photo's size");
   std::map<int, long> det_area, truth_area;
   const std::vector<Match> matches = match_by_iou(det.labels, truth_mask, det_area, truth_area);
   std::vector<double> size_err, mass_err;
@@ -290,38 +293,51 @@ nlohmann::json sweep_sizing(const ValidateOptions& base, const SweepGrid& grid) 
         o.exposure_s = e;
         o.read_noise_e = n;
         o.resolution_px = r;
-        const nlohmann::json v = validate_sizing(o);
+        nlohmann::json v;
+        try {
+          v = validate_sizing(o);
+        } catch (const std::exception& ex) {  // one impossible case (say, exposure past the frame interval) does not end the sweep
+          const double nan = std::numeric_limits<double>::quiet_NaN();
+          v = {{"error", ex.what()}};
+          for (const char* key : {"velocity_rel_error", "count_recall", "count_precision", "median_size_rel_error", "psd_agreement",
+                                  "psd_agreement_image_only"})
+            v[key] = nan;
+        }
         csv += fmt::format("{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", e, n, r, v["velocity_rel_error"].get<double>(),
                            v["count_recall"].get<double>(), v["count_precision"].get<double>(), v["median_size_rel_error"].get<double>(),
                            v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>());
         rows.push_back({{"exposure_s", e}, {"read_noise_e", n}, {"resolution_px", r}, {"case", o.out_dir.filename().string()},
                         {"velocity_rel_error", v["velocity_rel_error"]}, {"count_recall", v["count_recall"]},
                         {"count_precision", v["count_precision"]}, {"median_size_rel_error", v["median_size_rel_error"]},
-                        {"psd_agreement", v["psd_agreement"]}, {"psd_agreement_image_only", v["psd_agreement_image_only"]}});
+                        {"psd_agreement", v["psd_agreement"]}, {"psd_agreement_image_only", v["psd_agreement_image_only"]},
+                        {"error", v.value("error", "")}});
         fs::remove_all(o.out_dir / "flight");  // keep the measurements, not every rendered frame
       }
   write_file_atomic(base.out_dir / "sweep.csv", csv);
-  // The plot: each measure against each factor, the other two at their first values... and every
-  // resolution as its own line, so the breakdown shows where a line falls away.
-  std::string gp = "set terminal pngcairo size 1400,900\nset output 'sweep.png'\nset datafile separator ','\nset key autotitle columnhead\n"
-                   "set multiplot layout 2,2 title 'Where video size-detection breaks down (one line per resolution)'\nset grid\n";
+  // The plot: four measures, each against one factor with the other at a fixed value, one line per
+  // resolution (data files per line, so gnuplot draws lines through them).
+  std::string gp = "set terminal pngcairo size 1400,900\nset output 'sweep.png'\n"
+                   "set multiplot layout 2,2 title 'Where video size-detection breaks down (one line per resolution)'\nset grid\nset key bottom right\n";
   const double e0 = grid.exposure_s.front(), n0 = grid.read_noise_e.size() > 1 ? grid.read_noise_e[1] : grid.read_noise_e.front();
-  auto panel = [&](const std::string& xcol, int xi, const std::string& fixcol, int fi, double fixv, int yi, const std::string& ylabel,
-                   const std::string& xlabel, bool logy) {
+  auto panel = [&](const char* x, const char* fixed, double fixed_value, const char* y, const std::string& ylabel, const std::string& xlabel,
+                   bool logy) {
     gp += fmt::format("set xlabel '{}'\nset ylabel '{}'\n{}\nplot ", xlabel, ylabel, logy ? "set logscale y" : "unset logscale y");
     for (size_t i = 0; i < grid.resolution_px.size(); ++i) {
       const int r = grid.resolution_px[i];
-      gp += fmt::format("{}'sweep.csv' using (${}=={} && abs(${}-{})<1e-12 ? ${} : 1/0):{} with linespoints title '{} px' ", i ? ", " : "", 3,
-                        r, fi, fixv, xi, yi, r);
+      std::string data = fmt::format("# {} {}\n", x, y);
+      for (const auto& row : rows)
+        if (row["resolution_px"] == r && std::abs(row[fixed].get<double>() - fixed_value) < 1e-12 && row[y].is_number())
+          data += fmt::format("{} {}\n", row[x].get<double>(), row[y].get<double>());
+      const std::string file = fmt::format("sweep_{}_{}_{}px.dat", y, x, r);
+      write_file_atomic(base.out_dir / file, data);
+      gp += fmt::format("{}'{}' using 1:2 with linespoints lw 2 title '{} px'", i ? ", " : "", file, r);
     }
     gp += "\n";
-    (void)xcol;
-    (void)fixcol;
   };
-  panel("exposure_s", 1, "read_noise_e", 2, n0, 4, "velocity rel. error", fmt::format("exposure (s), read noise {} e", n0), true);
-  panel("read_noise_e", 2, "exposure_s", 1, e0, 5, "count recall", fmt::format("read noise (e), exposure {} s", e0), false);
-  panel("read_noise_e", 2, "exposure_s", 1, e0, 7, "median sieve-size rel. error", fmt::format("read noise (e), exposure {} s", e0), false);
-  panel("read_noise_e", 2, "exposure_s", 1, e0, 9, "PSD agreement, photo only", fmt::format("read noise (e), exposure {} s", e0), false);
+  panel("exposure_s", "read_noise_e", n0, "velocity_rel_error", "velocity rel. error", fmt::format("flight exposure (s), read noise {:g} e", n0), true);
+  panel("read_noise_e", "exposure_s", e0, "count_recall", "count recall (tray)", fmt::format("read noise (e), exposure {:g} s", e0), false);
+  panel("read_noise_e", "exposure_s", e0, "median_size_rel_error", "median sieve-size rel. error", fmt::format("read noise (e), exposure {:g} s", e0), false);
+  panel("read_noise_e", "exposure_s", e0, "psd_agreement_image_only", "PSD agreement, photo only", fmt::format("read noise (e), exposure {:g} s", e0), false);
   gp += "unset multiplot\n";
   write_file_atomic(base.out_dir / "sweep.gp", gp);
   const std::string cmd = fmt::format("cd '{}' && gnuplot sweep.gp > /dev/null 2>&1", base.out_dir.string());

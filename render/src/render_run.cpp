@@ -41,6 +41,15 @@ void write_atomic_image(const std::filesystem::path& path, const cv::Mat& img) {
 
 constexpr std::uint64_t kBackgroundFrame = 1u << 30;  // noise stream of the empty-scene frame
 
+// 10- and 12-bit frames are stored MSB-aligned in 16-bit PNGs (value x 2^(16 - bits)), as most
+// high-speed cameras export them, so any reader sees the full 16-bit range.
+cv::Mat stored(const cv::Mat& image, int bits) {
+  if (image.depth() != CV_16U || bits >= 16) return image;
+  cv::Mat out;
+  image.convertTo(out, CV_16U, std::pow(2.0, 16 - bits));
+  return out;
+}
+
 // The particle's spheres in its body frame (relative to its centre at t = 0) and, for the photo
 // look, their Voronoi cells.
 struct Rock {
@@ -314,7 +323,7 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
     const cv::Mat depth = apply_distortion(maps, truth_frame.depth, cv::INTER_NEAREST);
     const cv::Mat image = expose(light, rig.sensor, k);
     const std::string stem = fmt::format("{:04d}", k);
-    write_atomic_image(opt.out_dir / ("frame_" + stem + ".png"), image);
+    write_atomic_image(opt.out_dir / ("frame_" + stem + ".png"), stored(image, rig.sensor.bits));
     write_atomic_image(opt.out_dir / ("mask_" + stem + ".png"), id);
     write_atomic_image(opt.out_dir / ("depth_" + stem + ".tiff"), depth);
     if (!opt.export_meshes.empty())
@@ -345,7 +354,7 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
   {
     const Frame empty = renderer.render(rig.camera, SphereInstances{}, rig.light);
     const cv::Mat light = apply_distortion(maps, average_frames({empty.color}), cv::INTER_LINEAR);
-    write_atomic_image(opt.out_dir / "background.png", expose(light, rig.sensor, kBackgroundFrame));
+    write_atomic_image(opt.out_dir / "background.png", stored(expose(light, rig.sensor, kBackgroundFrame), rig.sensor.bits));
   }
   // Contact sheet: the first four frames labelled with their times, like the paper's Figure 7.
   if (!images.empty()) {
@@ -424,7 +433,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   // The collected fragments (those on the sieve, if asked), each turned as it ended the run.
   std::vector<int> kept;
   for (size_t g = 0; g < frags.size(); ++g)
-    if (frags[g].sieve_size_m >= 1e-3 * opt.min_sieve_mm) kept.push_back(static_cast<int>(g));
+    if (frags[g].sieve_size_m > 1e-3 * opt.min_sieve_mm) kept.push_back(static_cast<int>(g));  // retained: does not pass
   if (kept.empty()) throw std::runtime_error(fmt::format("render: no fragment is retained on {} mm", opt.min_sieve_mm));
   RockPose body_pose;  // identity, for the cells' outer faces in the body frame
   for (int i = 0; i < rock.count; ++i) {
@@ -590,11 +599,12 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   const cv::Mat image = expose(light, rig.sensor, 0);
   std::filesystem::create_directories(opt.out_dir);
   rig.camera.save_yaml(opt.out_dir / "camera.yaml");
-  write_atomic_image(opt.out_dir / "tray.png", image);
+  write_atomic_image(opt.out_dir / "tray.png", stored(image, rig.sensor.bits));
   {
     const Frame empty = renderer.render(rig.camera, SphereInstances{}, rig.light);
     write_atomic_image(opt.out_dir / "background.png",
-                       expose(apply_distortion(maps, average_frames({empty.color}), cv::INTER_LINEAR), rig.sensor, kBackgroundFrame));
+                       stored(expose(apply_distortion(maps, average_frames({empty.color}), cv::INTER_LINEAR), rig.sensor, kBackgroundFrame),
+                              rig.sensor.bits));
   }
   write_atomic_image(opt.out_dir / "tray_mask.png", id);
   write_atomic_image(opt.out_dir / "tray_depth.tiff", depth);
@@ -608,7 +618,8 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
     for (int u = 0; u + 1 < id.cols; ++u) {
       const int a = id.at<std::uint16_t>(v, u);
       for (const int b : {static_cast<int>(id.at<std::uint16_t>(v, u + 1)), static_cast<int>(id.at<std::uint16_t>(v + 1, u)),
-                          static_cast<int>(id.at<std::uint16_t>(v + 1, u + 1))})
+                          static_cast<int>(id.at<std::uint16_t>(v + 1, u + 1)),
+                          u > 0 ? static_cast<int>(id.at<std::uint16_t>(v + 1, u - 1)) : 0})
         if (a > 0 && b > 0 && a != b && a < static_cast<int>(touches.size()) && b < static_cast<int>(touches.size()))
           touches[a] = touches[b] = 1;
     }

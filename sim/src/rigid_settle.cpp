@@ -124,6 +124,8 @@ SettleResult settle_on_plane(const RigidBody& body, const Eigen::Quaterniond& q0
 }
 
 std::vector<SettleResult> settle_on_plane(const std::vector<RigidBody>& bodies, const SettleParams& p, int threads) {
+  for (const auto& b : bodies)  // checked here: an exception must not leave the OpenMP region
+    if (b.points_m.empty() || !(b.mass_kg > 0.0)) throw std::invalid_argument("settle_on_plane: a body needs mass and contact points");
   std::vector<SettleResult> out(bodies.size());
   const long n = static_cast<long>(bodies.size());
 #pragma omp parallel for schedule(dynamic, 4) num_threads(std::max(1, threads))

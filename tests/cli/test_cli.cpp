@@ -49,6 +49,11 @@ TEST(Cli_Help, EveryCommandHasHelp) {
   EXPECT_EQ(run.code, 0);
   EXPECT_NE(run.output.find("--set"), std::string::npos);
   EXPECT_NE(run.output.find("--out"), std::string::npos);
+  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare"}) {
+    const auto h = crushlab(std::string(cmd) + " --help");
+    EXPECT_EQ(h.code, 0) << cmd;
+    EXPECT_NE(h.output.find("--out"), std::string::npos) << cmd;
+  }
 }
 
 TEST(Cli_Run, EveryVerificationScenarioWritesSummary) {
@@ -356,4 +361,73 @@ TEST(Cli_Render, PhotoFlightExportsMeshesAndRefusesBadOptions) {
   const auto dem = crushlab("render " + broken_run().string() + " --out " + out.string() + " --look dem --export-meshes obj");
   EXPECT_EQ(dem.code, 2);
   EXPECT_NE(dem.output.find("--export-meshes"), std::string::npos) << dem.output;
+}
+
+TEST(Cli_Imaging, ValidateSizingMeetsItsTargetsOnABrokenImpact) {
+  const auto out = fresh_dir("validate");
+  const auto r = crushlab("validate-sizing " + broken_run().string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"validation.json", "report.md", "matches.csv", "flight_size/velocity.json", "flight_size/overlay_0000.png",
+                        "tray_size/sizes.csv", "tray_size/psd.csv", "tray_size/overlay_0000.png", "tray/tray.png", "flight/background.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto v = nlohmann::json::parse(std::ifstream(out / "validation.json"));
+  std::printf("validation (8 mm, 40 m/s): velocity %.4f vs %.4f m/s (rel. error %.2e), recall %.3f, precision %.3f, median size error %.3f, "
+              "psd_agreement %.4f, image only %.4f\n",
+              v["velocity_measured_mps"].get<double>(), v["velocity_true_mps"].get<double>(), v["velocity_rel_error"].get<double>(),
+              v["count_recall"].get<double>(), v["count_precision"].get<double>(), v["median_size_rel_error"].get<double>(),
+              v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>());
+  EXPECT_LE(v["velocity_rel_error"].get<double>(), 0.005);
+  EXPECT_GE(v["count_recall"].get<double>(), 0.95);
+  EXPECT_GE(v["count_precision"].get<double>(), 0.95);
+  EXPECT_LE(v["median_size_rel_error"].get<double>(), 0.15);
+  EXPECT_GE(v["psd_agreement"].get<double>(), 0.95);
+  EXPECT_GT(v["psd_agreement_image_only"].get<double>(), 0.5);
+  const auto vel = nlohmann::json::parse(std::ifstream(out / "flight_size" / "velocity.json"));
+  EXPECT_TRUE(vel.contains("velocity_mps") && vel.contains("uncertainty_mps"));
+}
+
+TEST(Cli_Imaging, SweepCalibrateSizeAndCompare) {
+  // A two-case sweep at 256 px.
+  const auto grid = fs::temp_directory_path() / "crushlab_e2e_grid.yaml";
+  { std::ofstream(grid) << "%YAML:1.0\n---\nexposure_s: [ 1.0e-5 ]\nread_noise_e: [ 0.0, 100.0 ]\nresolution_px: [ 256 ]\n"; }
+  const auto sw = fresh_dir("sweep");
+  const auto r = crushlab("validate-sizing " + broken_run().string() + " --out " + sw.string() + " --sweep --sweep-file " + grid.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(sw / "sweep.png"));
+  std::ifstream csv(sw / "sweep.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 3);  // header + 2 cases
+  // Calibration from OpenCV's sample chessboards, through the CLI.
+  std::string boards;
+  for (int i = 1; i <= 14; ++i) {
+    const std::string f = "/usr/share/doc/opencv-doc/examples/data/left" + std::string(i < 10 ? "0" : "") + std::to_string(i) + ".jpg";
+    if (fs::exists(f)) boards += " " + f;
+  }
+  const auto cam = fresh_dir("calib") / "camera.yaml";
+  fs::create_directories(cam.parent_path());
+  const auto c = crushlab("calibrate" + boards + " --board 9x6 --square 25 --out " + cam.string());
+  ASSERT_EQ(c.code, 0) << c.output;
+  EXPECT_NE(c.output.find("RMS reprojection error 0."), std::string::npos) << c.output;
+  EXPECT_TRUE(fs::exists(cam));
+  // Sizing a real photo with a scale bar, and comparing it with a rendered tray.
+  const auto coins = fresh_dir("coins");
+  const std::string coins_png = "/usr/lib/python3/dist-packages/skimage/data/coins.png";
+  const auto s = crushlab("size " + coins_png + " --scale-mm-per-px 0.1 --sizing " + asset("imaging/coins.yaml") + " --out " + coins.string());
+  ASSERT_EQ(s.code, 0) << s.output;
+  EXPECT_NE(s.output.find("24 fragments"), std::string::npos) << s.output;
+  const auto cmp = fresh_dir("compare");
+  const auto tray = sw / "cases" / "000" / "tray";
+  const auto k = crushlab("compare --render " + (tray / "tray.png").string() + " --render-background " + (tray / "background.png").string() +
+                          " --render-calib " + (tray / "camera.yaml").string() + " --photo " + coins_png + " --photo-scale-mm-per-px 0.1 --out " +
+                          cmp.string());
+  ASSERT_EQ(k.code, 0) << k.output;
+  EXPECT_TRUE(fs::exists(cmp / "compare.png"));
+  const auto j = nlohmann::json::parse(std::ifstream(cmp / "compare.json"));
+  EXPECT_TRUE(j["ks_distance"].contains("circularity"));
+  // Bad input: a missing folder is refused with its name.
+  const auto bad = crushlab("size /nonexistent/frames --scale-mm-per-px 0.1 --out " + (cmp / "x").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("/nonexistent/frames"), std::string::npos) << bad.output;
 }

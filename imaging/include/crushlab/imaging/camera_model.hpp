@@ -33,7 +33,7 @@ class PlaneScale {
   static PlaneScale uniform(double mm_per_px);
 
   cv::Point2d to_plane_m(const cv::Point2d& px) const;  // metric coordinates in the plane (m)
-  double mm_per_px(const cv::Point2d& px) const;         // local scale (geometric mean of the two axes)
+  double mm_per_px(const cv::Point2d& px) const;         // local scale: square root of the area one pixel covers
 
  private:
   bool uniform_ = true;

@@ -35,7 +35,7 @@ struct ValidateOptions {
 nlohmann::json validate_sizing(const ValidateOptions& opt);
 
 struct SweepGrid {
-  std::vector<double> exposure_s{0.0, 1e-5, 5e-5, 2e-4};
+  std::vector<double> exposure_s{0.0, 1e-5, 3e-5, 1e-4};
   std::vector<double> read_noise_e{0.0, 10.0, 100.0, 400.0};
   std::vector<int> resolution_px{256, 512, 1024};
 };

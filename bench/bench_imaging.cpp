@@ -1,0 +1,78 @@
+// Sizing benchmarks: frames per second of the sizing pipeline (background subtraction, threshold,
+// morphology, components, watershed, descriptors) on 1024 x 1024 frames of the default impact, and of
+// the velocity measurement over its free-flight footage; OpenCV on 1 or 2 threads.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "crushlab/imaging.hpp"
+#include "crushlab/render.hpp"
+#include "crushlab/sim.hpp"
+
+using namespace crushlab;
+
+namespace {
+// The default impact, its flight footage (free flight to contact) and its tray photo, made once.
+const std::filesystem::path& footage() {
+  static const std::filesystem::path dir = [] {
+    const auto d = std::filesystem::temp_directory_path() / "crushlab_bench_imaging";
+    const std::string a = CRUSHLAB_ASSETS_DIR;
+    sim::RunOptions o;
+    o.out_dir = d / "run";
+    o.threads = 2;
+    sim::run_scenario(sim::load_scenario(a + "/scenarios/impact.yaml"), o);
+    render::RenderRunOptions f;
+    f.run_dir = d / "run";
+    f.out_dir = d / "flight";
+    f.camera_file = a + "/cameras/highspeed.yaml";
+    f.fps = 10000.0;
+    f.to_us = 0.0;
+    f.threads = 2;
+    render::render_run(f);
+    render::RenderRunOptions t = f;
+    t.out_dir = d / "tray";
+    t.camera_file = a + "/cameras/tray.yaml";
+    t.scene = "tray";
+    render::render_run(t);
+    return d;
+  }();
+  return dir;
+}
+cv::Mat read(const std::filesystem::path& p) { return cv::imread(p.string(), cv::IMREAD_UNCHANGED); }
+}  // namespace
+
+static void BM_SizeFrame(benchmark::State& state) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  const bool tray = state.range(1) != 0;
+  const auto dir = footage() / (tray ? "tray" : "flight");
+  const cv::Mat img = read(dir / (tray ? "tray.png" : "frame_0004.png")), bg = read(dir / "background.png");
+  const imaging::CameraModel cam = imaging::CameraModel::load(dir / "camera.yaml");
+  const imaging::PlaneScale scale = imaging::PlaneScale::facing_camera(cam, {0, 0, 0});
+  const imaging::SizingParams p = imaging::load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml");
+  size_t n = 0;
+  for (auto _ : state) n = imaging::size_particles(img, bg, scale, p).particles.size();
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fragments"] = static_cast<double>(n);
+  cv::setNumThreads(-1);
+}
+// Flight frame (one particle) and the tray photo (1,151 fragments), 1 and 2 threads.
+BENCHMARK(BM_SizeFrame)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+static void BM_VelocityFromFootage(benchmark::State& state) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  const auto dir = footage() / "flight";
+  std::vector<cv::Mat> frames;
+  std::vector<double> t;
+  for (int k = 0; k < 6; ++k) {
+    frames.push_back(read(dir / cv::format("frame_%04d.png", k)));
+    t.push_back(1e-4 * k);
+  }
+  const cv::Mat bg = read(dir / "background.png");
+  const imaging::PlaneScale scale = imaging::PlaneScale::facing_camera(imaging::CameraModel::load(dir / "camera.yaml"), {0, 0, 0});
+  for (auto _ : state) benchmark::DoNotOptimize(imaging::measure_velocity(frames, t, bg, scale, {}).velocity_mps);
+  state.counters["frames_per_s"] = benchmark::Counter(6.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  cv::setNumThreads(-1);
+}
+BENCHMARK(BM_VelocityFromFootage)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
