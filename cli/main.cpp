@@ -135,6 +135,8 @@ int main(int argc, char** argv) {
   size->add_option("--plane-normal", plane_normal, "x,y,z: the plane's normal (default: facing the camera)");
   size->add_option("--feed-mass-kg", so.feed_mass_kg, "Feed mass: what the images miss is reported as undetected");
   size->add_option("--psd-frame", so.psd_frame, "Frame index for psd.csv (default: the last)");
+  bool not_sphere = false;
+  size->add_flag("--not-sphere", not_sphere, "The flying body is not a sphere: no silhouette perspective correction of the velocity");
   size->add_option("--threads", threads, "Threads (OpenCV)");
 
   crushlab::loop::ValidateOptions vo;
@@ -240,6 +242,7 @@ int main(int argc, char** argv) {
       if (!plane_point.empty()) so.plane_point = vec3(plane_point, "--plane-point");
       if (!plane_normal.empty()) so.plane_normal = vec3(plane_normal, "--plane-normal");
       so.threads = threads_or_default(threads);
+      so.sphere = !not_sphere;
       const auto res = crushlab::imaging::size_command(so);
       const auto& v = res["velocity"];
       std::fprintf(stderr, "crushlab: sized %zu frame(s): %zu fragments in %s; velocity %s; wrote %s (sizes.csv, psd.csv, velocity.json, overlays)\n",

@@ -149,7 +149,9 @@ nlohmann::json size_command(const SizeOptions& opt) {
 
   nlohmann::json vel = {{"schema", 1}, {"measured", false}};
   if (f.frames.size() >= 2 && f.timed) {
-    const VelocityResult v = measure_velocity(f.frames, f.times_s, f.background, scale, opt.velocity);
+    VelocityParams vp = opt.velocity;
+    if (opt.sphere && !opt.mm_per_px) vp.sphere_focal_px = std::sqrt(cam.K(0, 0) * cam.K(1, 1));
+    const VelocityResult v = measure_velocity(f.frames, f.times_s, f.background, scale, vp);
     vel["measured"] = v.measured;
     if (!v.measured) vel["reason"] = v.reason;
     else {
@@ -160,6 +162,7 @@ nlohmann::json size_command(const SizeOptions& opt) {
         vel["two_point"] = {{"velocity_mps", v.two_point_mps}, {"uncertainty_mps", v.two_point_uncertainty_mps},
                             {"frame_a", f.names[v.frame_a]}, {"frame_b", f.names[v.frame_b]}};
       vel["centroid_noise_px"] = v.centroid_noise_px;
+      vel["sphere_perspective_factor"] = v.perspective_factor;
       vel["direction_in_plane"] = {v.direction.x, v.direction.y};
       nlohmann::json tr = nlohmann::json::array();
       for (const auto& t : v.track)

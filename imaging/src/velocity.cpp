@@ -138,7 +138,14 @@ VelocityResult measure_velocity(const std::vector<cv::Mat>& frames, const std::v
   }
   const Fit f = fit_line(res.track);
   res.measured = true;
-  res.velocity_mps = cv::norm(f.v);
+  if (p.sphere_focal_px > 0.0) {
+    double area = 0.0;
+    for (const auto& tp : res.track) area += tp.area_px;
+    const double r = std::sqrt(area / static_cast<double>(res.track.size()) / 3.14159265358979);
+    const double sin_t = r / std::sqrt(p.sphere_focal_px * p.sphere_focal_px + r * r);
+    res.perspective_factor = 1.0 - sin_t * sin_t;
+  }
+  res.velocity_mps = cv::norm(f.v) * res.perspective_factor;
   res.direction = res.velocity_mps > 0.0 ? f.v / res.velocity_mps : cv::Point2d(0, 0);
   const double mm_px = scale.mm_per_px(res.track.front().centroid_px);
   const double floor_m = p.centroid_floor_px * mm_px * 1e-3;
@@ -156,7 +163,7 @@ VelocityResult measure_velocity(const std::vector<cv::Mat>& frames, const std::v
     const double dt = b->t_s - a->t_s;
     res.frame_a = a->frame;
     res.frame_b = b->frame;
-    res.two_point_mps = cv::norm(b->position_m - a->position_m) / std::abs(dt);
+    res.two_point_mps = cv::norm(b->position_m - a->position_m) / std::abs(dt) * res.perspective_factor;
     res.two_point_uncertainty_mps = std::sqrt(2.0 * (pos_sigma * pos_sigma + vt * vt)) / std::abs(dt);
   }
   return res;

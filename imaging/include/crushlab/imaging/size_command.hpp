@@ -23,6 +23,7 @@ struct SizeOptions {
   double feed_mass_kg = 0.0;                         // > 0: mass not seen is reported as undetected
   int psd_frame = -1;                                // -1: the last frame
   VelocityParams velocity;
+  bool sphere = true;                                // the flying body is a sphere: correct its silhouette's perspective
   int threads = 1;
 };
 
