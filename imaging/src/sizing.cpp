@@ -1,5 +1,6 @@
 #include "crushlab/imaging/sizing.hpp"
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -65,72 +66,94 @@ void feret(const std::vector<cv::Point2d>& hull, double& fmax, double& fmin, dou
 // Splits touching objects: markers where the distance transform exceeds `level` of each component's
 // peak; a component with two or more markers is flooded from them (cv::watershed on the inverted
 // distance). Boundary pixels become background.
-void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double level, int min_area) {
-  int next = count + 1;
-  cv::Mat relabel = labels.clone();
-  for (int id = 1; id <= count; ++id) {
-    if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * min_area) continue;
-    const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
-                       stats.at<int>(id, cv::CC_STAT_HEIGHT));
-    const cv::Mat c = labels(box) == id;
-    cv::Mat d, padded;  // distance to the blob's outside, with a one-pixel frame so the box edge counts as outside
-    cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
-    cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-    d = d(cv::Rect(1, 1, c.cols, c.rows));
-    double peak = 0.0;
-    cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
-    if (peak < 2.0) continue;
-    cv::Mat seeds = (d > level * peak) & c;
-    cv::Mat seed_labels;
-    const int n = cv::connectedComponents(seeds, seed_labels, 8, CV_32S) - 1;
-    if (n < 2) continue;
-    cv::Mat markers = cv::Mat::zeros(box.size(), CV_32S);
-    markers.setTo(n + 1, ~c);  // the outside floods as its own region
-    for (int y = 0; y < c.rows; ++y)
-      for (int x = 0; x < c.cols; ++x)
-        if (seed_labels.at<int>(y, x) > 0) markers.at<int>(y, x) = seed_labels.at<int>(y, x);
-    cv::Mat topo;
-    cv::normalize(d, topo, 0, 255, cv::NORM_MINMAX);
-    topo.convertTo(topo, CV_8U);
-    topo = 255 - topo;
-    cv::Mat topo3;
-    cv::cvtColor(topo, topo3, cv::COLOR_GRAY2BGR);
-    cv::watershed(topo3, markers);
-    // Pixels of the blob on watershed lines or claimed by the outside go to a neighbouring region, so
-    // the split keeps the blob's area.
-    for (int pass = 0; pass < 32; ++pass) {
-      bool open = false;
-      for (int y = 0; y < c.rows; ++y)
-        for (int x = 0; x < c.cols; ++x) {
-          int& m = markers.at<int>(y, x);
-          if (!c.at<unsigned char>(y, x) || (m >= 1 && m <= n)) continue;
-          const int nb[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
-          for (const auto& step : nb) {
-            const int yy = y + step[0], xx = x + step[1];
-            if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols || !c.at<unsigned char>(yy, xx)) continue;
-            const int o = markers.at<int>(yy, xx);
-            if (o >= 1 && o <= n) {
-              m = -100 - o;  // assigned in this pass (not used as a source until the next)
-              break;
-            }
-          }
-          open = true;
-        }
-      for (int y = 0; y < c.rows; ++y)
-        for (int x = 0; x < c.cols; ++x)
-          if (markers.at<int>(y, x) <= -100) markers.at<int>(y, x) = -markers.at<int>(y, x) - 100;
-      if (!open) break;
-    }
-    cv::Mat r = relabel(box);
+// One blob's split: its regions (1..n inside the blob, box-local), or n < 2 when it stays whole.
+struct Split {
+  int n = 0;
+  cv::Rect box;
+  cv::Mat markers;
+};
+
+Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, double level, int min_area) {
+  Split out;
+  if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * min_area) return out;
+  const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
+                     stats.at<int>(id, cv::CC_STAT_HEIGHT));
+  const cv::Mat c = labels(box) == id;
+  cv::Mat d, padded;  // distance to the blob's outside, with a one-pixel frame so the box edge counts as outside
+  cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  d = d(cv::Rect(1, 1, c.cols, c.rows));
+  double peak = 0.0;
+  cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
+  if (peak < 2.0) return out;
+  cv::Mat seeds = (d > level * peak) & c;
+  cv::Mat seed_labels;
+  const int n = cv::connectedComponents(seeds, seed_labels, 8, CV_32S) - 1;
+  if (n < 2) return out;
+  cv::Mat markers = cv::Mat::zeros(box.size(), CV_32S);
+  markers.setTo(n + 1, ~c);  // the outside floods as its own region
+  for (int y = 0; y < c.rows; ++y)
+    for (int x = 0; x < c.cols; ++x)
+      if (seed_labels.at<int>(y, x) > 0) markers.at<int>(y, x) = seed_labels.at<int>(y, x);
+  cv::Mat topo;
+  cv::normalize(d, topo, 0, 255, cv::NORM_MINMAX);
+  topo.convertTo(topo, CV_8U);
+  topo = 255 - topo;
+  cv::Mat topo3;
+  cv::cvtColor(topo, topo3, cv::COLOR_GRAY2BGR);
+  cv::watershed(topo3, markers);
+  // Pixels of the blob on watershed lines or claimed by the outside go to a neighbouring region, so
+  // the split keeps the blob's area.
+  for (int pass = 0; pass < 32; ++pass) {
+    bool open = false;
     for (int y = 0; y < c.rows; ++y)
       for (int x = 0; x < c.cols; ++x) {
-        if (!c.at<unsigned char>(y, x)) continue;
-        const int m = markers.at<int>(y, x);
-        r.at<int>(y, x) = m >= 1 && m <= n ? (m == 1 ? id : next + m - 2) : 0;
+        int& m = markers.at<int>(y, x);
+        if (!c.at<unsigned char>(y, x) || (m >= 1 && m <= n)) continue;
+        const int nb[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+        for (const auto& step : nb) {
+          const int yy = y + step[0], xx = x + step[1];
+          if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols || !c.at<unsigned char>(yy, xx)) continue;
+          const int o = markers.at<int>(yy, xx);
+          if (o >= 1 && o <= n) {
+            m = -100 - o;  // assigned in this pass (not used as a source until the next)
+            break;
+          }
+        }
+        open = true;
       }
-    next += n - 1;
+    for (int y = 0; y < c.rows; ++y)
+      for (int x = 0; x < c.cols; ++x)
+        if (markers.at<int>(y, x) <= -100) markers.at<int>(y, x) = -markers.at<int>(y, x) - 100;
+    if (!open) break;
   }
-  labels = relabel;
+  out.n = n;
+  out.box = box;
+  out.markers = markers;
+  return out;
+}
+
+// Splits touching objects: markers where the distance transform exceeds `level` of each component's
+// peak; a component with two or more markers is flooded from them (cv::watershed on the inverted
+// distance). Blobs are split in parallel, then numbered in order (the same for any thread count).
+void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double level, int min_area) {
+  std::vector<Split> parts(static_cast<size_t>(count) + 1);
+  cv::parallel_for_(cv::Range(1, count + 1), [&](const cv::Range& r) {
+    for (int id = r.start; id < r.end; ++id) parts[id] = split_one(labels, stats, id, level, min_area);
+  });
+  int next = count + 1;
+  for (int id = 1; id <= count; ++id) {
+    const Split& sp = parts[id];
+    if (sp.n < 2) continue;
+    cv::Mat r = labels(sp.box);
+    for (int y = 0; y < r.rows; ++y)
+      for (int x = 0; x < r.cols; ++x) {
+        if (r.at<int>(y, x) != id) continue;
+        const int m = sp.markers.at<int>(y, x);
+        r.at<int>(y, x) = m >= 1 && m <= sp.n ? (m == 1 ? id : next + m - 2) : 0;
+      }
+    next += sp.n - 1;
+  }
   count = next - 1;
 }
 
@@ -253,17 +276,20 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   }
   const double kappa = p.thickness_ratio;
   res.labels = cv::Mat::zeros(labels.size(), CV_32S);
-  int next_id = 0;
-  for (int l = 1; l <= count; ++l) {
-    if (n[l] < p.min_area_px) continue;
-    Particle q;
-    q.id = ++next_id;
+  // Descriptors per blob in parallel, numbered afterwards in label order (thread-count independent).
+  std::vector<int> kept;
+  for (int l = 1; l <= count; ++l)
+    if (n[l] >= p.min_area_px) kept.push_back(l);
+  std::vector<Particle> out(kept.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(kept.size())), [&](const cv::Range& range) {
+  for (int j = range.start; j < range.end; ++j) {
+    const int l = kept[j];
+    Particle& q = out[j];
     q.area_px = n[l];
     q.centroid_px = {sx[l] / n[l], sy[l] / n[l]};
     q.bbox = cv::Rect(x0[l], y0[l], x1[l] - x0[l] + 1, y1[l] - y0[l] + 1);
     q.touches_edge = x0[l] == 0 || y0[l] == 0 || x1[l] == labels.cols - 1 || y1[l] == labels.rows - 1;
     const cv::Mat roi = labels(q.bbox) == l;
-    res.labels(q.bbox).setTo(q.id, roi);
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(roi, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, q.bbox.tl());
     size_t best = 0;
@@ -304,8 +330,13 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     q.sieve_mm = std::sqrt(0.5 * (b * b + c * c));
     q.volume_mm3 = 2.0 / 3.0 * q.area_mm2 * c;
     q.mass_kg = p.density_kg_m3 * q.volume_mm3 * 1e-9;
-    res.particles.push_back(std::move(q));
   }
+  });
+  for (size_t j = 0; j < out.size(); ++j) {
+    out[j].id = static_cast<int>(j) + 1;
+    res.labels(out[j].bbox).setTo(out[j].id, labels(out[j].bbox) == kept[j]);
+  }
+  res.particles = std::move(out);
   return res;
 }
 

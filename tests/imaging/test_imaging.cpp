@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -213,6 +214,26 @@ TEST(Imaging_Coins, FindsTheTwentyFourCoinsAndTheirSizes) {
   ASSERT_EQ(n2, 6);
   ASSERT_EQ(n4, 6);
   EXPECT_GT(row4 / n4, 1.1 * row2 / n2);
+}
+
+TEST(Imaging_Sizing, ResultsDoNotDependOnTheThreadCount) {
+  cv::Mat img = cv::Mat::zeros(512, 512, CV_8UC1);
+  cv::RNG rng(11);
+  for (int k = 0; k < 120; ++k)  // discs of many sizes, some touching
+    cv::circle(img, cv::Point(rng.uniform(10, 502), rng.uniform(10, 502)), rng.uniform(3, 25), cv::Scalar(200), cv::FILLED);
+  SizingParams p;
+  cv::setNumThreads(1);
+  const SizingResult a = size_particles(img, {}, PlaneScale::uniform(0.1), p);
+  cv::setNumThreads(2);
+  const SizingResult b = size_particles(img, {}, PlaneScale::uniform(0.1), p);
+  cv::setNumThreads(-1);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  ASSERT_GT(a.particles.size(), 40u);
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    EXPECT_EQ(a.particles[i].area_px, b.particles[i].area_px);
+    EXPECT_EQ(a.particles[i].feret_min_mm, b.particles[i].feret_min_mm);
+  }
+  EXPECT_EQ(cv::countNonZero(a.labels != b.labels), 0);
 }
 
 TEST(Imaging_Sizing, BadSizingFileIsRefused) {
