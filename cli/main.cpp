@@ -168,6 +168,8 @@ int main(int argc, char** argv) {
   compare->add_option("--photo-background", c_pbg, "Empty scene of the photo");
   compare->add_option("--sizing", sizing_file, "Sizing parameters (default assets/imaging/sizing.yaml)");
 
+  CLI::App* effects = app.add_subcommand("effects", "List the candidate effects the base model lacks (off by default; scenario key effects.NAME)");
+
   CLI11_PARSE(app, argc, argv);
   crushlab::cli::Mpi mpi(&argc, &argv);
 
@@ -213,6 +215,15 @@ int main(int argc, char** argv) {
       else
         std::fprintf(stderr, "crushlab: rendered %zu frames of %s (%s look, %s); wrote %s (contact_sheet.png, render.json)\n",
                      res["frames"].size(), run_dir.c_str(), ro.look.c_str(), res["gl"].get<std::string>().c_str(), out_dir.c_str());
+      return 0;
+    }
+    if (effects->parsed()) {
+      for (const auto& e : crushlab::sim::effect_library()) {
+        std::printf("%s  [%s]\n  model:  %s\n  source: %s\n", e.name.c_str(), e.where.c_str(), e.model.c_str(), e.source.c_str());
+        for (const auto& p : e.parameters)
+          std::printf("  effects.%s.%s = %g %s  (%s)\n", e.name.c_str(), p.key.c_str(), p.default_value, p.unit.c_str(), p.meaning.c_str());
+        std::printf("\n");
+      }
       return 0;
     }
     if (calibrate->parsed()) {

@@ -14,6 +14,7 @@ add_library(crushlab_sim
   src/run.cpp
   src/io.cpp
   src/rigid_settle.cpp
+  src/effects.cpp
 )
 target_include_directories(crushlab_sim PUBLIC include)
 target_link_libraries(crushlab_sim

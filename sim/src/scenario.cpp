@@ -501,6 +501,34 @@ void check_coincident(const Reader& r, const YAML::Node& root, const Scenario& s
   }
 }
 
+// Candidate effects (effects.hpp): a sub-map turns an effect on.
+void read_effects(const Reader& r, const YAML::Node& root, Scenario& s) {
+  YAML::Node e = root["effects"];
+  if (!e.IsDefined() || e.IsNull()) return;
+  r.require_map(e, "effects");
+  r.keys(e, "effects", {"size_strength", "rate_strength"});
+  if (YAML::Node n = e["size_strength"]; n.IsDefined() && !n.IsNull()) {
+    r.keys(n, "effects.size_strength", {"weibull_modulus", "reference_diameter_m"});
+    auto& x = s.effects.size_strength;
+    x.on = true;
+    x.weibull_modulus = r.number(n, "effects.size_strength", "weibull_modulus", 5.6, kPositive, "> 0");
+    x.reference_diameter_m = r.number(n, "effects.size_strength", "reference_diameter_m", 0.015, kPositive, "> 0 (m)");
+    if (!s.particle.present) r.fail(n, "effects.size_strength", "expected a cohesive_particle (the size is its diameter)");
+    const double f = size_strength_factor(x, s.particle.spec.diameter_m);
+    for (auto& c : s.bond_classes) {  // after the build: the defect ordering by strength is unchanged by one factor
+      c.normal_strength_pa *= f;
+      c.shear_strength_pa *= f;
+    }
+  }
+  if (YAML::Node n = e["rate_strength"]; n.IsDefined() && !n.IsNull()) {
+    r.keys(n, "effects.rate_strength", {"reference_rate_s", "exponent"});
+    auto& x = s.effects.rate_strength;
+    x.on = true;
+    x.reference_rate_s = r.number(n, "effects.rate_strength", "reference_rate_s", 200.0, kPositive, "> 0 (1/s)");
+    x.exponent = r.number(n, "effects.rate_strength", "exponent", 1.0, kPositive, "> 0");
+  }
+}
+
 // Every pair of materials that can touch must have pair properties.
 void check_pairs_complete(const Reader& r, const YAML::Node& root, const Scenario& s) {
   std::set<int> sphere_mats;
@@ -524,7 +552,7 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   const Reader r(name, overridden);
   r.keys(root, "", {"schema", "name", "seed", "materials", "pairs", "gravity_m_s2", "time", "neighbor", "spheres",
                     "sphere_files", "clouds", "bond_classes", "bonds", "bond_pairs", "cohesive_particle", "impact",
-                    "settle", "walls", "probes", "output"});
+                    "settle", "walls", "probes", "output", "effects"});
   Scenario s;
   s.source_file = name;
   if (r.integer(root, "", "schema", 1, 1, 1) != 1) r.fail(root["schema"], "schema", "expected 1");
@@ -560,6 +588,7 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
   read_bond_classes(r, root, s);
   read_bonds(r, root, s);
   read_cohesive_particle(r, root, s, build);
+  read_effects(r, root, s);
   if (s.spheres.empty() && !(s.particle.present && !build)) r.fail(root, "spheres", "expected at least one sphere (spheres, sphere_files, clouds or cohesive_particle)");
   check_coincident(r, root, s);
   read_walls(r, root, base, s);

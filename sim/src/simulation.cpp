@@ -140,6 +140,7 @@ void Simulation::bond_forces() {
   const double* vx = st_.vx.data(); const double* vy = st_.vy.data(); const double* vz = st_.vz.data();
   const double* wx = st_.wx.data(); const double* wy = st_.wy.data(); const double* wz = st_.wz.data();
   const double* r = st_.radius.data();
+  const bool rate_on = sc_.effects.rate_strength.on;
 #pragma omp for schedule(static)
   for (int k = 0; k < nb; ++k) {
     if (!bintact_[k]) continue;
@@ -157,7 +158,9 @@ void Simulation::bond_forces() {
     const int c = bcls_[k];
     ParallelBondState& st = bstate_[k];
     double sigma = 0.0, tau = 0.0;
-    const BondBreakMode mode = ParallelBond::update(sc_.bond_classes[c], barea_[c], bpolar_[c], n, u, w_rel, w_mean, dt_, st, sigma, tau);
+    const double dif = rate_on ? rate_strength_factor(sc_.effects.rate_strength, (u[0] * n[0] + u[1] * n[1] + u[2] * n[2]) / (r[i] + r[j])) : 1.0;
+    const BondBreakMode mode =
+        ParallelBond::update(sc_.bond_classes[c], barea_[c], bpolar_[c], n, u, w_rel, w_mean, dt_, st, sigma, tau, dif);
     if (mode != BondBreakMode::None) {
       bintact_[k] = 0;
       bbreak_t_[k] = t_;

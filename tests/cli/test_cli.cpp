@@ -49,10 +49,10 @@ TEST(Cli_Help, EveryCommandHasHelp) {
   EXPECT_EQ(run.code, 0);
   EXPECT_NE(run.output.find("--set"), std::string::npos);
   EXPECT_NE(run.output.find("--out"), std::string::npos);
-  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare"}) {
+  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "effects"}) {
     const auto h = crushlab(std::string(cmd) + " --help");
     EXPECT_EQ(h.code, 0) << cmd;
-    EXPECT_NE(h.output.find("--out"), std::string::npos) << cmd;
+    if (std::string(cmd) != "effects") EXPECT_NE(h.output.find("--out"), std::string::npos) << cmd;
   }
 }
 

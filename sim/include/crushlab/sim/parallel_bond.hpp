@@ -69,7 +69,7 @@ class ParallelBond {
   // Returns the break mode (None while intact); sigma and tau are the stresses after the update.
   static inline BondBreakMode update(const BondClass& c, double a, double j, const double n[3], const double u[3],
                                      const double w_rel[3], const double w_mean[3], double dt, ParallelBondState& s,
-                                     double& sigma, double& tau) {
+                                     double& sigma, double& tau, double strength_factor = 1.0) {
     const double twist = (w_mean[0] * n[0] + w_mean[1] * n[1] + w_mean[2] * n[2]) * dt;
     carry(s.ft.data(), n, twist);
     carry(s.mt.data(), n, twist);
@@ -87,8 +87,8 @@ class ParallelBond {
     const double normal = c.compression_relieves ? -s.fn / a : std::max(-s.fn / a, 0.0);
     sigma = normal + 2.0 * mt * c.disc_radius_m / j;                // eq. 9
     tau = ft / a + std::abs(s.mn) * c.disc_radius_m / j;
-    if (sigma > c.normal_strength_pa) return BondBreakMode::TensionBending;
-    if (tau > c.shear_strength_pa) return BondBreakMode::ShearTwist;
+    if (sigma > c.normal_strength_pa * strength_factor) return BondBreakMode::TensionBending;  // factor: rate effect (effects.hpp)
+    if (tau > c.shear_strength_pa * strength_factor) return BondBreakMode::ShearTwist;
     return BondBreakMode::None;
   }
 

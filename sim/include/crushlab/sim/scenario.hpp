@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "crushlab/sim/cohesive_particle.hpp"
+#include "crushlab/sim/effects.hpp"
 #include "crushlab/sim/material.hpp"
 #include "crushlab/sim/mesh.hpp"
 #include "crushlab/sim/parallel_bond.hpp"
@@ -104,6 +105,7 @@ struct Scenario {
   std::vector<WallSpec> walls;
   std::vector<ProbeSpec> probes;
   CohesiveParticleInfo particle;
+  EffectsSpec effects;               // candidate effects, all off unless the scenario names them
   OutputSpec output;
   std::string resolved_yaml;         // the scenario after overrides, as YAML (written to the run dir)
 

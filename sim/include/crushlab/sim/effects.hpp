@@ -1,0 +1,55 @@
+#pragma once
+// Candidate effects the base model lacks (the model-measurement loop's library). Each is off by
+// default, has one or two parameters in the scenario's `effects:` section, and a cited source.
+//   size_strength  Weibull size effect on the bond strengths: sigma_c(D) = sigma_c (D / D_ref)^(-3/m)
+//                  (Weibull 1951; for rock, e.g. Bazant & Planas 1998, ch. 12). Limestone data suggest
+//                  strength ~ D^-0.54, i.e. m ~ 5.6.
+//   rate_strength  Strain-rate dependent strength: each bond's strengths times a dynamic increase factor
+//                  DIF = 1 + (eps_dot / eps_dot_0)^n, eps_dot = |closing speed| / (r_a + r_b) (the form
+//                  reviewed by Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411; limestone's dynamic
+//                  strength doubles around 150-300 1/s, so eps_dot_0 ~ 200 1/s).
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace crushlab::sim {
+
+struct SizeStrengthEffect {
+  bool on = false;
+  double weibull_modulus = 5.6;          // m
+  double reference_diameter_m = 0.015;   // D_ref: the size the bond strengths are given for
+};
+
+struct RateStrengthEffect {
+  bool on = false;
+  double reference_rate_s = 200.0;       // eps_dot_0 (1/s): the strength doubles here
+  double exponent = 1.0;                 // n
+};
+
+struct EffectsSpec {
+  SizeStrengthEffect size_strength;
+  RateStrengthEffect rate_strength;
+};
+
+// sigma_c(D) / sigma_c(D_ref) (Weibull 1951).
+inline double size_strength_factor(const SizeStrengthEffect& e, double diameter_m) {
+  return e.on ? std::pow(diameter_m / e.reference_diameter_m, -3.0 / e.weibull_modulus) : 1.0;
+}
+
+// The dynamic increase factor at a strain rate (1/s); exactly 1 when off.
+inline double rate_strength_factor(const RateStrengthEffect& e, double strain_rate_s) {
+  return e.on ? 1.0 + std::pow(std::abs(strain_rate_s) / e.reference_rate_s, e.exponent) : 1.0;
+}
+
+struct EffectParameter {
+  std::string key, unit, meaning;
+  double default_value;
+};
+struct EffectInfo {
+  std::string name, where, model, source;
+  std::vector<EffectParameter> parameters;
+};
+// The library, for `crushlab effects`.
+const std::vector<EffectInfo>& effect_library();
+
+}  // namespace crushlab::sim

@@ -1,0 +1,19 @@
+#include "crushlab/sim/effects.hpp"
+
+namespace crushlab::sim {
+
+const std::vector<EffectInfo>& effect_library() {
+  static const std::vector<EffectInfo> lib = {
+      {"size_strength", "sim (bond strengths at build)", "sigma_c(D) = sigma_c (D / D_ref)^(-3/m), both bond strengths of every class",
+       "Weibull 1951 (J. Appl. Mech. 18, 293); Bazant & Planas 1998, Fracture and Size Effect, ch. 12",
+       {{"weibull_modulus", "-", "Weibull modulus m (limestone: strength ~ D^-0.54, m ~ 5.6)", 5.6},
+        {"reference_diameter_m", "m", "diameter the bond strengths hold for", 0.015}}},
+      {"rate_strength", "sim (bond breakage, every step)", "strengths x DIF, DIF = 1 + (eps_dot / eps_dot_0)^n, eps_dot = |v_n| / (r_a + r_b)",
+       "Zhang & Zhao 2014 (Rock Mech. Rock Eng. 47, 1411), review of rock dynamic strength",
+       {{"reference_rate_s", "1/s", "strain rate at which the strength doubles (limestone: 150-300)", 200.0},
+        {"exponent", "-", "how fast the factor rises with rate", 1.0}}},
+  };
+  return lib;
+}
+
+}  // namespace crushlab::sim
