@@ -52,7 +52,9 @@ TEST(Cli_Help, EveryCommandHasHelp) {
   for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "effects"}) {
     const auto h = crushlab(std::string(cmd) + " --help");
     EXPECT_EQ(h.code, 0) << cmd;
-    if (std::string(cmd) != "effects") EXPECT_NE(h.output.find("--out"), std::string::npos) << cmd;
+    if (std::string(cmd) != "effects") {
+      EXPECT_NE(h.output.find("--out"), std::string::npos) << cmd;
+    }
   }
 }
 
