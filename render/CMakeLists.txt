@@ -11,6 +11,7 @@ add_library(crushlab_render
   src/render_run.cpp
   src/sensor.cpp
   src/rock_cells.cpp
+  src/scenery.cpp
 )
 # voro++ (Debian voro++-dev) ships no CMake or pkg-config file.
 find_path(VOROPP_INCLUDE_DIR voro++/voro++.hh REQUIRED)

@@ -29,3 +29,7 @@ noise_seed: 1
 lamp_direction: [ -0.3, -1.0, 0.6 ]
 lamp_intensity: 1.1
 ambient: 0.12
+# The chamber's scenery (back wall, floor, plate mount, window frame), meshes with materials (OBJ + MTL)
+# read through assimp, in mm; relative to this file.
+scenery_file: "../meshes/chamber.obj"
+scenery_scale: 1.0e-3

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "crushlab/render/scene_renderer.hpp"
+#include "crushlab/render/scenery.hpp"
 #include "crushlab/sim.hpp"
 
 namespace crushlab::render {
@@ -171,6 +172,15 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
   if (!fs["background"].empty()) rig.light.background = vec3(fs["background"], {0, 0, 0}).cast<float>();
   if (!fs["rock_albedo"].empty()) rig.light.rock_albedo = vec3(fs["rock_albedo"], {0, 0, 0}).cast<float>();
   num("rock_variation", rig.light.rock_variation);
+  if (!fs["scenery_file"].empty()) {
+    std::string f;
+    fs["scenery_file"] >> f;
+    rig.scenery_file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : file.parent_path() / f;
+    if (!std::filesystem::is_regular_file(rig.scenery_file))
+      throw InputError(file.string(), 0, "scenery_file", "expected an existing mesh file, not " + rig.scenery_file.string());
+  }
+  num("scenery_scale", rig.scenery_scale);
+  if (!(rig.scenery_scale > 0.0)) throw InputError(file.string(), 0, "scenery_scale", "expected a scale > 0");
   flag = rig.fit_view ? 1 : 0;
   num("fit_view", flag);
   rig.fit_view = flag != 0;
@@ -262,6 +272,8 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
   auto ctx = make_osmesa_context(opt.threads);
   SceneRenderer renderer(*ctx, rig.sensor.bits > 8);
   add_wall_meshes(s, renderer);
+  if (!rig.scenery_file.empty())
+    for (const auto& m : load_scenery(rig.scenery_file, rig.scenery_scale, "scenery_file")) renderer.add_mesh(m.triangles_m, m.albedo);
   const Rock rock = make_rock(s, opt.look == "photo");
   if (rock.photo) renderer.set_rock(rock.cells);
   std::filesystem::create_directories(opt.out_dir);

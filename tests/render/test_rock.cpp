@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <set>
 
@@ -178,4 +179,40 @@ TEST(Render_Rock, IntactRockProjectsAsItsSphere) {
   EXPECT_NEAR(sv / n, cam.cy_px, 0.25);
 }
 
+}  // namespace
+
+namespace {
+TEST(Render_Scenery, ChamberMeshesCarryTheirMaterialsAndBadFilesAreRefused) {
+  const auto meshes = load_scenery(std::string(CRUSHLAB_ASSETS_DIR) + "/meshes/chamber.obj", 1e-3, "scenery_file");
+  ASSERT_GE(meshes.size(), 3u);  // one per material (assimp joins a material's objects)
+  bool wall = false, frame = false;
+  size_t triangles = 0;
+  for (const auto& m : meshes) {
+    EXPECT_EQ(m.triangles_m.size() % 3, 0u);
+    triangles += m.triangles_m.size() / 3;
+    if (std::abs(m.albedo.x() - 0.06f) < 1e-4f) wall = true;   // chamber_wall in chamber.mtl
+    if (std::abs(m.albedo.x() - 0.25f) < 1e-4f) frame = true;  // frame_steel
+  }
+  EXPECT_TRUE(wall);
+  EXPECT_TRUE(frame);
+  EXPECT_EQ(triangles, 7u * 12u);  // back wall, floor, plate mount, four frame bars: boxes of 12 triangles
+  EXPECT_THROW(load_scenery("/nonexistent/chamber.obj", 1e-3, "scenery_file"), InputError);
+  const auto broken = std::filesystem::temp_directory_path() / "crushlab_broken_scenery.obj";
+  { std::ofstream(broken) << "this is not a mesh\n\x01\x02\n"; }
+  try {
+    load_scenery(broken, 1e-3, "scenery_file");
+    ADD_FAILURE() << "a broken mesh was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "scenery_file");
+  }
+  // A camera file naming a missing scenery file is refused with the key.
+  const auto rig = std::filesystem::temp_directory_path() / "crushlab_rig_missing_scenery.yaml";
+  { std::ofstream(rig) << "%YAML:1.0\n---\nimage_width: 64\nimage_height: 64\nfocal_length_m: 0.1\npixel_pitch_m: 2.0e-5\nscenery_file: \"nothere.obj\"\n"; }
+  try {
+    load_camera_rig(rig);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "scenery_file");
+  }
+}
 }  // namespace

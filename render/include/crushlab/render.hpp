@@ -5,3 +5,4 @@
 #include "crushlab/render/render_run.hpp"
 #include "crushlab/render/sensor.hpp"
 #include "crushlab/render/scene_renderer.hpp"
+#include "crushlab/render/scenery.hpp"

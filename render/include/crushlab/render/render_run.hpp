@@ -30,6 +30,8 @@ struct CameraRig {
   int blur_samples = 8;     // renders per exposure (1 = no motion blur)
   SensorModel sensor;
   Lighting light;           // the lamp (the lab's 1000 W carbon lamp)
+  std::filesystem::path scenery_file;  // chamber scenery (flight), relative paths resolved against the rig file
+  double scenery_scale = 1e-3;         // scenery file units to m
   // Tray scene only.
   bool fit_view = false;    // raise the camera above the layout's centre until the layout fills the view
   double fit_margin = 0.05; // empty border, a fraction of the layout's extent on each side
