@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <queue>
 #include <cmath>
 #include <numbers>
 
@@ -64,7 +65,7 @@ void feret(const std::vector<cv::Point2d>& hull, double& fmax, double& fmin, dou
 }
 
 // Splits touching objects: markers where the distance transform exceeds `level` of each component's
-// peak; a component with two or more markers is flooded from them (cv::watershed on the inverted
+// peak (or the h-maxima); a component with two or more markers is flooded from them (priority flood on the inverted
 // distance). Boundary pixels become background.
 // One blob's split: its regions (1..n inside the blob, box-local), or n < 2 when it stays whole.
 struct Split {
@@ -73,7 +74,23 @@ struct Split {
   cv::Mat markers;
 };
 
-Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, double level, int min_area) {
+// Markers of the h-maxima transform (Soille 2003, sec. 6.3.4): the domes of the distance map that rise
+// at least h above the saddle to any higher dome, by reconstruction by dilation of d - h under d.
+cv::Mat h_maxima(const cv::Mat& d, const cv::Mat& inside, double h) {
+  cv::Mat rec = cv::max(d - h, 0.0), prev;
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  for (int it = 0; it < 10000; ++it) {
+    prev = rec;
+    cv::Mat grown;
+    cv::dilate(rec, grown, k);
+    rec = cv::min(grown, d);
+    if (cv::norm(rec, prev, cv::NORM_INF) == 0.0) break;
+  }
+  cv::Mat tops = (d - rec >= h - 1e-4) & inside;
+  return tops;
+}
+
+Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, double level, double dynamic_px, int min_area) {
   Split out;
   if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * min_area) return out;
   const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
@@ -86,46 +103,49 @@ Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, double leve
   double peak = 0.0;
   cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
   if (peak < 2.0) return out;
-  cv::Mat seeds = (d > level * peak) & c;
+  cv::Mat seeds = dynamic_px > 0.0 ? h_maxima(d, c, dynamic_px) : cv::Mat((d > level * peak) & c);
   cv::Mat seed_labels;
   const int n = cv::connectedComponents(seeds, seed_labels, 8, CV_32S) - 1;
   if (n < 2) return out;
-  cv::Mat markers = cv::Mat::zeros(box.size(), CV_32S);
-  markers.setTo(n + 1, ~c);  // the outside floods as its own region
+  // Flood the relief -d from the markers, lowest first (priority-flood watershed, Meyer 1991; Beucher &
+  // Meyer 1993). cv::watershed floods by colour differences between neighbours, not by a relief, so on a
+  // distance map it grows markers by plain distance and lets a large fragment swallow a small one.
+  cv::Mat markers = seed_labels.clone();
+  struct Item {
+    float depth;
+    long order;
+    int y, x;
+    bool operator<(const Item& o) const { return depth != o.depth ? depth < o.depth : order > o.order; }  // max-heap on d
+  };
+  std::priority_queue<Item> queue;
+  long order = 0;
+  const int nb[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+  auto push_neighbours = [&](int y, int x) {
+    for (const auto& step : nb) {
+      const int yy = y + step[0], xx = x + step[1];
+      if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols || !c.at<unsigned char>(yy, xx) || markers.at<int>(yy, xx) != 0) continue;
+      markers.at<int>(yy, xx) = -1;  // queued
+      queue.push({d.at<float>(yy, xx), order++, yy, xx});
+    }
+  };
   for (int y = 0; y < c.rows; ++y)
     for (int x = 0; x < c.cols; ++x)
-      if (seed_labels.at<int>(y, x) > 0) markers.at<int>(y, x) = seed_labels.at<int>(y, x);
-  cv::Mat topo;
-  cv::normalize(d, topo, 0, 255, cv::NORM_MINMAX);
-  topo.convertTo(topo, CV_8U);
-  topo = 255 - topo;
-  cv::Mat topo3;
-  cv::cvtColor(topo, topo3, cv::COLOR_GRAY2BGR);
-  cv::watershed(topo3, markers);
-  // Pixels of the blob on watershed lines or claimed by the outside go to a neighbouring region, so
-  // the split keeps the blob's area.
-  for (int pass = 0; pass < 32; ++pass) {
-    bool open = false;
-    for (int y = 0; y < c.rows; ++y)
-      for (int x = 0; x < c.cols; ++x) {
-        int& m = markers.at<int>(y, x);
-        if (!c.at<unsigned char>(y, x) || (m >= 1 && m <= n)) continue;
-        const int nb[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
-        for (const auto& step : nb) {
-          const int yy = y + step[0], xx = x + step[1];
-          if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols || !c.at<unsigned char>(yy, xx)) continue;
-          const int o = markers.at<int>(yy, xx);
-          if (o >= 1 && o <= n) {
-            m = -100 - o;  // assigned in this pass (not used as a source until the next)
-            break;
-          }
-        }
-        open = true;
+      if (markers.at<int>(y, x) > 0) push_neighbours(y, x);
+  while (!queue.empty()) {
+    const Item it = queue.top();
+    queue.pop();
+    int label = 0;  // the first labelled neighbour, in a fixed order
+    for (const auto& step : nb) {
+      const int yy = it.y + step[0], xx = it.x + step[1];
+      if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols) continue;
+      const int m = markers.at<int>(yy, xx);
+      if (m > 0) {
+        label = m;
+        break;
       }
-    for (int y = 0; y < c.rows; ++y)
-      for (int x = 0; x < c.cols; ++x)
-        if (markers.at<int>(y, x) <= -100) markers.at<int>(y, x) = -markers.at<int>(y, x) - 100;
-    if (!open) break;
+    }
+    markers.at<int>(it.y, it.x) = label;
+    push_neighbours(it.y, it.x);
   }
   out.n = n;
   out.box = box;
@@ -134,12 +154,12 @@ Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, double leve
 }
 
 // Splits touching objects: markers where the distance transform exceeds `level` of each component's
-// peak; a component with two or more markers is flooded from them (cv::watershed on the inverted
+// peak (or the h-maxima); a component with two or more markers is flooded from them (priority flood on the inverted
 // distance). Blobs are split in parallel, then numbered in order (the same for any thread count).
-void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double level, int min_area) {
+void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double level, double dynamic_px, int min_area) {
   std::vector<Split> parts(static_cast<size_t>(count) + 1);
   cv::parallel_for_(cv::Range(1, count + 1), [&](const cv::Range& r) {
-    for (int id = r.start; id < r.end; ++id) parts[id] = split_one(labels, stats, id, level, min_area);
+    for (int id = r.start; id < r.end; ++id) parts[id] = split_one(labels, stats, id, level, dynamic_px, min_area);
   });
   int next = count + 1;
   for (int id = 1; id <= count; ++id) {
@@ -184,6 +204,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("background_radius_px", p.background_radius_px);
   get("min_area_px", p.min_area_px);
   get("split_level", p.split_level);
+  get("split_dynamic_px", p.split_dynamic_px);
   get("thickness_ratio", p.thickness_ratio);
   get("density_kg_m3", p.density_kg_m3);
   get("sieve_mm", p.sieve_mm);
@@ -192,6 +213,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   if (p.adaptive_block_px < 3 || p.adaptive_block_px % 2 == 0) throw InputError(file.string(), 0, "adaptive_block_px", "expected an odd number >= 3");
   if (p.background_radius_px < 0) throw InputError(file.string(), 0, "background_radius_px", "expected a radius >= 0 (px)");
   if (p.open_radius_px < 0 || p.close_radius_px < 0 || p.min_area_px < 1) throw InputError(file.string(), 0, "min_area_px", "expected open_radius_px >= 0 and min_area_px >= 1");
+  if (!(p.split_dynamic_px >= 0.0)) throw InputError(file.string(), 0, "split_dynamic_px", "expected a number >= 0 (px)");
   if (!(p.split_level > 0.0 && p.split_level < 1.0)) throw InputError(file.string(), 0, "split_level", "expected a number in (0, 1)");
   if (!(p.thickness_ratio > 0.0 && p.thickness_ratio <= 1.0)) throw InputError(file.string(), 0, "thickness_ratio", "expected a number in (0, 1]");
   if (!(p.density_kg_m3 > 0.0)) throw InputError(file.string(), 0, "density_kg_m3", "expected a density > 0");
@@ -250,7 +272,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   fill_holes(mask);
   cv::Mat labels, stats, centroids;
   int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
-  if (p.split_touching) split_touching(labels, count, stats, p.split_level, p.min_area_px);
+  if (p.split_touching) split_touching(labels, count, stats, p.split_level, p.split_dynamic_px, p.min_area_px);
 
   // Pixels per label, in one pass.
   std::vector<double> n(count + 1, 0.0), sx(count + 1, 0.0), sy(count + 1, 0.0), sxx(count + 1, 0.0), syy(count + 1, 0.0),

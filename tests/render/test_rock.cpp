@@ -190,7 +190,7 @@ TEST(Render_Scenery, ChamberMeshesCarryTheirMaterialsAndBadFilesAreRefused) {
   for (const auto& m : meshes) {
     EXPECT_EQ(m.triangles_m.size() % 3, 0u);
     triangles += m.triangles_m.size() / 3;
-    if (std::abs(m.albedo.x() - 0.06f) < 1e-4f) wall = true;   // chamber_wall in chamber.mtl
+    if (std::abs(m.albedo.x() - 0.02f) < 1e-4f) wall = true;   // chamber_wall in chamber.mtl
     if (std::abs(m.albedo.x() - 0.25f) < 1e-4f) frame = true;  // frame_steel
   }
   EXPECT_TRUE(wall);

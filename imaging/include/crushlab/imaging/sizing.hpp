@@ -34,6 +34,9 @@ struct SizingParams {
   int min_area_px = 6;              // smaller blobs are noise: not fragments
   bool split_touching = true;       // watershed
   double split_level = 0.4;         // markers: distance transform above this share of the component's peak
+  double split_dynamic_px = 0.0;    // > 0: markers are instead the h-maxima of the distance transform with
+                                    // this dynamic (px): domes standing that high above their saddles,
+                                    // so a small fragment touching a large one gets its own marker
   double thickness_ratio = 0.7;     // c / b of resting fragments (our choice: crushed-rock flakiness ~0.6-0.8)
   double density_kg_m3 = 2650.0;    // limestone (paper Table 1)
   std::vector<double> sieve_mm;     // empty: the paper's series (sim/fragments.hpp)
