@@ -1,6 +1,7 @@
 #include "crushlab/imaging/camera_model.hpp"
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <stdexcept>
@@ -9,13 +10,27 @@
 
 namespace crushlab::imaging {
 
-CameraModel CameraModel::load(const std::filesystem::path& file) {
+cv::FileStorage open_file_storage(const std::filesystem::path& file, const char* what) {
   cv::FileStorage fs;
   try {
     fs.open(file.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
+  } catch (const cv::Exception&) {  // a file that is not FileStorage: refused below
   }
-  if (!fs.isOpened()) throw InputError(file.string(), 0, "", "expected a readable camera file (OpenCV FileStorage YAML)");
+  if (!fs.isOpened()) throw InputError(file.string(), 0, "", std::string("expected a readable ") + what + " (OpenCV FileStorage YAML)");
+  return fs;
+}
+
+cv::Mat grey_dn(const cv::Mat& img) {
+  cv::Mat g = img;
+  if (img.channels() == 3) cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  if (img.channels() == 4) cv::cvtColor(img, g, cv::COLOR_BGRA2GRAY);
+  cv::Mat f;
+  g.convertTo(f, CV_32F, g.depth() == CV_16U ? 255.0 / 65535.0 : 1.0);
+  return f;
+}
+
+CameraModel CameraModel::load(const std::filesystem::path& file) {
+  cv::FileStorage fs = open_file_storage(file, "camera file");
   CameraModel c;
   fs["image_width"] >> c.size.width;
   fs["image_height"] >> c.size.height;

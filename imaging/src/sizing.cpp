@@ -15,16 +15,6 @@ namespace crushlab::imaging {
 
 namespace {
 
-// Grey levels as floats on the 8-bit scale.
-cv::Mat grey_dn(const cv::Mat& img) {
-  cv::Mat g = img;
-  if (img.channels() == 3) cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
-  if (img.channels() == 4) cv::cvtColor(img, g, cv::COLOR_BGRA2GRAY);
-  cv::Mat f;
-  g.convertTo(f, CV_32F, g.depth() == CV_16U ? 255.0 / 65535.0 : 1.0);
-  return f;
-}
-
 // Holes inside objects (pixels not reachable from the border through background) become object.
 void fill_holes(cv::Mat& mask) {
   cv::Mat flood;
@@ -180,12 +170,7 @@ void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double le
 }  // namespace
 
 SizingParams load_sizing_params(const std::filesystem::path& file) {
-  cv::FileStorage fs;
-  try {
-    fs.open(file.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-  }
-  if (!fs.isOpened()) throw InputError(file.string(), 0, "", "expected a readable sizing file (OpenCV FileStorage YAML)");
+  cv::FileStorage fs = open_file_storage(file, "sizing file");
   SizingParams p;
   auto get = [&](const char* key, auto& v) {
     if (!fs[key].empty()) fs[key] >> v;

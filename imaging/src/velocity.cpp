@@ -9,15 +9,6 @@ namespace crushlab::imaging {
 
 namespace {
 
-cv::Mat grey32(const cv::Mat& img) {
-  cv::Mat g = img;
-  if (img.channels() == 3) cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
-  if (img.channels() == 4) cv::cvtColor(img, g, cv::COLOR_BGRA2GRAY);
-  cv::Mat f;
-  g.convertTo(f, CV_32F, g.depth() == CV_16U ? 255.0 / 65535.0 : 1.0);
-  return f;
-}
-
 struct Blob {
   bool found = false;
   cv::Point2d centroid;
@@ -29,7 +20,7 @@ struct Blob {
 // difference's robust noise (median absolute value / 0.6745, Hampel 1974), at least 8 DN.
 Blob find_blob(const cv::Mat& frame, const cv::Mat& bg, const VelocityParams& p) {
   cv::Mat d;
-  cv::absdiff(grey32(frame), bg, d);
+  cv::absdiff(grey_dn(frame), bg, d);
   cv::Mat d8;
   d.convertTo(d8, CV_8U);
   int hist[256] = {0};
@@ -112,7 +103,7 @@ VelocityResult measure_velocity(const std::vector<cv::Mat>& frames, const std::v
     res.reason = "no background frame (the empty scene) to subtract";
     return res;
   }
-  const cv::Mat bg = grey32(background);
+  const cv::Mat bg = grey_dn(background);
   for (size_t i = 0; i < frames.size(); ++i) {
     const Blob b = find_blob(frames[i], bg, p);
     if (!b.found || b.edge) {

@@ -263,12 +263,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
 }
 
 SweepGrid load_sweep_grid(const fs::path& file) {
-  cv::FileStorage f;
-  try {
-    f.open(file.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-  }
-  if (!f.isOpened()) throw InputError(file.string(), 0, "", "expected a readable sweep file (OpenCV FileStorage YAML)");
+  cv::FileStorage f = imaging::open_file_storage(file, "sweep file");
   SweepGrid g;
   if (!f["exposure_s"].empty()) f["exposure_s"] >> g.exposure_s;
   if (!f["read_noise_e"].empty()) f["read_noise_e"] >> g.read_noise_e;

@@ -58,7 +58,9 @@ Eigen::Matrix4f Camera::gl_projection() const {
 }
 
 void Camera::save_yaml(const std::filesystem::path& file) const {
-  cv::FileStorage fs(file.string(), cv::FileStorage::WRITE);
+  const std::filesystem::path tmp = file.string() + ".tmp.yaml";  // written whole, then renamed
+  {
+  cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE);
   if (!fs.isOpened()) throw std::runtime_error("cannot write " + file.string());
   fs << "image_width" << width_px << "image_height" << height_px;
   const cv::Mat k = (cv::Mat_<double>(3, 3) << fx_px, 0, cx_px, 0, fy_px, cy_px, 0, 0, 1);
@@ -69,6 +71,8 @@ void Camera::save_yaml(const std::filesystem::path& file) const {
   cv::eigen2cv(translation, t);
   fs << "rotation_world_to_camera" << r << "translation_world_to_camera_m" << t;
   fs << "near_m" << near_m << "far_m" << far_m;
+  }
+  std::filesystem::rename(tmp, file);
 }
 
 Camera Camera::load_yaml(const std::filesystem::path& file) {

@@ -10,6 +10,13 @@
 
 namespace crushlab::imaging {
 
+// Opens an OpenCV FileStorage YAML file for reading; throws InputError naming the file and `what`
+// (e.g. "camera file") when it is missing or not FileStorage.
+cv::FileStorage open_file_storage(const std::filesystem::path& file, const char* what);
+
+// Grey levels as floats on the 8-bit scale, from 8- or 16-bit grey, BGR or BGRA images.
+cv::Mat grey_dn(const cv::Mat& image);
+
 struct CameraModel {
   cv::Size size;
   cv::Matx33d K = cv::Matx33d::eye();
