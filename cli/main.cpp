@@ -135,6 +135,10 @@ int main(int argc, char** argv) {
   size->add_option("--plane-normal", plane_normal, "x,y,z: the plane's normal (default: facing the camera)");
   size->add_option("--feed-mass-kg", so.feed_mass_kg, "Feed mass: what the images miss is reported as undetected");
   size->add_option("--psd-frame", so.psd_frame, "Frame index for psd.csv (default: the last)");
+  size->add_option("--frame-a", so.velocity.frame_a, "Two-point velocity: frame index of point A (default: the first free-flight frame)");
+  size->add_option("--frame-b", so.velocity.frame_b, "Two-point velocity: frame index of point B (default: the last free-flight frame)");
+  size->add_option("--gate-a", so.velocity.gate_a_px, "Light gate A: image row (px) the particle's centroid crosses");
+  size->add_option("--gate-b", so.velocity.gate_b_px, "Light gate B: image row (px)");
   bool not_sphere = false;
   size->add_flag("--not-sphere", not_sphere, "The flying body is not a sphere: no silhouette perspective correction of the velocity");
   size->add_option("--threads", threads, "Threads (OpenCV)");

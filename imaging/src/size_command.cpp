@@ -161,6 +161,9 @@ nlohmann::json size_command(const SizeOptions& opt) {
       if (v.frame_a >= 0 && v.frame_b >= 0)
         vel["two_point"] = {{"velocity_mps", v.two_point_mps}, {"uncertainty_mps", v.two_point_uncertainty_mps},
                             {"frame_a", f.names[v.frame_a]}, {"frame_b", f.names[v.frame_b]}};
+      if (v.gates_measured)
+        vel["gates"] = {{"velocity_mps", v.gate_mps}, {"row_a_px", vp.gate_a_px}, {"row_b_px", vp.gate_b_px}, {"t_a_s", v.gate_t_a_s},
+                        {"t_b_s", v.gate_t_b_s}};
       vel["centroid_noise_px"] = v.centroid_noise_px;
       vel["sphere_perspective_factor"] = v.perspective_factor;
       vel["direction_in_plane"] = {v.direction.x, v.direction.y};

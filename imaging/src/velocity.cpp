@@ -157,6 +157,25 @@ VelocityResult measure_velocity(const std::vector<cv::Mat>& frames, const std::v
     res.two_point_mps = cv::norm(b->position_m - a->position_m) / std::abs(dt) * res.perspective_factor;
     res.two_point_uncertainty_mps = std::sqrt(2.0 * (pos_sigma * pos_sigma + vt * vt)) / std::abs(dt);
   }
+  // Light gates: when the centroid crosses each row, linear between the frames either side.
+  if (p.gate_a_px >= 0.0 && p.gate_b_px >= 0.0) {
+    auto cross = [&](double row, double& t, cv::Point2d& pos) {
+      for (size_t k = 0; k + 1 < res.track.size(); ++k) {
+        const double y0 = res.track[k].centroid_px.y - row, y1 = res.track[k + 1].centroid_px.y - row;
+        if ((y0 <= 0.0) == (y1 <= 0.0) || y0 == y1) continue;
+        const double w = y0 / (y0 - y1);
+        t = res.track[k].t_s + w * (res.track[k + 1].t_s - res.track[k].t_s);
+        pos = res.track[k].position_m + w * (res.track[k + 1].position_m - res.track[k].position_m);
+        return true;
+      }
+      return false;
+    };
+    cv::Point2d pa, pb;
+    if (cross(p.gate_a_px, res.gate_t_a_s, pa) && cross(p.gate_b_px, res.gate_t_b_s, pb) && res.gate_t_b_s != res.gate_t_a_s) {
+      res.gates_measured = true;
+      res.gate_mps = cv::norm(pb - pa) / std::abs(res.gate_t_b_s - res.gate_t_a_s) * res.perspective_factor;
+    }
+  }
   return res;
 }
 

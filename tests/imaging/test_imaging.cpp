@@ -180,11 +180,17 @@ TEST(Imaging_Velocity, DiscTrackGivesItsSpeedAndStopsAtContact) {
     frames.push_back(f8);
     t.push_back(k * 1e-4);
   }
-  const VelocityResult v = measure_velocity(frames, t, bg, PlaneScale::uniform(0.05), {});
+  VelocityParams vp;
+  vp.gate_a_px = 100.0;  // light gates at rows 100 and 250: crossed between frames 0-1 and 3-4
+  vp.gate_b_px = 250.0;
+  const VelocityResult v = measure_velocity(frames, t, bg, PlaneScale::uniform(0.05), vp);
   ASSERT_TRUE(v.measured) << v.reason;
   EXPECT_EQ(v.track.size(), 7u);  // frames 0-6: frame 7 leaves the constant-velocity track
   EXPECT_NEAR(v.velocity_mps, 40.3 * 0.05e-3 / 1e-4, 0.005 * 20.15);
   EXPECT_NEAR(v.two_point_mps, 20.15, 0.01 * 20.15);
+  ASSERT_TRUE(v.gates_measured);
+  EXPECT_NEAR(v.gate_mps, 20.15, 0.01 * 20.15);
+  EXPECT_NEAR(v.gate_t_b_s - v.gate_t_a_s, 150.0 / 40.3 * 1e-4, 2e-6);  // 150 px at 40.3 px per frame
   EXPECT_GT(v.uncertainty_mps, 0.0);
   EXPECT_LT(std::abs(v.velocity_mps - 20.15), 5.0 * v.uncertainty_mps + 1e-3);  // the stated uncertainty covers the error
 }

@@ -21,6 +21,7 @@ struct VelocityParams {
   double centroid_floor_px = 0.05;  // centroid noise assumed when too few frames to estimate it
   double timing_jitter_s = 1e-8;    // frame timing uncertainty (camera's trigger jitter)
   int frame_a = -1, frame_b = -1;   // two-point method: these frames (default: first and last in free flight)
+  double gate_a_px = -1.0, gate_b_px = -1.0;  // >= 0: light gates, image rows the centroid crosses (times interpolated)
   // > 0: the body is a sphere seen by a camera of this focal length (px). Its silhouette's centroid
   // sits at d^2 / (d^2 - R^2) times its centre's projection, so it moves faster by that factor; the
   // measured speed is scaled back with sin(theta) = R / d from the blob's radius r: r / sqrt(f^2 + r^2).
@@ -41,6 +42,8 @@ struct VelocityResult {
   double velocity_mps = 0.0, uncertainty_mps = 0.0;        // least squares over the free flight
   double two_point_mps = 0.0, two_point_uncertainty_mps = 0.0;
   int frame_a = -1, frame_b = -1;
+  bool gates_measured = false;        // both gate rows crossed within the free flight
+  double gate_mps = 0.0, gate_t_a_s = 0.0, gate_t_b_s = 0.0;
   double centroid_noise_px = 0.0;
   double perspective_factor = 1.0;    // applied to both speeds (sphere silhouette correction)
   cv::Point2d direction;              // unit, in the plane
