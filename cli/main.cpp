@@ -228,6 +228,9 @@ int main(int argc, char** argv) {
           std::printf("  effects.%s.%s = %g %s  (%s)\n", e.name.c_str(), p.key.c_str(), p.default_value, p.unit.c_str(), p.meaning.c_str());
         std::printf("\n");
       }
+      for (const auto& e : crushlab::loop::measurement_effect_library())
+        std::printf("%s  [measurement chain]\n  model:  %s\n  source: %s\n  parameter: %s (%s)\n\n", e.name.c_str(), e.model.c_str(),
+                    e.source.c_str(), e.parameter.c_str(), e.unit.c_str());
       return 0;
     }
     if (calibrate->parsed()) {

@@ -45,3 +45,8 @@ add_executable(crushlab_imaging_tests imaging/test_imaging.cpp)
 target_link_libraries(crushlab_imaging_tests PRIVATE crushlab_imaging crushlab_warnings GTest::gtest_main ${OpenCV_LIBS})
 target_compile_definitions(crushlab_imaging_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_TIMEOUT 60)
+
+# loop/: measured data and the measurement chain's effects.
+add_executable(crushlab_loop_tests loop/test_loop.cpp)
+target_link_libraries(crushlab_loop_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
+gtest_discover_tests(crushlab_loop_tests PROPERTIES LABELS loop DISCOVERY_TIMEOUT 60)

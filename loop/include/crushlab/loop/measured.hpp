@@ -1,0 +1,41 @@
+#pragma once
+// Measured data for the model-measurement loop (format in assets/measured/README.md): per condition —
+// material, feed size, impact velocity, repeats — any of: mass retained per sieve class (per repeat, or
+// mean with its standard deviation), pieces, crushing ratio, sand-forming ratio, measured velocity, and
+// optionally flight frames or a tray photo for imaging/ to measure.
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace crushlab::loop {
+
+// A measured quantity: its repeats' values, or their mean and standard deviation over n repeats.
+struct Stat {
+  double mean = 0.0, std = 0.0;
+  int n = 0;
+  double sem() const { return n > 1 ? std / std::sqrt(static_cast<double>(n)) : std; }  // standard error of the mean
+  static Stat of(const std::vector<double>& values);
+};
+
+struct MeasuredCondition {
+  std::string name;
+  std::string material;
+  double diameter_m = 0.0, speed_m_s = 0.0;
+  int repeats = 1;
+  std::vector<double> sieve_mm;          // apertures, largest first; the pan (0) last
+  std::vector<Stat> retained_fraction;   // per class, over repeats (empty: no PSD measured)
+  std::optional<Stat> pieces, crushing_ratio, sand_ratio, velocity_mps;
+  std::filesystem::path frames, tray_photo;  // optional raw data (absolute)
+};
+
+struct MeasuredData {
+  std::string source_file, name;
+  std::vector<MeasuredCondition> conditions;
+};
+
+// Throws InputError with file, line and key on any problem.
+MeasuredData load_measured(const std::filesystem::path& file);
+
+}  // namespace crushlab::loop

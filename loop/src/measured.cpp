@@ -1,0 +1,153 @@
+#include "crushlab/loop/measured.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <numeric>
+#include <set>
+
+#include "crushlab/sim/error.hpp"
+#include "crushlab/sim/fragments.hpp"
+
+namespace crushlab::loop {
+
+Stat Stat::of(const std::vector<double>& v) {
+  Stat s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / s.n;
+  double ss = 0.0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.std = s.n > 1 ? std::sqrt(ss / (s.n - 1)) : 0.0;
+  return s;
+}
+
+namespace {
+
+struct Ctx {
+  std::string file;
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
+    throw InputError(file, n.Mark().is_null() ? 0 : n.Mark().line + 1, key, what);
+  }
+  double number(const YAML::Node& n, const std::string& key) const {
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) fail(n, key, "expected a finite number");
+      return v;
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expected a number");
+    }
+  }
+  std::vector<double> numbers(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsSequence()) fail(n, key, "expected a list of numbers");
+    std::vector<double> v;
+    for (size_t i = 0; i < n.size(); ++i) v.push_back(number(n[i], key + "." + std::to_string(i)));
+    return v;
+  }
+  void keys(const YAML::Node& m, const std::string& path, const std::set<std::string>& allowed) const {
+    if (!m.IsMap()) fail(m, path, "expected a map");
+    for (const auto& kv : m) {
+      const std::string k = kv.first.as<std::string>();
+      if (!allowed.count(k)) fail(kv.first, path.empty() ? k : path + "." + k, "unknown key");
+    }
+  }
+  // A scalar observable: a list of per-repeat values, or {mean, std, n}.
+  Stat stat(const YAML::Node& n, const std::string& key, int repeats) const {
+    if (n.IsSequence()) return Stat::of(numbers(n, key));
+    if (n.IsMap()) {
+      keys(n, key, {"mean", "std", "n"});
+      Stat s;
+      s.mean = number(n["mean"], key + ".mean");
+      s.std = n["std"] ? number(n["std"], key + ".std") : 0.0;
+      s.n = n["n"] ? static_cast<int>(number(n["n"], key + ".n")) : repeats;
+      if (s.std < 0.0 || s.n < 1) fail(n, key, "expected std >= 0 and n >= 1");
+      return s;
+    }
+    return Stat::of({number(n, key)});
+  }
+};
+
+}  // namespace
+
+MeasuredData load_measured(const std::filesystem::path& file) {
+  if (!std::filesystem::is_regular_file(file)) throw InputError(file.string(), 0, "", "expected an existing measured-data file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw InputError(file.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", "expected valid YAML: " + e.msg);
+  }
+  const Ctx c{file.string()};
+  c.keys(root, "", {"schema", "name", "material", "conditions"});
+  if (!root["schema"] || c.number(root["schema"], "schema") != 2) c.fail(root, "schema", "expected 2 (per-condition observables)");
+  MeasuredData d;
+  d.source_file = file.string();
+  d.name = root["name"] ? root["name"].as<std::string>() : file.stem().string();
+  const std::string material = root["material"] ? root["material"].as<std::string>() : "limestone";
+  const YAML::Node conds = root["conditions"];
+  if (!conds || !conds.IsSequence() || conds.size() == 0) c.fail(root, "conditions", "expected a list of conditions");
+  std::set<std::string> names;
+  for (size_t i = 0; i < conds.size(); ++i) {
+    const YAML::Node n = conds[i];
+    const std::string path = "conditions." + std::to_string(i);
+    c.keys(n, path, {"name", "material", "diameter_m", "speed_m_s", "repeats", "psd", "pieces", "crushing_ratio", "sand_ratio",
+                     "velocity_mps", "frames", "tray_photo"});
+    MeasuredCondition m;
+    if (!n["name"]) c.fail(n, path + ".name", "expected a name");
+    m.name = n["name"].as<std::string>();
+    if (!names.insert(m.name).second) c.fail(n["name"], path + ".name", "expected a unique name, '" + m.name + "' repeats");
+    m.material = n["material"] ? n["material"].as<std::string>() : material;
+    if (!n["diameter_m"] || !n["speed_m_s"]) c.fail(n, path, "expected diameter_m and speed_m_s");
+    m.diameter_m = c.number(n["diameter_m"], path + ".diameter_m");
+    m.speed_m_s = c.number(n["speed_m_s"], path + ".speed_m_s");
+    if (!(m.diameter_m > 0.0) || !(m.speed_m_s > 0.0)) c.fail(n, path, "expected diameter_m and speed_m_s > 0");
+    m.repeats = n["repeats"] ? static_cast<int>(c.number(n["repeats"], path + ".repeats")) : 1;
+    if (m.repeats < 1) c.fail(n["repeats"], path + ".repeats", "expected repeats >= 1");
+    if (const YAML::Node p = n["psd"]) {
+      c.keys(p, path + ".psd", {"sieve_mm", "retained_fraction", "retained_fraction_mean", "retained_fraction_std"});
+      m.sieve_mm = p["sieve_mm"] ? c.numbers(p["sieve_mm"], path + ".psd.sieve_mm") : sim::sieve_series_mm();
+      if (m.sieve_mm.empty() || m.sieve_mm.back() != 0.0) m.sieve_mm.push_back(0.0);  // the pan
+      const size_t nk = m.sieve_mm.size();
+      if (const YAML::Node r = p["retained_fraction"]) {  // per repeat: a list of lists
+        if (!r.IsSequence() || r.size() == 0) c.fail(r, path + ".psd.retained_fraction", "expected one list per repeat");
+        std::vector<std::vector<double>> reps;
+        for (size_t k = 0; k < r.size(); ++k) {
+          reps.push_back(c.numbers(r[k], path + ".psd.retained_fraction." + std::to_string(k)));
+          if (reps.back().size() != nk) c.fail(r[k], path + ".psd.retained_fraction", "expected one value per sieve class and the pan");
+        }
+        for (size_t j = 0; j < nk; ++j) {
+          std::vector<double> v;
+          for (const auto& rep : reps) v.push_back(rep[j]);
+          m.retained_fraction.push_back(Stat::of(v));
+        }
+      } else if (const YAML::Node mean = p["retained_fraction_mean"]) {
+        const auto mu = c.numbers(mean, path + ".psd.retained_fraction_mean");
+        const auto sd = p["retained_fraction_std"] ? c.numbers(p["retained_fraction_std"], path + ".psd.retained_fraction_std")
+                                                   : std::vector<double>(mu.size(), 0.0);
+        if (mu.size() != nk || sd.size() != nk) c.fail(mean, path + ".psd", "expected one value per sieve class and the pan");
+        for (size_t j = 0; j < nk; ++j) m.retained_fraction.push_back({mu[j], sd[j], m.repeats});
+      } else {
+        c.fail(p, path + ".psd", "expected retained_fraction (per repeat) or retained_fraction_mean");
+      }
+    }
+    if (n["pieces"]) m.pieces = c.stat(n["pieces"], path + ".pieces", m.repeats);
+    if (n["crushing_ratio"]) m.crushing_ratio = c.stat(n["crushing_ratio"], path + ".crushing_ratio", m.repeats);
+    if (n["sand_ratio"]) m.sand_ratio = c.stat(n["sand_ratio"], path + ".sand_ratio", m.repeats);
+    if (n["velocity_mps"]) m.velocity_mps = c.stat(n["velocity_mps"], path + ".velocity_mps", m.repeats);
+    auto raw = [&](const char* key, std::filesystem::path& out) {
+      if (!n[key]) return;
+      out = std::filesystem::path(n[key].as<std::string>());
+      if (out.is_relative()) out = file.parent_path() / out;
+      if (!std::filesystem::exists(out)) c.fail(n[key], path + "." + key, "expected an existing file or folder: " + out.string());
+    };
+    raw("frames", m.frames);
+    raw("tray_photo", m.tray_photo);
+    if (m.retained_fraction.empty() && !m.pieces && !m.crushing_ratio && !m.sand_ratio && !m.velocity_mps && m.frames.empty() &&
+        m.tray_photo.empty())
+      c.fail(n, path, "expected at least one observable (psd, pieces, crushing_ratio, sand_ratio, velocity_mps, frames, tray_photo)");
+    d.conditions.push_back(std::move(m));
+  }
+  return d;
+}
+
+}  // namespace crushlab::loop

@@ -1,0 +1,114 @@
+// loop/: the measured-data format (per-condition observables) and the measurement chain's candidate
+// effects against their closed forms.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "crushlab/loop.hpp"
+#include "crushlab/sim/error.hpp"
+#include "crushlab/sim/fragments.hpp"
+
+using namespace crushlab;
+using namespace crushlab::loop;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path write(const std::string& name, const std::string& text) {
+  const auto f = fs::temp_directory_path() / name;
+  std::ofstream(f) << text;
+  return f;
+}
+
+TEST(Loop_Measured, PerRepeatAndMeanFormsGiveTheSameStatistics) {
+  const auto f = write("crushlab_measured_ok.yaml", R"(schema: 2
+name: lab
+material: limestone
+conditions:
+  - name: d15_v20
+    diameter_m: 0.015
+    speed_m_s: 20
+    repeats: 3
+    pieces: [2, 2, 3]
+    crushing_ratio: {mean: 3.0, std: 0.2}
+    velocity_mps: [20.1, 19.9, 20.0]
+    psd:
+      sieve_mm: [9.5, 4.75, 2.36]
+      retained_fraction: [[0.5, 0.3, 0.1, 0.1], [0.6, 0.2, 0.1, 0.1], [0.4, 0.4, 0.1, 0.1]]
+  - name: d15_v40
+    diameter_m: 0.015
+    speed_m_s: 40
+    repeats: 2
+    psd: {retained_fraction_mean: [0, 0, 0, 0, 0, 0.2, 0.3, 0.2, 0.1, 0.1, 0.05, 0.05, 0.0], retained_fraction_std: [0, 0, 0, 0, 0, 0.02, 0.03, 0.02, 0.01, 0.01, 0.01, 0.01, 0.0]}
+)");
+  const MeasuredData d = load_measured(f);
+  ASSERT_EQ(d.conditions.size(), 2u);
+  const MeasuredCondition& a = d.conditions[0];
+  ASSERT_TRUE(a.pieces);
+  EXPECT_NEAR(a.pieces->mean, 7.0 / 3.0, 1e-12);
+  EXPECT_NEAR(a.pieces->std, std::sqrt(1.0 / 3.0), 1e-12);  // sample standard deviation of 2, 2, 3
+  EXPECT_EQ(a.crushing_ratio->n, 3);                         // the condition's repeats
+  EXPECT_NEAR(a.crushing_ratio->sem(), 0.2 / std::sqrt(3.0), 1e-12);
+  ASSERT_EQ(a.sieve_mm.size(), 4u);                          // the pan added
+  EXPECT_EQ(a.sieve_mm.back(), 0.0);
+  EXPECT_NEAR(a.retained_fraction[0].mean, 0.5, 1e-12);
+  EXPECT_NEAR(a.retained_fraction[0].std, 0.1, 1e-12);
+  const MeasuredCondition& b = d.conditions[1];
+  EXPECT_EQ(b.sieve_mm.size(), sim::sieve_series_mm().size() + 1);  // the paper's series by default
+  EXPECT_NEAR(b.retained_fraction[6].mean, 0.3, 1e-12);
+  EXPECT_EQ(b.retained_fraction[6].n, 2);
+}
+
+TEST(Loop_Measured, BadFilesNameTheirLineAndKey) {
+  struct Case {
+    const char* text;
+    const char* key;
+    int line;
+  };
+  for (const Case& c : {Case{"schema: 2\nconditions:\n  - {name: a, diameter_m: 0.015, speed_m_s: 20, pices: [2]}\n", "conditions.0.pices", 3},
+                        Case{"schema: 2\nconditions:\n  - {name: a, diameter_m: 0.015, speed_m_s: 20}\n", "conditions.0", 3},
+                        Case{"schema: 2\nconditions:\n  - {name: a, diameter_m: -1, speed_m_s: 20, pieces: [2]}\n", "conditions.0", 3},
+                        Case{"schema: 2\nconditions:\n  - name: a\n    diameter_m: 0.015\n    speed_m_s: 20\n    psd: {sieve_mm: [4.75], retained_fraction: [[0.5]]}\n",
+                             "conditions.0.psd.retained_fraction", 6},
+                        Case{"schema: 1\nconditions: []\n", "schema", 1}}) {
+    const auto f = write("crushlab_measured_bad.yaml", c.text);
+    try {
+      load_measured(f);
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), c.key) << c.text;
+      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
+    }
+  }
+  EXPECT_THROW(load_measured("/nonexistent/measured.yaml"), InputError);
+}
+
+TEST(Loop_MeasurementEffects, VelocityBiasFinesLostAndSizingBiasAsDefined) {
+  MeasurementEffects e;
+  EXPECT_DOUBLE_EQ(measured_velocity(40.0, e), 40.0);
+  e.velocity_bias = 0.02;
+  EXPECT_DOUBLE_EQ(measured_velocity(40.0, e), 40.8);
+  // Sieves 9.5, 4.75, 0.6, 0.3 mm and the pan; half of what is below 0.6 mm is lost.
+  const std::vector<double> sieve{9.5, 4.75, 0.6, 0.3, 0.0};
+  e = {};
+  e.fines_lost = 0.5;
+  const auto w = lose_fines(sieve, {0.2, 0.3, 0.3, 0.1, 0.1}, e);
+  const double kept = 0.2 + 0.3 + 0.3 + 0.05 + 0.05;
+  EXPECT_NEAR(w[0], 0.2 / kept, 1e-12);
+  EXPECT_NEAR(w[3], 0.05 / kept, 1e-12);  // (0.3, 0.6] mm: below 0.6 mm
+  EXPECT_NEAR(w[2], 0.3 / kept, 1e-12);   // (0.6, 4.75] mm: kept whole
+  // Sizing bias +10 %: a 9.0 mm fragment reads 9.9 mm and moves to the 9.5 mm class; a 4.0 mm one is sieved, not imaged.
+  e = {};
+  e.sizing_bias = 0.1;
+  const auto m = measured_psd(sieve, {9.0, 4.0}, {1.0, 1.0}, e);
+  EXPECT_DOUBLE_EQ(m[0], 0.5);
+  EXPECT_DOUBLE_EQ(m[1], 0.0);
+  EXPECT_DOUBLE_EQ(m[2], 0.5);
+  e.sizing_bias = 0.0;
+  const auto m0 = measured_psd(sieve, {9.0, 4.0}, {1.0, 1.0}, e);
+  EXPECT_DOUBLE_EQ(m0[1], 0.5);
+  EXPECT_EQ(measurement_effect_library().size(), 3u);
+}
+
+}  // namespace
