@@ -113,7 +113,7 @@ PlaneScale make_scale(const CameraModel& cam, const SizeOptions& opt) {
   return PlaneScale::facing_camera(cam, opt.plane_point);
 }
 
-nlohmann::json size_command(const SizeOptions& opt) {
+nlohmann::json size_command(const SizeOptions& opt, SizingResult* psd_out) {
   cv::setNumThreads(std::max(1, opt.threads));
   const SizingParams sp = opt.sizing_file.empty() ? SizingParams{} : load_sizing_params(opt.sizing_file);
   CameraModel cam;
@@ -186,6 +186,7 @@ nlohmann::json size_command(const SizeOptions& opt) {
                                      {"detected_kg", psd.detected_kg}, {"undetected_kg", psd.undetected_kg}, {"total_kg", psd.total_kg}}},
                             {"velocity", vel}};
   write_json_atomic(opt.out_dir / "size.json", summary);
+  if (psd_out) *psd_out = std::move(psd_sizes);
   return summary;
 }
 

@@ -155,11 +155,8 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
   tso.plane_normal = cv::Vec3d(0, 0, 1);  // the tray, z = 0
   tso.feed_mass_kg = feed_kg;
   tso.threads = opt.threads;
-  imaging::size_command(tso);
-  const imaging::CameraModel tray_cam = imaging::CameraModel::load(tso.calib);
-  const imaging::PlaneScale scale = imaging::make_scale(tray_cam, tso);
-  const imaging::SizingResult det = imaging::size_particles(cv::imread(tso.input.string(), cv::IMREAD_UNCHANGED),
-                                                            cv::imread(tso.background.string(), cv::IMREAD_UNCHANGED), scale, sp);
+  imaging::SizingResult det;
+  imaging::size_command(tso, &det);
   const cv::Mat truth_mask = cv::imread((to.out_dir / "tray_mask.png").string(), cv::IMREAD_UNCHANGED);
   if (truth_mask.type() != CV_16UC1 || truth_mask.size() != det.labels.size())
     throw std::runtime_error("validate-sizing: the truth mask is not a 16-bit image of the photo's size");
@@ -201,10 +198,8 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
     cso.calib = co.out_dir / "camera.yaml";
     cso.out_dir = opt.out_dir / "tray_coarse_size";
     cso.feed_mass_kg = 0.0;
-    imaging::size_command(cso);
-    const imaging::PlaneScale cscale = imaging::make_scale(imaging::CameraModel::load(cso.calib), cso);
-    const imaging::SizingResult cdet = imaging::size_particles(cv::imread(cso.input.string(), cv::IMREAD_UNCHANGED),
-                                                               cv::imread(cso.background.string(), cv::IMREAD_UNCHANGED), cscale, sp);
+    imaging::SizingResult cdet;
+    imaging::size_command(cso, &cdet);
     const imaging::Psd pc = imaging::particle_psd(cdet.particles, sp.sieve_mm);
     for (size_t k = 0; k < lab.size(); ++k) lab[k] += pc.detected_kg > 0.0 ? coarse_kg * pc.retained_kg[k] / pc.detected_kg : 0.0;
     coarse_json = {{"fragments_true", read_json(co.out_dir / "tray.json")["fragments"].size()}, {"fragments_detected", cdet.particles.size()},

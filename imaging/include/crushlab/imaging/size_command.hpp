@@ -27,7 +27,9 @@ struct SizeOptions {
   int threads = 1;
 };
 
-nlohmann::json size_command(const SizeOptions& opt);
+// psd_sizes, when given, receives the sizing of the PSD frame (labels included), so a caller that
+// matches it against a truth need not size the frame again.
+nlohmann::json size_command(const SizeOptions& opt, SizingResult* psd_sizes = nullptr);
 
 // PlaneScale for the options (uniform, or through the camera onto the plane).
 PlaneScale make_scale(const CameraModel& cam, const SizeOptions& opt);
