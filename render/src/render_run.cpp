@@ -471,9 +471,10 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
       }
   }
   std::vector<Eigen::Matrix3d> turn(frags.size(), Eigen::Matrix3d::Identity());
+  const std::vector<std::vector<int>> cells_of = members(rock, frags);
   std::vector<sim::RigidBody> bodies;
   for (int g : kept) {
-    turn[g] = fragment_rotation(rock.body, now, members(rock, {frags[g]})[0]);
+    turn[g] = fragment_rotation(rock.body, now, cells_of[g]);
     std::vector<Eigen::Vector3d> c, pts;
     std::vector<double> r, m;
     const sim::State& st = sim.state();
@@ -589,7 +590,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
     renderer.set_rock(rock.cells);
     frame = renderer.render_rock(rig.camera, pose, rig.light);
   } else {
-    std::vector<Eigen::Vector3d> xr(rock.count, Eigen::Vector3d(0, 0, -1e3));  // not on the tray: out of view
+    std::vector<Eigen::Vector3d> xr(rock.count, Eigen::Vector3d::Zero());  // only the fragments on the tray are drawn below
     for (int i = 0; i < rock.count; ++i)
       if (pose.group[i] >= 0) xr[i] = pose.rotation[i].cast<double>() * rock.body[i] + pose.translation_m[i].cast<double>();
     SphereInstances inst = dem_instances(s, rock, xr, frags, true);
