@@ -15,6 +15,7 @@ add_library(crushlab_sim
   src/io.cpp
   src/rigid_settle.cpp
   src/effects.cpp
+  src/comminution.cpp
 )
 target_include_directories(crushlab_sim PUBLIC include)
 target_link_libraries(crushlab_sim

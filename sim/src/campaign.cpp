@@ -13,6 +13,7 @@
 #include <exception>
 #include "crushlab/sim/timestep.hpp"
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <numeric>
 
@@ -284,43 +285,48 @@ Campaign load_campaign(const std::filesystem::path& file, std::optional<int> rep
   return c;
 }
 
-nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
-  struct Job { int condition, repeat; std::uint64_t seed; std::string dir; };
-  std::vector<Job> jobs;
-  for (size_t k = 0; k < c.conditions.size(); ++k)
-    for (int r = 0; r < c.repeats; ++r)  // the same seeds in every condition: common random numbers
-      jobs.push_back({static_cast<int>(k), r, c.seed_base + static_cast<std::uint64_t>(r),
-                      fmt::format("runs/{}_s{}", c.conditions[k].name, c.seed_base + r)});
+std::string scenario_key(const std::string& resolved_yaml) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64 (Fowler, Noll, Vo)
+  for (unsigned char ch : resolved_yaml) {
+    h ^= ch;
+    h *= 1099511628211ULL;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobOptions& opt) {
   std::vector<int> mine;
   for (int i = 0; i < static_cast<int>(jobs.size()); ++i)
     if (i % opt.mpi_size == opt.mpi_rank) mine.push_back(i);
-  // Longest runs first (cost ~ sub-spheres ~ D^3), so the threads finish together; results are
-  // stored by job index, so the order does not change them.
-  std::vector<double> cost(jobs.size(), 1.0);
-  for (size_t k = 0; k < c.conditions.size(); ++k)
-    for (const auto& o : c.conditions[k].overrides)
-      if (o.rfind("cohesive_particle.diameter_m=", 0) == 0)
-        for (size_t q = 0; q < jobs.size(); ++q)
-          if (jobs[q].condition == static_cast<int>(k)) cost[q] = std::pow(std::stod(o.substr(o.find('=') + 1)), 3);
-  std::stable_sort(mine.begin(), mine.end(), [&](int a, int b) { return cost[a] > cost[b]; });
+  // Longest runs first, so the threads finish together; results are stored by job index, so the
+  // order does not change them.
+  std::stable_sort(mine.begin(), mine.end(), [&](int a, int b) { return jobs[a].cost > jobs[b].cost; });
   std::vector<std::string> results(jobs.size());
   std::atomic<int> done{0};
   std::atomic<bool> stop{false};
   std::exception_ptr first_error;
-  const auto t0 = std::chrono::steady_clock::now();
+  if (!opt.cache_dir.empty()) std::filesystem::create_directories(opt.cache_dir);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, opt.threads))
   for (int q = 0; q < static_cast<int>(mine.size()); ++q) {
     if (stop) continue;
-    const Job& j = jobs[mine[q]];
+    const RunJob& j = jobs[mine[q]];
     try {  // an exception must not leave the parallel region: keep the first, stop, rethrow after
-      const Scenario s = load_scenario(c.scenario, c.conditions[j.condition].overrides, j.seed);
-      RunOptions ro;
-      ro.out_dir = opt.out_dir / j.dir;
-      ro.threads = 1;
-      ro.light = true;
-      ro.progress = [&](const RunProgress&) { return !stop.load(); };
-      const RunResult res = run_scenario(s, ro);
-      results[mine[q]] = run_record(res.summary, c.conditions[j.condition].name, j.repeat, j.seed, j.dir).dump();
+      const Scenario s = load_scenario(j.scenario, j.overrides, j.seed);
+      const std::filesystem::path cached = opt.cache_dir.empty() ? std::filesystem::path() : opt.cache_dir / (scenario_key(s.resolved_yaml) + ".json");
+      if (!cached.empty() && std::filesystem::is_regular_file(cached)) {
+        std::ifstream in(cached);
+        results[mine[q]] = std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      } else {
+        RunOptions ro;
+        ro.out_dir = opt.out_dir / j.dir;
+        ro.threads = 1;
+        ro.light = true;
+        ro.breakage_record = opt.breakage_record;
+        ro.progress = [&](const RunProgress&) { return !stop.load(); };
+        const RunResult res = run_scenario(s, ro);
+        results[mine[q]] = res.summary.dump();  // an interrupted run's summary says so (status)
+        if (res.complete && !cached.empty()) write_file_atomic(cached, results[mine[q]]);
+      }
     } catch (...) {
 #pragma omp critical(crushlab_campaign_error)
       if (!first_error) first_error = std::current_exception();
@@ -331,12 +337,45 @@ nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
     if (opt.progress && omp_get_thread_num() == 0 && !opt.progress(d, static_cast<int>(mine.size()))) stop = true;
   }
   if (first_error) std::rethrow_exception(first_error);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (opt.gather) {
     std::vector<std::pair<int, std::string>> local;
     for (int i : mine) local.push_back({i, results[i]});
     for (const auto& [i, js] : opt.gather(local)) results[i] = js;
   }
+  std::vector<nlohmann::json> out(jobs.size());
+  for (size_t i = 0; i < jobs.size(); ++i)
+    if (!results[i].empty()) out[i] = nlohmann::json::parse(results[i]);
+  return out;
+}
+
+nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
+  struct Job { int condition, repeat; std::uint64_t seed; std::string dir; };
+  std::vector<Job> jobs;
+  for (size_t k = 0; k < c.conditions.size(); ++k)
+    for (int r = 0; r < c.repeats; ++r)  // the same seeds in every condition: common random numbers
+      jobs.push_back({static_cast<int>(k), r, c.seed_base + static_cast<std::uint64_t>(r),
+                      fmt::format("runs/{}_s{}", c.conditions[k].name, c.seed_base + r)});
+  std::vector<RunJob> run;
+  for (const Job& j : jobs) {
+    RunJob rj{c.scenario, c.conditions[j.condition].overrides, j.seed, j.dir, 1.0};
+    for (const auto& o : rj.overrides)  // cost ~ sub-spheres ~ D^3
+      if (o.rfind("cohesive_particle.diameter_m=", 0) == 0) rj.cost = std::pow(std::stod(o.substr(o.find('=') + 1)), 3);
+    run.push_back(rj);
+  }
+  JobOptions jo;
+  jo.out_dir = opt.out_dir;
+  jo.threads = opt.threads;
+  jo.mpi_rank = opt.mpi_rank;
+  jo.mpi_size = opt.mpi_size;
+  jo.progress = opt.progress;
+  jo.gather = opt.gather;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<nlohmann::json> summaries = run_jobs(run, jo);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<std::string> results(jobs.size());
+  for (size_t i = 0; i < jobs.size(); ++i)
+    if (!summaries[i].is_null())
+      results[i] = run_record(summaries[i], c.conditions[jobs[i].condition].name, jobs[i].repeat, jobs[i].seed, jobs[i].dir).dump();
   if (opt.mpi_rank != 0) return {};
   nlohmann::json runs = nlohmann::json::array();
   std::map<std::string, std::vector<nlohmann::json>> by_condition;

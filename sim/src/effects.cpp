@@ -12,6 +12,13 @@ const std::vector<EffectInfo>& effect_library() {
        "Zhang & Zhao 2014 (Rock Mech. Rock Eng. 47, 1411), review of rock dynamic strength",
        {{"reference_rate_s", "1/s", "strain rate at which the strength doubles (limestone: 150-300)", 200.0},
         {"exponent", "-", "how fast the factor rises with rate", 1.0}}},
+      {"comminution", "sim (fragments, after the run)",
+       "a sub-sphere with specific wall-contact loading energy e > e_0 turns phi = 1 - exp(-(e - e_0)/e_c) of its mass into fines, "
+       "P(x) = (x/d)^alpha below its diameter d, alpha = ln t10 / ln 0.1",
+       "Narayanan & Whiten 1988 (Trans. IMM C 97, 115), t10 breakage model; Gaudin 1926, Schuhmann 1940 (progeny size distribution)",
+       {{"energy_scale_j_kg", "J/kg", "specific energy over the threshold that crushes 63 % of a sub-sphere", 2000.0},
+        {"threshold_j_kg", "J/kg", "specific loading energy below which nothing is crushed", 0.0},
+        {"t10", "-", "share of the fines passing a tenth of the parent's size", 0.3}}},
   };
   return lib;
 }

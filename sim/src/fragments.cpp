@@ -90,13 +90,21 @@ std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim) {
 }
 
 SieveAnalysis sieve_analysis(const std::vector<Fragment>& fragments, double feed_diameter_m, double pieces_threshold_mm) {
+  std::vector<SizedMass> pieces;
+  pieces.reserve(fragments.size());
+  for (const Fragment& f : fragments) pieces.push_back({f.sieve_size_m, f.mass_kg});
+  return sieve_analysis(pieces, {}, feed_diameter_m, pieces_threshold_mm);
+}
+
+SieveAnalysis sieve_analysis(const std::vector<SizedMass>& pieces, const std::vector<Progeny>& fines, double feed_diameter_m,
+                             double pieces_threshold_mm) {
   SieveAnalysis a;
   a.pieces_threshold_mm = pieces_threshold_mm;
   a.sieve_mm = sieve_series_mm();
   a.sieve_mm.push_back(0.0);  // pan
   const size_t nk = a.sieve_mm.size();
   a.retained_mass_kg.assign(nk, 0.0);
-  for (const Fragment& f : fragments) {
+  for (const SizedMass& f : pieces) {
     const double size_mm = 1e3 * f.sieve_size_m;
     size_t k = 0;  // retained on the first (largest) sieve it does not pass
     while (k + 1 < nk && a.sieve_mm[k] >= size_mm) ++k;
@@ -104,23 +112,41 @@ SieveAnalysis sieve_analysis(const std::vector<Fragment>& fragments, double feed
     a.mass_kg += f.mass_kg;
     if (size_mm > pieces_threshold_mm) ++a.pieces;
   }
+  for (const Progeny& p : fines) {  // class k holds P(upper) - P(sieve k); P(x) = (x / top)^alpha
+    const double top_mm = 1e3 * p.top_size_m;
+    auto passing = [&](double x_mm) { return x_mm >= top_mm ? 1.0 : std::pow(x_mm / top_mm, p.exponent); };
+    for (size_t k = 0; k < nk; ++k) {
+      const double upper = k == 0 ? 1.0 : passing(a.sieve_mm[k - 1]);
+      const double lower = k + 1 == nk ? 0.0 : passing(a.sieve_mm[k]);
+      a.retained_mass_kg[k] += p.mass_kg * std::max(upper - lower, 0.0);
+    }
+    a.mass_kg += p.mass_kg;
+  }
   a.retained_mass_fraction.resize(nk);
   a.cumulative_passing.resize(nk);
-  double passing = 1.0, below_sand = 0.0, mean = 0.0;
-  const double feed_mm = 1e3 * feed_diameter_m;
+  double passing = 1.0;
   for (size_t k = 0; k < nk; ++k) {
     const double w = a.mass_kg > 0.0 ? a.retained_mass_kg[k] / a.mass_kg : 0.0;
     a.retained_mass_fraction[k] = w;
     passing -= w;
     a.cumulative_passing[k] = std::max(passing, 0.0);
+  }
+  ratios_from_fractions(a, feed_diameter_m);
+  return a;
+}
+
+void ratios_from_fractions(SieveAnalysis& a, double feed_diameter_m) {
+  double below_sand = 0.0, mean = 0.0;
+  const double feed_mm = 1e3 * feed_diameter_m;
+  for (size_t k = 0; k < a.sieve_mm.size(); ++k) {
+    const double w = a.retained_mass_fraction[k];
     const double upper = k == 0 ? std::max(feed_mm, a.sieve_mm[0]) : a.sieve_mm[k - 1];
     mean += w * 0.5 * (upper + a.sieve_mm[k]);  // class mean size, weighted by mass (eq. 10)
-    if (a.sieve_mm[k] < 4.75) below_sand += w;
+    if (a.sieve_mm[k] < 4.75) below_sand += w;  // eq. 11
   }
   a.mean_size_mm = mean;
   a.crushing_ratio = mean > 0.0 ? feed_mm / mean : 0.0;
   a.sand_ratio = below_sand;
-  return a;
 }
 
 }  // namespace crushlab::sim

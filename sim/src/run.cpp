@@ -1,5 +1,7 @@
 #include "crushlab/sim/run.hpp"
 
+#include "crushlab/sim/comminution.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -82,10 +84,14 @@ void write_particle(const Scenario& s, const std::filesystem::path& dir) {
 }
 
 // Fragments, sieve analysis and broken bonds of the cohesive particle.
-void write_fragment_outputs(const Scenario& s, const Simulation& sim, const std::filesystem::path& dir, nlohmann::json& j) {
+void write_fragment_outputs(const Scenario& s, const Simulation& sim, const std::filesystem::path& dir, bool with_record,
+                            nlohmann::json& j) {
   const CohesiveParticleInfo& info = s.particle;
   const std::vector<Fragment> frags = find_fragments(s, sim);
-  const SieveAnalysis psd = sieve_analysis(frags, info.spec.diameter_m);
+  const BreakageRecord record = breakage_record(s, sim, frags);
+  // The comminution effect turns part of the loaded sub-spheres into fines (off: the fragments as they are).
+  const SieveAnalysis psd = sieve_analysis(record, s.effects.comminution);
+  if (with_record) j["breakage_record"] = to_json(record);
   std::string fcsv =
       "id,spheres,mass_kg,volume_m3,equivalent_diameter_m,a_m,b_m,c_m,sieve_size_m,cx_m,cy_m,cz_m,vx_m_s,vy_m_s,vz_m_s\n";
   for (const Fragment& f : frags)
@@ -292,7 +298,7 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
   summary["status"] = complete ? "complete" : "interrupted";
   summary["end_reason"] = complete ? end_reason : "interrupted";
   if (vtk.frames() > 0) summary["paraview"] = {{"file", "run.pvd"}, {"frames", vtk.frames()}};
-  if (info.present) write_fragment_outputs(s, sim, opt.out_dir, summary);
+  if (info.present) write_fragment_outputs(s, sim, opt.out_dir, opt.breakage_record, summary);
   summary["performance"] = {{"wall_s", loop_s},
                             {"particle_steps_per_s", loop_s > 0.0 ? static_cast<double>(s.spheres.size()) *
                                                                         static_cast<double>(sim.steps()) / loop_s

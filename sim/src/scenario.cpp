@@ -506,7 +506,7 @@ void read_effects(const Reader& r, const YAML::Node& root, Scenario& s) {
   YAML::Node e = root["effects"];
   if (!e.IsDefined() || e.IsNull()) return;
   r.require_map(e, "effects");
-  r.keys(e, "effects", {"size_strength", "rate_strength"});
+  r.keys(e, "effects", {"size_strength", "rate_strength", "comminution"});
   if (YAML::Node n = e["size_strength"]; n.IsDefined() && !n.IsNull()) {
     r.keys(n, "effects.size_strength", {"weibull_modulus", "reference_diameter_m"});
     auto& x = s.effects.size_strength;
@@ -526,6 +526,14 @@ void read_effects(const Reader& r, const YAML::Node& root, Scenario& s) {
     x.on = true;
     x.reference_rate_s = r.number(n, "effects.rate_strength", "reference_rate_s", 200.0, kPositive, "> 0 (1/s)");
     x.exponent = r.number(n, "effects.rate_strength", "exponent", 1.0, kPositive, "> 0");
+  }
+  if (YAML::Node n = e["comminution"]; n.IsDefined() && !n.IsNull()) {
+    r.keys(n, "effects.comminution", {"threshold_j_kg", "energy_scale_j_kg", "t10"});
+    auto& x = s.effects.comminution;
+    x.on = true;
+    x.threshold_j_kg = r.number(n, "effects.comminution", "threshold_j_kg", 0.0, kNonNegative, ">= 0 (J/kg)");
+    x.energy_scale_j_kg = r.number(n, "effects.comminution", "energy_scale_j_kg", 2000.0, kPositive, "> 0 (J/kg)");
+    x.t10 = r.number(n, "effects.comminution", "t10", 0.3, [](double v) { return v > 0.0 && v < 1.0; }, "in (0, 1)");
   }
 }
 

@@ -200,6 +200,8 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
     : sc_(s), dt_(dt), threads_(std::max(1, threads)), nmat_(static_cast<int>(s.materials.size())), g_(s.gravity_m_s2) {
   const size_t n = s.spheres.size();
   st_.resize(n);
+  wall_work_.assign(n, 0.0);
+  wall_energy_prev_.assign(n, 0.0);
   // Particles are stored in spatial (Morton) order so that neighbours have nearby indices: each
   // thread's block of particles then touches mostly its own pair data. st_.id maps back.
   const std::vector<int> order = morton_order(s.spheres);
@@ -537,6 +539,12 @@ void Simulation::particle_forces(bool then_kick) {
     st_.tx[i] = T[0]; st_.ty[i] = T[1]; st_.tz[i] = T[2];
     st_.rx[i] = M;
     cur_.count[i] = walls ? wall_contacts(i, i * kMaxWallContacts) : 0;
+    if (walls) {  // loading energy: the increases of the wall contacts' strain energy
+      double e = 0.0;
+      for (int q = 0; q < cur_.count[i]; ++q) e += cur_.energy[i * kMaxWallContacts + q];
+      if (e > wall_energy_prev_[i]) wall_work_[i] += e - wall_energy_prev_[i];
+      wall_energy_prev_[i] = e;
+    }
     // Rolling torque: -M omega_hat (Ai et al. 2011, model A).
     M = st_.rx[i];
     const double wn = std::sqrt(st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);

@@ -54,7 +54,7 @@ TEST(Sim_Effects, LibraryListsEveryEffectAndBadKeysAreRefused) {
     EXPECT_FALSE(e.source.empty()) << e.name;
     EXPECT_FALSE(e.parameters.empty()) << e.name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "comminution"}));
   try {
     load_scenario(test::asset("scenarios/impact.yaml"), {"effects.rate_strength={reference_rate: 5}"}, std::nullopt, false);
     ADD_FAILURE() << "accepted";
@@ -62,6 +62,49 @@ TEST(Sim_Effects, LibraryListsEveryEffectAndBadKeysAreRefused) {
     EXPECT_NE(std::string(e.what()).find("reference_rate"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_scenario(test::asset("scenarios/impact.yaml"), {"effects.rate_strength={exponent: -1}"}, std::nullopt, false), InputError);
+}
+
+
+TEST(Sim_Effects, ComminutionConservesMassAndFollowsItsClosedForms) {
+  // One fragment of two sub-spheres of 1 g and 1 mm: one loaded with 2 J/kg over a threshold of 1 J/kg
+  // and e_c = 1 J/kg: it loses 1 - exp(-1) = 63.2 % of its mass to fines, spread as (x/d)^alpha with
+  // alpha = ln t10 / ln 0.1 (Gaudin-Schuhmann; t10 = 0.3 gives 0.523).
+  BreakageRecord r;
+  r.feed_diameter_m = 0.015;
+  r.fragments = {{0.008, 0.002}};
+  r.loaded = {{0, 0.001, 0.001, 0.002}};
+  ComminutionEffect e;
+  EXPECT_EQ(comminuted_share(e, 1e9), 0.0);  // off
+  e.on = true;
+  e.threshold_j_kg = 1.0;
+  e.energy_scale_j_kg = 1.0;
+  e.t10 = 0.3;
+  EXPECT_NEAR(comminuted_share(e, 2.0), 1.0 - std::exp(-1.0), 1e-15);
+  EXPECT_EQ(comminuted_share(e, 0.5), 0.0);  // below the threshold
+  EXPECT_NEAR(progeny_exponent(e), std::log(0.3) / std::log(0.1), 1e-15);
+  std::vector<SizedMass> pieces;
+  std::vector<Progeny> fines;
+  comminute(r, e, pieces, fines);
+  ASSERT_EQ(pieces.size(), 1u);
+  ASSERT_EQ(fines.size(), 1u);
+  const double crushed = 0.001 * (1.0 - std::exp(-1.0));
+  EXPECT_NEAR(fines[0].mass_kg, crushed, 1e-15);
+  EXPECT_NEAR(pieces[0].mass_kg + fines[0].mass_kg, 0.002, 1e-15);               // mass conserved
+  EXPECT_NEAR(pieces[0].sieve_size_m, 0.008 * std::cbrt(1.0 - crushed / 0.002), 1e-15);  // size ~ mass^(1/3)
+  const SieveAnalysis a = sieve_analysis(r, e);
+  double total = 0.0, below_01 = 0.0;
+  for (size_t k = 0; k < a.sieve_mm.size(); ++k) {
+    total += a.retained_mass_fraction[k];
+    if (a.sieve_mm[k] < 0.1) below_01 += a.retained_mass_kg[k];
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  // Retained on 0.075 mm and in the pan: passing 0.15 mm, the progeny's share (0.15 / 1)^alpha of the crushed mass.
+  EXPECT_NEAR(below_01, crushed * std::pow(0.15, progeny_exponent(e)), 1e-12);
+  // Off: the record's fragments as they are.
+  ComminutionEffect off;
+  const SieveAnalysis b = sieve_analysis(r, off);
+  EXPECT_EQ(b.pieces, 1);
+  EXPECT_NEAR(b.retained_mass_fraction[5], 1.0, 1e-15);  // 8 mm is retained on the 4.75 mm sieve (index 5)
 }
 
 }  // namespace

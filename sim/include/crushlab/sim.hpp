@@ -2,6 +2,7 @@
 // crushlab::sim — the DEM core. One public header for the module.
 #include "crushlab/sim/campaign.hpp"
 #include "crushlab/sim/cohesive_particle.hpp"
+#include "crushlab/sim/comminution.hpp"
 #include "crushlab/sim/effects.hpp"
 #include "crushlab/sim/error.hpp"
 #include "crushlab/sim/fragments.hpp"

@@ -47,6 +47,35 @@ struct CampaignOptions {
   std::function<std::vector<std::pair<int, std::string>>(const std::vector<std::pair<int, std::string>>&)> gather;
 };
 
+// One run of a job list: a scenario file with overrides and a seed, written to out_dir / dir.
+struct RunJob {
+  std::filesystem::path scenario;
+  std::vector<std::string> overrides;  // dotted.key=value
+  std::uint64_t seed = 0;
+  std::string dir;                     // relative to the options' out_dir
+  double cost = 1.0;                   // relative run time: the longest start first
+};
+
+struct JobOptions {
+  std::filesystem::path out_dir;
+  int threads = 1;
+  int mpi_rank = 0, mpi_size = 1;
+  std::function<bool(int done, int total)> progress;  // return false to stop
+  // As CampaignOptions::gather; to have the results on every rank, return all of them everywhere.
+  std::function<std::vector<std::pair<int, std::string>>(const std::vector<std::pair<int, std::string>>&)> gather;
+  bool breakage_record = false;        // summaries keep the breakage record (comminution.hpp)
+  // Non-empty: a job whose resolved scenario (seed included) was run before is read from
+  // cache_dir/<hash>.json instead of running again; new summaries are stored there.
+  std::filesystem::path cache_dir;
+};
+
+// Runs jobs one per thread (longest first), jobs i with i % mpi_size == mpi_rank on this rank; returns
+// the summaries by job index (null: interrupted or on another rank and not gathered).
+std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobOptions& opt);
+
+// The cache key of a resolved scenario (FNV-1a 64 of its YAML text, which holds the seed), 16 hex digits.
+std::string scenario_key(const std::string& resolved_yaml);
+
 // Runs the campaign; on rank 0 writes the outputs and returns campaign.json's content.
 nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt);
 

@@ -8,6 +8,15 @@
 //                  DIF = 1 + (eps_dot / eps_dot_0)^n, eps_dot = |closing speed| / (r_a + r_b) (the form
 //                  reviewed by Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411; limestone's dynamic
 //                  strength doubles around 150-300 1/s, so eps_dot_0 ~ 200 1/s).
+//   comminution    Crushing below the sub-sphere size (a BPM cannot make fragments smaller than one
+//                  sub-sphere, nor the crushed zone under the contact): a sub-sphere whose specific
+//                  contact loading energy e (J/kg, the Hertz strain energy taken up while its contacts
+//                  with the walls load) passes a threshold e_0 turns a share
+//                  phi = 1 - exp(-(e - e_0) / e_c) of its mass into fines (the form of the JKMRC t10
+//                  model, t10 = A (1 - exp(-b E_cs)), Narayanan & Whiten 1988, Trans. IMM C 97, 115),
+//                  spread below its own diameter d as P(x) = (x / d)^alpha (Gaudin 1926, Schuhmann 1940)
+//                  with alpha set by t10, the share passing d / 10: alpha = ln t10 / ln 0.1. Applied to
+//                  the fragments after the run (the fines' feedback on the dynamics is neglected).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -26,10 +35,27 @@ struct RateStrengthEffect {
   double exponent = 1.0;                 // n
 };
 
+struct ComminutionEffect {
+  bool on = false;
+  double threshold_j_kg = 0.0;           // e_0: no fines below this specific loading energy
+  double energy_scale_j_kg = 2000.0;     // e_c: the specific energy over e_0 that crushes 63 % of a sub-sphere
+  double t10 = 0.3;                      // share of the fines passing a tenth of the parent's size
+};
+
 struct EffectsSpec {
   SizeStrengthEffect size_strength;
   RateStrengthEffect rate_strength;
+  ComminutionEffect comminution;
 };
+
+// Share of a sub-sphere's mass turned into fines at a specific loading energy (J/kg); 0 when off.
+inline double comminuted_share(const ComminutionEffect& e, double specific_energy_j_kg) {
+  if (!e.on || specific_energy_j_kg <= e.threshold_j_kg) return 0.0;
+  return 1.0 - std::exp(-(specific_energy_j_kg - e.threshold_j_kg) / e.energy_scale_j_kg);  // Narayanan & Whiten 1988 form
+}
+
+// Gaudin-Schuhmann exponent of the progeny from t10 (the share passing d / 10).
+inline double progeny_exponent(const ComminutionEffect& e) { return std::log(e.t10) / std::log(0.1); }
 
 // sigma_c(D) / sigma_c(D_ref) (Weibull 1951).
 inline double size_strength_factor(const SizeStrengthEffect& e, double diameter_m) {

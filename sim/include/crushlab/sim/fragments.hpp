@@ -46,4 +46,20 @@ struct SieveAnalysis {
 SieveAnalysis sieve_analysis(const std::vector<Fragment>& fragments, double feed_diameter_m,
                              double pieces_threshold_mm = 4.75);
 
+// A piece by its sieve size and mass.
+struct SizedMass {
+  double sieve_size_m = 0.0, mass_kg = 0.0;
+};
+// Mass spread below a top size as P(x) = min(1, (x / top)^exponent) (Gaudin-Schuhmann): fines.
+struct Progeny {
+  double top_size_m = 0.0, mass_kg = 0.0, exponent = 1.0;
+};
+// The sieve analysis of pieces plus fines (the fines never count as pieces).
+SieveAnalysis sieve_analysis(const std::vector<SizedMass>& pieces, const std::vector<Progeny>& fines, double feed_diameter_m,
+                             double pieces_threshold_mm = 4.75);
+
+// d_M, crushing ratio i = D_M / d_M (paper eq. 10) and S_p (eq. 11) from retained fractions on a sieve
+// series (largest first, the pan 0 last); fills a's mean_size_mm, crushing_ratio and sand_ratio.
+void ratios_from_fractions(SieveAnalysis& a, double feed_diameter_m);
+
 }  // namespace crushlab::sim

@@ -27,6 +27,7 @@ struct RunOptions {
   std::filesystem::path out_dir;
   int threads = 1;
   bool light = false;  // campaigns: skip final_state.csv and energy.csv
+  bool breakage_record = false;  // summary.json keeps the fragments' sizes and masses and the loaded sub-spheres (comminution.hpp)
   // Called at least 200 times over the run and every 2,000 steps; return false to stop (the run is
   // then marked interrupted, and its partial results are written).
   std::function<bool(const RunProgress&)> progress;

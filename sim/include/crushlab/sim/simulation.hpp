@@ -117,6 +117,9 @@ class Simulation {
   long bonds_broken() const;
   std::vector<BondBreak> bond_breaks() const;  // in order of time, then bond index
   double skin_m() const { return skin_; }
+  // Contact loading energy of a scenario sphere with the walls (J): the Hertz strain energy its wall
+  // contacts took up while loading, summed over the run (the comminution effect's input).
+  double wall_loading_energy_j(int sphere) const { return wall_work_[slot_of_[sphere]]; }
 
  private:
   static constexpr int kMaxWallContacts = 8;  // per particle
@@ -174,6 +177,7 @@ class Simulation {
     void resize(size_t n);
   };
   WallSlots cur_, prev_;
+  std::vector<double> wall_work_, wall_energy_prev_;  // per slot: loading energy (J), last step's wall strain energy (J)
   std::vector<MeshGrid> mesh_grids_;                 // per wall (empty for planes)
   std::vector<int> cand_offsets_, cand_wall_, cand_tri_;  // mesh candidates per particle (CSR)
   std::vector<int> cand_count_;
