@@ -172,6 +172,33 @@ int main(int argc, char** argv) {
   compare->add_option("--photo-background", c_pbg, "Empty scene of the photo");
   compare->add_option("--sizing", sizing_file, "Sizing parameters (default assets/imaging/sizing.yaml)");
 
+  crushlab::loop::LoopOptions lo;
+  std::string loop_measured, loop_model, loop_settings, loop_cache;
+  bool loop_quick = false;
+  CLI::App* loop = app.add_subcommand("loop", "Model against measurements: residuals, the candidate effect that explains them (or none, or unexplained), error before and after");
+  loop->add_option("--measured", loop_measured, "Measured data (schema 2, assets/measured/README.md)")->required();
+  loop->add_option("--out", out_dir, "Output directory (loop.json, report.md, plots/*.png, cache/, runs/)")->required();
+  loop->add_option("--model", loop_model, "The model's scenario (default assets/scenarios/impact.yaml)");
+  loop->add_option("--settings", loop_settings, "Loop settings: modes, noise floors, decision rule, candidates (default assets/loop/loop.yaml)");
+  loop->add_option("--cache", loop_cache, "Run cache shared between loops of one build (default OUT/cache)");
+  loop->add_flag("--quick", loop_quick, "Coarser model, fewer repeats (modes.quick in the settings; for CI)");
+  loop->add_option("--threads", threads, "Threads (runs in parallel, one thread each); results do not depend on it");
+  loop->add_flag("--quiet", quiet, "No progress output");
+
+  crushlab::loop::SynthOptions syo;
+  std::string synth_out;
+  bool list_effects = false;
+  CLI::App* synth = app.add_subcommand("synth-lab", "Measured data with a hidden effect, made through the whole chain (simulation, rendering, image sizing, sieving)");
+  synth->add_option("--effect", syo.effect, "The hidden effect: none, or one of --list-effects")->capture_default_str();
+  synth->add_option("--seed", syo.seed, "Seed (the effect's parameter, the shots' seeds and speeds, the noise)")->capture_default_str();
+  synth->add_option("--out", synth_out, "Measured file to write (schema 2; the truth goes to <stem>.truth.json, the shots to <stem>_lab/)");
+  synth->add_option("--model", loop_model, "The scenario behind the shots (default assets/scenarios/impact.yaml)");
+  synth->add_option("--settings", loop_settings, "Loop settings (the lab's modes; default assets/loop/loop.yaml)");
+  synth->add_flag("--quick", syo.quick, "Four conditions at a coarser resolution (modes.lab_quick; for CI)");
+  synth->add_flag("--list-effects", list_effects, "Print the effects that can be hidden, one per line, and exit");
+  synth->add_option("--threads", threads, "Threads");
+  synth->add_flag("--quiet", quiet, "No progress output");
+
   CLI::App* effects = app.add_subcommand("effects", "List the candidate effects the base model lacks (off by default; scenario key effects.NAME)");
 
   CLI11_PARSE(app, argc, argv);
@@ -219,6 +246,63 @@ int main(int argc, char** argv) {
       else
         std::fprintf(stderr, "crushlab: rendered %zu frames of %s (%s look, %s); wrote %s (contact_sheet.png, render.json)\n",
                      res["frames"].size(), run_dir.c_str(), ro.look.c_str(), res["gl"].get<std::string>().c_str(), out_dir.c_str());
+      return 0;
+    }
+    if (synth->parsed()) {
+      if (list_effects) {
+        for (const auto& e : crushlab::loop::synth_effect_names()) std::printf("%s\n", e.c_str());
+        return 0;
+      }
+      if (synth_out.empty()) throw crushlab::InputError("--out", 0, "", "expected the measured file to write (--out M.yaml)");
+      const std::string assets = CRUSHLAB_ASSETS_DIR;
+      syo.out_file = synth_out;
+      syo.model = !loop_model.empty() ? loop_model : assets + "/scenarios/impact.yaml";
+      syo.settings = !loop_settings.empty() ? loop_settings : assets + "/loop/loop.yaml";
+      syo.flight_camera = assets + "/cameras/highspeed.yaml";
+      syo.tray_camera = assets + "/cameras/tray.yaml";
+      syo.sizing_file = assets + "/imaging/sizing.yaml";
+      syo.threads = threads_or_default(threads);
+      const auto t0 = std::chrono::steady_clock::now();
+      syo.progress = [&](const std::string& stage, int done, int total) {
+        if (!quiet)
+          std::fprintf(stderr, "%ssynth-lab: %s %d of %d, %.1f s%s", ::isatty(STDERR_FILENO) ? "\r" : "", stage.c_str(), done, total,
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), ::isatty(STDERR_FILENO) ? "  " : "\n");
+        return !g_stop;
+      };
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      const auto truth = crushlab::loop::synth_lab(syo);
+      std::fprintf(stderr, "%scrushlab: synth-lab: %zu shots measured; wrote %s (the hidden effect in its .truth.json)\n",
+                   !quiet && ::isatty(STDERR_FILENO) ? "\n" : "", truth["shots"].size(), synth_out.c_str());
+      return 0;
+    }
+    if (loop->parsed()) {
+      const std::string assets = CRUSHLAB_ASSETS_DIR;
+      lo.measured = loop_measured;
+      lo.out_dir = out_dir;
+      lo.model = !loop_model.empty() ? loop_model : assets + "/scenarios/impact.yaml";
+      lo.settings = !loop_settings.empty() ? loop_settings : assets + "/loop/loop.yaml";
+      lo.cache_dir = loop_cache;
+      lo.quick = loop_quick;
+      lo.threads = threads_or_default(threads);
+      lo.mpi_rank = mpi.rank();
+      lo.mpi_size = mpi.size();
+      if (mpi.size() > 1) lo.allgather = [&](const auto& local) { return mpi.gather(local, true); };
+      const bool show = !quiet && mpi.rank() == 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      lo.progress = [&](const std::string& stage, int done, int total) {
+        if (show)
+          std::fprintf(stderr, "%sloop: %s: %d of %d runs on this rank, %.1f s%s", ::isatty(STDERR_FILENO) ? "\r" : "", stage.c_str(), done, total,
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), ::isatty(STDERR_FILENO) ? "  " : "\n");
+        return !g_stop;
+      };
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      const auto res = crushlab::loop::run_loop(lo);
+      if (mpi.rank() == 0)
+        std::fprintf(stderr, "%scrushlab: loop: %s; error %.3f -> %.3f (held out %.3f); %.1f s; wrote %s (loop.json, report.md, plots/)\n",
+                     show && ::isatty(STDERR_FILENO) ? "\n" : "", res["effect"].get<std::string>().c_str(), res["error_before"].get<double>(),
+                     res["error_after"].get<double>(), res["error_after_held_out"].get<double>(), res["performance"]["wall_s"].get<double>(), out_dir.c_str());
       return 0;
     }
     if (effects->parsed()) {

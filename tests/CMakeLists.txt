@@ -49,4 +49,12 @@ gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_
 # loop/: measured data and the measurement chain's effects.
 add_executable(crushlab_loop_tests loop/test_loop.cpp)
 target_link_libraries(crushlab_loop_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
+target_compile_definitions(crushlab_loop_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_loop_tests PROPERTIES LABELS loop DISCOVERY_TIMEOUT 60)
+
+# The loop on synth-lab data with hidden effects (quick sizes; a shared run cache in the build tree).
+add_executable(crushlab_identify_tests loop/test_identify.cpp)
+target_link_libraries(crushlab_identify_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
+target_compile_definitions(crushlab_identify_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
+                           CRUSHLAB_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/identify")
+gtest_discover_tests(crushlab_identify_tests PROPERTIES LABELS identify TIMEOUT 900 DISCOVERY_TIMEOUT 60)

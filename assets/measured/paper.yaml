@@ -1,8 +1,11 @@
 # Observations reported by the paper (../shared/seeds/000_dd9a49ef370200a2.txt), each with the
 # sentence it comes from. The campaign compares its results with these (paper_comparison.json/.md).
 # The paper gives no numeric PSD or ratios in its text (they are in its figures), so the checks are
-# its stated counts and trends.
-schema: 1
+# its stated counts and trends. `conditions` holds the same statements as numbers for the loop
+# (`crushlab loop`): a stated range [lo, hi] of pieces as a uniform over [lo - 0.5, hi + 0.5]
+# (mean, std = (hi - lo + 1) / sqrt(12)), "the majority" of the mass in 4.75-13.2 mm as a uniform
+# share over [0.5, 1] (0.75 +- 0.144); n = 1: each is one statement, not a mean over known repeats.
+schema: 2
 name: paper
 material: limestone
 checks:
@@ -68,3 +71,12 @@ checks:
     observable: sand_ratio
     conditions: [d10_v45, d14_v45, d18_v45, d22_v45]
     source: "For constant unit impact crushing energy, there is an approximate inverse relation between sand formation rate and particle size."
+conditions:
+  - {name: d15_v20, diameter_m: 0.015, speed_m_s: 20, pieces: {mean: 2.0, std: 0.289, n: 1}, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}
+  - {name: d15_v30, diameter_m: 0.015, speed_m_s: 30, pieces: {mean: 3.5, std: 0.577, n: 1}, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}
+  - {name: d15_v40, diameter_m: 0.015, speed_m_s: 40, pieces: {mean: 4.5, std: 0.577, n: 1}, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}
+  - {name: d15_v50, diameter_m: 0.015, speed_m_s: 50, pieces: {mean: 7.5, std: 0.577, n: 1}, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}
+  - {name: d10_v45, diameter_m: 0.010, speed_m_s: 45, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}
+  - {name: d14_v45, diameter_m: 0.014, speed_m_s: 45, pieces: {mean: 4.5, std: 0.577, n: 1}, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}
+  - {name: d18_v45, diameter_m: 0.018, speed_m_s: 45, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}
+  - {name: d22_v45, diameter_m: 0.022, speed_m_s: 45, mass_share: {range_mm: [4.75, 13.2], mean: 0.75, std: 0.144, n: 1}}

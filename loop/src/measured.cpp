@@ -78,7 +78,7 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     throw InputError(file.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", "expected valid YAML: " + e.msg);
   }
   const Ctx c{file.string()};
-  c.keys(root, "", {"schema", "name", "material", "conditions"});
+  c.keys(root, "", {"schema", "name", "material", "conditions", "checks", "source"});  // checks: the campaign's stated observations (sim/campaign.hpp)
   if (!root["schema"] || c.number(root["schema"], "schema") != 2) c.fail(root, "schema", "expected 2 (per-condition observables)");
   MeasuredData d;
   d.source_file = file.string();
@@ -91,7 +91,7 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     const YAML::Node n = conds[i];
     const std::string path = "conditions." + std::to_string(i);
     c.keys(n, path, {"name", "material", "diameter_m", "speed_m_s", "repeats", "psd", "pieces", "crushing_ratio", "sand_ratio",
-                     "velocity_mps", "frames", "tray_photo"});
+                     "velocity_mps", "mass_share", "frames", "tray_photo", "source"});
     MeasuredCondition m;
     if (!n["name"]) c.fail(n, path + ".name", "expected a name");
     m.name = n["name"].as<std::string>();
@@ -134,6 +134,24 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     if (n["crushing_ratio"]) m.crushing_ratio = c.stat(n["crushing_ratio"], path + ".crushing_ratio", m.repeats);
     if (n["sand_ratio"]) m.sand_ratio = c.stat(n["sand_ratio"], path + ".sand_ratio", m.repeats);
     if (n["velocity_mps"]) m.velocity_mps = c.stat(n["velocity_mps"], path + ".velocity_mps", m.repeats);
+    if (const YAML::Node ms = n["mass_share"]) {  // {range_mm: [lo, hi], mean, std, n} or {range_mm, values}
+      c.keys(ms, path + ".mass_share", {"range_mm", "mean", "std", "n", "values"});
+      const auto range = ms["range_mm"] ? c.numbers(ms["range_mm"], path + ".mass_share.range_mm") : std::vector<double>{};
+      if (range.size() != 2 || !(range[0] >= 0.0) || !(range[1] > range[0])) c.fail(ms, path + ".mass_share.range_mm", "expected [lo, hi] mm with 0 <= lo < hi");
+      m.mass_share_lo_mm = range[0];
+      m.mass_share_hi_mm = range[1];
+      if (ms["values"]) {
+        m.mass_share = Stat::of(c.numbers(ms["values"], path + ".mass_share.values"));
+      } else {
+        if (!ms["mean"]) c.fail(ms, path + ".mass_share", "expected mean (and std, n) or values");
+        Stat st;
+        st.mean = c.number(ms["mean"], path + ".mass_share.mean");
+        st.std = ms["std"] ? c.number(ms["std"], path + ".mass_share.std") : 0.0;
+        st.n = ms["n"] ? static_cast<int>(c.number(ms["n"], path + ".mass_share.n")) : m.repeats;
+        if (st.std < 0.0 || st.n < 1) c.fail(ms, path + ".mass_share", "expected std >= 0 and n >= 1");
+        m.mass_share = st;
+      }
+    }
     auto raw = [&](const char* key, std::filesystem::path& out) {
       if (!n[key]) return;
       out = std::filesystem::path(n[key].as<std::string>());
@@ -142,7 +160,7 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     };
     raw("frames", m.frames);
     raw("tray_photo", m.tray_photo);
-    if (m.retained_fraction.empty() && !m.pieces && !m.crushing_ratio && !m.sand_ratio && !m.velocity_mps && m.frames.empty() &&
+    if (m.retained_fraction.empty() && !m.pieces && !m.crushing_ratio && !m.sand_ratio && !m.velocity_mps && !m.mass_share && m.frames.empty() &&
         m.tray_photo.empty())
       c.fail(n, path, "expected at least one observable (psd, pieces, crushing_ratio, sand_ratio, velocity_mps, frames, tray_photo)");
     d.conditions.push_back(std::move(m));

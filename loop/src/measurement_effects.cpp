@@ -41,7 +41,7 @@ const std::vector<MeasurementEffectInfo>& measurement_effect_library() {
   static const std::vector<MeasurementEffectInfo> lib = {
       {"velocity_bias", "velocity_bias", "-", "measured velocity = true (1 + b): calibration plane vs flight plane",
        "Hartley & Zisserman 2004, Multiple View Geometry, sec. 6.1 (scale ~ 1 / depth)"},
-      {"fines_lost", "fines_lost", "-", "a share of the mass below 0.6 mm lost in collection, the PSD renormalised",
+      {"fines_lost", "fines_lost", "-", "a share of the mass passing fines_below_mm (the loop: 2.36 mm, assets/loop/loop.yaml) lost in collection, the PSD renormalised",
        "ASTM C136 sec. 8.2 (losses in sieving)"},
       {"sizing_bias", "sizing_bias", "-", "optical sieve sizes above 4.75 mm x (1 + s)",
        "Maerz, Palangio & Franklin 1996, WipFrag image-based sizing"},

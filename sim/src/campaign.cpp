@@ -312,7 +312,7 @@ std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobO
     const RunJob& j = jobs[mine[q]];
     try {  // an exception must not leave the parallel region: keep the first, stop, rethrow after
       const Scenario s = load_scenario(j.scenario, j.overrides, j.seed);
-      const std::filesystem::path cached = opt.cache_dir.empty() ? std::filesystem::path() : opt.cache_dir / (scenario_key(s.resolved_yaml) + ".json");
+      const std::filesystem::path cached = opt.cache_dir.empty() ? std::filesystem::path() : opt.cache_dir / (scenario_key(s.resolved_yaml + (opt.breakage_record ? "\n# breakage_record" : "")) + ".json");
       if (!cached.empty() && std::filesystem::is_regular_file(cached)) {
         std::ifstream in(cached);
         results[mine[q]] = std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

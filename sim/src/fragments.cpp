@@ -97,11 +97,11 @@ SieveAnalysis sieve_analysis(const std::vector<Fragment>& fragments, double feed
 }
 
 SieveAnalysis sieve_analysis(const std::vector<SizedMass>& pieces, const std::vector<Progeny>& fines, double feed_diameter_m,
-                             double pieces_threshold_mm) {
+                             double pieces_threshold_mm, const std::vector<double>& sieve_mm) {
   SieveAnalysis a;
   a.pieces_threshold_mm = pieces_threshold_mm;
-  a.sieve_mm = sieve_series_mm();
-  a.sieve_mm.push_back(0.0);  // pan
+  a.sieve_mm = sieve_mm.empty() ? sieve_series_mm() : sieve_mm;
+  if (a.sieve_mm.empty() || a.sieve_mm.back() != 0.0) a.sieve_mm.push_back(0.0);  // pan
   const size_t nk = a.sieve_mm.size();
   a.retained_mass_kg.assign(nk, 0.0);
   for (const SizedMass& f : pieces) {

@@ -8,6 +8,7 @@
 #include "crushlab/loop.hpp"
 #include "crushlab/sim/error.hpp"
 #include "crushlab/sim/fragments.hpp"
+#include "crushlab/sim/scenario.hpp"
 
 using namespace crushlab;
 using namespace crushlab::loop;
@@ -109,6 +110,57 @@ TEST(Loop_MeasurementEffects, VelocityBiasFinesLostAndSizingBiasAsDefined) {
   const auto m0 = measured_psd(sieve, {9.0, 4.0}, {1.0, 1.0}, e);
   EXPECT_DOUBLE_EQ(m0[1], 0.5);
   EXPECT_EQ(measurement_effect_library().size(), 3u);
+}
+
+
+TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
+  const LoopSettings st = load_loop_settings(std::string(CRUSHLAB_ASSETS_DIR) + "/loop/loop.yaml");
+  std::vector<std::string> names;
+  for (const auto& c : st.candidates) names.push_back(c.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "comminution", "velocity_bias", "fines_lost", "sizing_bias"}));
+  EXPECT_GT(st.quick.resolution_scale, st.lab_quick.resolution_scale);  // the lab is finer than the loop's model
+  EXPECT_NE(st.quick.seed_base, st.lab_quick.seed_base);
+  const auto f = write("crushlab_loop_bad.yaml", "schema: 1\ncandidates:\n  velocity_bias: {lo: -0.1, hi: 0.1}\n  size_strength: {lo: 0, hi: 1}\n");
+  try {
+    load_loop_settings(f);
+    ADD_FAILURE() << "a simulated candidate without a grid was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "candidates.size_strength.grid") << e.what();
+    EXPECT_EQ(e.line(), 4) << e.what();
+  }
+  const auto g = write("crushlab_loop_bad2.yaml", "schema: 1\ncandidates:\n  moisture: {lo: 0, hi: 1}\n");
+  EXPECT_THROW(load_loop_settings(g), InputError);
+}
+
+TEST(Loop_Settings, ResolutionScaleKeepsBulkStiffnessAndStrength) {
+  // Radii x 2, stiffness per area / 2: a bond's stiffness k A / (r_a + r_b) grows with r like E r,
+  // the same as a continuum's over a piece of that size; strengths (Pa) stay.
+  const std::string file = std::string(CRUSHLAB_ASSETS_DIR) + "/scenarios/impact.yaml";
+  const auto base = sim::load_scenario(file, {}, std::nullopt, false);
+  const auto s = sim::load_scenario(file, resolution_overrides(file, 2.0), std::nullopt, false);
+  ASSERT_EQ(s.particle.spec.sub_radii_m.size(), base.particle.spec.sub_radii_m.size());
+  for (size_t i = 0; i < s.particle.spec.sub_radii_m.size(); ++i)
+    EXPECT_DOUBLE_EQ(s.particle.spec.sub_radii_m[i], 2.0 * base.particle.spec.sub_radii_m[i]);
+  for (size_t k = 0; k < s.bond_classes.size(); ++k) {
+    EXPECT_DOUBLE_EQ(s.bond_classes[k].disc_radius_m, 2.0 * base.bond_classes[k].disc_radius_m);
+    EXPECT_DOUBLE_EQ(s.bond_classes[k].normal_stiffness_n_m3, 0.5 * base.bond_classes[k].normal_stiffness_n_m3);
+    EXPECT_DOUBLE_EQ(s.bond_classes[k].shear_stiffness_n_m3, 0.5 * base.bond_classes[k].shear_stiffness_n_m3);
+    EXPECT_DOUBLE_EQ(s.bond_classes[k].normal_strength_pa, base.bond_classes[k].normal_strength_pa);
+  }
+  EXPECT_TRUE(resolution_overrides(file, 1.0).empty());
+}
+
+TEST(Loop_Measured, PaperObservationsLoadAsConditions) {
+  const MeasuredData d = load_measured(std::string(CRUSHLAB_ASSETS_DIR) + "/measured/paper.yaml");
+  ASSERT_EQ(d.conditions.size(), 8u);
+  EXPECT_EQ(d.conditions[0].name, "d15_v20");
+  ASSERT_TRUE(d.conditions[0].pieces.has_value());
+  EXPECT_DOUBLE_EQ(d.conditions[0].pieces->mean, 2.0);
+  ASSERT_TRUE(d.conditions[4].mass_share.has_value());
+  EXPECT_FALSE(d.conditions[4].pieces.has_value());
+  EXPECT_DOUBLE_EQ(d.conditions[4].mass_share_lo_mm, 4.75);
+  EXPECT_DOUBLE_EQ(d.conditions[4].mass_share_hi_mm, 13.2);
+  EXPECT_NEAR(d.conditions[4].mass_share->sem(), 0.144, 1e-12);  // n = 1: one statement
 }
 
 }  // namespace

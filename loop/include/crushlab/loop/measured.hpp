@@ -27,6 +27,8 @@ struct MeasuredCondition {
   std::vector<double> sieve_mm;          // apertures, largest first; the pan (0) last
   std::vector<Stat> retained_fraction;   // per class, over repeats (empty: no PSD measured)
   std::optional<Stat> pieces, crushing_ratio, sand_ratio, velocity_mps;
+  std::optional<Stat> mass_share;        // mass share of the sieve classes inside mass_share_range_mm
+  double mass_share_lo_mm = 0.0, mass_share_hi_mm = 0.0;
   std::filesystem::path frames, tray_photo;  // optional raw data (absolute)
 };
 

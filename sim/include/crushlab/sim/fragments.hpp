@@ -54,9 +54,10 @@ struct SizedMass {
 struct Progeny {
   double top_size_m = 0.0, mass_kg = 0.0, exponent = 1.0;
 };
-// The sieve analysis of pieces plus fines (the fines never count as pieces).
+// The sieve analysis of pieces plus fines (the fines never count as pieces) on a sieve series
+// (apertures in mm, largest first; empty: sieve_series_mm(); the pan is added).
 SieveAnalysis sieve_analysis(const std::vector<SizedMass>& pieces, const std::vector<Progeny>& fines, double feed_diameter_m,
-                             double pieces_threshold_mm = 4.75);
+                             double pieces_threshold_mm = 4.75, const std::vector<double>& sieve_mm = {});
 
 // d_M, crushing ratio i = D_M / d_M (paper eq. 10) and S_p (eq. 11) from retained fractions on a sieve
 // series (largest first, the pan 0 last); fills a's mean_size_mm, crushing_ratio and sand_ratio.

@@ -1,0 +1,106 @@
+#pragma once
+// The model-measurement loop: `crushlab loop --measured M.yaml --out DIR [--model SCENARIO] [--quick]`.
+//
+//   1. Residuals. The model runs at every measured condition, R repeats with recorded seeds (the same
+//      seeds for every candidate: common random numbers). For every measured number (each sieve class
+//      a piece of the feed can be retained on, pieces, crushing ratio, sand ratio, velocity, mass share)
+//        z = (model mean - measured mean) / sqrt(sem_model^2 + sem_data^2 + floor^2)
+//      (sem from the repeat scatter of each side; floor from the settings file: the model's
+//      resolution tolerance and the scale's precision; for a sieve class abs + rel x measured share).
+//      chi2 sums z^2 over the N numbers (one degree of freedom each), and the error figure is
+//        error = sqrt(chi2 / N)          (1: the residual is the size of the noise).
+//   2. Candidates (effects.hpp in sim/, measurement_effects.hpp here), one parameter each, 0 = off.
+//      Their signatures dz/dtheta come from finite differences at the shared seeds; the residual's
+//      projection on each (the share of chi2 a linearised fit removes) ranks them, and the leading
+//      ones are fitted: golden-section search over a grid of cached evaluations (simulated effects:
+//      piecewise-linear surrogate between grid points, each point one set of cached runs; post-run
+//      effects — comminution and the measurement chain — are applied to the kept breakage records
+//      at any parameter without running again).
+//   3. Leave-one-condition-out: each condition is predicted with the parameter fitted to the others;
+//      score = held-out chi2 + 2 per parameter (the base model has none: its held-out chi2 is its chi2).
+//   4. Outcome: none when the base chi2 is within the noise (p > alpha, chi2 with N degrees of
+//      freedom, Wilson-Hilferty); otherwise the best-scoring candidate if it lowers the held-out chi2 by more than
+//      the significance threshold and leaves a held-out residual within noise (p > alpha) or removes
+//      at least `explained_share` of it; otherwise unexplained. Never a forced fit.
+// Writes DIR/loop.json, DIR/report.md, DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
+// scenario hash: a second loop over the same model reuses them), DIR/runs/.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace crushlab::loop {
+
+struct LoopCandidate {
+  std::string name, parameter, unit, meaning, source;
+  double lo = 0.0, hi = 0.0;          // the fitted parameter's range (0 = off lies inside)
+  std::vector<double> grid;           // simulated effects: the parameter values run (besides 0)
+  bool simulated = false;             // true: needs new runs; false: applied to kept records
+};
+
+struct ModeSettings {
+  double resolution_scale = 1.0;      // sub-sphere radii and bond disc radii x s, bond stiffness x 1/s
+  int repeats = 4;
+  std::uint64_t seed_base = 1000;
+};
+
+struct LoopSettings {
+  std::string source_file;
+  ModeSettings quick{1.5, 3, 1000}, full{1.0, 5, 1000};
+  ModeSettings lab_quick{1.3, 4, 500000}, lab_full{0.85, 5, 500000};  // synth-lab: finer, other seeds
+  double floor_psd_abs = 0.003, floor_psd_rel = 0.05, floor_pieces = 0.5, floor_crushing_ratio_rel = 0.05, floor_sand_ratio = 0.01, floor_velocity_rel = 0.003,
+         floor_mass_share = 0.02;
+  double alpha = 0.01;                // significance level of the chi2 tests
+  double explained_share = 0.75;      // held-out chi2 removed for an effect to count as explaining
+  double min_improvement = 8.6;       // held-out chi2 drop that counts (6.63, chi2_1 at 1 %, + 2 per parameter)
+  double penalty_per_parameter = 2.0;
+  int fit_leading = 4;                // candidates fitted, by projection share
+  double fines_below_mm = 2.36;       // fines_lost acts on the mass passing this sieve
+  double reference_diameter_m = 0.015;  // size_strength's D_ref
+  std::vector<LoopCandidate> candidates;
+};
+
+// assets/loop/loop.yaml (documented there); throws InputError with file, line and key.
+LoopSettings load_loop_settings(const std::filesystem::path& file);
+
+// Scenario overrides that coarsen (s > 1) or refine (s < 1) the cohesive particle's resolution while
+// keeping its bulk stiffness and strength: radii x s, bond stiffness per area x 1/s (a bond's
+// stiffness k A / (r_a + r_b) ~ E is then kept), strengths (Pa) unchanged.
+std::vector<std::string> resolution_overrides(const std::filesystem::path& scenario, double scale);
+
+struct LoopOptions {
+  std::filesystem::path measured, out_dir, model, settings;  // model scenario, loop settings (assets/loop/loop.yaml): required
+  std::filesystem::path cache_dir;    // default out_dir / cache
+  bool quick = false;
+  int threads = 1;
+  int mpi_rank = 0, mpi_size = 1;
+  // Exchanges run results between ranks; must return all results on every rank (MPI allgather).
+  std::function<std::vector<std::pair<int, std::string>>(const std::vector<std::pair<int, std::string>>&)> allgather;
+  std::function<bool(const std::string& stage, int done, int total)> progress;  // return false to stop
+};
+
+// Runs the loop; every rank computes the same result, rank 0 writes the outputs. Returns loop.json.
+nlohmann::json run_loop(const LoopOptions& opt);
+
+// `crushlab synth-lab`: measured data with a hidden effect, made through the whole chain.
+struct SynthOptions {
+  std::string effect = "none";
+  std::uint64_t seed = 1;
+  std::filesystem::path out_file, model, settings, work_dir;  // work_dir default: <out_file stem>_lab/
+  std::filesystem::path flight_camera, tray_camera, sizing_file;  // the lab's rigs and sizing parameters (assets/)
+  bool quick = false;
+  int threads = 1;
+  std::function<bool(const std::string& stage, int done, int total)> progress;
+};
+
+// Effects synth-lab can hide: every loop candidate and one outside the library (batch_strength).
+std::vector<std::string> synth_effect_names();
+
+// Writes out_file (schema 2, naming no effect) and <out_file stem>.truth.json; returns the truth.
+nlohmann::json synth_lab(const SynthOptions& opt);
+
+}  // namespace crushlab::loop

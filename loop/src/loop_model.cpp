@@ -1,0 +1,239 @@
+#include "loop_model.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+
+#include "crushlab/sim/error.hpp"
+#include "crushlab/sim/fragments.hpp"
+#include "crushlab/sim/scenario.hpp"
+
+namespace crushlab::loop {
+
+namespace {
+
+constexpr double kOpticalAboveMm = 4.75;  // the lab sizes optically above this sieve (paper sec. 2.4)
+
+struct Reader {
+  std::string file;
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
+    throw InputError(file, n.Mark().is_null() ? 0 : n.Mark().line + 1, key, what);
+  }
+  void keys(const YAML::Node& m, const std::string& path, const std::set<std::string>& allowed) const {
+    if (!m.IsMap()) fail(m, path, "expected a map");
+    for (const auto& kv : m)
+      if (!allowed.count(kv.first.as<std::string>())) fail(kv.first, path.empty() ? kv.first.as<std::string>() : path + "." + kv.first.as<std::string>(), "unknown key");
+  }
+  double number(const YAML::Node& m, const std::string& path, const std::string& key, double def) const {
+    const YAML::Node n = m[key];
+    if (!n) return def;
+    try {
+      const double v = n.as<double>();
+      if (!std::isfinite(v)) fail(n, path + "." + key, "expected a finite number");
+      return v;
+    } catch (const YAML::Exception&) {
+      fail(n, path + "." + key, "expected a number");
+    }
+  }
+};
+
+ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& path, ModeSettings m) {
+  r.keys(n, path, {"resolution_scale", "repeats", "seed_base"});
+  m.resolution_scale = r.number(n, path, "resolution_scale", m.resolution_scale);
+  m.repeats = static_cast<int>(r.number(n, path, "repeats", m.repeats));
+  m.seed_base = static_cast<std::uint64_t>(r.number(n, path, "seed_base", static_cast<double>(m.seed_base)));
+  if (!(m.resolution_scale > 0.2 && m.resolution_scale < 5.0)) r.fail(n, path + ".resolution_scale", "expected 0.2 < s < 5");
+  if (m.repeats < 2) r.fail(n, path + ".repeats", "expected at least 2 repeats (the scatter is the noise)");
+  return m;
+}
+
+}  // namespace
+
+LoopSettings load_loop_settings(const std::filesystem::path& file) {
+  if (!std::filesystem::is_regular_file(file)) throw InputError(file.string(), 0, "", "expected an existing loop settings file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw InputError(file.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", "expected valid YAML: " + e.msg);
+  }
+  const Reader r{file.string()};
+  r.keys(root, "", {"schema", "modes", "floors", "decision", "fines_below_mm", "reference_diameter_m", "candidates"});
+  if (r.number(root, "", "schema", 0) != 1) r.fail(root, "schema", "expected 1");
+  LoopSettings s;
+  s.source_file = file.string();
+  ModeSettings lab_quick{1.3, 4, 500000}, lab_full{0.85, 5, 500000};
+  if (const YAML::Node m = root["modes"]) {
+    r.keys(m, "modes", {"quick", "full", "lab_quick", "lab_full"});
+    if (m["quick"]) s.quick = read_mode(r, m["quick"], "modes.quick", s.quick);
+    if (m["full"]) s.full = read_mode(r, m["full"], "modes.full", s.full);
+    if (m["lab_quick"]) lab_quick = read_mode(r, m["lab_quick"], "modes.lab_quick", lab_quick);
+    if (m["lab_full"]) lab_full = read_mode(r, m["lab_full"], "modes.lab_full", lab_full);
+  }
+  s.lab_quick = lab_quick;
+  s.lab_full = lab_full;
+  if (const YAML::Node f = root["floors"]) {
+    r.keys(f, "floors", {"psd_abs", "psd_rel", "pieces", "crushing_ratio_rel", "sand_ratio", "velocity_rel", "mass_share"});
+    s.floor_psd_abs = r.number(f, "floors", "psd_abs", s.floor_psd_abs);
+    s.floor_psd_rel = r.number(f, "floors", "psd_rel", s.floor_psd_rel);
+    s.floor_pieces = r.number(f, "floors", "pieces", s.floor_pieces);
+    s.floor_crushing_ratio_rel = r.number(f, "floors", "crushing_ratio_rel", s.floor_crushing_ratio_rel);
+    s.floor_sand_ratio = r.number(f, "floors", "sand_ratio", s.floor_sand_ratio);
+    s.floor_velocity_rel = r.number(f, "floors", "velocity_rel", s.floor_velocity_rel);
+    s.floor_mass_share = r.number(f, "floors", "mass_share", s.floor_mass_share);
+    for (double v : {s.floor_psd_abs, s.floor_psd_rel, s.floor_pieces, s.floor_crushing_ratio_rel, s.floor_sand_ratio, s.floor_velocity_rel, s.floor_mass_share})
+      if (!(v > 0.0)) r.fail(f, "floors", "expected every floor > 0 (a zero scatter must not make a residual infinite)");
+  }
+  if (const YAML::Node d = root["decision"]) {
+    r.keys(d, "decision", {"alpha", "explained_share", "min_improvement", "penalty_per_parameter", "fit_leading"});
+    s.alpha = r.number(d, "decision", "alpha", s.alpha);
+    s.explained_share = r.number(d, "decision", "explained_share", s.explained_share);
+    s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement);
+    s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter);
+    s.fit_leading = static_cast<int>(r.number(d, "decision", "fit_leading", s.fit_leading));
+    if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");
+    if (!(s.explained_share > 0.0 && s.explained_share <= 1.0)) r.fail(d, "decision.explained_share", "expected 0 < share <= 1");
+    if (s.fit_leading < 1) r.fail(d, "decision.fit_leading", "expected >= 1");
+  }
+  s.fines_below_mm = r.number(root, "", "fines_below_mm", s.fines_below_mm);
+  s.reference_diameter_m = r.number(root, "", "reference_diameter_m", s.reference_diameter_m);
+  if (!(s.fines_below_mm > 0.0) || !(s.reference_diameter_m > 0.0)) r.fail(root, "fines_below_mm", "expected fines_below_mm and reference_diameter_m > 0");
+  const YAML::Node c = root["candidates"];
+  if (!c || !c.IsMap() || c.size() == 0) r.fail(root, "candidates", "expected a map of candidate effects");
+  for (const auto& kv : c) {
+    const std::string name = kv.first.as<std::string>(), path = "candidates." + name;
+    const YAML::Node n = kv.second;
+    r.keys(n, path, {"lo", "hi", "grid"});
+    LoopCandidate k;
+    k.name = name;
+    k.lo = r.number(n, path, "lo", 0.0);
+    k.hi = r.number(n, path, "hi", 0.0);
+    if (!(k.lo <= 0.0 && k.hi >= 0.0 && k.hi > k.lo)) r.fail(n, path, "expected lo <= 0 <= hi, lo < hi (0 is the base model)");
+    if (name == "size_strength") {
+      k = {name, "size_exponent", "-", "strength ~ D^-theta, theta = 3 / m (Weibull modulus m)", "Weibull 1951; Bazant & Planas 1998, ch. 12", k.lo, k.hi, {}, true};
+    } else if (name == "rate_strength") {
+      k = {name, "inverse_reference_rate_s", "s", "DIF = 1 + theta eps_dot (n = 1; theta = 1 / eps_dot_0)", "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411", k.lo, k.hi, {}, true};
+    } else if (name == "comminution") {
+      k = {name, "inverse_energy_scale_kg_j", "kg/J", "crushed share 1 - exp(-theta e), e the specific wall-contact loading energy; t10 = 0.3",
+           "Narayanan & Whiten 1988, Trans. IMM C 97, 115 (t10 model)", k.lo, k.hi, {}, false};
+    } else if (name == "velocity_bias") {
+      k = {name, "velocity_bias", "-", "measured velocity = true (1 + theta)", "Hartley & Zisserman 2004, sec. 6.1", k.lo, k.hi, {}, false};
+    } else if (name == "fines_lost") {
+      k = {name, "fines_lost", "-", fmt::format("share theta of the mass passing {:g} mm lost in collection", s.fines_below_mm), "ASTM C136 sec. 8.2",
+           k.lo, k.hi, {}, false};
+    } else if (name == "sizing_bias") {
+      k = {name, "sizing_bias", "-", "optical sizes above 4.75 mm x (1 + theta)", "Maerz, Palangio & Franklin 1996 (WipFrag)", k.lo, k.hi, {}, false};
+    } else {
+      r.fail(kv.first, path, "expected one of size_strength, rate_strength, comminution, velocity_bias, fines_lost, sizing_bias");
+    }
+    if (k.simulated) {
+      if (!n["grid"] || !n["grid"].IsSequence() || n["grid"].size() == 0) r.fail(n, path + ".grid", "expected the parameter values to run (a simulated effect)");
+      for (size_t i = 0; i < n["grid"].size(); ++i) {
+        const double g = n["grid"][i].as<double>();
+        if (!(g != 0.0 && g >= k.lo && g <= k.hi)) r.fail(n["grid"][i], path + ".grid", "expected values in [lo, hi] other than 0");
+        if (!k.grid.empty() && !(g > k.grid.back())) r.fail(n["grid"][i], path + ".grid", "expected increasing values");
+        k.grid.push_back(g);
+      }
+    } else if (n["grid"]) {
+      r.fail(n["grid"], path + ".grid", "expected no grid: a post-run effect is evaluated at any parameter");
+    }
+    s.candidates.push_back(k);
+  }
+  return s;
+}
+
+std::vector<std::string> resolution_overrides(const std::filesystem::path& scenario, double scale) {
+  if (scale == 1.0) return {};
+  const sim::Scenario s = sim::load_scenario(scenario, {}, std::nullopt, false);
+  if (!s.particle.present) throw InputError(scenario.string(), 0, "cohesive_particle", "expected a cohesive particle (the loop's model)");
+  std::vector<std::string> o;
+  std::string radii = "[";
+  for (size_t i = 0; i < s.particle.spec.sub_radii_m.size(); ++i) radii += fmt::format("{}{:.17g}", i ? ", " : "", s.particle.spec.sub_radii_m[i] * scale);
+  o.push_back("cohesive_particle.sub_radii_m=" + radii + "]");
+  for (const auto& b : s.bond_classes) {
+    o.push_back(fmt::format("bond_classes.{}.disc_radius_m={:.17g}", b.name, b.disc_radius_m * scale));
+    o.push_back(fmt::format("bond_classes.{}.normal_stiffness_n_m3={:.17g}", b.name, b.normal_stiffness_n_m3 / scale));
+    o.push_back(fmt::format("bond_classes.{}.shear_stiffness_n_m3={:.17g}", b.name, b.shear_stiffness_n_m3 / scale));
+  }
+  return o;
+}
+
+namespace detail {
+
+std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::string& name, double theta) {
+  if (theta == 0.0) return {};
+  if (name == "size_strength")
+    return {fmt::format("effects.size_strength={{weibull_modulus: {:.17g}, reference_diameter_m: {:.17g}}}", 3.0 / theta, st.reference_diameter_m)};
+  if (name == "rate_strength") return {fmt::format("effects.rate_strength={{reference_rate_s: {:.17g}, exponent: 1}}", 1.0 / theta)};
+  return {};
+}
+
+PostParams candidate_post(const LoopSettings& st, const std::string& name, double theta) {
+  PostParams p;
+  p.measurement.fines_below_mm = st.fines_below_mm;
+  p.measurement.optical_above_mm = kOpticalAboveMm;
+  if (theta == 0.0) return p;
+  if (name == "comminution") {
+    p.comminution.on = true;
+    p.comminution.threshold_j_kg = 0.0;
+    p.comminution.energy_scale_j_kg = 1.0 / theta;
+    p.comminution.t10 = 0.3;
+  } else if (name == "velocity_bias") {
+    p.measurement.velocity_bias = theta;
+  } else if (name == "fines_lost") {
+    p.measurement.fines_lost = theta;
+  } else if (name == "sizing_bias") {
+    p.measurement.sizing_bias = theta;
+  }
+  return p;
+}
+
+std::vector<double> sieve_series(const MeasuredCondition& c) {
+  std::vector<double> s = c.sieve_mm.empty() ? sim::sieve_series_mm() : c.sieve_mm;
+  if (s.empty() || s.back() != 0.0) s.push_back(0.0);
+  return s;
+}
+
+double mass_share(const std::vector<double>& sieve_mm, const std::vector<double>& w, double lo_mm, double hi_mm) {
+  double share = 0.0;
+  for (size_t k = 0; k < sieve_mm.size(); ++k) {
+    const double upper = k == 0 ? 1e300 : sieve_mm[k - 1];  // class k holds (sieve_mm[k], upper]
+    if (sieve_mm[k] >= lo_mm - 1e-9 && upper <= hi_mm + 1e-9) share += w[k];
+  }
+  return share;
+}
+
+void ratios(const std::vector<double>& sieve_mm, const std::vector<double>& w, double feed_diameter_m, Shot& s) {
+  sim::SieveAnalysis a;
+  a.sieve_mm = sieve_mm;
+  a.retained_mass_fraction = w;
+  sim::ratios_from_fractions(a, feed_diameter_m);  // paper eqs. 10, 11
+  s.crushing_ratio = a.crushing_ratio;
+  s.sand_ratio = a.sand_ratio;
+}
+
+Shot observe(const sim::BreakageRecord& r, double speed_m_s, const MeasuredCondition& c, const PostParams& p) {
+  std::vector<sim::SizedMass> pieces;
+  std::vector<sim::Progeny> fines;
+  sim::comminute(r, p.comminution, pieces, fines);
+  std::vector<sim::SizedMass> kept;
+  for (auto q : pieces) {
+    if (q.mass_kg <= 0.0) continue;
+    if (1e3 * q.sieve_size_m > p.measurement.optical_above_mm) q.sieve_size_m *= 1.0 + p.measurement.sizing_bias;  // sized on the photo
+    kept.push_back(q);
+  }
+  const std::vector<double> series = sieve_series(c);
+  const sim::SieveAnalysis a = sim::sieve_analysis(kept, fines, r.feed_diameter_m, kOpticalAboveMm, series);
+  Shot s;
+  s.psd = lose_fines(a.sieve_mm, a.retained_mass_fraction, p.measurement);
+  s.pieces = a.pieces;
+  ratios(a.sieve_mm, s.psd, r.feed_diameter_m, s);
+  s.velocity_mps = measured_velocity(speed_m_s, p.measurement);
+  s.mass_share = c.mass_share ? mass_share(a.sieve_mm, s.psd, c.mass_share_lo_mm, c.mass_share_hi_mm) : 0.0;
+  return s;
+}
+
+}  // namespace detail
+}  // namespace crushlab::loop

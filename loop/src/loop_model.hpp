@@ -1,0 +1,43 @@
+#pragma once
+// Internal to loop/: what the loop and synth-lab share — the settings, the candidates' scenario
+// overrides and post-run parameters, and the observables of one shot.
+#include <string>
+#include <vector>
+
+#include "crushlab/loop/measured.hpp"
+#include "crushlab/loop/measurement_effects.hpp"
+#include "crushlab/loop/model_loop.hpp"
+#include "crushlab/sim/comminution.hpp"
+
+namespace crushlab::loop::detail {
+
+// Post-run parameters: comminution and the measurement chain.
+struct PostParams {
+  sim::ComminutionEffect comminution;
+  MeasurementEffects measurement;
+};
+
+// A candidate at parameter theta: scenario overrides (simulated effects) or post-run parameters.
+std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::string& name, double theta);
+PostParams candidate_post(const LoopSettings& st, const std::string& name, double theta);
+
+// The observables of one shot, as the lab reports them.
+struct Shot {
+  std::vector<double> psd;   // retained fraction per class of the condition's sieve series (pan last)
+  double pieces = 0.0, crushing_ratio = 0.0, sand_ratio = 0.0, velocity_mps = 0.0, mass_share = 0.0;
+};
+
+// The series a condition is sieved on (its own, or the default), the pan last.
+std::vector<double> sieve_series(const MeasuredCondition& c);
+
+// Mass share of the classes inside [lo, hi] mm.
+double mass_share(const std::vector<double>& sieve_mm, const std::vector<double>& fraction, double lo_mm, double hi_mm);
+
+// A model shot: the record's fragments after comminution, sized with the sizing bias, sieved on the
+// series, fines lost, the velocity as measured.
+Shot observe(const sim::BreakageRecord& r, double speed_m_s, const MeasuredCondition& c, const PostParams& p);
+
+// Ratios (paper eqs. 10, 11) from fractions on a series.
+void ratios(const std::vector<double>& sieve_mm, const std::vector<double>& fraction, double feed_diameter_m, Shot& s);
+
+}  // namespace crushlab::loop::detail

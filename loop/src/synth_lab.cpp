@@ -1,0 +1,256 @@
+// `crushlab synth-lab`: a lab in software with an effect hidden in it. Each shot is simulated finer
+// than the loop's model and with other seeds (no inverse crime), the hidden effect on; the gas gun's
+// speed scatters by 2 % from shot to shot; the velocity is measured from rendered flight frames by
+// imaging/, the coarse fraction (retained on 4.75 mm) weighed and split over its classes by the
+// sizes measured on its rendered tray photo, the finer classes weighed from the sieves (scale
+// precision 2 mg per class). The measured file names no effect; the truth goes to a file of its own.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "crushlab/imaging.hpp"
+#include "crushlab/loop/model_loop.hpp"
+#include "crushlab/render.hpp"
+#include "crushlab/sim.hpp"
+#include "loop_model.hpp"
+
+namespace crushlab::loop {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kLabSieveMm = 4.75;
+constexpr double kSpeedScatter = 0.02;     // relative, per shot (gas gun)
+constexpr double kScalePrecisionKg = 2e-6; // per weighed class
+
+// Portable uniform and normal deviates (the standard library's distributions differ between
+// implementations; mt19937_64's output does not).
+struct Rng {
+  std::mt19937_64 g;
+  explicit Rng(std::uint64_t seed) : g(seed) {}
+  double uniform() { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
+  double normal() {  // Box & Muller 1958
+    const double u = 1.0 - uniform(), v = uniform();
+    return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * v);
+  }
+  double between(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+  double sign() { return uniform() < 0.5 ? -1.0 : 1.0; }
+};
+
+struct Hidden {
+  std::string effect, parameter, unit;
+  double value = 0.0;
+};
+
+// The hidden effect's parameter: random, in a range where it moves the observables beyond their noise.
+Hidden draw(const std::string& effect, Rng& rng, const LoopSettings& st) {
+  Hidden h{effect, "", "-", 0.0};
+  if (effect == "none") return h;
+  if (effect == "batch_strength") {
+    h.parameter = "log_strength_factor";
+    h.value = rng.between(0.4, 0.6);
+    return h;
+  }
+  for (const auto& c : st.candidates)
+    if (c.name == effect) h.parameter = c.parameter, h.unit = c.unit;
+  if (effect == "size_strength") h.value = rng.between(0.6, 1.1);
+  else if (effect == "rate_strength") h.value = rng.between(0.003, 0.008);
+  else if (effect == "comminution") h.value = rng.between(0.004, 0.012);
+  else if (effect == "velocity_bias") h.value = rng.sign() * rng.between(0.05, 0.15);
+  else if (effect == "fines_lost") h.value = rng.between(0.5, 0.9);
+  else if (effect == "sizing_bias") h.value = rng.sign() * rng.between(0.12, 0.25);
+  else throw InputError("--effect", 0, "", "expected one of: none, " + fmt::format("{}", fmt::join(synth_effect_names(), ", ")));
+  return h;
+}
+
+struct Cond {
+  std::string name;
+  double diameter_m, speed_m_s;
+};
+
+std::vector<Cond> lab_conditions(bool quick) {
+  if (quick) return {{"d15_v15", 0.015, 15}, {"d10_v20", 0.010, 20}, {"d20_v20", 0.020, 20}, {"d15_v25", 0.015, 25}};
+  return {{"d15_v20", 0.015, 20}, {"d15_v30", 0.015, 30}, {"d15_v40", 0.015, 40}, {"d15_v50", 0.015, 50},
+          {"d10_v45", 0.010, 45}, {"d14_v45", 0.014, 45}, {"d18_v45", 0.018, 45}, {"d22_v45", 0.022, 45}};
+}
+
+std::string list(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += fmt::format("{}{:.6g}", i ? ", " : "", v[i]);
+  return s + "]";
+}
+
+}  // namespace
+
+std::vector<std::string> synth_effect_names() {
+  return {"size_strength", "rate_strength", "comminution", "velocity_bias", "fines_lost", "sizing_bias", "batch_strength"};
+}
+
+nlohmann::json synth_lab(const SynthOptions& opt) {
+  const LoopSettings st = load_loop_settings(opt.settings);
+  const ModeSettings lab = opt.quick ? st.lab_quick : st.lab_full;
+  Rng rng(0x5eed0000ULL + opt.seed);
+  const Hidden h = draw(opt.effect, rng, st);
+  const std::vector<Cond> conds = lab_conditions(opt.quick);
+  const fs::path work = opt.work_dir.empty() ? opt.out_file.parent_path() / (opt.out_file.stem().string() + "_lab") : opt.work_dir;
+  fs::create_directories(work);
+  const std::vector<std::string> res = resolution_overrides(opt.model, lab.resolution_scale);
+  const sim::Scenario model0 = sim::load_scenario(opt.model, {}, std::nullopt, false);
+
+  // The shots: the simulation of each, with its scattered speed and the hidden simulated effect.
+  std::vector<sim::RunJob> jobs;
+  std::vector<double> speeds;
+  for (size_t k = 0; k < conds.size(); ++k) {
+    const double sign = k % 2 == 0 ? 1.0 : -1.0;  // batch_strength: alternate batches, stronger and weaker
+    for (int r = 0; r < lab.repeats; ++r) {
+      sim::RunJob j;
+      j.scenario = opt.model;
+      j.overrides = res;
+      const double v = conds[k].speed_m_s * (1.0 + kSpeedScatter * rng.normal());
+      speeds.push_back(v);
+      j.overrides.push_back(fmt::format("cohesive_particle.diameter_m={:.17g}", conds[k].diameter_m));
+      j.overrides.push_back(fmt::format("impact.speed_m_s={:.17g}", v));
+      for (const auto& o : detail::candidate_overrides(st, h.effect, h.value)) j.overrides.push_back(o);
+      if (h.effect == "batch_strength")
+        for (const auto& b : model0.bond_classes) {
+          const double f = std::exp(sign * h.value);
+          j.overrides.push_back(fmt::format("bond_classes.{}.normal_strength_pa={:.17g}", b.name, f * b.normal_strength_pa));
+          j.overrides.push_back(fmt::format("bond_classes.{}.shear_strength_pa={:.17g}", b.name, f * b.shear_strength_pa));
+        }
+      j.seed = lab.seed_base + 1000 * opt.seed + 10 * k + r;
+      j.dir = fmt::format("shots/{}_r{}", conds[k].name, r);
+      j.cost = std::pow(conds[k].diameter_m, 3) * v;
+      jobs.push_back(j);
+    }
+  }
+  sim::JobOptions jo;
+  jo.out_dir = work;
+  jo.threads = opt.threads;
+  jo.breakage_record = true;
+  if (opt.progress) jo.progress = [&](int d, int t) { return opt.progress("shots", d, t); };
+  const std::vector<nlohmann::json> sums = sim::run_jobs(jobs, jo);
+
+  // The measurement chain per shot.
+  const detail::PostParams post = detail::candidate_post(st, h.effect, h.value);
+  std::string yaml = fmt::format("# Made by `crushlab synth-lab` (seed {}{}): simulated shots measured through the render -> imaging chain.\n"
+                                 "schema: 2\nname: synth_lab_{}\nmaterial: limestone\nconditions:\n",
+                                 opt.seed, opt.quick ? ", quick" : "", opt.seed);
+  nlohmann::json truth_shots = nlohmann::json::array();
+  int shot = 0;
+  for (size_t k = 0; k < conds.size(); ++k) {
+    MeasuredCondition mc;  // the default sieve series
+    const std::vector<double> series = detail::sieve_series(mc);
+    const std::vector<double> apertures(series.begin(), series.end() - 1);
+    std::vector<std::vector<double>> psd;
+    std::vector<double> pieces, cr, sand, vel;
+    for (int r = 0; r < lab.repeats; ++r, ++shot) {
+      const fs::path run = work / jobs[shot].dir;
+      const nlohmann::json& sum = sums[shot];
+      if (sum.is_null() || sum.value("status", "complete") != "complete") throw std::runtime_error("synth-lab: shot " + run.string() + " did not complete");
+      const sim::BreakageRecord rec = sim::breakage_record_from_json(sum["breakage_record"]);
+      // Velocity from the flight frames.
+      render::RenderRunOptions fo;
+      fo.run_dir = run;
+      fo.out_dir = run / "flight";
+      fo.rig = render::load_camera_rig(opt.flight_camera);
+      fo.fps = fo.rig->fps;
+      fo.to_us = 0.0;
+      fo.threads = opt.threads;
+      render::render_run(fo);
+      const sim::Scenario s = sim::load_scenario(run / "scenario.yaml", {}, std::nullopt, false);
+      imaging::SizeOptions fso;
+      fso.input = fo.out_dir;
+      fso.calib = fo.out_dir / "camera.yaml";
+      fso.out_dir = run / "flight_size";
+      fso.sizing_file = opt.sizing_file;
+      fso.plane_point = cv::Vec3d(s.particle.centre_m.x(), s.particle.centre_m.y(), s.particle.centre_m.z());
+      fso.threads = opt.threads;
+      const nlohmann::json fsz = imaging::size_command(fso);
+      const bool v_ok = fsz["velocity"]["measured"].get<bool>();
+      if (v_ok) vel.push_back(measured_velocity(fsz["velocity"]["velocity_mps"].get<double>(), post.measurement));
+      // The fragments after the (hidden) comminution: the coarse ones weighed and photographed, the rest sieved.
+      std::vector<sim::SizedMass> frags, fine_pieces;
+      std::vector<sim::Progeny> fines;
+      sim::comminute(rec, post.comminution, frags, fines);
+      double coarse_kg = 0.0;
+      for (const auto& f : frags)
+        if (1e3 * f.sieve_size_m > kLabSieveMm) coarse_kg += f.mass_kg;
+        else if (f.mass_kg > 0.0) fine_pieces.push_back(f);
+      const sim::SieveAnalysis sieved = sim::sieve_analysis(fine_pieces, fines, rec.feed_diameter_m, kLabSieveMm, series);
+      std::vector<double> kg = sieved.retained_mass_kg;
+      for (double& w : kg) w = std::max(0.0, w + (w > 0.0 ? kScalePrecisionKg * rng.normal() : 0.0));
+      int n_pieces = 0;
+      if (coarse_kg > 0.0) {
+        render::RenderRunOptions to;
+        to.run_dir = run;
+        to.out_dir = run / "tray_coarse";
+        to.rig = render::load_camera_rig(opt.tray_camera);
+        to.scene = "tray";
+        to.min_sieve_mm = kLabSieveMm;
+        to.threads = opt.threads;
+        render::render_run(to);
+        imaging::SizeOptions tso;
+        tso.input = to.out_dir / "tray.png";
+        tso.background = to.out_dir / "background.png";
+        tso.calib = to.out_dir / "camera.yaml";
+        tso.out_dir = run / "tray_coarse_size";
+        tso.sizing_file = opt.sizing_file;
+        tso.plane_normal = cv::Vec3d(0, 0, 1);
+        tso.threads = opt.threads;
+        imaging::SizingResult det;
+        imaging::size_command(tso, &det);
+        for (auto& q : det.particles) {
+          q.sieve_mm *= 1.0 + post.measurement.sizing_bias;  // the (hidden) image-sizing bias
+          if (q.sieve_mm > kLabSieveMm) ++n_pieces;
+        }
+        const imaging::Psd pc = imaging::particle_psd(det.particles, apertures);
+        const double weighed = coarse_kg + kScalePrecisionKg * rng.normal();
+        for (size_t j = 0; j < kg.size(); ++j) kg[j] += pc.detected_kg > 0.0 ? weighed * pc.retained_kg[j] / pc.detected_kg : 0.0;
+      }
+      double total = 0.0;
+      for (double w : kg) total += w;
+      std::vector<double> w(kg.size(), 0.0);
+      for (size_t j = 0; j < kg.size(); ++j) w[j] = total > 0.0 ? kg[j] / total : 0.0;
+      w = lose_fines(series, w, post.measurement);
+      detail::Shot sh;
+      detail::ratios(series, w, rec.feed_diameter_m, sh);
+      psd.push_back(w);
+      pieces.push_back(n_pieces);
+      cr.push_back(sh.crushing_ratio);
+      sand.push_back(sh.sand_ratio);
+      truth_shots.push_back({{"condition", conds[k].name}, {"repeat", r}, {"seed", jobs[shot].seed}, {"speed_m_s", speeds[shot]},
+                             {"velocity_measured", v_ok}, {"fragments", rec.fragments.size()}, {"run", run.string()}});
+      if (opt.progress) opt.progress("measurements", shot + 1, static_cast<int>(jobs.size()));
+    }
+    yaml += fmt::format("  - name: {}\n    diameter_m: {:g}\n    speed_m_s: {:g}\n    repeats: {}\n", conds[k].name, conds[k].diameter_m, conds[k].speed_m_s, lab.repeats);
+    yaml += fmt::format("    pieces: {}\n    crushing_ratio: {}\n    sand_ratio: {}\n", list(pieces), list(cr), list(sand));
+    if (vel.size() >= 2) yaml += fmt::format("    velocity_mps: {}\n", list(vel));
+    yaml += fmt::format("    psd:\n      sieve_mm: {}\n      retained_fraction:\n", list(apertures));
+    for (const auto& p : psd) yaml += fmt::format("        - {}\n", list(p));
+  }
+  write_file_atomic(opt.out_file, yaml);
+  nlohmann::json truth = {{"schema", 1},
+                          {"measured", opt.out_file.string()},
+                          {"effect", h.effect},
+                          {"parameter", h.parameter},
+                          {"value", h.value},
+                          {"unit", h.unit},
+                          {"seed", opt.seed},
+                          {"mode", opt.quick ? "quick" : "full"},
+                          {"resolution_scale", lab.resolution_scale},
+                          {"shots_per_condition", lab.repeats},
+                          {"speed_scatter_rel", kSpeedScatter},
+                          {"scale_precision_kg", kScalePrecisionKg},
+                          {"model", opt.model.string()},
+                          {"shots", truth_shots}};
+  if (h.effect == "batch_strength") truth["note"] = "outside the loop's library: bond strengths x exp(+-value), alternating over the conditions in file order";
+  fs::path tf = opt.out_file;
+  tf.replace_extension(".truth.json");
+  write_json_atomic(tf, truth);
+  return truth;
+}
+
+}  // namespace crushlab::loop
