@@ -283,6 +283,7 @@ int main(int argc, char** argv) {
       lo.model = !loop_model.empty() ? loop_model : assets + "/scenarios/impact.yaml";
       lo.settings = !loop_settings.empty() ? loop_settings : assets + "/loop/loop.yaml";
       lo.cache_dir = loop_cache;
+      lo.sizing_file = assets + "/imaging/sizing.yaml";
       lo.quick = loop_quick;
       lo.threads = threads_or_default(threads);
       lo.mpi_rank = mpi.rank();

@@ -10,6 +10,7 @@
 #include <map>
 #include <numeric>
 
+#include "crushlab/imaging.hpp"
 #include "crushlab/sim/campaign.hpp"
 #include "crushlab/sim/io.hpp"
 #include "crushlab/sim/error.hpp"
@@ -155,11 +156,7 @@ class Loop {
     st_ = load_loop_settings(opt.settings);
     mode_ = opt.quick ? st_.quick : st_.full;
     data_ = load_measured(opt.measured);
-    for (const auto& c : data_.conditions)
-      if (!c.frames.empty() || !c.tray_photo.empty())
-        if (c.retained_fraction.empty() && !c.velocity_mps)
-          throw InputError(data_.source_file, 0, "conditions." + c.name,
-                           "expected measured numbers: raw frames and tray photos are measured by `crushlab size` (imaging/), whose psd.csv and velocity.json go into this file");
+    for (auto& c : data_.conditions) measure_raw(c);
     resolution_ = resolution_overrides(model_, mode_.resolution_scale);
     cache_ = opt.cache_dir.empty() ? opt.out_dir / "cache" : opt.cache_dir;
     for (int k = 0; k < static_cast<int>(data_.conditions.size()); ++k) all_.push_back(k);
@@ -343,7 +340,7 @@ class Loop {
     for (size_t i = 0; i < jobs.size(); ++i) {
       const auto& [key, k, r] = where[i];
       if (sums[i].is_null() || !sums[i].contains("breakage_record"))
-        throw std::runtime_error(fmt::format("loop: run {} did not complete (interrupted, or on an MPI rank that did not share it)", jobs[i].dir));
+        throw std::runtime_error(fmt::format("loop: run {} did not complete (interrupted: the completed runs are in the cache, {}; run the loop again to go on)", jobs[i].dir, cache_.string()));
       if (sums[i].value("status", "complete") != "complete") throw std::runtime_error("loop: run " + jobs[i].dir + " was interrupted");
       auto& recs = records_[key];
       if (recs.empty()) recs.assign(data_.conditions.size(), std::vector<sim::BreakageRecord>(mode_.repeats));
@@ -474,6 +471,41 @@ class Loop {
 
   void write_outputs(const nlohmann::json& out, const Preds& before, const Preds& after) const;
 
+  // Raw data of a condition measured by imaging/ with the camera file beside it (camera.yaml): the
+  // velocity from its frames, the PSD from its tray photo (sizes on the tray plane z = 0), each one
+  // measurement (n = 1; the velocity's sem its fit uncertainty). Numbers in the file take precedence.
+  void measure_raw(MeasuredCondition& c) const {
+    const fs::path dir = opt_.out_dir / "measured" / c.name;
+    if (!c.frames.empty() && !c.velocity_mps) {
+      imaging::SizeOptions so;
+      so.input = c.frames;
+      so.calib = (fs::is_directory(c.frames) ? c.frames : c.frames.parent_path()) / "camera.yaml";
+      so.out_dir = dir / "frames";
+      so.sizing_file = opt_.sizing_file;
+      so.threads = opt_.threads;
+      const nlohmann::json r = imaging::size_command(so);
+      if (!r["velocity"]["measured"].get<bool>())
+        throw InputError(data_.source_file, 0, "conditions." + c.name + ".frames", "expected frames a velocity can be measured from: " + r["velocity"].value("reason", std::string()));
+      c.velocity_mps = Stat{r["velocity"]["velocity_mps"].get<double>(), r["velocity"]["uncertainty_mps"].get<double>(), 1};
+    }
+    if (!c.tray_photo.empty() && c.retained_fraction.empty()) {
+      imaging::SizeOptions so;
+      so.input = c.tray_photo;
+      so.calib = c.tray_photo.parent_path() / "camera.yaml";
+      if (fs::exists(c.tray_photo.parent_path() / "background.png")) so.background = c.tray_photo.parent_path() / "background.png";
+      so.out_dir = dir / "tray";
+      so.sizing_file = opt_.sizing_file;
+      so.plane_normal = cv::Vec3d(0, 0, 1);
+      so.threads = opt_.threads;
+      imaging::SizingResult det;
+      imaging::size_command(so, &det);
+      const std::vector<double> series = detail::sieve_series(c);
+      const imaging::Psd psd = imaging::particle_psd(det.particles, std::vector<double>(series.begin(), series.end() - 1));
+      c.sieve_mm = series;
+      for (double w : psd.retained_fraction) c.retained_fraction.push_back({w, 0.0, 1});
+    }
+  }
+
   LoopOptions opt_;
   fs::path model_, cache_;
   LoopSettings st_;
@@ -491,7 +523,7 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
   const fs::path plots = opt_.out_dir / "plots";
   fs::create_directories(plots);
   // Cumulative passing per condition (error bars: the classes' standard errors combined in quadrature).
-  std::string gp = "set terminal pngcairo size 1400,900 font ',10'\nset output 'psd.png'\n";
+  std::string gp = "set terminal pngcairo size 1400,900 font ',10' noenhanced\nset output 'psd.png'\n";
   const int n = static_cast<int>(all_.size()), cols = n <= 2 ? n : (n <= 4 ? 2 : (n <= 6 ? 3 : 4)), rows = (n + cols - 1) / cols;
   gp += fmt::format("set multiplot layout {},{} title 'Measured and model PSD, before and after ({})'\nset logscale x\nset grid\nset key bottom right\n"
                     "set xlabel 'sieve (mm)'\nset ylabel 'cumulative passing'\nset yrange [0:1.05]\n",
@@ -504,7 +536,7 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
     const std::vector<double> series = detail::sieve_series(c);
     std::string dat = "# sieve_mm measured measured_err before after\n";
     double pm = 1.0, pb = 1.0, pa = 1.0, var = 0.0;
-    std::vector<double> sem(series.size(), 0.0);
+    for (const auto& w : c.retained_fraction) var += w.sem() * w.sem();  // passing sieve j: the classes below it
     for (size_t j = 0; j + 1 < series.size(); ++j) {
       double wb = 0.0, wa = 0.0;
       for (size_t i = 0; i < elems_[k].elems.size(); ++i)
@@ -512,7 +544,7 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
       pm -= c.retained_fraction[j].mean;
       pb -= wb;
       pa -= wa;
-      var += c.retained_fraction[j].sem() * c.retained_fraction[j].sem();
+      var = std::max(0.0, var - c.retained_fraction[j].sem() * c.retained_fraction[j].sem());
       if (series[j] < 1.5 * 1e3 * c.diameter_m)
         dat += fmt::format("{} {} {} {} {}\n", series[j], std::max(pm, 0.0), std::sqrt(var), std::max(pb, 0.0), std::max(pa, 0.0));
     }
@@ -524,7 +556,7 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
   }
   gp += "unset multiplot\n";
   // Scalar observables: one panel per observable, conditions along x.
-  std::string gs = "set terminal pngcairo size 1400,900 font ',10'\nset output 'observables.png'\n";
+  std::string gs = "set terminal pngcairo size 1400,900 font ',10' noenhanced\nset output 'observables.png'\n";
   std::vector<int> present;
   for (int g = kPieces; g < kGroups; ++g)
     for (int k : all_)

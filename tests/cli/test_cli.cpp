@@ -49,7 +49,7 @@ TEST(Cli_Help, EveryCommandHasHelp) {
   EXPECT_EQ(run.code, 0);
   EXPECT_NE(run.output.find("--set"), std::string::npos);
   EXPECT_NE(run.output.find("--out"), std::string::npos);
-  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "effects"}) {
+  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "effects", "loop", "synth-lab"}) {
     const auto h = crushlab(std::string(cmd) + " --help");
     EXPECT_EQ(h.code, 0) << cmd;
     if (std::string(cmd) != "effects") {
@@ -254,6 +254,41 @@ TEST(Cli_Campaign, BadCampaignIsRefused) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("impact.sped_m_s"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
+  // One measured condition, quick sizes: the loop's outcome and numbers are the same on 1 rank with
+  // 2 threads and on 2 ranks with 1 thread each (every rank gathers every run).
+  const auto dir = fresh_dir("loop_cli");
+  fs::create_directories(dir);
+  { std::ofstream(dir / "m.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, repeats: 3, "
+                                     "pieces: [1, 0, 1], velocity_mps: [21.9, 22.1, 22.0], sand_ratio: [0.8, 0.9, 0.85]}\n"; }
+  const auto r = crushlab("loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "a").string() + " --quick --threads 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto a = nlohmann::json::parse(std::ifstream(dir / "a" / "loop.json"));
+  EXPECT_EQ(a["effect"], "velocity_bias");  // 10 % fast against the set 20 m/s
+  EXPECT_NEAR(a["parameters"]["velocity_bias"]["value"].get<double>(), 0.10, 0.01);
+  for (const char* f : {"report.md", "plots/observables.png"}) EXPECT_TRUE(fs::exists(dir / "a" / f)) << f;
+  const auto m = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " + std::string(CRUSHLAB_BIN) +
+                       " loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "b").string() + " --quick --threads 1 --quiet");
+  ASSERT_EQ(m.code, 0) << m.output;
+  auto b = nlohmann::json::parse(std::ifstream(dir / "b" / "loop.json"));
+  for (auto* j : {&a, &b}) {
+    j->erase("performance");
+    j->erase("runs");
+    j->erase("plots");
+  }
+  EXPECT_EQ(a, b);
+  // A measured file with a misspelt key: file, line and key, exit code 2.
+  { std::ofstream(dir / "bad.yaml") << "schema: 2\nconditions:\n  - name: x\n    diameter_m: 0.01\n    speed_m_s: 20\n    peices: [1]\n"; }
+  const auto bad = crushlab("loop --measured " + (dir / "bad.yaml").string() + " --out " + (dir / "c").string() + " --quick");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("bad.yaml:6"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("peices"), std::string::npos) << bad.output;
+  const auto list = crushlab("synth-lab --list-effects");
+  EXPECT_EQ(list.code, 0);
+  EXPECT_NE(list.output.find("comminution\n"), std::string::npos) << list.output;
+  EXPECT_NE(crushlab("synth-lab --effect moisture --out " + (dir / "s.yaml").string()).code, 0);
 }
 
 TEST(Cli_Render, DefaultFramesMasksTruthSheetAndVideo) {

@@ -75,6 +75,7 @@ std::vector<std::string> resolution_overrides(const std::filesystem::path& scena
 struct LoopOptions {
   std::filesystem::path measured, out_dir, model, settings;  // model scenario, loop settings (assets/loop/loop.yaml): required
   std::filesystem::path cache_dir;    // default out_dir / cache
+  std::filesystem::path sizing_file;  // imaging/'s sizing parameters, for conditions given as frames or a tray photo
   bool quick = false;
   int threads = 1;
   int mpi_rank = 0, mpi_size = 1;
