@@ -235,8 +235,9 @@ class Loop {
         effect = best->c->name;
         chi2_after = best->chi2;
         chi2_after_ho = best->chi2_held_out;
-        reason = fmt::format("{} lowers the held-out chi2 from {:.1f} to {:.1f} ({:.0f} % removed; p = {:.3g} on {} numbers)", effect, chi2_base,
-                             best->chi2_held_out, 100.0 * removed, p_ho, dof);
+        reason = fmt::format("{} lowers the {} chi2 from {:.1f} to {:.1f} ({:.0f} % removed; p = {:.3g} on {} numbers)", effect,
+                             all_.size() < 2 ? "in-sample (one condition: none to hold out)" : "held-out", chi2_base, best->chi2_held_out,
+                             100.0 * removed, p_ho, dof);
       } else {
         effect = "unexplained";
         reason = fmt::format("the residual is significant (chi2 {:.1f} on {} numbers, p = {:.2g}) and the best candidate, {}, {} (held-out chi2 {:.1f}, {:.0f} % removed, p = {:.2g})",
@@ -411,9 +412,13 @@ class Loop {
       const double t = c.lo + (hi - c.lo) * i / 200.0;
       if (chi2_over(preds_cached(c, t), elems_, all_) <= chi2 + 1.0) cr.theta_lo = std::min(cr.theta_lo, t), cr.theta_hi = std::max(cr.theta_hi, t);
     }
-    // Leave one condition out.
+    // Leave one condition out (one condition only: nothing to hold out; the in-sample chi2 stands in, AIC).
     cr.chi2_held_out = 0.0;
-    for (int k : all_) {
+    if (all_.size() < 2) {
+      cr.chi2_held_out = chi2;
+      cr.theta_held_out = {theta};
+    }
+    for (int k : all_.size() < 2 ? std::vector<int>{} : all_) {
       std::vector<int> rest;
       for (int q : all_)
         if (q != k) rest.push_back(q);
