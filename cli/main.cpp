@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
   bool loop_quick = false;
   CLI::App* loop = app.add_subcommand("loop", "Model against measurements: residuals, the candidate effect that explains them (or none, or unexplained), error before and after");
   loop->add_option("--measured", loop_measured, "Measured data (schema 2, assets/measured/README.md)")->required();
-  loop->add_option("--out", out_dir, "Output directory (loop.json, report.md, plots/*.png, cache/, runs/)")->required();
+  loop->add_option("--out", out_dir, "Output directory (loop.json, report.md, residuals.csv, plots/*.png, cache/, runs/)")->required();
   loop->add_option("--model", loop_model, "The model's scenario (default assets/scenarios/impact.yaml)");
   loop->add_option("--settings", loop_settings, "Loop settings: modes, noise floors, decision rule, candidates (default assets/loop/loop.yaml)");
   loop->add_option("--cache", loop_cache, "Run cache shared between loops of one build (default OUT/cache)");

@@ -540,8 +540,10 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
     any_psd = true;
     const std::vector<double> series = detail::sieve_series(c);
     std::string dat = "# sieve_mm measured measured_err before after\n";
-    double pm = 1.0, pb = 1.0, pa = 1.0, var = 0.0;
-    for (const auto& w : c.retained_fraction) var += w.sem() * w.sem();  // passing sieve j: the classes below it
+    // Passing sieve j sums the classes below it, or 1 minus those above: the classes' standard errors in
+    // quadrature over the shorter side (they are anti-correlated: the fractions sum to 1).
+    double pm = 1.0, pb = 1.0, pa = 1.0, total_var = 0.0, var_above = 0.0;
+    for (const auto& w : c.retained_fraction) total_var += w.sem() * w.sem();
     for (size_t j = 0; j + 1 < series.size(); ++j) {
       double wb = 0.0, wa = 0.0;
       for (size_t i = 0; i < elems_[k].elems.size(); ++i)
@@ -549,7 +551,8 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
       pm -= c.retained_fraction[j].mean;
       pb -= wb;
       pa -= wa;
-      var = std::max(0.0, var - c.retained_fraction[j].sem() * c.retained_fraction[j].sem());
+      var_above += c.retained_fraction[j].sem() * c.retained_fraction[j].sem();
+      const double var = std::min(var_above, std::max(0.0, total_var - var_above));
       if (series[j] < 1.5 * 1e3 * c.diameter_m)
         dat += fmt::format("{} {} {} {} {}\n", series[j], std::max(pm, 0.0), std::sqrt(var), std::max(pb, 0.0), std::max(pa, 0.0));
     }
@@ -594,8 +597,17 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
     const std::string cmd = fmt::format("cd '{}' && gnuplot {}.gp > /dev/null 2>&1", plots.string(), name);
     if (std::system(cmd.c_str()) == 0 && fs::exists(plots / (std::string(name) + ".png"))) pngs.push_back(std::string("plots/") + name + ".png");
   }
+  std::string csv = "condition,diameter_m,speed_m_s,observable,sieve_mm,measured,measured_sem,model_before,model_before_sem,model_after,model_after_sem,z_before,z_after\n";
+  for (const auto& c : out["conditions"])
+    for (const auto& o : c["observables"])
+      csv += fmt::format("{},{:g},{:g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4f},{:.4f}\n", c["name"].get<std::string>(), c["diameter_m"].get<double>(),
+                         c["speed_m_s"].get<double>(), o["observable"].get<std::string>(), o["class"].is_null() ? "" : fmt::format("{:g}", o["class"].get<double>()),
+                         o["measured"].get<double>(), o["measured_sem"].get<double>(), o["model_before"].get<double>(), o["model_before_sem"].get<double>(),
+                         o["model_after"].get<double>(), o["model_after_sem"].get<double>(), o["z_before"].get<double>(), o["z_after"].get<double>());
+  write_file_atomic(opt_.out_dir / "residuals.csv", csv);
   nlohmann::json j = out;
   j["plots"] = pngs;
+  j["table"] = "residuals.csv";
   write_json_atomic(opt_.out_dir / "loop.json", j);
 
   std::string md = fmt::format("# Model-measurement loop: {}\n\nMeasured: `{}`; model: `{}` ({} mode: resolution x{:g}, {} repeats per condition, seeds {}..{}).\n\n",
@@ -623,6 +635,7 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
                       c["chi2_before"].get<double>(), c["chi2_after"].get<double>(), c["dof"].get<int>());
   md += "\n";
   for (const auto& p : pngs) md += fmt::format("![{}]({})\n\n", p, p);
+  md += "Every measured number with the model before and after and its z: `residuals.csv`.\n\n";
   md += fmt::format("Runs: {} simulated or read from the cache (`{}`); wall time {:.1f} s on {} thread(s) x {} rank(s).\n", out["runs"]["simulated_or_cached"].get<int>(),
                     cache_.string(), out["performance"]["wall_s"].get<double>(), opt_.threads, opt_.mpi_size);
   write_file_atomic(opt_.out_dir / "report.md", md);

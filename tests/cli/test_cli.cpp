@@ -268,7 +268,7 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   auto a = nlohmann::json::parse(std::ifstream(dir / "a" / "loop.json"));
   EXPECT_EQ(a["effect"], "velocity_bias");  // 10 % fast against the set 20 m/s
   EXPECT_NEAR(a["parameters"]["velocity_bias"]["value"].get<double>(), 0.10, 0.01);
-  for (const char* f : {"report.md", "plots/observables.png"}) EXPECT_TRUE(fs::exists(dir / "a" / f)) << f;
+  for (const char* f : {"report.md", "residuals.csv", "plots/observables.png"}) EXPECT_TRUE(fs::exists(dir / "a" / f)) << f;
   const auto m = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " + std::string(CRUSHLAB_BIN) +
                        " loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "b").string() + " --quick --threads 1 --quiet");
   ASSERT_EQ(m.code, 0) << m.output;

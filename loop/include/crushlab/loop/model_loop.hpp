@@ -22,7 +22,7 @@
 //      freedom, Wilson-Hilferty); otherwise the best-scoring candidate if it lowers the held-out chi2 by more than
 //      the significance threshold and leaves a held-out residual within noise (p > alpha) or removes
 //      at least `explained_share` of it; otherwise unexplained. Never a forced fit.
-// Writes DIR/loop.json, DIR/report.md, DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
+// Writes DIR/loop.json, DIR/report.md, DIR/residuals.csv, DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
 // scenario hash: a second loop over the same model reuses them), DIR/runs/.
 #include <cstdint>
 #include <filesystem>
