@@ -13,6 +13,7 @@
 #include "crushlab/imaging.hpp"
 #include "crushlab/sim/campaign.hpp"
 #include "crushlab/sim/io.hpp"
+#include "crushlab/sim/scenario.hpp"
 #include "crushlab/sim/error.hpp"
 #include "loop_model.hpp"
 
@@ -28,7 +29,7 @@ constexpr std::array<const char*, kGroups> kGroupName{"psd", "pieces", "crushing
 
 // One measured number of a condition, with what the model's residual against it needs.
 struct Elem {
-  int group = 0, cls = 0;           // cls: the sieve class (psd)
+  int group = 0, cls = 0, cls_last = 0;  // psd: the sieve classes cls..cls_last (merged where a sub-sphere straddles them)
   double data_mean = 0.0, data_sem = 0.0, floor = 0.0;
   double weight = 1.0;              // the element's weight in chi2
 };
@@ -45,7 +46,11 @@ using Preds = std::vector<Pred>;  // per condition
 
 double value(const Shot& s, const Elem& e) {
   switch (e.group) {
-    case kPsd: return s.psd[e.cls];
+    case kPsd: {
+      double w = 0.0;
+      for (int j = e.cls; j <= e.cls_last; ++j) w += s.psd[j];
+      return w;
+    }
     case kPieces: return s.pieces;
     case kCrushingRatio: return s.crushing_ratio;
     case kSandRatio: return s.sand_ratio;
@@ -158,6 +163,9 @@ class Loop {
     data_ = load_measured(opt.measured);
     for (auto& c : data_.conditions) measure_raw(c);
     resolution_ = resolution_overrides(model_, mode_.resolution_scale);
+    const sim::Scenario m = sim::load_scenario(model_, resolution_, std::nullopt, false);
+    sub_diameter_min_mm_ = 2e3 * *std::min_element(m.particle.spec.sub_radii_m.begin(), m.particle.spec.sub_radii_m.end());
+    sub_diameter_max_mm_ = 2e3 * *std::max_element(m.particle.spec.sub_radii_m.begin(), m.particle.spec.sub_radii_m.end());
     cache_ = opt.cache_dir.empty() ? opt.out_dir / "cache" : opt.cache_dir;
     for (int k = 0; k < static_cast<int>(data_.conditions.size()); ++k) all_.push_back(k);
   }
@@ -437,16 +445,28 @@ class Loop {
       CondElems ce;
       if (!c.retained_fraction.empty()) {  // the classes a piece of the feed can be retained on
         const std::vector<double> series = detail::sieve_series(c);
-        for (size_t j = 0; j < c.retained_fraction.size(); ++j) {
+        // A single sub-sphere's size is the model's resolution, not a measured size: the classes its
+        // sizes (the model's sub-sphere diameters) fall in are compared as one.
+        auto class_of = [&](double size_mm) {
+          size_t j = 0;
+          while (j + 1 < series.size() && series[j] >= size_mm) ++j;
+          return static_cast<int>(j);
+        };
+        const int band_first = class_of(sub_diameter_max_mm_), band_last = class_of(sub_diameter_min_mm_);
+        for (int j = 0; j < static_cast<int>(c.retained_fraction.size()); ++j) {
           if (series[j] >= 1e3 * c.diameter_m) continue;
-          ce.elems.push_back({kPsd, static_cast<int>(j), c.retained_fraction[j].mean, c.retained_fraction[j].sem(),
-                              st_.floor_psd_abs + st_.floor_psd_rel * c.retained_fraction[j].mean, 1.0});
+          const int last = j == band_first ? std::max(j, band_last) : j;
+          double mean = 0.0, var = 0.0;
+          for (int q = j; q <= last; ++q) mean += c.retained_fraction[q].mean, var += c.retained_fraction[q].sem() * c.retained_fraction[q].sem();
+          Elem e{kPsd, j, last, mean, std::sqrt(var), st_.floor_psd_abs + st_.floor_psd_rel * mean, 1.0};
+          ce.elems.push_back(e);
           ++ce.dof;
+          j = last;
         }
       }
       auto scalar = [&](int g, const std::optional<Stat>& v, double floor) {
         if (!v) return;
-        ce.elems.push_back({g, 0, v->mean, v->sem(), floor, 1.0});
+        ce.elems.push_back({g, 0, 0, v->mean, v->sem(), floor, 1.0});
         ++ce.dof;
       };
       scalar(kPieces, c.pieces, st_.floor_pieces);
@@ -465,7 +485,7 @@ class Loop {
     nlohmann::json obs = nlohmann::json::array();
     for (size_t i = 0; i < ce.elems.size(); ++i) {
       const Elem& e = ce.elems[i];
-      obs.push_back({{"observable", kGroupName[e.group]}, {"class", e.group == kPsd ? nlohmann::json(detail::sieve_series(c)[e.cls]) : nlohmann::json()},
+      obs.push_back({{"observable", kGroupName[e.group]}, {"class", e.group == kPsd ? nlohmann::json(detail::sieve_series(c)[e.cls_last]) : nlohmann::json()},
                      {"measured", e.data_mean}, {"measured_sem", e.data_sem}, {"model_before", before.mean[i]}, {"model_before_sem", before.sem[i]},
                      {"model_after", after.mean[i]}, {"model_after_sem", after.sem[i]}, {"z_before", zb[i] / std::sqrt(e.weight)},
                      {"z_after", za[i] / std::sqrt(e.weight)}});
@@ -517,6 +537,7 @@ class Loop {
   ModeSettings mode_;
   MeasuredData data_;
   std::vector<std::string> resolution_;
+  double sub_diameter_min_mm_ = 0.0, sub_diameter_max_mm_ = 0.0;  // the model's sub-spheres at its resolution
   std::vector<int> all_;
   std::vector<CondElems> elems_;
   std::map<std::string, std::vector<std::vector<sim::BreakageRecord>>> records_;  // config -> [condition][repeat]
@@ -546,14 +567,19 @@ void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const P
     for (const auto& w : c.retained_fraction) total_var += w.sem() * w.sem();
     for (size_t j = 0; j + 1 < series.size(); ++j) {
       double wb = 0.0, wa = 0.0;
-      for (size_t i = 0; i < elems_[k].elems.size(); ++i)
-        if (elems_[k].elems[i].group == kPsd && elems_[k].elems[i].cls == static_cast<int>(j)) wb = before[k].mean[i], wa = after[k].mean[i];
+      bool inside = false;  // inside a merged class: no point at this sieve
+      for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+        const Elem& e = elems_[k].elems[i];
+        if (e.group != kPsd) continue;
+        if (e.cls_last == static_cast<int>(j)) wb = before[k].mean[i], wa = after[k].mean[i];
+        if (e.cls <= static_cast<int>(j) && static_cast<int>(j) < e.cls_last) inside = true;
+      }
       pm -= c.retained_fraction[j].mean;
       pb -= wb;
       pa -= wa;
       var_above += c.retained_fraction[j].sem() * c.retained_fraction[j].sem();
       const double var = std::min(var_above, std::max(0.0, total_var - var_above));
-      if (series[j] < 1.5 * 1e3 * c.diameter_m)
+      if (series[j] < 1.5 * 1e3 * c.diameter_m && !inside)
         dat += fmt::format("{} {} {} {} {}\n", series[j], std::max(pm, 0.0), std::sqrt(var), std::max(pb, 0.0), std::max(pa, 0.0));
     }
     const std::string file = fmt::format("psd_{}.dat", c.name);

@@ -3,7 +3,8 @@
 //
 //   1. Residuals. The model runs at every measured condition, R repeats with recorded seeds (the same
 //      seeds for every candidate: common random numbers). For every measured number (each sieve class
-//      a piece of the feed can be retained on, pieces, crushing ratio, sand ratio, velocity, mass share)
+//      a piece of the feed can be retained on — the classes the model's sub-sphere diameters fall in
+//      merged into one, a single sub-sphere's size being the model's resolution —, pieces, crushing ratio, sand ratio, velocity, mass share)
 //        z = (model mean - measured mean) / sqrt(sem_model^2 + sem_data^2 + floor^2)
 //      (sem from the repeat scatter of each side; floor from the settings file: the model's
 //      resolution tolerance and the scale's precision; for a sieve class abs + rel x measured share).
