@@ -291,6 +291,30 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_NE(crushlab("synth-lab --effect moisture --out " + (dir / "s.yaml").string()).code, 0);
 }
 
+TEST(Cli_Loop, RawFramesAndTrayPhotoAreMeasuredByImaging) {
+  // A condition given as raw data: the loop measures the velocity on the flight frames and the PSD on
+  // the tray photo (imaging/, with the camera files beside them) before it compares.
+  const auto dir = fresh_dir("loop_raw");
+  const std::string run = (dir / "run").string();
+  ASSERT_EQ(crushlab("run " + asset("scenarios/impact.yaml") + " --out " + run +
+                     " --set cohesive_particle.diameter_m=0.01 --set impact.speed_m_s=20 --quiet").code, 0);
+  ASSERT_EQ(crushlab("render " + run + " --out " + (dir / "flight").string() + " --fps 10000 --to 0 --look dem").code, 0);
+  ASSERT_EQ(crushlab("render " + run + " --out " + (dir / "tray").string() + " --scene tray").code, 0);
+  { std::ofstream(dir / "m.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, frames: flight, tray_photo: tray/tray.png}\n"; }
+  const auto r = crushlab("loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "loop").string() + " --quick --threads 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "loop" / "loop.json"));
+  int psd = 0;
+  double velocity = 0.0;
+  for (const auto& o : j["conditions"][0]["observables"]) {
+    if (o["observable"] == "psd") ++psd;
+    if (o["observable"] == "velocity") velocity = o["measured"].get<double>();
+  }
+  EXPECT_GT(psd, 3);
+  EXPECT_NEAR(velocity, 20.0, 0.5);  // measured on the frames
+  EXPECT_TRUE(fs::exists(dir / "loop" / "measured" / "d10_v20" / "tray" / "psd.csv"));
+}
+
 TEST(Cli_Render, DefaultFramesMasksTruthSheetAndVideo) {
   const auto run = fresh_dir("render_run");
   ASSERT_EQ(crushlab("run " + asset("scenarios/impact.yaml") + " --out " + run.string() + " --quiet --set time.duration_s=1e-5").code, 0);
