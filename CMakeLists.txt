@@ -34,6 +34,7 @@ endif()
 
 set(CRUSHLAB_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
+add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(imaging)

@@ -12,6 +12,7 @@ add_library(crushlab_render
   src/sensor.cpp
   src/rock_cells.cpp
   src/scenery.cpp
+  src/rigid_settle.cpp
 )
 # voro++ (Debian voro++-dev) ships no CMake or pkg-config file.
 find_path(VOROPP_INCLUDE_DIR voro++/voro++.hh REQUIRED)

@@ -1,24 +1,23 @@
+# sim/: the DEM core, in rooms that show the model (see sim/include/crushlab/sim.hpp).
+# Knows nothing of render/, imaging/ or loop/.
 add_library(crushlab_sim
-  src/error.cpp
-  src/scenario.cpp
-  src/material.cpp
-  src/hertz_mindlin.cpp
-  src/cohesive_particle.cpp
-  src/fragments.cpp
-  src/campaign.cpp
-  src/vtk.cpp
-  src/mesh.cpp
-  src/neighbor_list.cpp
-  src/simulation.cpp
-  src/timestep.cpp
-  src/run.cpp
-  src/io.cpp
-  src/rigid_settle.cpp
-  src/effects.cpp
-  src/comminution.cpp
+  src/contact/material.cpp
+  src/contact/hertz_mindlin.cpp
+  src/bond/effects.cpp
+  src/wall/mesh.cpp
+  src/engine/neighbor_list.cpp
+  src/engine/simulation.cpp
+  src/engine/timestep.cpp
+  src/engine/run.cpp
+  src/engine/vtk.cpp
+  src/particle/cohesive_particle.cpp
+  src/analysis/fragments.cpp
+  src/analysis/comminution.cpp
+  src/campaign/campaign.cpp
+  src/scenario/scenario.cpp
 )
 target_include_directories(crushlab_sim PUBLIC include)
 target_link_libraries(crushlab_sim
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC crushlab_core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE crushlab_warnings yaml-cpp assimp::assimp fmt::fmt OpenMP::OpenMP_CXX)
 target_compile_definitions(crushlab_sim PUBLIC CRUSHLAB_VERSION="${PROJECT_VERSION}")

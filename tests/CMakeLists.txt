@@ -7,9 +7,9 @@ add_executable(crushlab_unit_tests
   sim/test_hertz_mindlin.cpp
   sim/test_mesh.cpp
   sim/test_neighbor_list.cpp
-  sim/test_rigid_settle.cpp
+  render/test_rigid_settle.cpp
 )
-target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt)
+target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_render crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt)
 target_compile_definitions(crushlab_unit_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

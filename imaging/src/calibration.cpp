@@ -6,7 +6,7 @@
 
 #include <stdexcept>
 
-#include "crushlab/sim/error.hpp"
+#include "crushlab/core/error.hpp"
 
 namespace crushlab::imaging {
 

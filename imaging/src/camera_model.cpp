@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "crushlab/sim/error.hpp"
+#include "crushlab/core/error.hpp"
 
 namespace crushlab::imaging {
 

@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "crushlab/sim/error.hpp"
-#include "crushlab/sim/io.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/core/atomic_write.hpp"
 
 namespace crushlab::imaging {
 

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "crushlab/sim/error.hpp"
-#include "crushlab/sim/fragments.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/sim/analysis/fragments.hpp"
 
 namespace crushlab::imaging {
 

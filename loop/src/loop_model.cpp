@@ -6,9 +6,9 @@
 #include <cmath>
 #include <set>
 
-#include "crushlab/sim/error.hpp"
-#include "crushlab/sim/fragments.hpp"
-#include "crushlab/sim/scenario.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/sim/analysis/fragments.hpp"
+#include "crushlab/sim/scenario/scenario.hpp"
 
 namespace crushlab::loop {
 

@@ -7,7 +7,7 @@
 #include "crushlab/loop/measured.hpp"
 #include "crushlab/loop/measurement_effects.hpp"
 #include "crushlab/loop/model_loop.hpp"
-#include "crushlab/sim/comminution.hpp"
+#include "crushlab/sim/analysis/comminution.hpp"
 
 namespace crushlab::loop::detail {
 

@@ -6,8 +6,8 @@
 #include <numeric>
 #include <set>
 
-#include "crushlab/sim/error.hpp"
-#include "crushlab/sim/fragments.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/sim/analysis/fragments.hpp"
 
 namespace crushlab::loop {
 

@@ -11,10 +11,10 @@
 #include <numeric>
 
 #include "crushlab/imaging.hpp"
-#include "crushlab/sim/campaign.hpp"
-#include "crushlab/sim/io.hpp"
-#include "crushlab/sim/scenario.hpp"
-#include "crushlab/sim/error.hpp"
+#include "crushlab/sim/campaign/campaign.hpp"
+#include "crushlab/core/atomic_write.hpp"
+#include "crushlab/sim/scenario/scenario.hpp"
+#include "crushlab/core/error.hpp"
 #include "loop_model.hpp"
 
 namespace crushlab::loop {

@@ -4,7 +4,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
-#include "crushlab/sim/error.hpp"
+#include "crushlab/core/error.hpp"
 
 namespace crushlab::render {
 

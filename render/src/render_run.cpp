@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "crushlab/render/scene_renderer.hpp"
+#include "crushlab/render/rigid_settle.hpp"
 #include "crushlab/render/scenery.hpp"
 #include "crushlab/sim.hpp"
 
@@ -472,7 +473,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   }
   std::vector<Eigen::Matrix3d> turn(frags.size(), Eigen::Matrix3d::Identity());
   const std::vector<std::vector<int>> cells_of = members(rock, frags);
-  std::vector<sim::RigidBody> bodies;
+  std::vector<RigidBody> bodies;
   for (int g : kept) {
     turn[g] = fragment_rotation(rock.body, now, cells_of[g]);
     std::vector<Eigen::Vector3d> c, pts;
@@ -483,21 +484,21 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
       r.push_back(s.spheres[o].radius_m);
       m.push_back(st.mass[sim.slot_of(o)]);
     }
-    sim::RigidBody b = sim::clump_body(c, r, m);
+    RigidBody b = clump_body(c, r, m);
     std::vector<Eigen::Vector3d> unique = outline[g];  // cell corners repeat on every face they bound
     std::sort(unique.begin(), unique.end(), [](const auto& p, const auto& q) {
       return p.x() < q.x() || (p.x() == q.x() && (p.y() < q.y() || (p.y() == q.y() && p.z() < q.z())));
     });
     unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
     for (const auto& q : unique) pts.push_back(turn[g] * q);
-    b.points_m = sim::extreme_points(pts);
+    b.points_m = extreme_points(pts);
     bodies.push_back(std::move(b));
   }
-  sim::SettleParams sp;
+  SettleParams sp;
   sp.gravity_m_s2 = std::max(s.gravity_m_s2.norm(), 1e-3);
   sp.friction = rig.tray_friction;
   phase_s["bodies"] = lap();
-  const std::vector<sim::SettleResult> rest = sim::settle_on_plane(bodies, sp, opt.threads);
+  const std::vector<SettleResult> rest = settle_on_plane(bodies, sp, opt.threads);
   phase_s["settle"] = lap();
 
   // Rest poses, then the layout: shelves of footprints, tallest first, gap_m apart (or touching).

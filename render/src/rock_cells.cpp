@@ -11,7 +11,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "crushlab/sim/error.hpp"
+#include "crushlab/core/error.hpp"
 
 namespace crushlab::render {
 

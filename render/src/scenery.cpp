@@ -5,7 +5,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
-#include "crushlab/sim/error.hpp"
+#include "crushlab/core/error.hpp"
 
 namespace crushlab::render {
 

@@ -4,7 +4,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "crushlab/sim/random.hpp"
+#include "crushlab/core/random.hpp"
 
 namespace crushlab::render {
 
@@ -77,7 +77,7 @@ cv::Mat expose(const cv::Mat& light, const SensorModel& sensor, std::uint64_t fr
   cv::multiply(cv::max(cv::min(signal, 1.0), 0.0), fall, e, sensor.full_well_e);
   if (sensor.noise) {
     // Shot noise (Poisson, as a Gaussian of variance e) and read noise, from a generator seeded per frame.
-    cv::RNG rng(sim::Rng(sensor.seed, sim::RngPurpose::Noise, frame_index).next());
+    cv::RNG rng(core::Rng(sensor.seed, core::RngPurpose::Noise, frame_index).next());
     cv::Mat shot(e.size(), e.type()), read(e.size(), e.type()), root;
     rng.fill(shot, cv::RNG::NORMAL, 0.0, 1.0);
     rng.fill(read, cv::RNG::NORMAL, 0.0, sensor.read_noise_e);

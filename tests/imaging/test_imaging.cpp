@@ -12,7 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "crushlab/imaging.hpp"
-#include "crushlab/sim/error.hpp"
+#include "crushlab/core/error.hpp"
 
 using namespace crushlab;
 using namespace crushlab::imaging;

@@ -6,9 +6,9 @@
 #include <fstream>
 
 #include "crushlab/loop.hpp"
-#include "crushlab/sim/error.hpp"
-#include "crushlab/sim/fragments.hpp"
-#include "crushlab/sim/scenario.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/sim/analysis/fragments.hpp"
+#include "crushlab/sim/scenario/scenario.hpp"
 
 using namespace crushlab;
 using namespace crushlab::loop;

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "crushlab/sim/hertz_mindlin.hpp"
-#include "crushlab/sim/rolling_friction_cdt.hpp"
+#include "crushlab/sim/contact/hertz_mindlin.hpp"
+#include "crushlab/sim/contact/rolling_friction_cdt.hpp"
 
 using namespace crushlab::sim;
 

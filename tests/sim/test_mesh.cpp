@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "crushlab/sim/error.hpp"
-#include "crushlab/sim/mesh.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/sim/wall/mesh.hpp"
 #include "test_util.hpp"
 
 using namespace crushlab::sim;

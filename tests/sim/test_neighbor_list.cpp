@@ -3,13 +3,13 @@
 
 #include <set>
 
-#include "crushlab/sim/neighbor_list.hpp"
-#include "crushlab/sim/random.hpp"
+#include "crushlab/core/random.hpp"
+#include "crushlab/sim/engine/neighbor_list.hpp"
 
 using namespace crushlab::sim;
 
 TEST(Sim_NeighborList, MatchesBruteForceAndThreadCount) {
-  Rng rng(3, RngPurpose::Cloud);
+  crushlab::core::Rng rng(3, crushlab::core::RngPurpose::Cloud);
   const int n = 3000;
   std::vector<double> x(n), y(n), z(n), r(n);
   for (int i = 0; i < n; ++i) {

@@ -1,22 +1,27 @@
 #pragma once
-// crushlab::sim — the DEM core. One public header for the module.
-#include "crushlab/sim/campaign.hpp"
-#include "crushlab/sim/cohesive_particle.hpp"
-#include "crushlab/sim/comminution.hpp"
-#include "crushlab/sim/effects.hpp"
-#include "crushlab/sim/error.hpp"
-#include "crushlab/sim/fragments.hpp"
-#include "crushlab/sim/hertz_mindlin.hpp"
-#include "crushlab/sim/io.hpp"
-#include "crushlab/sim/material.hpp"
-#include "crushlab/sim/mesh.hpp"
-#include "crushlab/sim/neighbor_list.hpp"
-#include "crushlab/sim/parallel_bond.hpp"
-#include "crushlab/sim/random.hpp"
-#include "crushlab/sim/rigid_settle.hpp"
-#include "crushlab/sim/rolling_friction_cdt.hpp"
-#include "crushlab/sim/run.hpp"
-#include "crushlab/sim/scenario.hpp"
-#include "crushlab/sim/simulation.hpp"
-#include "crushlab/sim/timestep.hpp"
-#include "crushlab/sim/vtk.hpp"
+// crushlab::sim — the DEM core. One public header for the module; its rooms:
+//   contact/  contact laws between bodies (Hertz-Mindlin, rolling friction), materials, their registry
+//   bond/     bond laws (parallel bond) and their registry, the bond-strength effects
+//   wall/     walls (planes, triangle meshes)
+//   engine/   state, pair list, integrator, time step, probes, the run and its outputs
+//   particle/ the cohesive particle (packing, bonds, cracks, defects)
+//   analysis/ fragments, sieve analysis, comminution
+//   campaign/ conditions x repeats over threads and MPI ranks, plots, comparison with the paper
+//   scenario/ the scenario file (every parameter of a run)
+#include "crushlab/core.hpp"
+#include "crushlab/sim/analysis/comminution.hpp"
+#include "crushlab/sim/analysis/fragments.hpp"
+#include "crushlab/sim/bond/effects.hpp"
+#include "crushlab/sim/bond/parallel_bond.hpp"
+#include "crushlab/sim/campaign/campaign.hpp"
+#include "crushlab/sim/contact/hertz_mindlin.hpp"
+#include "crushlab/sim/contact/material.hpp"
+#include "crushlab/sim/contact/rolling_friction_cdt.hpp"
+#include "crushlab/sim/engine/neighbor_list.hpp"
+#include "crushlab/sim/engine/run.hpp"
+#include "crushlab/sim/engine/simulation.hpp"
+#include "crushlab/sim/engine/timestep.hpp"
+#include "crushlab/sim/engine/vtk.hpp"
+#include "crushlab/sim/particle/cohesive_particle.hpp"
+#include "crushlab/sim/scenario/scenario.hpp"
+#include "crushlab/sim/wall/mesh.hpp"

@@ -1,0 +1,47 @@
+#include "crushlab/core/atomic_write.hpp"
+
+#include <fcntl.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace crushlab {
+
+namespace {
+
+[[noreturn]] void fail(const std::filesystem::path& tmp, int fd, const std::string& what) {
+  const std::string reason = std::strerror(errno);
+  if (fd >= 0) ::close(fd);
+  std::error_code ec;
+  std::filesystem::remove(tmp, ec);
+  throw std::runtime_error(what + " " + tmp.string() + ": " + reason);
+}
+
+}  // namespace
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  const std::filesystem::path tmp =
+      path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(omp_get_thread_num());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail(tmp, fd, "cannot write");
+  size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) fail(tmp, fd, "write failed:");
+    done += static_cast<size_t>(w);
+  }
+  if (::fsync(fd) != 0) fail(tmp, fd, "fsync failed:");
+  if (::close(fd) != 0) fail(tmp, -1, "close failed:");
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail(tmp, -1, "rename failed:");
+}
+
+void write_json_atomic(const std::filesystem::path& path, const nlohmann::json& j) {
+  write_file_atomic(path, j.dump(2) + "\n");
+}
+
+}  // namespace crushlab

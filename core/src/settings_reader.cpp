@@ -1,0 +1,142 @@
+#include "crushlab/core/settings_reader.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+
+namespace crushlab::core {
+
+namespace {
+int line_of(const YAML::Mark& m) { return m.is_null() ? 0 : m.line + 1; }
+}  // namespace
+
+YAML::Node load_yaml_file(const std::filesystem::path& file, const std::string& what) {
+  if (!std::filesystem::is_regular_file(file)) throw InputError(file.string(), 0, "", "expected an existing " + what);
+  try {
+    return YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw InputError(file.string(), line_of(e.mark), "", fmt::format("expected valid YAML: {}", e.msg));
+  }
+}
+
+YAML::Node load_yaml_text(const std::string& text, const std::string& name) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(name, line_of(e.mark), "", fmt::format("expected valid YAML: {}", e.msg));
+  }
+}
+
+void SettingsReader::fail(const YAML::Node& at, const std::string& path, const std::string& expected) const {
+  for (const auto& o : overridden_)
+    if (path == o || path.rfind(o + ".", 0) == 0) throw InputError("--set", 0, path, expected);
+  const int line = at.IsDefined() ? line_of(at.Mark()) : 0;
+  throw InputError(file_, line, path, expected);
+}
+
+void SettingsReader::require_map(const YAML::Node& n, const std::string& path) const {
+  if (!n.IsMap()) fail(n, path.empty() ? "(top level)" : path, "expected a mapping of keys");
+}
+
+void SettingsReader::keys(const YAML::Node& map, const std::string& path, std::initializer_list<const char*> allowed) const {
+  keys(map, path, std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void SettingsReader::keys(const YAML::Node& map, const std::string& path, const std::vector<std::string>& allowed) const {
+  require_map(map, path);
+  for (const auto& kv : map) {
+    const std::string k = kv.first.as<std::string>();
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || k == a;
+    if (!ok) fail(kv.first, join(path, k), fmt::format("unknown key; expected one of: {}", fmt::join(allowed, ", ")));
+  }
+}
+
+YAML::Node SettingsReader::child(const YAML::Node& map, const std::string& path, const char* key, bool required) const {
+  YAML::Node n = map[key];
+  if (required && (!n.IsDefined() || n.IsNull())) fail(map, join(path, key), "required key is missing");
+  return n;
+}
+
+double SettingsReader::number(const YAML::Node& n, const std::string& path, const Pred& ok, const char* expectation) const {
+  if (!n.IsScalar()) fail(n, path, fmt::format("expected a number {}", expectation));
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(n, path, fmt::format("expected a number {}, got '{}'", expectation, n.Scalar()));
+  }
+  if (!std::isfinite(v) || (ok && !ok(v))) fail(n, path, fmt::format("expected a number {}, got {}", expectation, n.Scalar()));
+  return v;
+}
+
+double SettingsReader::number(const YAML::Node& map, const std::string& path, const char* key, std::optional<double> def,
+                              const Pred& ok, const char* expectation) const {
+  YAML::Node n = child(map, path, key, !def.has_value());
+  if (!n.IsDefined() || n.IsNull()) return *def;
+  return number(n, join(path, key), ok, expectation);
+}
+
+std::vector<double> SettingsReader::numbers(const YAML::Node& n, const std::string& path, const Pred& ok,
+                                            const char* expectation) const {
+  if (!n.IsSequence()) fail(n, path, fmt::format("expected a list of numbers {}", expectation));
+  std::vector<double> v;
+  for (size_t i = 0; i < n.size(); ++i) v.push_back(number(n[i], fmt::format("{}.{}", path, i), ok, expectation));
+  return v;
+}
+
+long long SettingsReader::integer(const YAML::Node& map, const std::string& path, const char* key, std::optional<long long> def,
+                                  long long lo, long long hi) const {
+  YAML::Node n = child(map, path, key, !def.has_value());
+  if (!n.IsDefined() || n.IsNull()) return *def;
+  const std::string p = join(path, key);
+  const std::string expectation = fmt::format("expected an integer in [{}, {}]", lo, hi);
+  if (!n.IsScalar()) fail(n, p, expectation);
+  long long v = 0;
+  try {
+    v = n.as<long long>();
+  } catch (const YAML::Exception&) {
+    fail(n, p, expectation + fmt::format(", got '{}'", n.Scalar()));
+  }
+  if (v < lo || v > hi) fail(n, p, expectation + fmt::format(", got {}", v));
+  return v;
+}
+
+std::string SettingsReader::text(const YAML::Node& map, const std::string& path, const char* key,
+                                 std::optional<std::string> def) const {
+  YAML::Node n = child(map, path, key, !def.has_value());
+  if (!n.IsDefined() || n.IsNull()) return *def;
+  if (!n.IsScalar()) fail(n, join(path, key), "expected a string");
+  return n.Scalar();
+}
+
+bool SettingsReader::flag(const YAML::Node& map, const std::string& path, const char* key, bool def) const {
+  YAML::Node n = map[key];
+  if (!n.IsDefined() || n.IsNull()) return def;
+  try {
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(n, join(path, key), "expected true or false");
+  }
+}
+
+Eigen::Vector3d SettingsReader::vec3(const YAML::Node& map, const std::string& path, const char* key,
+                                     std::optional<Eigen::Vector3d> def) const {
+  YAML::Node n = child(map, path, key, !def.has_value());
+  if (!n.IsDefined() || n.IsNull()) return *def;
+  const std::string p = join(path, key);
+  if (!n.IsSequence() || n.size() != 3) fail(n, p, "expected a list of 3 numbers [x, y, z]");
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) v[i] = number(n[i], p, nullptr, "");
+  return v;
+}
+
+YAML::Node SettingsReader::sequence(const YAML::Node& map, const std::string& path, const char* key) const {
+  YAML::Node n = map[key];
+  if (!n.IsDefined() || n.IsNull()) return YAML::Node(YAML::NodeType::Sequence);
+  if (!n.IsSequence()) fail(n, join(path, key), "expected a list");
+  return n;
+}
+
+}  // namespace crushlab::core

@@ -1,0 +1,208 @@
+#pragma once
+// The DEM core: spheres (structure of arrays, double precision), velocity-Verlet for translation
+// and rotation, Hertz-Mindlin contacts between spheres and with walls (planes, triangle meshes),
+// EDEM's constant-directional-torque rolling friction, gravity.
+// Results are bit-identical for any thread count: every force is accumulated per particle in a
+// fixed order (pair forces are stored, then summed in ascending pair index); no atomics.
+#include <cstdint>
+#include <vector>
+
+#include "crushlab/sim/contact/hertz_mindlin.hpp"
+#include "crushlab/sim/engine/neighbor_list.hpp"
+#include "crushlab/sim/bond/parallel_bond.hpp"
+#include "crushlab/sim/scenario/scenario.hpp"
+
+namespace crushlab::sim {
+
+struct State {
+  std::vector<double> x, y, z;        // position (m)
+  std::vector<double> vx, vy, vz;     // velocity (m/s)
+  std::vector<double> wx, wy, wz;     // angular velocity (rad/s)
+  std::vector<double> fx, fy, fz;     // force (N), gravity included
+  std::vector<double> tx, ty, tz;     // torque without rolling friction (N m)
+  std::vector<double> rx, ry, rz;     // rolling-friction torque (N m), applied without reversing spin
+  std::vector<double> radius, mass, inv_mass, inv_inertia;  // m, kg, 1/kg, 1/(kg m^2)
+  std::vector<int> material;
+  std::vector<int> id;                // index of the sphere in the scenario (storage is spatially sorted)
+  size_t size() const { return x.size(); }
+  void resize(size_t n);
+};
+
+struct Energies {
+  double kinetic_translational_j = 0.0;
+  double kinetic_rotational_j = 0.0;
+  double elastic_normal_j = 0.0;   // Hertz normal strain energy in contacts (sphere-sphere and walls)
+  double gravitational_j = 0.0;    // -m g.x
+  double bond_strain_j = 0.0;      // elastic energy in intact parallel bonds
+  double total() const {
+    return kinetic_translational_j + kinetic_rotational_j + elastic_normal_j + gravitational_j + bond_strain_j;
+  }
+};
+
+// One probe sample (one step while the probed pair is in contact).
+struct ProbeSample {
+  double t_s, overlap_m, normal_force_n, tangential_force_n;
+  double normal_velocity_m_s;      // relative, along the normal pointing to the probed sphere (> 0 separating)
+  double tangential_velocity_m_s;  // magnitude of the contact point's relative tangential velocity
+  double v[3], w[3];               // probed sphere's velocity and angular velocity
+  int contact_points;              // contact features (mesh walls: should be 1 on a flat plate)
+};
+
+struct ProbeSummary {
+  int contacts = 0;                  // number of separate contact periods
+  double contact_start_s = -1.0, contact_end_s = -1.0, contact_duration_s = 0.0;  // first contact period
+  double max_overlap_m = 0.0, max_normal_force_n = 0.0;
+  int max_contact_points = 0;
+  double incident_velocity[3] = {0, 0, 0}, incident_angular_velocity[3] = {0, 0, 0};
+  double rebound_velocity[3] = {0, 0, 0}, rebound_angular_velocity[3] = {0, 0, 0};
+  double normal[3] = {0, 0, 0};      // contact normal at the end of the first contact (towards the sphere)
+  double rebound_angle_deg = 0.0;    // angle of the rebound velocity from the normal
+  bool rebounded = false;
+};
+
+struct ProbeRecord {
+  ProbeSpec spec;
+  int a = 0, b = -1;  // storage slots of the probed sphere and the other sphere
+  std::vector<ProbeSample> samples;
+  ProbeSummary summary;
+  // running state
+  double prev_t = 0.0, prev_overlap = -1.0;
+  bool in_contact = false;
+};
+
+// A bond that broke: when, where (its centre), how, and the stresses that broke it.
+struct BondBreak {
+  double t_s = 0.0;
+  int bond = 0;              // index into Scenario::bonds
+  BondBreakMode mode = BondBreakMode::None;
+  double x_m[3] = {0, 0, 0};
+  double sigma_pa = 0.0, tau_pa = 0.0;
+};
+
+// Storage order for spheres: by Morton code of their cell (then by index).
+std::vector<int> morton_order(const std::vector<SphereSpec>& spheres);
+
+class Simulation {
+ public:
+  Simulation(const Scenario& s, double dt, int threads);
+
+  void step() { run_steps(1); }
+  void run_steps(long n);  // one OpenMP team for all n steps
+  // One step of another length (landing exactly on a camera time); use it on a copy, so the run's
+  // own trajectory keeps its fixed step.
+  void step_with(double dt) {
+    const double keep = dt_;
+    dt_ = dt;
+    run_steps(1);
+    dt_ = keep;
+  }
+
+  double time_s() const { return t_; }
+  double dt() const { return dt_; }
+  long steps() const { return steps_; }
+  int threads() const { return threads_; }
+  long neighbor_rebuilds() const { return rebuilds_; }
+  const State& state() const { return st_; }          // in storage order; state().id maps to the scenario
+  int slot_of(int sphere) const { return slot_of_[sphere]; }  // storage slot of scenario sphere
+  Energies energies() const;
+  const std::vector<ProbeRecord>& probes() const { return probes_; }
+  size_t pair_count() const { return pairs_.size(); }
+  long active_contacts() const;
+  // Bonds, indexed as in Scenario::bonds.
+  size_t bond_count() const { return bond_slot_.size(); }
+  bool bond_intact(size_t b) const { return bintact_[bond_slot_[b]] != 0; }
+  // Forces and moments act on the bond's sphere with the lower storage slot (slot_of), which is
+  // Scenario::bonds[b].a or .b; negate them for the other one.
+  const ParallelBondState& bond_state(size_t b) const { return bstate_[bond_slot_[b]]; }
+  long bonds_broken() const;
+  std::vector<BondBreak> bond_breaks() const;  // in order of time, then bond index
+  double skin_m() const { return skin_; }
+  // Contact loading energy of a scenario sphere with the walls (J): the Hertz strain energy its wall
+  // contacts took up while loading, summed over the run (the comminution effect's input).
+  double wall_loading_energy_j(int sphere) const { return wall_work_[slot_of_[sphere]]; }
+
+ private:
+  static constexpr int kMaxWallContacts = 8;  // per particle
+  static constexpr int kSerialBelow = 512;     // fewer particles: one thread
+  static constexpr size_t kPad = 8;            // doubles between per-thread slots (no false sharing)
+
+  void rebuild();
+  void init_bonds_and_loads();
+  void compute_forces();  // outside a team: initial forces
+  void pair_forces();
+  void bond_forces();
+  void particle_forces(bool then_kick);  // gather + walls + gravity (+ second half kick)
+  int wall_contacts(int i, int slot0);
+  void kick_particle(int i, double half_dt);
+  void kick_drift();
+  void step_in_team();
+  void update_probes();
+  double probe_overlap(const ProbeRecord& p) const;
+  const HertzMindlinCoefficients& coeff(int ma, int mb) const { return coeffs_[ma * nmat_ + mb]; }
+
+  const Scenario sc_;  // own copy: a Simulation outlives the caller's scenario safely
+  double dt_, t_ = 0.0, skin_ = 0.0;
+  long steps_ = 0, rebuilds_ = 0;
+  int threads_ = 1;
+  int nmat_ = 0;
+  Eigen::Vector3d g_;
+  std::vector<HertzMindlinCoefficients> coeffs_;
+  State st_;
+  std::vector<int> slot_of_;  // scenario sphere -> storage slot
+  std::vector<double> ref_x_, ref_y_, ref_z_;  // positions at the last rebuild
+
+  // Sphere-sphere pairs (half list) with history and per-step results.
+  PairBuilder builder_;
+  PairTopology pairs_, fresh_;
+  std::vector<double> nhx_, nhy_, nhz_;
+  std::vector<std::uint8_t> nact_;
+  std::vector<double> thread_max_;                   // per-thread max displacement^2 (padded)
+  bool has_mesh_ = false;
+  std::vector<double> hx_, hy_, hz_;                 // tangential displacement history
+  // Per-pair results of a step, one record each (written by the pair loop, read whole by the gather).
+  struct PairOut {
+    double f[3];     // force on first (N)
+    double t[3];     // n x F_t: torque per unit arm (N)
+    double overlap;  // m
+    double roll;     // rolling torque per unit arm, mu_r max(F_n, 0) (N)
+    double fn;       // total normal force (N), for probes
+  };
+  std::vector<PairOut> pout_;
+  std::vector<std::uint8_t> pactive_;
+
+  // Wall contacts: kMaxWallContacts slots per particle, current and previous (for history).
+  struct WallSlots {
+    std::vector<int> count, wall;
+    std::vector<double> nx, ny, nz, hx, hy, hz, overlap, fn, ft, vt, energy;
+    void resize(size_t n);
+  };
+  WallSlots cur_, prev_;
+  std::vector<double> wall_work_, wall_energy_prev_;  // per slot: loading energy (J), last step's wall strain energy (J)
+  std::vector<MeshGrid> mesh_grids_;                 // per wall (empty for planes)
+  std::vector<int> cand_offsets_, cand_wall_, cand_tri_;  // mesh candidates per particle (CSR)
+  std::vector<int> cand_count_;
+  std::vector<std::vector<int>> cand_wall_blocks_, cand_tri_blocks_;
+
+  // Parallel bonds (storage order: sorted by slot pair), with a fixed incidence index.
+  std::vector<int> bi_, bj_, bcls_, bond_slot_, bond_scn_;  // bond_slot_: scenario -> storage; bond_scn_: inverse
+  std::vector<std::uint8_t> bintact_;
+  std::vector<ParallelBondState> bstate_;
+  std::vector<double> barea_, bpolar_;                 // per class
+  struct BondOut {
+    double f[3];     // force on first (N)
+    double t[3];     // n x F_t (N)
+    double m[3];     // moment on first (N m)
+    double overlap;  // m (negative across a gap)
+  };
+  std::vector<BondOut> bout_;
+  std::vector<double> bbreak_t_, bbreak_x_, bbreak_y_, bbreak_z_, bbreak_sigma_, bbreak_tau_;
+  std::vector<int> bbreak_mode_;
+  std::vector<int> binc_offsets_, binc_;
+  // External forces (N) with their ramp times, per slot.
+  bool has_external_ = false;
+  std::vector<double> ext_x_, ext_y_, ext_z_, ext_ramp_;
+
+  std::vector<ProbeRecord> probes_;
+};
+
+}  // namespace crushlab::sim

@@ -1,0 +1,31 @@
+#pragma once
+// Time-step selection: Rayleigh time (Li, Xu & Thornton 2005; EDEM's rule) and the Hertz
+// contact time at the scenario's fastest approach (Johnson 1985, eq. 11.47).
+#include "crushlab/sim/scenario/scenario.hpp"
+
+namespace crushlab::sim {
+
+struct TimeStepReport {
+  double step_s = 0.0;
+  bool automatic = true;
+  double rayleigh_time_s = 0.0;       // min over spheres of pi R sqrt(rho/G) / (0.1631 nu + 0.8766)
+  double hertz_contact_time_s = 0.0;  // min over contact kinds at the fastest approach
+  double stability_bound_s = 0.0;     // min(T_R, 2 sqrt(m*/k_max), bond bound)
+  double bond_bound_s = 0.0;          // 2 / omega_max of the bonded network (infinite without bonds)
+  double approach_speed_m_s = 0.0;    // fastest approach assumed: 2 (max |v| + |g| duration) for pairs
+};
+
+// Rayleigh wave time for a sphere (Li, Xu & Thornton 2005, Powder Technol. 160, eq. 22).
+double rayleigh_time(double radius_m, double density_kg_m3, double shear_modulus_pa, double poisson_ratio);
+// Hertz impact of two bodies (E*, R*, m*) at approach speed v: contact time, max overlap
+// (Johnson 1985, eq. 11.47; t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5)).
+double hertz_contact_time(double e_star, double r_eff, double m_eff, double v);
+double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v);
+
+// Velocity-Verlet bound of the bonded network (infinite without bonds).
+double bond_time_step_bound(const Scenario& s);
+
+// Chooses (or checks) the time step; throws InputError if a fixed step exceeds the stability bound.
+TimeStepReport choose_time_step(const Scenario& s);
+
+}  // namespace crushlab::sim
