@@ -4,9 +4,15 @@ add_library(crushlab_sim
   src/contact/material.cpp
   src/contact/hertz_mindlin.cpp
   src/bond/effects.cpp
+  src/bond/bond_registry.cpp
+  src/wall/wall_contacts.cpp
   src/wall/mesh.cpp
   src/engine/neighbor_list.cpp
   src/engine/simulation.cpp
+  src/engine/integrator.cpp
+  src/engine/pair_forces.cpp
+  src/engine/bonds.cpp
+  src/engine/probes.cpp
   src/engine/timestep.cpp
   src/engine/run.cpp
   src/engine/vtk.cpp

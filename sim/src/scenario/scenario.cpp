@@ -13,6 +13,7 @@
 #include "crushlab/core/error.hpp"
 #include "crushlab/sim/engine/neighbor_list.hpp"
 #include "crushlab/core/random.hpp"
+#include "crushlab/sim/bond/parallel_bond.hpp"
 #include "crushlab/core/settings_reader.hpp"
 
 namespace crushlab::sim {
@@ -232,19 +233,33 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
   YAML::Node classes = root["bond_classes"];
   if (!classes.IsDefined() || classes.IsNull()) return;
   r.require_map(classes, "bond_classes");
+  const BondLawRegistry& laws = *s.bond_laws;
   for (const auto& kv : classes) {
     BondClass c;
     c.name = kv.first.as<std::string>();
     const std::string path = "bond_classes." + c.name;
     const YAML::Node& n = kv.second;
-    r.keys(n, path, {"normal_stiffness_n_m3", "shear_stiffness_n_m3", "normal_strength_pa", "shear_strength_pa", "disc_radius_m",
-                     "compression_relieves"});
+    r.require_map(n, path);
+    c.law = r.text(n, path, "law", std::string(ParallelBond::kName));
+    const int law = laws.index_of(c.law);
+    if (law < 0) r.fail(n["law"], path + ".law", fmt::format("expected a bond law, one of: {}", laws.names()));
+    const BondLawEntry& e = laws.at(law);
+    std::vector<std::string> allowed{"law", "normal_stiffness_n_m3", "shear_stiffness_n_m3", "normal_strength_pa",
+                                     "shear_strength_pa", "disc_radius_m", "compression_relieves"};
+    for (const auto& p : e.properties) allowed.emplace_back(p.key);
+    r.keys(n, path, allowed);
     c.compression_relieves = r.flag(n, path, "compression_relieves", true);
     c.normal_stiffness_n_m3 = r.number(n, path, "normal_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
     c.shear_stiffness_n_m3 = r.number(n, path, "shear_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
     c.normal_strength_pa = r.number(n, path, "normal_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");
     c.shear_strength_pa = r.number(n, path, "shear_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");
     c.disc_radius_m = r.number(n, path, "disc_radius_m", std::nullopt, kPositive, "> 0 (m)");
+    for (const auto& p : e.properties) {  // the law's own properties, in its declared order
+      const std::string key(p.key), range = fmt::format("in [{:g}, {:g}] ({})", p.min_value, p.max_value, p.meaning);
+      const std::optional<double> def = std::isnan(p.default_value) ? std::nullopt : std::optional<double>(p.default_value);
+      const double lo = p.min_value, hi = p.max_value;
+      c.properties.push_back(r.number(n, path, key.c_str(), def, [lo, hi](double v) { return v >= lo && v <= hi; }, range.c_str()));
+    }
     s.bond_classes.push_back(c);
   }
 }
@@ -556,7 +571,8 @@ void check_pairs_complete(const Reader& r, const YAML::Node& root, const Scenari
 }
 
 Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::path& base,
-               const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed, bool build) {
+               const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed, bool build,
+               const BondLawRegistry& laws) {
   std::set<std::string> overridden;
   for (const auto& o : overrides) overridden.insert(apply_override(root, o));
   const Reader r(name, overridden);
@@ -565,6 +581,7 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
                     "settle", "walls", "probes", "output", "effects"});
   Scenario s;
   s.source_file = name;
+  s.bond_laws = &laws;
   if (r.integer(root, "", "schema", 1, 1, 1) != 1) r.fail(root["schema"], "schema", "expected 1");
   s.name = r.text(root, "", "name", std::filesystem::path(name).stem().string());
   s.seed = seed ? *seed : static_cast<std::uint64_t>(r.integer(root, "", "seed", 1, 0, std::numeric_limits<long long>::max()));
@@ -623,15 +640,16 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
 }  // namespace
 
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides,
-                       std::optional<std::uint64_t> seed, bool build) {
+                       std::optional<std::uint64_t> seed, bool build, const BondLawRegistry& laws) {
   YAML::Node root = core::load_yaml_file(file, "scenario file");
-  return parse(root, file.string(), file.parent_path(), overrides, seed, build);
+  return parse(root, file.string(), file.parent_path(), overrides, seed, build, laws);
 }
 
 Scenario load_scenario_text(const std::string& yaml, const std::string& name, const std::filesystem::path& base_dir,
-                            const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) {
+                            const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed,
+                            const BondLawRegistry& laws) {
   YAML::Node root = core::load_yaml_text(yaml, name);
-  return parse(root, name, base_dir, overrides, seed, true);
+  return parse(root, name, base_dir, overrides, seed, true, laws);
 }
 
 }  // namespace crushlab::sim

@@ -1,15 +1,17 @@
 #pragma once
-// The DEM core: spheres (structure of arrays, double precision), velocity-Verlet for translation
+// The DEM engine: spheres (structure of arrays, double precision), velocity-Verlet for translation
 // and rotation, Hertz-Mindlin contacts between spheres and with walls (planes, triangle meshes),
-// EDEM's constant-directional-torque rolling friction, gravity.
+// EDEM's constant-directional-torque rolling friction, bonds through their law's kernel (bond/),
+// gravity. The member functions live by job: simulation.cpp (construction, rebuild, energies),
+// integrator.cpp (the step), pair_forces.cpp, bonds.cpp, ../wall/wall_contacts.cpp, probes.cpp.
 // Results are bit-identical for any thread count: every force is accumulated per particle in a
 // fixed order (pair forces are stored, then summed in ascending pair index); no atomics.
 #include <cstdint>
 #include <vector>
 
+#include "crushlab/sim/bond/bond_set.hpp"
 #include "crushlab/sim/contact/hertz_mindlin.hpp"
 #include "crushlab/sim/engine/neighbor_list.hpp"
-#include "crushlab/sim/bond/parallel_bond.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
 
 namespace crushlab::sim {
@@ -109,11 +111,11 @@ class Simulation {
   size_t pair_count() const { return pairs_.size(); }
   long active_contacts() const;
   // Bonds, indexed as in Scenario::bonds.
-  size_t bond_count() const { return bond_slot_.size(); }
-  bool bond_intact(size_t b) const { return bintact_[bond_slot_[b]] != 0; }
+  size_t bond_count() const { return bonds_.size(); }
+  bool bond_intact(size_t b) const { return bonds_.intact[bonds_.slot[b]] != 0; }
   // Forces and moments act on the bond's sphere with the lower storage slot (slot_of), which is
   // Scenario::bonds[b].a or .b; negate them for the other one.
-  const ParallelBondState& bond_state(size_t b) const { return bstate_[bond_slot_[b]]; }
+  const BondForceState& bond_state(size_t b) const { return bonds_.state[bonds_.slot[b]]; }
   long bonds_broken() const;
   std::vector<BondBreak> bond_breaks() const;  // in order of time, then bond index
   double skin_m() const { return skin_; }
@@ -127,7 +129,8 @@ class Simulation {
   static constexpr size_t kPad = 8;            // doubles between per-thread slots (no false sharing)
 
   void rebuild();
-  void init_bonds_and_loads();
+  void init_external_loads();
+  void init_bonds();  // engine/bonds.cpp
   void compute_forces();  // outside a team: initial forces
   void pair_forces();
   void bond_forces();
@@ -183,21 +186,7 @@ class Simulation {
   std::vector<int> cand_count_;
   std::vector<std::vector<int>> cand_wall_blocks_, cand_tri_blocks_;
 
-  // Parallel bonds (storage order: sorted by slot pair), with a fixed incidence index.
-  std::vector<int> bi_, bj_, bcls_, bond_slot_, bond_scn_;  // bond_slot_: scenario -> storage; bond_scn_: inverse
-  std::vector<std::uint8_t> bintact_;
-  std::vector<ParallelBondState> bstate_;
-  std::vector<double> barea_, bpolar_;                 // per class
-  struct BondOut {
-    double f[3];     // force on first (N)
-    double t[3];     // n x F_t (N)
-    double m[3];     // moment on first (N m)
-    double overlap;  // m (negative across a gap)
-  };
-  std::vector<BondOut> bout_;
-  std::vector<double> bbreak_t_, bbreak_x_, bbreak_y_, bbreak_z_, bbreak_sigma_, bbreak_tau_;
-  std::vector<int> bbreak_mode_;
-  std::vector<int> binc_offsets_, binc_;
+  BondSet bonds_;  // bonds by law, their state, results and breaks (bond/bond_set.hpp)
   // External forces (N) with their ramp times, per slot.
   bool has_external_ = false;
   std::vector<double> ext_x_, ext_y_, ext_z_, ext_ramp_;

@@ -12,7 +12,7 @@
 #include "crushlab/sim/bond/effects.hpp"
 #include "crushlab/sim/contact/material.hpp"
 #include "crushlab/sim/wall/mesh.hpp"
-#include "crushlab/sim/bond/parallel_bond.hpp"
+#include "crushlab/sim/bond/bond_registry.hpp"
 
 namespace crushlab::sim {
 
@@ -101,6 +101,7 @@ struct Scenario {
   double skin_m = 0.0;               // Verlet skin; <= 0: 0.4 x smallest radius
   std::vector<SphereSpec> spheres;
   std::vector<BondClass> bond_classes;
+  const BondLawRegistry* bond_laws = &builtin_bond_laws();  // the registry the classes' laws were read from
   std::vector<BondSpec> bonds;       // created at t = 0 with zero force
   std::vector<WallSpec> walls;
   std::vector<ProbeSpec> probes;
@@ -117,12 +118,15 @@ struct Scenario {
 // Loads and validates a scenario. `overrides` are "dotted.key=value" strings (value in YAML syntax),
 // applied before validation; `seed` replaces the file's seed. Throws InputError on any problem.
 // build = false validates without building the cohesive particle (fast; its spheres are then absent).
+// `laws`: the bond laws a class may name (the built-in ones, or a copy with more: it must outlive the scenario).
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
-                       std::optional<std::uint64_t> seed = std::nullopt, bool build = true);
+                       std::optional<std::uint64_t> seed = std::nullopt, bool build = true,
+                       const BondLawRegistry& laws = builtin_bond_laws());
 
 // The same from YAML text (tests); `name` stands for the file in messages, relative paths resolve against base_dir.
 Scenario load_scenario_text(const std::string& yaml, const std::string& name, const std::filesystem::path& base_dir,
                             const std::vector<std::string>& overrides = {},
-                            std::optional<std::uint64_t> seed = std::nullopt);
+                            std::optional<std::uint64_t> seed = std::nullopt,
+                            const BondLawRegistry& laws = builtin_bond_laws());
 
 }  // namespace crushlab::sim

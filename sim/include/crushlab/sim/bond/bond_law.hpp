@@ -1,0 +1,81 @@
+#pragma once
+// The interface every bond law declares (LAMMPS bond styles; Project Chrono DEM-Engine's declared
+// material properties and per-contact history). A law is one class in one file under bond/ with:
+//
+//   static constexpr std::string_view kName;      // the scenario's bond_classes.NAME.law
+//   static constexpr std::string_view kSource;    // the paper and equation it follows
+//   static constexpr std::array<BondLawProperty, N> kProperties;  // class keys beyond the common ones
+//   static constexpr int kHistoryDoubles;         // per-bond history beyond BondForceState
+//   static BondBreakMode update(const BondClass&, const BondGeometry&, const BondKinematics&,
+//                               BondForceState&, double* history, BondStresses&);
+//   static double energy(const BondClass&, const BondGeometry&, const BondForceState&, const double* history);
+//
+// and one line in bond_registry.cpp (`laws.add<NewLaw>();`). The engine keeps every bond's force and
+// moment on its first sphere (BondForceState), applies them, and records breaks; the law owns the
+// force-displacement rule, its history and its failure rule.
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace crushlab::sim {
+
+// A strength class of bonds: the keys every law reads (the bonded disc and its stiffness and
+// strength, as in PFC's bonded-particle models) and the law's own properties.
+struct BondClass {
+  std::string name;
+  std::string law = "parallel_bond";   // a name in the bond-law registry
+  double normal_stiffness_n_m3 = 0.0;  // S_n, stiffness per unit area (N/m^3)
+  double shear_stiffness_n_m3 = 0.0;   // S_t (N/m^3)
+  double normal_strength_pa = 0.0;     // sigma_c (Pa)
+  double shear_strength_pa = 0.0;      // tau_c (Pa)
+  double disc_radius_m = 0.0;          // bonded-disc radius R_B (m)
+  bool compression_relieves = true;    // parallel bond: eq. 9 as printed (see parallel_bond.hpp)
+  std::vector<double> properties;      // the law's kProperties, in its declared order
+};
+
+// A property a law reads from its class beyond the common keys.
+struct BondLawProperty {
+  std::string_view key;      // scenario key, units in the name
+  double default_value;      // NaN: required
+  double min_value, max_value;  // accepted closed range
+  std::string_view meaning;
+};
+
+// The bonded disc: area A = pi R_B^2 and polar moment J = 1/2 pi R_B^4 (I = J/2 for bending).
+struct BondGeometry {
+  double area_m2 = 0.0, polar_m4 = 0.0, radius_m = 0.0;
+  static BondGeometry of(const BondClass& c) {
+    const double r2 = c.disc_radius_m * c.disc_radius_m;
+    return {std::numbers::pi * c.disc_radius_m * c.disc_radius_m, 0.5 * std::numbers::pi * r2 * r2, c.disc_radius_m};
+  }
+};
+
+// The relative motion of the bonded pair over one step.
+struct BondKinematics {
+  double n[3];            // unit normal from the first sphere to the second
+  double u[3];            // velocity of the first sphere's contact point relative to the second's (m/s)
+  double w_rel[3];        // w_first - w_second (rad/s)
+  double w_mean[3];       // (w_first + w_second) / 2 (rad/s)
+  double dt_s;
+  double strength_factor; // multiplies the strengths (the rate effect, effects.hpp); 1 without it
+};
+
+// Force and moment a bond carries, on its first sphere (the second feels the opposite).
+struct BondForceState {
+  double fn = 0.0;                 // normal force, + compressive (N)
+  std::array<double, 3> ft{};      // shear force (N)
+  double mn = 0.0;                 // twisting moment about n (N m)
+  std::array<double, 3> mt{};      // bending moment (N m)
+};
+
+struct BondStresses {
+  double sigma_pa = 0.0;  // the law's normal (tension/bending) stress after the update
+  double tau_pa = 0.0;    // its shear (shear/twist) stress
+};
+
+enum class BondBreakMode : int { None = 0, TensionBending = 1, ShearTwist = 2 };
+
+}  // namespace crushlab::sim
