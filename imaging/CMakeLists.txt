@@ -10,5 +10,5 @@ add_library(crushlab_imaging
 )
 target_include_directories(crushlab_imaging PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(crushlab_imaging
-  PUBLIC crushlab_sim ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+  PUBLIC crushlab_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   PRIVATE crushlab_warnings fmt::fmt)

@@ -8,7 +8,12 @@ add_library(crushlab_render
   src/camera.cpp
   src/osmesa_context.cpp
   src/scene_renderer.cpp
+  src/shaders.cpp
   src/render_run.cpp
+  src/run_parts.cpp
+  src/flight_scene.cpp
+  src/tray_scene.cpp
+  src/camera_rig.cpp
   src/sensor.cpp
   src/rock_cells.cpp
   src/scenery.cpp

@@ -20,7 +20,11 @@ add_library(crushlab_sim
   src/analysis/fragments.cpp
   src/analysis/comminution.cpp
   src/campaign/campaign.cpp
+  src/campaign/jobs.cpp
+  src/campaign/plots.cpp
+  src/campaign/compare.cpp
   src/scenario/scenario.cpp
+  src/scenario/particle_bonds.cpp
 )
 target_include_directories(crushlab_sim PUBLIC include)
 target_link_libraries(crushlab_sim

@@ -8,6 +8,7 @@
 
 #include "crushlab/core/error.hpp"
 #include "crushlab/core/atomic_write.hpp"
+#include "crushlab/core/gnuplot.hpp"
 
 namespace crushlab::imaging {
 
@@ -96,7 +97,7 @@ nlohmann::json compare_command(const CompareOptions& opt) {
   }
   gp += "unset multiplot\n";
   write_file_atomic(opt.out_dir / "distributions.gp", gp);
-  const bool plotted = std::system(fmt::format("cd '{}' && gnuplot distributions.gp > /dev/null 2>&1", opt.out_dir.string()).c_str()) == 0;
+  const bool plotted = core::draw_gnuplot(opt.out_dir, "distributions");
   cv::Mat oa = draw_overlay(a.image, a.r), ob = draw_overlay(b.image, b.r);
   const int h = 480;
   cv::resize(oa, oa, cv::Size(std::max(1, oa.cols * h / oa.rows), h), 0, 0, cv::INTER_AREA);

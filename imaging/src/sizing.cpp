@@ -9,7 +9,7 @@
 #include <numbers>
 
 #include "crushlab/core/error.hpp"
-#include "crushlab/sim/analysis/fragments.hpp"
+#include "crushlab/core/sieve_series.hpp"
 
 namespace crushlab::imaging {
 
@@ -349,7 +349,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
 
 Psd particle_psd(const std::vector<Particle>& particles, const std::vector<double>& sieve_mm, double feed_mass_kg) {
   Psd psd;
-  psd.sieve_mm = sieve_mm.empty() ? sim::sieve_series_mm() : sieve_mm;
+  psd.sieve_mm = sieve_mm.empty() ? core::sieve_series_mm() : sieve_mm;
   psd.sieve_mm.push_back(0.0);  // pan
   const size_t nk = psd.sieve_mm.size();
   psd.retained_kg.assign(nk, 0.0);

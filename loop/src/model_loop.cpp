@@ -16,6 +16,8 @@
 #include "crushlab/sim/scenario/scenario.hpp"
 #include "crushlab/core/error.hpp"
 #include "loop_model.hpp"
+#include "loop_report.hpp"
+#include "loop_stats.hpp"
 
 namespace crushlab::loop {
 
@@ -24,127 +26,7 @@ using detail::Shot;
 
 namespace {
 
-enum Group { kPsd, kPieces, kCrushingRatio, kSandRatio, kVelocity, kMassShare, kGroups };
-constexpr std::array<const char*, kGroups> kGroupName{"psd", "pieces", "crushing_ratio", "sand_ratio", "velocity", "mass_share"};
-
-// One measured number of a condition, with what the model's residual against it needs.
-struct Elem {
-  int group = 0, cls = 0, cls_last = 0;  // psd: the sieve classes cls..cls_last (merged where a sub-sphere straddles them)
-  double data_mean = 0.0, data_sem = 0.0, floor = 0.0;
-  double weight = 1.0;              // the element's weight in chi2
-};
-struct CondElems {
-  std::vector<Elem> elems;
-  int dof = 0;                      // measured numbers: one degree of freedom each
-};
-
-// The model's mean and standard error per element of a condition.
-struct Pred {
-  std::vector<double> mean, sem;
-};
-using Preds = std::vector<Pred>;  // per condition
-
-double value(const Shot& s, const Elem& e) {
-  switch (e.group) {
-    case kPsd: {
-      double w = 0.0;
-      for (int j = e.cls; j <= e.cls_last; ++j) w += s.psd[j];
-      return w;
-    }
-    case kPieces: return s.pieces;
-    case kCrushingRatio: return s.crushing_ratio;
-    case kSandRatio: return s.sand_ratio;
-    case kVelocity: return s.velocity_mps;
-    default: return s.mass_share;
-  }
-}
-
-Pred predict(const std::vector<Shot>& shots, const CondElems& ce) {
-  Pred p;
-  const double n = static_cast<double>(shots.size());
-  for (const Elem& e : ce.elems) {
-    double sum = 0.0, ss = 0.0;
-    for (const Shot& s : shots) sum += value(s, e);
-    const double mean = sum / n;
-    for (const Shot& s : shots) ss += (value(s, e) - mean) * (value(s, e) - mean);
-    p.mean.push_back(mean);
-    p.sem.push_back(n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0);
-  }
-  return p;
-}
-
-// Weighted residuals sqrt(w) z of one condition: their squares sum to its chi2.
-std::vector<double> residuals(const Pred& p, const CondElems& ce) {
-  std::vector<double> r;
-  for (size_t i = 0; i < ce.elems.size(); ++i) {
-    const Elem& e = ce.elems[i];
-    const double sd = std::sqrt(p.sem[i] * p.sem[i] + e.data_sem * e.data_sem + e.floor * e.floor);
-    r.push_back(std::sqrt(e.weight) * (p.mean[i] - e.data_mean) / sd);
-  }
-  return r;
-}
-
-double chi2_of(const Pred& p, const CondElems& ce) {
-  double c = 0.0;
-  for (double z : residuals(p, ce)) c += z * z;
-  return c;
-}
-
-double chi2_over(const Preds& p, const std::vector<CondElems>& ce, const std::vector<int>& conds) {
-  double c = 0.0;
-  for (int k : conds) c += chi2_of(p[k], ce[k]);
-  return c;
-}
-
-// Upper tail of chi2 with dof degrees of freedom (Wilson & Hilferty 1931, PNAS 17, 684: the cube root
-// of chi2 / dof is close to normal with mean 1 - 2 / (9 dof) and variance 2 / (9 dof)).
-double chi2_p_value(double chi2, int dof) {
-  if (dof <= 0) return 1.0;
-  const double k = dof, v = 2.0 / (9.0 * k);
-  const double zz = (std::cbrt(chi2 / k) - (1.0 - v)) / std::sqrt(v);
-  return 0.5 * std::erfc(zz / std::sqrt(2.0));
-}
-
-Pred lerp(const Pred& a, const Pred& b, double t) {
-  Pred p;
-  for (size_t i = 0; i < a.mean.size(); ++i) {
-    p.mean.push_back(a.mean[i] + t * (b.mean[i] - a.mean[i]));
-    p.sem.push_back(a.sem[i] + t * (b.sem[i] - a.sem[i]));
-  }
-  return p;
-}
-
-// Golden-section refinement of a scan: the minimum of f over [lo, hi] (Kiefer 1953).
-template <class F>
-std::pair<double, double> minimise(F&& f, double lo, double hi, const std::vector<double>& extra) {
-  std::vector<double> xs;
-  const int n = 24;
-  for (int i = 0; i <= n; ++i) xs.push_back(lo + (hi - lo) * i / n);
-  for (double x : extra) xs.push_back(x);
-  xs.push_back(0.0);
-  std::sort(xs.begin(), xs.end());
-  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
-  size_t best = 0;
-  std::vector<double> fx;
-  for (size_t i = 0; i < xs.size(); ++i) {
-    fx.push_back(f(xs[i]));
-    if (fx[i] < fx[best]) best = i;
-  }
-  double a = xs[best > 0 ? best - 1 : 0], b = xs[std::min(best + 1, xs.size() - 1)];
-  double xb = xs[best], fb = fx[best];
-  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-  double c = b - g * (b - a), d = a + g * (b - a), fc = f(c), fd = f(d);
-  for (int it = 0; it < 40 && b - a > 1e-6 * (hi - lo); ++it) {
-    if (fc < fd) {
-      b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
-    } else {
-      a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
-    }
-  }
-  for (auto [x, fv] : {std::pair{c, fc}, std::pair{d, fd}})
-    if (fv < fb) xb = x, fb = fv;
-  return {xb, fb};
-}
+using namespace stats;
 
 struct CandidateResult {
   const LoopCandidate* c = nullptr;
@@ -306,7 +188,7 @@ class Loop {
     for (int k : all_) out["conditions"].push_back(condition_json(k, base[k], after[k]));
     out["runs"] = {{"simulated_or_cached", runs_done_}, {"cache", cache_.string()}};
     out["performance"] = {{"wall_s", wall}, {"threads", opt_.threads}, {"ranks", opt_.mpi_size}};
-    if (opt_.mpi_rank == 0) write_outputs(out, base, after);
+    if (opt_.mpi_rank == 0) LoopReport{opt_, model_, st_, mode_, data_, all_, elems_, cache_}.write(out, base, after);
     return out;
   }
 
@@ -494,7 +376,6 @@ class Loop {
             {"chi2_before", chi2_of(before, ce)}, {"chi2_after", chi2_of(after, ce)}, {"dof", ce.dof}, {"observables", obs}};
   }
 
-  void write_outputs(const nlohmann::json& out, const Preds& before, const Preds& after) const;
 
   // Raw data of a condition measured by imaging/ with the camera file beside it (camera.yaml): the
   // velocity from its frames, the PSD from its tray photo (sizes on the tray plane z = 0), each one
@@ -545,127 +426,6 @@ class Loop {
   int runs_done_ = 0;
 };
 
-void Loop::write_outputs(const nlohmann::json& out, const Preds& before, const Preds& after) const {
-  const fs::path plots = opt_.out_dir / "plots";
-  fs::create_directories(plots);
-  // Cumulative passing per condition (error bars: the classes' standard errors combined in quadrature).
-  std::string gp = "set terminal pngcairo size 1400,900 font ',10' noenhanced\nset output 'psd.png'\n";
-  const int n = static_cast<int>(all_.size()), cols = n <= 2 ? n : (n <= 4 ? 2 : (n <= 6 ? 3 : 4)), rows = (n + cols - 1) / cols;
-  gp += fmt::format("set multiplot layout {},{} title 'Measured and model PSD, before and after ({})'\nset logscale x\nset grid\nset key bottom right\n"
-                    "set xlabel 'sieve (mm)'\nset ylabel 'cumulative passing'\nset yrange [0:1.05]\n",
-                    rows, cols, out["effect"].get<std::string>());
-  bool any_psd = false;
-  for (int k : all_) {
-    const auto& c = data_.conditions[k];
-    if (c.retained_fraction.empty()) continue;
-    any_psd = true;
-    const std::vector<double> series = detail::sieve_series(c);
-    std::string dat = "# sieve_mm measured measured_err before after\n";
-    // Passing sieve j sums the classes below it, or 1 minus those above: the classes' standard errors in
-    // quadrature over the shorter side (they are anti-correlated: the fractions sum to 1).
-    double pm = 1.0, pb = 1.0, pa = 1.0, total_var = 0.0, var_above = 0.0;
-    for (const auto& w : c.retained_fraction) total_var += w.sem() * w.sem();
-    for (size_t j = 0; j + 1 < series.size(); ++j) {
-      double wb = 0.0, wa = 0.0;
-      bool inside = false;  // inside a merged class: no point at this sieve
-      for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
-        const Elem& e = elems_[k].elems[i];
-        if (e.group != kPsd) continue;
-        if (e.cls_last == static_cast<int>(j)) wb = before[k].mean[i], wa = after[k].mean[i];
-        if (e.cls <= static_cast<int>(j) && static_cast<int>(j) < e.cls_last) inside = true;
-      }
-      pm -= c.retained_fraction[j].mean;
-      pb -= wb;
-      pa -= wa;
-      var_above += c.retained_fraction[j].sem() * c.retained_fraction[j].sem();
-      const double var = std::min(var_above, std::max(0.0, total_var - var_above));
-      if (series[j] < 1.5 * 1e3 * c.diameter_m && !inside)
-        dat += fmt::format("{} {} {} {} {}\n", series[j], std::max(pm, 0.0), std::sqrt(var), std::max(pb, 0.0), std::max(pa, 0.0));
-    }
-    const std::string file = fmt::format("psd_{}.dat", c.name);
-    write_file_atomic(plots / file, dat);
-    gp += fmt::format("set title '{}: D = {:g} mm, v = {:g} m/s'\nplot '{}' using 1:2:3 with yerrorbars pt 7 lc rgb 'black' title 'measured', "
-                      "'' using 1:4 with linespoints lw 2 lc rgb '#d62728' title 'model before', '' using 1:5 with linespoints lw 2 lc rgb '#1f77b4' title 'model after'\n",
-                      c.name, 1e3 * c.diameter_m, c.speed_m_s, file);
-  }
-  gp += "unset multiplot\n";
-  // Scalar observables: one panel per observable, conditions along x.
-  std::string gs = "set terminal pngcairo size 1400,900 font ',10' noenhanced\nset output 'observables.png'\n";
-  std::vector<int> present;
-  for (int g = kPieces; g < kGroups; ++g)
-    for (int k : all_)
-      for (const auto& e : elems_[k].elems)
-        if (e.group == g && std::find(present.begin(), present.end(), g) == present.end()) present.push_back(g);
-  const int m = static_cast<int>(present.size()), mc = m <= 2 ? std::max(m, 1) : (m <= 4 ? 2 : 3), mr = (std::max(m, 1) + mc - 1) / mc;
-  gs += fmt::format("set multiplot layout {},{} title 'Measured and model, before and after ({})'\nset grid\nset key outside top center horizontal\nset xtics rotate by -30\n", mr, mc,
-                    out["effect"].get<std::string>());
-  for (int g : present) {
-    std::string dat = "# index measured err before before_err after after_err name\n";
-    for (int k : all_)
-      for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
-        const Elem& e = elems_[k].elems[i];
-        if (e.group != g) continue;
-        dat += fmt::format("{} {} {} {} {} {} {} {}\n", k, e.data_mean, e.data_sem, before[k].mean[i], before[k].sem[i], after[k].mean[i], after[k].sem[i],
-                           data_.conditions[k].name);
-      }
-    const std::string file = fmt::format("{}.dat", kGroupName[g]);
-    write_file_atomic(plots / file, dat);
-    gs += fmt::format("set title '{}'\nset xrange [-0.5:{}]\nplot '{}' using 1:2:3:xtic(8) with yerrorbars pt 7 ps 1.2 lc rgb 'black' title 'measured', "
-                      "'' using ($1-0.15):4:5 with yerrorbars pt 5 lc rgb '#d62728' title 'model before', '' using ($1+0.15):6:7 with yerrorbars pt 9 lc rgb '#1f77b4' title 'model after'\n",
-                      kGroupName[g], n - 0.5, file);
-  }
-  gs += "unset multiplot\n";
-  if (any_psd) write_file_atomic(plots / "psd.gp", gp);
-  if (m > 0) write_file_atomic(plots / "observables.gp", gs);
-  std::vector<std::string> pngs;
-  for (const char* name : {"psd", "observables"}) {
-    if (!fs::exists(plots / (std::string(name) + ".gp"))) continue;
-    const std::string cmd = fmt::format("cd '{}' && gnuplot {}.gp > /dev/null 2>&1", plots.string(), name);
-    if (std::system(cmd.c_str()) == 0 && fs::exists(plots / (std::string(name) + ".png"))) pngs.push_back(std::string("plots/") + name + ".png");
-  }
-  std::string csv = "condition,diameter_m,speed_m_s,observable,sieve_mm,measured,measured_sem,model_before,model_before_sem,model_after,model_after_sem,z_before,z_after\n";
-  for (const auto& c : out["conditions"])
-    for (const auto& o : c["observables"])
-      csv += fmt::format("{},{:g},{:g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4f},{:.4f}\n", c["name"].get<std::string>(), c["diameter_m"].get<double>(),
-                         c["speed_m_s"].get<double>(), o["observable"].get<std::string>(), o["class"].is_null() ? "" : fmt::format("{:g}", o["class"].get<double>()),
-                         o["measured"].get<double>(), o["measured_sem"].get<double>(), o["model_before"].get<double>(), o["model_before_sem"].get<double>(),
-                         o["model_after"].get<double>(), o["model_after_sem"].get<double>(), o["z_before"].get<double>(), o["z_after"].get<double>());
-  write_file_atomic(opt_.out_dir / "residuals.csv", csv);
-  nlohmann::json j = out;
-  j["plots"] = pngs;
-  j["table"] = "residuals.csv";
-  write_json_atomic(opt_.out_dir / "loop.json", j);
-
-  std::string md = fmt::format("# Model-measurement loop: {}\n\nMeasured: `{}`; model: `{}` ({} mode: resolution x{:g}, {} repeats per condition, seeds {}..{}).\n\n",
-                               out["effect"].get<std::string>(), data_.source_file, model_.string(), out["mode"].get<std::string>(), mode_.resolution_scale,
-                               mode_.repeats, mode_.seed_base, mode_.seed_base + mode_.repeats - 1);
-  md += fmt::format("**Outcome: {}.** {}.\n\n| | error (sqrt(chi2/N), N = {} measured numbers) |\n|---|---|\n| before | {:.3f} |\n| after (in sample) | {:.3f} |\n| after (held out) | {:.3f} |\n\n",
-                    out["effect"].get<std::string>(), out["reason"].get<std::string>(), out["dof"].get<int>(), out["error_before"].get<double>(),
-                    out["error_after"].get<double>(), out["error_after_held_out"].get<double>());
-  for (const auto& [name, p] : out["parameters"].items())
-    md += fmt::format("Fitted `{}` = {:.4g} {} (chi2 + 1 interval {:.4g} .. {:.4g}).\n\n", name, p["value"].get<double>(), p["unit"].get<std::string>(),
-                      p["lo"].get<double>(), p["hi"].get<double>());
-  md += "## Candidates (by the share of the residual their signature explains)\n\n| candidate | share | fitted parameter | error in sample | error held out | score (held-out chi2 + penalty) |\n|---|---|---|---|---|---|\n";
-  md += fmt::format("| base model | - | - | {:.3f} | {:.3f} | {:.1f} |\n", out["error_before"].get<double>(), out["error_before"].get<double>(), out["chi2_before"].get<double>());
-  for (const auto& c : out["candidates"]) {
-    if (c["fitted"].get<bool>())
-      md += fmt::format("| {} | {:.2f} | {} = {:.4g} {} | {:.3f} | {:.3f} | {:.1f} |\n", c["name"].get<std::string>(), c["residual_share"].get<double>(),
-                        c["parameter"].get<std::string>(), c["parameters"][c["parameter"].get<std::string>()]["value"].get<double>(), c["unit"].get<std::string>(),
-                        c["error_in_sample"].get<double>(), c["error_held_out"].get<double>(), c["score"].get<double>());
-    else
-      md += fmt::format("| {} | {:.2f} | not fitted (not among the leading {}) | | | |\n", c["name"].get<std::string>(), c["residual_share"].get<double>(), st_.fit_leading);
-  }
-  md += "\n## Conditions\n\n| condition | D (mm) | v (m/s) | chi2 before | chi2 after | measured numbers |\n|---|---|---|---|---|---|\n";
-  for (const auto& c : out["conditions"])
-    md += fmt::format("| {} | {:g} | {:g} | {:.2f} | {:.2f} | {} |\n", c["name"].get<std::string>(), 1e3 * c["diameter_m"].get<double>(), c["speed_m_s"].get<double>(),
-                      c["chi2_before"].get<double>(), c["chi2_after"].get<double>(), c["dof"].get<int>());
-  md += "\n";
-  for (const auto& p : pngs) md += fmt::format("![{}]({})\n\n", p, p);
-  md += "Every measured number with the model before and after and its z: `residuals.csv`.\n\n";
-  md += fmt::format("Runs: {} simulated or read from the cache (`{}`); wall time {:.1f} s on {} thread(s) x {} rank(s).\n", out["runs"]["simulated_or_cached"].get<int>(),
-                    cache_.string(), out["performance"]["wall_s"].get<double>(), opt_.threads, opt_.mpi_size);
-  write_file_atomic(opt_.out_dir / "report.md", md);
-}
 
 }  // namespace
 

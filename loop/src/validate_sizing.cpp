@@ -1,3 +1,4 @@
+#include "crushlab/core/gnuplot.hpp"
 #include "crushlab/loop/validate_sizing.hpp"
 
 #include <fmt/format.h>
@@ -330,8 +331,7 @@ nlohmann::json sweep_sizing(const ValidateOptions& base, const SweepGrid& grid) 
   panel("read_noise_e", "exposure_s", e0, "psd_agreement_image_only", "PSD agreement, photo only", fmt::format("read noise (e), exposure {:g} s", e0), false);
   gp += "unset multiplot\n";
   write_file_atomic(base.out_dir / "sweep.gp", gp);
-  const std::string cmd = fmt::format("cd '{}' && gnuplot sweep.gp > /dev/null 2>&1", base.out_dir.string());
-  const bool plotted = std::system(cmd.c_str()) == 0 && fs::exists(base.out_dir / "sweep.png");
+  const bool plotted = core::draw_gnuplot(base.out_dir, "sweep");
   nlohmann::json out = {{"schema", 1}, {"rows", rows}, {"table", "sweep.csv"}, {"plot", plotted ? "sweep.png" : ""}};
   write_json_atomic(base.out_dir / "sweep.json", out);
   return out;

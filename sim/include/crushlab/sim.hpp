@@ -9,6 +9,7 @@
 //   campaign/ conditions x repeats over threads and MPI ranks, plots, comparison with the paper
 //   scenario/ the scenario file (every parameter of a run)
 #include "crushlab/core.hpp"
+#include "crushlab/core/sieve_series.hpp"
 #include "crushlab/sim/analysis/comminution.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
 #include "crushlab/sim/bond/effects.hpp"

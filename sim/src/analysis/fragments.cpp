@@ -17,11 +17,6 @@ int find_root(std::vector<int>& parent, int a) {
 }
 }  // namespace
 
-const std::vector<double>& sieve_series_mm() {
-  static const std::vector<double> kSeries{26.5, 19.0, 16.0, 13.2, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075};
-  return kSeries;
-}
-
 std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim) {
   const CohesiveParticleInfo& info = s.particle;
   const int first = info.present ? info.first_sphere : 0;

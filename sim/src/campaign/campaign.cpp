@@ -19,9 +19,11 @@
 
 #include "crushlab/core/error.hpp"
 #include "crushlab/core/atomic_write.hpp"
+#include "crushlab/core/gnuplot.hpp"
 #include "crushlab/sim/engine/run.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
 #include "crushlab/core/settings_reader.hpp"
+#include "campaign_parts.hpp"
 
 namespace crushlab::sim {
 
@@ -128,92 +130,6 @@ nlohmann::json condition_stats(const std::string& name, const std::vector<nlohma
                    {"cumulative_passing_mean", pm}, {"cumulative_passing_std", ps}}}};
 }
 
-// gnuplot (Debian gnuplot-nox) draws the PNGs from data files written beside them; the scripts
-// stay in plots/ so users can restyle them.
-nlohmann::json write_plots(const Campaign& c, const nlohmann::json& conds, const std::filesystem::path& dir) {
-  const std::filesystem::path pdir = dir / "plots";
-  std::filesystem::create_directories(pdir);
-  auto find = [&](const std::string& n) -> const nlohmann::json* {
-    for (const auto& x : conds)
-      if (x["name"] == n) return &x;
-    return nullptr;
-  };
-  nlohmann::json made = nlohmann::json::array();
-  // PSD curves: cumulative passing (mean, spread over repeats) against sieve size.
-  {
-    std::string plot = "set terminal pngcairo size 900,600\nset output 'psd.png'\nset logscale x\n"
-                       "set xlabel 'sieve aperture (mm)'\nset ylabel 'cumulative passing (% of mass)'\n"
-                       "set yrange [0:100]\nset key left top\nset grid\n"
-                       "set title 'Particle-size distribution after impact (mean, bars: std over repeats)'\nplot ";
-    int i = 0;
-    for (const auto& x : conds) {
-      std::string data = "# sieve_mm passing_mean_pct passing_std_pct\n";
-      const auto& ps = x["psd"];
-      for (size_t k = 0; k + 1 < ps["sieve_mm"].size(); ++k)  // the pan (0 mm) cannot be drawn on a log axis
-        data += fmt::format("{} {} {}\n", ps["sieve_mm"][k].get<double>(), 100 * ps["cumulative_passing_mean"][k].get<double>(),
-                            100 * ps["cumulative_passing_std"][k].get<double>());
-      const std::string f = fmt::format("psd_{}.dat", x["name"].get<std::string>());
-      write_file_atomic(pdir / f, data);
-      plot += fmt::format("{}'{}' using 1:2:3 with yerrorlines title '{}' noenhanced", i++ ? ", " : "", f, x["name"].get<std::string>());
-    }
-    write_file_atomic(pdir / "psd.gp", plot + "\n");
-    made.push_back("plots/psd.png");
-  }
-  for (const CampaignPlot& p : c.plots) {
-    std::string data = "# x crushing_ratio_mean crushing_ratio_std sand_ratio_mean_pct sand_ratio_std_pct pieces_mean pieces_std\n";
-    for (const auto& n : p.conditions) {
-      const nlohmann::json* x = find(n);
-      if (!x) continue;
-      const double xv = p.x == "diameter_m" ? 1e3 * (*x)["diameter_m"].get<double>() : (*x)["impact_speed_m_s"].get<double>();
-      data += fmt::format("{} {} {} {} {} {} {}\n", xv, (*x)["crushing_ratio"]["mean"].get<double>(),
-                          (*x)["crushing_ratio"]["std"].get<double>(), 100 * (*x)["sand_ratio"]["mean"].get<double>(),
-                          100 * (*x)["sand_ratio"]["std"].get<double>(), (*x)["pieces"]["mean"].get<double>(),
-                          (*x)["pieces"]["std"].get<double>());
-    }
-    write_file_atomic(pdir / (p.name + ".dat"), data);
-    const std::string xl = p.x == "diameter_m" ? "particle diameter (mm)" : "impact velocity (m/s)";
-    const std::string gp = fmt::format(
-        "set terminal pngcairo size 900,600\nset output '{0}.png'\nset xlabel '{1}'\nset ylabel 'crushing ratio i'\n"
-        "set y2label 'sand-forming ratio S_p (%)'\nset ytics nomirror\nset y2tics\nset grid\nset key left top\n"
-        "set title 'Crushing ratio and sand-forming ratio (mean, bars: std over repeats)'\n"
-        "plot '{0}.dat' using 1:2:3 with yerrorlines axes x1y1 title 'crushing ratio i', "
-        "'{0}.dat' using 1:4:5 with yerrorlines axes x1y2 title 'sand-forming ratio S_p'\n",
-        p.name, xl);
-    write_file_atomic(pdir / (p.name + ".gp"), gp);
-    made.push_back("plots/" + p.name + ".png");
-  }
-  // Draw. gnuplot writes the PNG itself; a missing gnuplot leaves the data and scripts.
-  nlohmann::json drawn = nlohmann::json::array();
-  for (const auto& m : made) {
-    const std::string stem = std::filesystem::path(m.get<std::string>()).stem().string();
-    const std::string cmd = fmt::format("cd '{}' && gnuplot '{}.gp' > /dev/null 2>&1", pdir.string(), stem);
-    if (std::system(cmd.c_str()) == 0 && std::filesystem::exists(pdir / (stem + ".png"))) drawn.push_back(m);
-  }
-  return drawn;
-}
-
-double linear_r2(const std::vector<double>& x, const std::vector<double>& y, double& slope) {
-  const double n = static_cast<double>(x.size());
-  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n, my = std::accumulate(y.begin(), y.end(), 0.0) / n;
-  double sxy = 0, sxx = 0, syy = 0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    sxy += (x[i] - mx) * (y[i] - my);
-    sxx += (x[i] - mx) * (x[i] - mx);
-    syy += (y[i] - my) * (y[i] - my);
-  }
-  slope = sxx > 0 ? sxy / sxx : 0.0;
-  return (sxx > 0 && syy > 0) ? sxy * sxy / (sxx * syy) : 0.0;
-}
-
-std::string markdown_comparison(const nlohmann::json& cmp) {
-  std::string md = fmt::format("# Comparison with {}\n\n{} of {} checks met.\n\n| check | expected | simulated | met | source |\n|---|---|---|---|---|\n",
-                               cmp["measured"].get<std::string>(), cmp["met"].get<int>(), cmp["checks"].size());
-  for (const auto& c : cmp["checks"])
-    md += fmt::format("| {} | {} | {} | {} | {} |\n", c["name"].get<std::string>(), c["expected"].get<std::string>(),
-                      c["simulated"].get<std::string>(), c["met"].get<bool>() ? "yes" : "**no**", c["source"].get<std::string>());
-  return md;
-}
-
 }  // namespace
 
 Campaign load_campaign(const std::filesystem::path& file, std::optional<int> repeats) {
@@ -278,69 +194,6 @@ Campaign load_campaign(const std::filesystem::path& file, std::optional<int> rep
   return c;
 }
 
-std::string scenario_key(const std::string& resolved_yaml) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64 (Fowler, Noll, Vo)
-  for (unsigned char ch : resolved_yaml) {
-    h ^= ch;
-    h *= 1099511628211ULL;
-  }
-  return fmt::format("{:016x}", h);
-}
-
-std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobOptions& opt) {
-  std::vector<int> mine;
-  for (int i = 0; i < static_cast<int>(jobs.size()); ++i)
-    if (i % opt.mpi_size == opt.mpi_rank) mine.push_back(i);
-  // Longest runs first, so the threads finish together; results are stored by job index, so the
-  // order does not change them.
-  std::stable_sort(mine.begin(), mine.end(), [&](int a, int b) { return jobs[a].cost > jobs[b].cost; });
-  std::vector<std::string> results(jobs.size());
-  std::atomic<int> done{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr first_error;
-  if (!opt.cache_dir.empty()) std::filesystem::create_directories(opt.cache_dir);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, opt.threads))
-  for (int q = 0; q < static_cast<int>(mine.size()); ++q) {
-    if (stop) continue;
-    const RunJob& j = jobs[mine[q]];
-    try {  // an exception must not leave the parallel region: keep the first, stop, rethrow after
-      const Scenario s = load_scenario(j.scenario, j.overrides, j.seed);
-      const std::filesystem::path cached = opt.cache_dir.empty() ? std::filesystem::path() : opt.cache_dir / (scenario_key(s.resolved_yaml + (opt.breakage_record ? "\n# breakage_record" : "")) + ".json");
-      if (!cached.empty() && std::filesystem::is_regular_file(cached)) {
-        std::ifstream in(cached);
-        results[mine[q]] = std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-      } else {
-        RunOptions ro;
-        ro.out_dir = opt.out_dir / j.dir;
-        ro.threads = 1;
-        ro.light = true;
-        ro.breakage_record = opt.breakage_record;
-        ro.progress = [&](const RunProgress&) { return !stop.load(); };
-        const RunResult res = run_scenario(s, ro);
-        results[mine[q]] = res.summary.dump();  // an interrupted run's summary says so (status)
-        if (res.complete && !cached.empty()) write_file_atomic(cached, results[mine[q]]);
-      }
-    } catch (...) {
-#pragma omp critical(crushlab_campaign_error)
-      if (!first_error) first_error = std::current_exception();
-      stop = true;
-      continue;
-    }
-    const int d = ++done;
-    if (opt.progress && omp_get_thread_num() == 0 && !opt.progress(d, static_cast<int>(mine.size()))) stop = true;
-  }
-  if (first_error) std::rethrow_exception(first_error);
-  if (opt.gather) {
-    std::vector<std::pair<int, std::string>> local;
-    for (int i : mine) local.push_back({i, results[i]});
-    for (const auto& [i, js] : opt.gather(local)) results[i] = js;
-  }
-  std::vector<nlohmann::json> out(jobs.size());
-  for (size_t i = 0; i < jobs.size(); ++i)
-    if (!results[i].empty()) out[i] = nlohmann::json::parse(results[i]);
-  return out;
-}
-
 nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
   struct Job { int condition, repeat; std::uint64_t seed; std::string dir; };
   std::vector<Job> jobs;
@@ -391,7 +244,7 @@ nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
   out["conditions"] = conds;
   out["runs"] = runs;
   out["performance"] = {{"wall_s", wall}, {"threads", opt.threads}, {"mpi_ranks", opt.mpi_size}, {"runs", runs.size()}};
-  out["plots"] = write_plots(c, conds, opt.out_dir);
+  out["plots"] = campaign_parts::write_plots(c, conds, opt.out_dir);
   // campaign.csv: one row per run.
   std::string csv = "condition,repeat,seed,diameter_m,impact_speed_m_s,pieces,crushing_ratio,sand_ratio,fragments,"
                     "largest_fragment_mass_fraction,bonds_broken,bonds_initial,end_time_s,wall_s\n";
@@ -406,96 +259,11 @@ nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt) {
   if (!c.measured.empty()) {
     const nlohmann::json cmp = compare_with_measured(out, c.measured);
     write_json_atomic(opt.out_dir / "paper_comparison.json", cmp);
-    write_file_atomic(opt.out_dir / "paper_comparison.md", markdown_comparison(cmp));
+    write_file_atomic(opt.out_dir / "paper_comparison.md", campaign_parts::markdown_comparison(cmp));
     out["comparison"] = {{"file", "paper_comparison.json"}, {"met", cmp["met"]}, {"checks", cmp["checks"].size()}};
   }
   write_json_atomic(opt.out_dir / "campaign.json", out);
   return out;
-}
-
-nlohmann::json compare_with_measured(const nlohmann::json& campaign, const std::filesystem::path& measured_file) {
-  YAML::Node root = core::load_yaml_file(measured_file, "measured-data file");
-  const Reader r(measured_file.string(), {});
-  r.keys(root, "", {"schema", "name", "material", "checks", "conditions"});
-  std::map<std::string, nlohmann::json> cond;
-  for (const auto& c : campaign["conditions"]) cond[c["name"].get<std::string>()] = c;
-  auto get = [&](const std::string& n) -> const nlohmann::json& {
-    auto it = cond.find(n);
-    if (it == cond.end()) throw InputError(measured_file.string(), 0, "checks", fmt::format("condition '{}' is not in the campaign", n));
-    return it->second;
-  };
-  nlohmann::json checks = nlohmann::json::array();
-  int met = 0;
-  YAML::Node list = r.sequence(root, "", "checks");
-  for (size_t i = 0; i < list.size(); ++i) {
-    const YAML::Node& n = list[i];
-    const std::string path = fmt::format("checks.{}", i);
-    const std::string kind = r.text(n, path, "kind", std::nullopt);
-    nlohmann::json c = {{"name", r.text(n, path, "name", std::nullopt)}, {"kind", kind}, {"source", r.text(n, path, "source", "")}};
-    bool ok = false;
-    if (kind == "pieces") {
-      const auto& x = get(r.text(n, path, "condition", std::nullopt));
-      const double lo = n["expected"][0].as<double>(), hi = n["expected"][1].as<double>();
-      const auto& p = x["pieces"];
-      ok = p["mean"].get<double>() >= lo - 0.5 && p["mean"].get<double>() <= hi + 0.5;
-      c["expected"] = lo == hi ? fmt::format("{}", lo) : fmt::format("{}-{}", lo, hi);
-      c["simulated"] = fmt::format("{:.1f} ± {:.1f} (range {}-{})", p["mean"].get<double>(), p["std"].get<double>(),
-                                   p["min"].get<double>(), p["max"].get<double>());
-    } else if (kind == "mass_share_between") {
-      const double lo = n["range_mm"][0].as<double>(), hi = n["range_mm"][1].as<double>();
-      const double need = n["expected"][0].as<double>();
-      std::string sim;
-      ok = true;
-      for (const auto& cn : n["conditions"]) {
-        const auto& ps = get(cn.as<std::string>())["psd"];
-        double share = 0.0;  // mass retained on sieves in [lo, hi)
-        for (size_t k = 0; k < ps["sieve_mm"].size(); ++k) {
-          const double w = ps["sieve_mm"][k].get<double>();
-          if (w >= lo && w < hi) share += ps["retained_mass_fraction_mean"][k].get<double>();
-        }
-        ok = ok && share >= need;
-        sim += fmt::format("{}{}: {:.0f} %", sim.empty() ? "" : ", ", cn.as<std::string>(), 100 * share);
-      }
-      c["expected"] = fmt::format(">= {:.0f} % of mass in {}-{} mm", 100 * need, lo, hi);
-      c["simulated"] = sim;
-    } else if (kind == "increasing_linear" || kind == "decreasing" || kind == "argmax") {
-      const std::string obs = r.text(n, path, "observable", std::nullopt);
-      std::vector<double> y;
-      std::vector<std::string> names;
-      for (const auto& cn : n["conditions"]) {
-        names.push_back(cn.as<std::string>());
-        y.push_back(get(names.back())[obs]["mean"].get<double>());
-      }
-      std::string sim;
-      for (size_t k = 0; k < y.size(); ++k) sim += fmt::format("{}{}: {:.3g}", k ? ", " : "", names[k], y[k]);
-      if (kind == "increasing_linear") {
-        std::vector<double> x;
-        for (const auto& v : n["x"]) x.push_back(v.as<double>());
-        double slope = 0.0;
-        const double r2 = linear_r2(x, y, slope), need = n["min_r2"].as<double>();
-        ok = slope > 0.0 && r2 >= need;
-        c["expected"] = fmt::format("rising, linear (R² >= {})", need);
-        sim += fmt::format(" (slope {:.3g}, R² {:.2f})", slope, r2);
-      } else if (kind == "decreasing") {
-        ok = true;
-        for (size_t k = 1; k < y.size(); ++k) ok = ok && y[k] < y[k - 1];
-        c["expected"] = "falling";
-      } else {
-        const size_t best = static_cast<size_t>(std::max_element(y.begin(), y.end()) - y.begin());
-        const std::string want = r.text(n, path, "expected", std::nullopt);
-        ok = names[best] == want;
-        c["expected"] = "largest at " + want;
-        sim += " (largest at " + names[best] + ")";
-      }
-      c["simulated"] = sim;
-    } else {
-      r.fail(n["kind"], path + ".kind", "expected pieces, mass_share_between, increasing_linear, decreasing or argmax");
-    }
-    c["met"] = ok;
-    met += ok;
-    checks.push_back(c);
-  }
-  return {{"schema", 1}, {"measured", measured_file.filename().string()}, {"met", met}, {"checks", checks}};
 }
 
 }  // namespace crushlab::sim

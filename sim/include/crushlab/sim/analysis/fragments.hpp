@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "crushlab/core/sieve_series.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
 #include "crushlab/sim/engine/simulation.hpp"
 
@@ -29,8 +30,8 @@ struct Fragment {
 // Fragments of the cohesive particle (its spheres only).
 std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim);
 
-// The sieve series of the paper (mm), largest first; the pan is below the last one.
-const std::vector<double>& sieve_series_mm();
+// The sieve series of the paper (mm), largest first; the pan is below the last one (core/sieve_series.hpp).
+using core::sieve_series_mm;
 
 struct SieveAnalysis {
   std::vector<double> sieve_mm;                // apertures, largest first, then 0 for the pan

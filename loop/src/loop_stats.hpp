@@ -1,0 +1,138 @@
+#pragma once
+// The loop's statistics (private to loop/src): the measured numbers of a condition (elements), the
+// model's predictions, weighted residuals, chi2 and its upper tail, golden-section minimisation.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "loop_model.hpp"
+
+namespace crushlab::loop::stats {
+
+using detail::Shot;
+
+enum Group { kPsd, kPieces, kCrushingRatio, kSandRatio, kVelocity, kMassShare, kGroups };
+constexpr std::array<const char*, kGroups> kGroupName{"psd", "pieces", "crushing_ratio", "sand_ratio", "velocity", "mass_share"};
+
+// One measured number of a condition, with what the model's residual against it needs.
+struct Elem {
+  int group = 0, cls = 0, cls_last = 0;  // psd: the sieve classes cls..cls_last (merged where a sub-sphere straddles them)
+  double data_mean = 0.0, data_sem = 0.0, floor = 0.0;
+  double weight = 1.0;              // the element's weight in chi2
+};
+struct CondElems {
+  std::vector<Elem> elems;
+  int dof = 0;                      // measured numbers: one degree of freedom each
+};
+
+// The model's mean and standard error per element of a condition.
+struct Pred {
+  std::vector<double> mean, sem;
+};
+using Preds = std::vector<Pred>;  // per condition
+
+inline double value(const Shot& s, const Elem& e) {
+  switch (e.group) {
+    case kPsd: {
+      double w = 0.0;
+      for (int j = e.cls; j <= e.cls_last; ++j) w += s.psd[j];
+      return w;
+    }
+    case kPieces: return s.pieces;
+    case kCrushingRatio: return s.crushing_ratio;
+    case kSandRatio: return s.sand_ratio;
+    case kVelocity: return s.velocity_mps;
+    default: return s.mass_share;
+  }
+}
+
+inline Pred predict(const std::vector<Shot>& shots, const CondElems& ce) {
+  Pred p;
+  const double n = static_cast<double>(shots.size());
+  for (const Elem& e : ce.elems) {
+    double sum = 0.0, ss = 0.0;
+    for (const Shot& s : shots) sum += value(s, e);
+    const double mean = sum / n;
+    for (const Shot& s : shots) ss += (value(s, e) - mean) * (value(s, e) - mean);
+    p.mean.push_back(mean);
+    p.sem.push_back(n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0);
+  }
+  return p;
+}
+
+// Weighted residuals sqrt(w) z of one condition: their squares sum to its chi2.
+inline std::vector<double> residuals(const Pred& p, const CondElems& ce) {
+  std::vector<double> r;
+  for (size_t i = 0; i < ce.elems.size(); ++i) {
+    const Elem& e = ce.elems[i];
+    const double sd = std::sqrt(p.sem[i] * p.sem[i] + e.data_sem * e.data_sem + e.floor * e.floor);
+    r.push_back(std::sqrt(e.weight) * (p.mean[i] - e.data_mean) / sd);
+  }
+  return r;
+}
+
+inline double chi2_of(const Pred& p, const CondElems& ce) {
+  double c = 0.0;
+  for (double z : residuals(p, ce)) c += z * z;
+  return c;
+}
+
+inline double chi2_over(const Preds& p, const std::vector<CondElems>& ce, const std::vector<int>& conds) {
+  double c = 0.0;
+  for (int k : conds) c += chi2_of(p[k], ce[k]);
+  return c;
+}
+
+// Upper tail of chi2 with dof degrees of freedom (Wilson & Hilferty 1931, PNAS 17, 684: the cube root
+// of chi2 / dof is close to normal with mean 1 - 2 / (9 dof) and variance 2 / (9 dof)).
+inline double chi2_p_value(double chi2, int dof) {
+  if (dof <= 0) return 1.0;
+  const double k = dof, v = 2.0 / (9.0 * k);
+  const double zz = (std::cbrt(chi2 / k) - (1.0 - v)) / std::sqrt(v);
+  return 0.5 * std::erfc(zz / std::sqrt(2.0));
+}
+
+inline Pred lerp(const Pred& a, const Pred& b, double t) {
+  Pred p;
+  for (size_t i = 0; i < a.mean.size(); ++i) {
+    p.mean.push_back(a.mean[i] + t * (b.mean[i] - a.mean[i]));
+    p.sem.push_back(a.sem[i] + t * (b.sem[i] - a.sem[i]));
+  }
+  return p;
+}
+
+// Golden-section refinement of a scan: the minimum of f over [lo, hi] (Kiefer 1953).
+template <class F>
+std::pair<double, double> minimise(F&& f, double lo, double hi, const std::vector<double>& extra) {
+  std::vector<double> xs;
+  const int n = 24;
+  for (int i = 0; i <= n; ++i) xs.push_back(lo + (hi - lo) * i / n);
+  for (double x : extra) xs.push_back(x);
+  xs.push_back(0.0);
+  std::sort(xs.begin(), xs.end());
+  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+  size_t best = 0;
+  std::vector<double> fx;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    fx.push_back(f(xs[i]));
+    if (fx[i] < fx[best]) best = i;
+  }
+  double a = xs[best > 0 ? best - 1 : 0], b = xs[std::min(best + 1, xs.size() - 1)];
+  double xb = xs[best], fb = fx[best];
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c = b - g * (b - a), d = a + g * (b - a), fc = f(c), fd = f(d);
+  for (int it = 0; it < 40 && b - a > 1e-6 * (hi - lo); ++it) {
+    if (fc < fd) {
+      b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
+    } else {
+      a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
+    }
+  }
+  for (auto [x, fv] : {std::pair{c, fc}, std::pair{d, fd}})
+    if (fv < fb) xb = x, fb = fv;
+  return {xb, fb};
+}
+
+
+}  // namespace crushlab::loop::stats

@@ -1,0 +1,116 @@
+// Camera rig files (OpenCV FileStorage YAML) and the rig at another resolution.
+#include "crushlab/render/render_run.hpp"
+
+#include <opencv2/core.hpp>
+#include <stdexcept>
+
+#include "crushlab/core/error.hpp"
+
+namespace crushlab::render {
+
+namespace {
+
+Eigen::Vector3d vec3(const cv::FileNode& n, const Eigen::Vector3d& def) {
+  if (n.empty()) return def;
+  std::vector<double> v;
+  n >> v;
+  if (v.size() != 3) throw std::runtime_error("camera file: expected a list of 3 numbers");
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
+CameraRig load_camera_rig(const std::filesystem::path& file) {
+  cv::FileStorage fs(file.string(), cv::FileStorage::READ);
+  if (!fs.isOpened()) throw InputError(file.string(), 0, "", "expected a readable camera file (OpenCV FileStorage YAML)");
+  CameraRig rig;
+  if (!fs["camera_matrix"].empty()) {
+    rig.camera = Camera::load_yaml(file);
+  } else {
+    int w = 0, h = 0;
+    double f = 0, pitch = 0;
+    fs["image_width"] >> w;
+    fs["image_height"] >> h;
+    fs["focal_length_m"] >> f;
+    fs["pixel_pitch_m"] >> pitch;
+    if (w <= 0 || h <= 0) throw InputError(file.string(), 0, "image_width", "expected image_width and image_height > 0");
+    const Eigen::Vector3d eye = vec3(fs["eye_m"], {0, -0.3, 0.02}), target = vec3(fs["target_m"], {0, 0, 0.02}),
+                          up = vec3(fs["up"], {0, 0, 1});
+    if ((target - eye).norm() <= 0.0) throw InputError(file.string(), 0, "target_m", "expected a target away from eye_m");
+    if ((target - eye).normalized().cross(up).norm() < 1e-6)
+      throw InputError(file.string(), 0, "up", "expected an up direction not along the line of sight");
+    if (!(f > 0) || !(pitch > 0)) throw InputError(file.string(), 0, "focal_length_m", "expected focal_length_m and pixel_pitch_m > 0");
+    rig.camera = Camera::look_at(w, h, f, pitch, vec3(fs["eye_m"], {0, -0.3, 0.02}), vec3(fs["target_m"], {0, 0, 0.02}),
+                                 vec3(fs["up"], {0, 0, 1}));
+    std::vector<double> d;  // a plain list (k1, k2, p1, p2, k3)
+    if (!fs["distortion_coefficients"].empty()) fs["distortion_coefficients"] >> d;
+    for (size_t i = 0; i < 5 && i < d.size(); ++i) rig.camera.distortion[i] = d[i];
+  }
+  auto num = [&](const char* key, auto& value) {
+    if (!fs[key].empty()) fs[key] >> value;
+  };
+  num("fps", rig.fps);
+  num("exposure_s", rig.exposure_s);
+  num("blur_samples", rig.blur_samples);
+  int flag = rig.sensor.monochrome ? 1 : 0;
+  num("monochrome", flag);
+  rig.sensor.monochrome = flag != 0;
+  flag = rig.sensor.noise ? 1 : 0;
+  num("noise", flag);
+  rig.sensor.noise = flag != 0;
+  num("full_well_e", rig.sensor.full_well_e);
+  num("read_noise_e", rig.sensor.read_noise_e);
+  num("bits", rig.sensor.bits);
+  num("vignetting", rig.sensor.vignetting);
+  int seed = 1;
+  num("noise_seed", seed);
+  rig.sensor.seed = static_cast<std::uint64_t>(seed);
+  if (!fs["lamp_direction"].empty()) rig.light.direction_to_lamp = vec3(fs["lamp_direction"], {0, -1, 1}).normalized().cast<float>();
+  num("lamp_intensity", rig.light.intensity);
+  num("ambient", rig.light.ambient);
+  if (!fs["background"].empty()) rig.light.background = vec3(fs["background"], {0, 0, 0}).cast<float>();
+  if (!fs["rock_albedo"].empty()) rig.light.rock_albedo = vec3(fs["rock_albedo"], {0, 0, 0}).cast<float>();
+  num("rock_variation", rig.light.rock_variation);
+  if (!fs["scenery_file"].empty()) {
+    std::string f;
+    fs["scenery_file"] >> f;
+    rig.scenery_file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : file.parent_path() / f;
+    if (!std::filesystem::is_regular_file(rig.scenery_file))
+      throw InputError(file.string(), 0, "scenery_file", "expected an existing mesh file, not " + rig.scenery_file.string());
+  }
+  num("scenery_scale", rig.scenery_scale);
+  if (!(rig.scenery_scale > 0.0)) throw InputError(file.string(), 0, "scenery_scale", "expected a scale > 0");
+  flag = rig.fit_view ? 1 : 0;
+  num("fit_view", flag);
+  rig.fit_view = flag != 0;
+  num("fit_margin", rig.fit_margin);
+  num("tray_gap_m", rig.tray_gap_m);
+  num("tray_friction", rig.tray_friction);
+  if (!fs["tray_albedo"].empty()) rig.tray_albedo = vec3(fs["tray_albedo"], {0, 0, 0}).cast<float>();
+  if (!(rig.fit_margin >= 0.0 && rig.fit_margin < 1.0)) throw InputError(file.string(), 0, "fit_margin", "expected a number in [0, 1)");
+  if (!(rig.tray_gap_m >= 0.0)) throw InputError(file.string(), 0, "tray_gap_m", "expected a number >= 0 (m)");
+  if (!(rig.tray_friction >= 0.0)) throw InputError(file.string(), 0, "tray_friction", "expected a number >= 0");
+  if (rig.sensor.bits != 8 && rig.sensor.bits != 10 && rig.sensor.bits != 12)
+    throw InputError(file.string(), 0, "bits", "expected 8, 10 or 12");
+  if (rig.blur_samples < 1) throw InputError(file.string(), 0, "blur_samples", "expected an integer >= 1");
+  if (!(rig.sensor.full_well_e > 0.0)) throw InputError(file.string(), 0, "full_well_e", "expected a number > 0 (electrons)");
+  if (!(rig.sensor.read_noise_e >= 0.0)) throw InputError(file.string(), 0, "read_noise_e", "expected a number >= 0 (electrons)");
+  if (!(rig.sensor.vignetting >= 0.0 && rig.sensor.vignetting < 1.0)) throw InputError(file.string(), 0, "vignetting", "expected a number in [0, 1)");
+  if (!(rig.exposure_s >= 0.0)) throw InputError(file.string(), 0, "exposure_s", "expected a number >= 0 (s)");
+  return rig;
+}
+
+CameraRig with_resolution(CameraRig rig, int w, int h) {
+  if (w <= 0 || h <= 0) throw std::invalid_argument("with_resolution: expected a size > 0");
+  Camera& c = rig.camera;
+  const double sx = static_cast<double>(w) / c.width_px, sy = static_cast<double>(h) / c.height_px;
+  c.fx_px *= sx;
+  c.fy_px *= sy;
+  c.cx_px = (c.cx_px + 0.5) * sx - 0.5;
+  c.cy_px = (c.cy_px + 0.5) * sy - 0.5;
+  c.width_px = w;
+  c.height_px = h;
+  return rig;
+}
+
+}  // namespace crushlab::render

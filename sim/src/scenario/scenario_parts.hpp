@@ -1,0 +1,24 @@
+#pragma once
+// The scenario reader's parts, private to sim/src/scenario: scenario.cpp reads the file's frame
+// (materials, pairs, time, spheres, walls, probes, output); particle_bonds.cpp the bond classes,
+// bonds and the cohesive particle with its impact.
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+#include "crushlab/core/settings_reader.hpp"
+#include "crushlab/sim/scenario/scenario.hpp"
+
+namespace crushlab::sim::scenario_parts {
+
+using Reader = core::SettingsReader;
+
+// The index of the material named at map[key]; refused when there is none of that name.
+int material_ref(const Reader& r, const Scenario& s, const YAML::Node& map, const std::string& path, const char* key);
+
+void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s);
+void read_bonds(const Reader& r, const YAML::Node& root, Scenario& s);
+// build = false validates without building the particle.
+void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s, bool build);
+
+}  // namespace crushlab::sim::scenario_parts
