@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 
 namespace crushlab::core {
 
@@ -26,6 +28,23 @@ YAML::Node load_yaml_text(const std::string& text, const std::string& name) {
   } catch (const YAML::Exception& e) {
     throw InputError(name, line_of(e.mark), "", fmt::format("expected valid YAML: {}", e.msg));
   }
+}
+
+int line_of_key(const std::filesystem::path& file, const std::string& key) {
+  std::ifstream in(file);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const size_t a = line.find_first_not_of(" \t");
+    if (a != std::string::npos && line.compare(a, key.size(), key) == 0 && line.size() > a + key.size() && line[a + key.size()] == ':') return n;
+  }
+  return 0;
+}
+
+void refuse_unknown_keys(const std::filesystem::path& file, const std::vector<std::string>& present,
+                         const std::vector<std::string>& allowed) {
+  for (const auto& k : present)
+    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+      throw InputError(file.string(), line_of_key(file, k), k, fmt::format("unknown key; expected one of: {}", fmt::join(allowed, ", ")));
 }
 
 void SettingsReader::fail(const YAML::Node& at, const std::string& path, const std::string& expected) const {

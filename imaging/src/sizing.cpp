@@ -170,7 +170,10 @@ void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double le
 }  // namespace
 
 SizingParams load_sizing_params(const std::filesystem::path& file) {
-  cv::FileStorage fs = open_file_storage(file, "sizing file");
+  cv::FileStorage fs = open_file_storage(file, "sizing file",
+                                         {"threshold", "fixed_threshold", "adaptive_block_px", "adaptive_offset", "dark_objects", "split_touching",
+                                          "open_radius_px", "close_radius_px", "background_radius_px", "min_area_px", "split_level",
+                                          "split_dynamic_px", "thickness_ratio", "density_kg_m3", "sieve_mm"});
   SizingParams p;
   auto get = [&](const char* key, auto& v) {
     if (!fs[key].empty()) fs[key] >> v;

@@ -4,9 +4,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "crushlab/core/error.hpp"
+#include "crushlab/core/settings_reader.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
 
@@ -16,34 +18,13 @@ namespace {
 
 constexpr double kOpticalAboveMm = 4.75;  // the lab sizes optically above this sieve (paper sec. 2.4)
 
-struct Reader {
-  std::string file;
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
-    throw InputError(file, n.Mark().is_null() ? 0 : n.Mark().line + 1, key, what);
-  }
-  void keys(const YAML::Node& m, const std::string& path, const std::set<std::string>& allowed) const {
-    if (!m.IsMap()) fail(m, path, "expected a map");
-    for (const auto& kv : m)
-      if (!allowed.count(kv.first.as<std::string>())) fail(kv.first, path.empty() ? kv.first.as<std::string>() : path + "." + kv.first.as<std::string>(), "unknown key");
-  }
-  double number(const YAML::Node& m, const std::string& path, const std::string& key, double def) const {
-    const YAML::Node n = m[key];
-    if (!n) return def;
-    try {
-      const double v = n.as<double>();
-      if (!std::isfinite(v)) fail(n, path + "." + key, "expected a finite number");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(n, path + "." + key, "expected a number");
-    }
-  }
-};
+using Reader = core::SettingsReader;
 
 ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& path, ModeSettings m) {
   r.keys(n, path, {"resolution_scale", "repeats", "seed_base"});
-  m.resolution_scale = r.number(n, path, "resolution_scale", m.resolution_scale);
-  m.repeats = static_cast<int>(r.number(n, path, "repeats", m.repeats));
-  m.seed_base = static_cast<std::uint64_t>(r.number(n, path, "seed_base", static_cast<double>(m.seed_base)));
+  m.resolution_scale = r.number(n, path, "resolution_scale", m.resolution_scale, nullptr, "");
+  m.repeats = static_cast<int>(r.integer(n, path, "repeats", m.repeats, 2, 1000000));
+  m.seed_base = static_cast<std::uint64_t>(r.integer(n, path, "seed_base", static_cast<long long>(m.seed_base), 0, std::numeric_limits<long long>::max()));
   if (!(m.resolution_scale > 0.2 && m.resolution_scale < 5.0)) r.fail(n, path + ".resolution_scale", "expected 0.2 < s < 5");
   if (m.repeats < 2) r.fail(n, path + ".repeats", "expected at least 2 repeats (the scatter is the noise)");
   return m;
@@ -52,16 +33,10 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
 }  // namespace
 
 LoopSettings load_loop_settings(const std::filesystem::path& file) {
-  if (!std::filesystem::is_regular_file(file)) throw InputError(file.string(), 0, "", "expected an existing loop settings file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throw InputError(file.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", "expected valid YAML: " + e.msg);
-  }
-  const Reader r{file.string()};
+  const YAML::Node root = core::load_yaml_file(file, "loop settings file");
+  const Reader r(file.string());
   r.keys(root, "", {"schema", "modes", "floors", "decision", "fines_below_mm", "reference_diameter_m", "candidates"});
-  if (r.number(root, "", "schema", 0) != 1) r.fail(root, "schema", "expected 1");
+  if (r.integer(root, "", "schema", 0, 0, 1000) != 1) r.fail(root["schema"], "schema", "expected 1");
   LoopSettings s;
   s.source_file = file.string();
   ModeSettings lab_quick{1.3, 4, 500000}, lab_full{0.85, 5, 500000};
@@ -76,29 +51,29 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
   s.lab_full = lab_full;
   if (const YAML::Node f = root["floors"]) {
     r.keys(f, "floors", {"psd_abs", "psd_rel", "pieces", "crushing_ratio_rel", "sand_ratio", "velocity_rel", "mass_share"});
-    s.floor_psd_abs = r.number(f, "floors", "psd_abs", s.floor_psd_abs);
-    s.floor_psd_rel = r.number(f, "floors", "psd_rel", s.floor_psd_rel);
-    s.floor_pieces = r.number(f, "floors", "pieces", s.floor_pieces);
-    s.floor_crushing_ratio_rel = r.number(f, "floors", "crushing_ratio_rel", s.floor_crushing_ratio_rel);
-    s.floor_sand_ratio = r.number(f, "floors", "sand_ratio", s.floor_sand_ratio);
-    s.floor_velocity_rel = r.number(f, "floors", "velocity_rel", s.floor_velocity_rel);
-    s.floor_mass_share = r.number(f, "floors", "mass_share", s.floor_mass_share);
+    s.floor_psd_abs = r.number(f, "floors", "psd_abs", s.floor_psd_abs, nullptr, "");
+    s.floor_psd_rel = r.number(f, "floors", "psd_rel", s.floor_psd_rel, nullptr, "");
+    s.floor_pieces = r.number(f, "floors", "pieces", s.floor_pieces, nullptr, "");
+    s.floor_crushing_ratio_rel = r.number(f, "floors", "crushing_ratio_rel", s.floor_crushing_ratio_rel, nullptr, "");
+    s.floor_sand_ratio = r.number(f, "floors", "sand_ratio", s.floor_sand_ratio, nullptr, "");
+    s.floor_velocity_rel = r.number(f, "floors", "velocity_rel", s.floor_velocity_rel, nullptr, "");
+    s.floor_mass_share = r.number(f, "floors", "mass_share", s.floor_mass_share, nullptr, "");
     for (double v : {s.floor_psd_abs, s.floor_psd_rel, s.floor_pieces, s.floor_crushing_ratio_rel, s.floor_sand_ratio, s.floor_velocity_rel, s.floor_mass_share})
       if (!(v > 0.0)) r.fail(f, "floors", "expected every floor > 0 (a zero scatter must not make a residual infinite)");
   }
   if (const YAML::Node d = root["decision"]) {
     r.keys(d, "decision", {"alpha", "explained_share", "min_improvement", "penalty_per_parameter", "fit_leading"});
-    s.alpha = r.number(d, "decision", "alpha", s.alpha);
-    s.explained_share = r.number(d, "decision", "explained_share", s.explained_share);
-    s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement);
-    s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter);
-    s.fit_leading = static_cast<int>(r.number(d, "decision", "fit_leading", s.fit_leading));
+    s.alpha = r.number(d, "decision", "alpha", s.alpha, nullptr, "");
+    s.explained_share = r.number(d, "decision", "explained_share", s.explained_share, nullptr, "");
+    s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement, nullptr, "");
+    s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter, nullptr, "");
+    s.fit_leading = static_cast<int>(r.integer(d, "decision", "fit_leading", s.fit_leading, 1, 100));
     if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");
     if (!(s.explained_share > 0.0 && s.explained_share <= 1.0)) r.fail(d, "decision.explained_share", "expected 0 < share <= 1");
     if (s.fit_leading < 1) r.fail(d, "decision.fit_leading", "expected >= 1");
   }
-  s.fines_below_mm = r.number(root, "", "fines_below_mm", s.fines_below_mm);
-  s.reference_diameter_m = r.number(root, "", "reference_diameter_m", s.reference_diameter_m);
+  s.fines_below_mm = r.number(root, "", "fines_below_mm", s.fines_below_mm, nullptr, "");
+  s.reference_diameter_m = r.number(root, "", "reference_diameter_m", s.reference_diameter_m, nullptr, "");
   if (!(s.fines_below_mm > 0.0) || !(s.reference_diameter_m > 0.0)) r.fail(root, "fines_below_mm", "expected fines_below_mm and reference_diameter_m > 0");
   const YAML::Node c = root["candidates"];
   if (!c || !c.IsMap() || c.size() == 0) r.fail(root, "candidates", "expected a map of candidate effects");
@@ -108,8 +83,8 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     r.keys(n, path, {"lo", "hi", "grid"});
     LoopCandidate k;
     k.name = name;
-    k.lo = r.number(n, path, "lo", 0.0);
-    k.hi = r.number(n, path, "hi", 0.0);
+    k.lo = r.number(n, path, "lo", 0.0, nullptr, "");
+    k.hi = r.number(n, path, "hi", 0.0, nullptr, "");
     if (!(k.lo <= 0.0 && k.hi >= 0.0 && k.hi > k.lo)) r.fail(n, path, "expected lo <= 0 <= hi, lo < hi (0 is the base model)");
     if (name == "size_strength") {
       k = {name, "size_exponent", "-", "strength ~ D^-theta, theta = 3 / m (Weibull modulus m)", "Weibull 1951; Bazant & Planas 1998, ch. 12", k.lo, k.hi, {}, true};
@@ -131,7 +106,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     if (k.simulated) {
       if (!n["grid"] || !n["grid"].IsSequence() || n["grid"].size() == 0) r.fail(n, path + ".grid", "expected the parameter values to run (a simulated effect)");
       for (size_t i = 0; i < n["grid"].size(); ++i) {
-        const double g = n["grid"][i].as<double>();
+        const double g = r.number(n["grid"][i], path + ".grid", nullptr, "");
         if (!(g != 0.0 && g >= k.lo && g <= k.hi)) r.fail(n["grid"][i], path + ".grid", "expected values in [lo, hi] other than 0");
         if (!k.grid.empty() && !(g > k.grid.back())) r.fail(n["grid"][i], path + ".grid", "expected increasing values");
         k.grid.push_back(g);

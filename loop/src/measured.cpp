@@ -7,6 +7,7 @@
 #include <set>
 
 #include "crushlab/core/error.hpp"
+#include "crushlab/core/settings_reader.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
 
 namespace crushlab::loop {
@@ -24,33 +25,13 @@ Stat Stat::of(const std::vector<double>& v) {
 
 namespace {
 
+// The settings reader with the measured format's one addition: a scalar observable.
 struct Ctx {
-  std::string file;
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const {
-    throw InputError(file, n.Mark().is_null() ? 0 : n.Mark().line + 1, key, what);
-  }
-  double number(const YAML::Node& n, const std::string& key) const {
-    try {
-      const double v = n.as<double>();
-      if (!std::isfinite(v)) fail(n, key, "expected a finite number");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(n, key, "expected a number");
-    }
-  }
-  std::vector<double> numbers(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsSequence()) fail(n, key, "expected a list of numbers");
-    std::vector<double> v;
-    for (size_t i = 0; i < n.size(); ++i) v.push_back(number(n[i], key + "." + std::to_string(i)));
-    return v;
-  }
-  void keys(const YAML::Node& m, const std::string& path, const std::set<std::string>& allowed) const {
-    if (!m.IsMap()) fail(m, path, "expected a map");
-    for (const auto& kv : m) {
-      const std::string k = kv.first.as<std::string>();
-      if (!allowed.count(k)) fail(kv.first, path.empty() ? k : path + "." + k, "unknown key");
-    }
-  }
+  core::SettingsReader r;
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& what) const { r.fail(n, key, what); }
+  double number(const YAML::Node& n, const std::string& key) const { return r.number(n, key, nullptr, ""); }
+  std::vector<double> numbers(const YAML::Node& n, const std::string& key) const { return r.numbers(n, key, nullptr, ""); }
+  void keys(const YAML::Node& m, const std::string& path, std::initializer_list<const char*> allowed) const { r.keys(m, path, allowed); }
   // A scalar observable: a list of per-repeat values, or {mean, std, n}.
   Stat stat(const YAML::Node& n, const std::string& key, int repeats) const {
     if (n.IsSequence()) return Stat::of(numbers(n, key));
@@ -70,14 +51,8 @@ struct Ctx {
 }  // namespace
 
 MeasuredData load_measured(const std::filesystem::path& file) {
-  if (!std::filesystem::is_regular_file(file)) throw InputError(file.string(), 0, "", "expected an existing measured-data file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throw InputError(file.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", "expected valid YAML: " + e.msg);
-  }
-  const Ctx c{file.string()};
+  const YAML::Node root = core::load_yaml_file(file, "measured-data file");
+  const Ctx c{core::SettingsReader(file.string())};
   c.keys(root, "", {"schema", "name", "material", "conditions", "checks", "source"});  // checks: the campaign's stated observations (sim/campaign.hpp)
   if (!root["schema"] || c.number(root["schema"], "schema") != 2) c.fail(root, "schema", "expected 2 (per-condition observables)");
   MeasuredData d;

@@ -259,7 +259,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
 }
 
 SweepGrid load_sweep_grid(const fs::path& file) {
-  cv::FileStorage f = imaging::open_file_storage(file, "sweep file");
+  cv::FileStorage f = imaging::open_file_storage(file, "sweep file", {"exposure_s", "read_noise_e", "resolution_px"});
   SweepGrid g;
   if (!f["exposure_s"].empty()) f["exposure_s"] >> g.exposure_s;
   if (!f["read_noise_e"].empty()) f["read_noise_e"] >> g.read_noise_e;

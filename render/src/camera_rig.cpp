@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "crushlab/core/error.hpp"
+#include "crushlab/core/settings_reader.hpp"
 
 namespace crushlab::render {
 
@@ -23,6 +24,8 @@ Eigen::Vector3d vec3(const cv::FileNode& n, const Eigen::Vector3d& def) {
 CameraRig load_camera_rig(const std::filesystem::path& file) {
   cv::FileStorage fs(file.string(), cv::FileStorage::READ);
   if (!fs.isOpened()) throw InputError(file.string(), 0, "", "expected a readable camera file (OpenCV FileStorage YAML)");
+  core::refuse_unknown_keys(file, fs.root().keys(), {"image_width", "image_height", "camera_matrix", "distortion_coefficients", "rotation_world_to_camera", "translation_world_to_camera_m", "near_m", "far_m",
+                                                     "fps", "exposure_s", "blur_samples", "bits", "full_well_e", "read_noise_e", "vignetting", "noise", "noise_seed", "monochrome", "background", "focal_length_m", "pixel_pitch_m", "eye_m", "target_m", "up", "lamp_direction", "lamp_intensity", "ambient", "rock_albedo", "rock_variation", "scenery_file", "scenery_scale", "fit_view", "fit_margin", "tray_gap_m", "tray_albedo", "tray_friction"});
   CameraRig rig;
   if (!fs["camera_matrix"].empty()) {
     rig.camera = Camera::load_yaml(file);

@@ -2,6 +2,8 @@
 // sample chessboards (Debian opencv-doc) and scikit-image's coins.png (Debian python3-skimage).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <fstream>
 #include <filesystem>
@@ -271,3 +273,18 @@ TEST(Imaging_Sizing, BadSizingFileIsRefused) {
 }
 
 }  // namespace
+
+TEST(Imaging_Settings, MisspeltSizingKeyIsRefusedWithItsLine) {
+  const auto f = std::filesystem::temp_directory_path() / ("crushlab_sizing_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(f) << "%YAML:1.0\n---\nthreshold: otsu\ndark_object: 1\n";
+  try {
+    load_sizing_params(f);
+    FAIL() << "a misspelt sizing key was ignored";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "dark_object");
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_NE(e.expected().find("dark_objects"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(f);
+  EXPECT_NO_THROW(load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml"));
+}

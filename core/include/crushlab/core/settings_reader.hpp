@@ -25,6 +25,14 @@ YAML::Node load_yaml_file(const std::filesystem::path& file, const std::string& 
 // The same from text (tests); `name` stands for the file in messages.
 YAML::Node load_yaml_text(const std::string& text, const std::string& name);
 
+// For settings files another parser reads (OpenCV FileStorage: camera files and rigs, sizing and
+// sweep files): refuses any key of `present` outside `allowed`, naming the file, the key's line
+// (found in the file's text) and the allowed list.
+void refuse_unknown_keys(const std::filesystem::path& file, const std::vector<std::string>& present,
+                         const std::vector<std::string>& allowed);
+// The 1-based line where `key:` first starts a line of the file (leading blanks allowed), or 0.
+int line_of_key(const std::filesystem::path& file, const std::string& key);
+
 class SettingsReader {
  public:
   explicit SettingsReader(std::string file, std::set<std::string> overridden = {})

@@ -12,7 +12,11 @@ namespace crushlab::imaging {
 
 // Opens an OpenCV FileStorage YAML file for reading; throws InputError naming the file and `what`
 // (e.g. "camera file") when it is missing or not FileStorage.
-cv::FileStorage open_file_storage(const std::filesystem::path& file, const char* what);
+// Opens an OpenCV FileStorage settings file; a missing or unreadable file, or a top-level key outside
+// `allowed` (when given), is an InputError naming the file (and the key's line and the allowed list).
+cv::FileStorage open_file_storage(const std::filesystem::path& file, const char* what, const std::vector<std::string>& allowed = {});
+// The keys of a camera file (CameraModel::save, render's Camera::save, crushlab calibrate).
+const std::vector<std::string>& camera_file_keys();
 
 // Grey levels as floats on the 8-bit scale, from 8- or 16-bit grey, BGR or BGRA images.
 cv::Mat grey_dn(const cv::Mat& image);
