@@ -3,6 +3,7 @@
 add_library(crushlab_sim
   src/contact/material.cpp
   src/contact/hertz_mindlin.cpp
+  src/contact/contact_registry.cpp
   src/bond/effects.cpp
   src/bond/bond_registry.cpp
   src/wall/wall_contacts.cpp

@@ -11,7 +11,7 @@ namespace crushlab::sim {
 
 void Simulation::init_bonds() {
   const Scenario& s = sc_;
-  const BondLawRegistry& laws = *s.bond_laws;
+  const BondLawRegistry& laws = *s.laws.bond;
   BondSet& b = bonds_;
   const size_t n = s.spheres.size(), nb = s.bonds.size();
   std::vector<int> class_law(s.bond_classes.size());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace crushlab::sim {
 
@@ -99,10 +100,13 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
   }
   init_external_loads();
   init_bonds();
+  const int law = s.laws.contact->index_of(s.contact_law);
+  if (law < 0) throw std::invalid_argument("no contact law " + s.contact_law);
+  contact_law_ = &s.laws.contact->at(law);
   coeffs_.resize(static_cast<size_t>(nmat_ * nmat_));
   for (int a = 0; a < nmat_; ++a)
     for (int b = 0; b < nmat_; ++b)
-      if (const PairProperties* p = s.pair(a, b)) coeffs_[a * nmat_ + b] = HertzMindlin::coefficients(s.materials[a], s.materials[b], *p);
+      if (const PairProperties* p = s.pair(a, b)) coeffs_[a * nmat_ + b] = contact_law_->coefficients(s.materials[a], s.materials[b], *p);
   skin_ = s.skin_m > 0.0 ? s.skin_m : 0.4 * rmin;
   mesh_grids_.resize(s.walls.size());
   for (size_t w = 0; w < s.walls.size(); ++w)
@@ -238,7 +242,7 @@ Energies Simulation::energies() const {
     if (!pactive_[k]) continue;
     const int i = pairs_.first[k], j = pairs_.second[k];
     const double r_eff = st_.radius[i] * st_.radius[j] / (st_.radius[i] + st_.radius[j]), d = pout_[k].overlap;
-    e.elastic_normal_j += 8.0 / 15.0 * coeff(st_.material[i], st_.material[j]).e_star_pa * std::sqrt(r_eff) * d * d * std::sqrt(d);
+    e.elastic_normal_j += contact_law_->energy(coeff(st_.material[i], st_.material[j]), r_eff, d);
   }
   return e;
 }

@@ -50,7 +50,7 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
   YAML::Node classes = root["bond_classes"];
   if (!classes.IsDefined() || classes.IsNull()) return;
   r.require_map(classes, "bond_classes");
-  const BondLawRegistry& laws = *s.bond_laws;
+  const BondLawRegistry& laws = *s.laws.bond;
   for (const auto& kv : classes) {
     BondClass c;
     c.name = kv.first.as<std::string>();

@@ -14,6 +14,7 @@
 #include "crushlab/sim/engine/neighbor_list.hpp"
 #include "crushlab/core/random.hpp"
 #include "crushlab/sim/bond/parallel_bond.hpp"
+#include "crushlab/sim/contact/hertz_mindlin.hpp"
 #include "crushlab/core/settings_reader.hpp"
 #include "scenario_parts.hpp"
 
@@ -126,7 +127,11 @@ void read_pairs(const Reader& r, const YAML::Node& root, Scenario& s) {
   for (size_t i = 0; i < pairs.size(); ++i) {
     const std::string path = fmt::format("pairs.{}", i);
     const YAML::Node& n = pairs[i];
-    r.keys(n, path, {"materials", "restitution", "static_friction", "rolling_friction"});
+    r.keys(n, path, {"materials", "law", "restitution", "static_friction", "rolling_friction"});
+    const std::string law = r.text(n, path, "law", std::string(HertzMindlin::kName));
+    if (s.laws.contact->index_of(law) < 0) r.fail(n["law"], path + ".law", fmt::format("expected a contact law, one of: {}", s.laws.contact->names()));
+    if (i > 0 && law != s.contact_law) r.fail(n["law"], path + ".law", fmt::format("expected the same contact law as pairs.0 ('{}'): one law runs per scenario", s.contact_law));
+    s.contact_law = law;
     YAML::Node m = r.child(n, path, "materials", true);
     if (!m.IsSequence() || m.size() != 2) r.fail(m, path + ".materials", "expected a list of two material names");
     PairSpec p;
@@ -365,7 +370,7 @@ void check_pairs_complete(const Reader& r, const YAML::Node& root, const Scenari
 
 Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::path& base,
                const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed, bool build,
-               const BondLawRegistry& laws) {
+               const LawRegistries& laws) {
   std::set<std::string> overridden;
   for (const auto& o : overrides) overridden.insert(apply_override(root, o));
   const Reader r(name, overridden);
@@ -374,7 +379,7 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
                     "settle", "walls", "probes", "output", "effects"});
   Scenario s;
   s.source_file = name;
-  s.bond_laws = &laws;
+  s.laws = laws;
   if (r.integer(root, "", "schema", 1, 1, 1) != 1) r.fail(root["schema"], "schema", "expected 1");
   s.name = r.text(root, "", "name", std::filesystem::path(name).stem().string());
   s.seed = seed ? *seed : static_cast<std::uint64_t>(r.integer(root, "", "seed", 1, 0, std::numeric_limits<long long>::max()));
@@ -433,14 +438,14 @@ Scenario parse(YAML::Node root, const std::string& name, const std::filesystem::
 }  // namespace
 
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides,
-                       std::optional<std::uint64_t> seed, bool build, const BondLawRegistry& laws) {
+                       std::optional<std::uint64_t> seed, bool build, const LawRegistries& laws) {
   YAML::Node root = core::load_yaml_file(file, "scenario file");
   return parse(root, file.string(), file.parent_path(), overrides, seed, build, laws);
 }
 
 Scenario load_scenario_text(const std::string& yaml, const std::string& name, const std::filesystem::path& base_dir,
                             const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed,
-                            const BondLawRegistry& laws) {
+                            const LawRegistries& laws) {
   YAML::Node root = core::load_yaml_text(yaml, name);
   return parse(root, name, base_dir, overrides, seed, true, laws);
 }

@@ -98,9 +98,9 @@ int Simulation::wall_contacts(int i, int slot0) {
       double wxn[3];
       cross(om, hit.n, wxn);
       const double u[3] = {v[0] - hit.dist * wxn[0], v[1] - hit.dist * wxn[1], v[2] - hit.dist * wxn[2]};
-      const HertzMindlinCoefficients& cf = coeff(st_.material[i], sc_.walls[hit.wall].material);
-      HertzMindlinResult res;
-      HertzMindlin::evaluate(cf, r, st_.mass[i], ov, nab, u, dt_, h, res);
+      const ContactCoefficients& cf = coeff(st_.material[i], sc_.walls[hit.wall].material);
+      ContactResult res;
+      contact_law_->evaluate(cf, r, st_.mass[i], ov, nab, u, dt_, h, res);
       for (int a = 0; a < 3; ++a) F[a] += res.fn * hit.n[a] + res.ft[a];
       double nxf[3];
       cross(hit.n, res.ft.data(), nxf);

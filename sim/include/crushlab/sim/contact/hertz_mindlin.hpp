@@ -16,35 +16,31 @@
 #include <cmath>
 #include <string_view>
 
+#include "crushlab/sim/contact/contact_law.hpp"
 #include "crushlab/sim/contact/material.hpp"
 
 namespace crushlab::sim {
 
-struct HertzMindlinCoefficients {
-  double e_star_pa = 0.0;     // effective Young's modulus E*
-  double g_star_pa = 0.0;     // effective shear modulus G*
-  double damping = 0.0;       // -2 sqrt(5/6) beta  (>= 0)
-  double mu_s = 0.0;          // static friction
-  double mu_r = 0.0;          // rolling friction (used by RollingFrictionCDT)
-  double restitution = 1.0;
-};
-
-struct HertzMindlinResult {
-  double fn = 0.0;                 // total normal force on a, positive = repulsive (N)
-  std::array<double, 3> ft{};      // tangential force on a (N)
-  double energy_n = 0.0;           // elastic normal energy 8/15 E* sqrt(R*) d^{5/2} (J)
-  bool sliding = false;
-};
+// Hertz-Mindlin reads the common coefficients and returns the common result (contact_law.hpp).
+using HertzMindlinCoefficients = ContactCoefficients;
+using HertzMindlinResult = ContactResult;
 
 class HertzMindlin {
  public:
+  static constexpr std::string_view kName = "hertz_mindlin";
+  static constexpr std::string_view kSource = "Hertz 1882; Mindlin & Deresiewicz 1953; Tsuji, Tanaka & Ishida 1992 (EDEM's form)";
   // What the model needs (Chrono DEM-Engine style declaration).
   static constexpr std::array<std::string_view, 2> kMaterialProperties{"young_modulus_pa or shear_modulus_pa",
                                                                        "poisson_ratio"};
-  static constexpr std::array<std::string_view, 2> kPairProperties{"restitution", "static_friction"};
+  static constexpr std::array<std::string_view, 3> kPairProperties{"restitution", "static_friction", "rolling_friction"};
   static constexpr int kHistoryDoubles = 3;  // accumulated tangential displacement xi (m)
 
   static HertzMindlinCoefficients coefficients(const Material& a, const Material& b, const PairProperties& p);
+
+  // Elastic normal energy 8/15 E* sqrt(R*) d^{5/2} (J).
+  static double energy(const HertzMindlinCoefficients& c, double r_eff, double d) {
+    return 8.0 / 15.0 * c.e_star_pa * std::sqrt(r_eff) * d * d * std::sqrt(d);
+  }
 
   // One contact evaluation.
   //  r_eff, m_eff: R*, m*;  overlap d > 0;  n: unit normal pointing from a to b;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "crushlab/sim/bond/bond_set.hpp"
-#include "crushlab/sim/contact/hertz_mindlin.hpp"
+#include "crushlab/sim/contact/contact_registry.hpp"
 #include "crushlab/sim/engine/neighbor_list.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
 
@@ -141,7 +141,7 @@ class Simulation {
   void step_in_team();
   void update_probes();
   double probe_overlap(const ProbeRecord& p) const;
-  const HertzMindlinCoefficients& coeff(int ma, int mb) const { return coeffs_[ma * nmat_ + mb]; }
+  const ContactCoefficients& coeff(int ma, int mb) const { return coeffs_[ma * nmat_ + mb]; }
 
   const Scenario sc_;  // own copy: a Simulation outlives the caller's scenario safely
   double dt_, t_ = 0.0, skin_ = 0.0;
@@ -149,7 +149,8 @@ class Simulation {
   int threads_ = 1;
   int nmat_ = 0;
   Eigen::Vector3d g_;
-  std::vector<HertzMindlinCoefficients> coeffs_;
+  const ContactLawEntry* contact_law_ = nullptr;  // the scenario's contact law (contact/contact_registry.hpp)
+  std::vector<ContactCoefficients> coeffs_;
   State st_;
   std::vector<int> slot_of_;  // scenario sphere -> storage slot
   std::vector<double> ref_x_, ref_y_, ref_z_;  // positions at the last rebuild
@@ -162,14 +163,6 @@ class Simulation {
   std::vector<double> thread_max_;                   // per-thread max displacement^2 (padded)
   bool has_mesh_ = false;
   std::vector<double> hx_, hy_, hz_;                 // tangential displacement history
-  // Per-pair results of a step, one record each (written by the pair loop, read whole by the gather).
-  struct PairOut {
-    double f[3];     // force on first (N)
-    double t[3];     // n x F_t: torque per unit arm (N)
-    double overlap;  // m
-    double roll;     // rolling torque per unit arm, mu_r max(F_n, 0) (N)
-    double fn;       // total normal force (N), for probes
-  };
   std::vector<PairOut> pout_;
   std::vector<std::uint8_t> pactive_;
 

@@ -13,6 +13,7 @@
 #include "crushlab/sim/contact/material.hpp"
 #include "crushlab/sim/wall/mesh.hpp"
 #include "crushlab/sim/bond/bond_registry.hpp"
+#include "crushlab/sim/contact/contact_registry.hpp"
 
 namespace crushlab::sim {
 
@@ -90,6 +91,12 @@ struct OutputSpec {
   std::vector<double> state_times_s; // also a frame at the first step at or after each of these times
 };
 
+// The law registries a scenario's names are read from (the built-in ones, or copies with more).
+struct LawRegistries {
+  const ContactLawRegistry* contact = &builtin_contact_laws();
+  const BondLawRegistry* bond = &builtin_bond_laws();
+};
+
 struct Scenario {
   std::string source_file;           // path of the YAML file
   std::string name;
@@ -101,7 +108,8 @@ struct Scenario {
   double skin_m = 0.0;               // Verlet skin; <= 0: 0.4 x smallest radius
   std::vector<SphereSpec> spheres;
   std::vector<BondClass> bond_classes;
-  const BondLawRegistry* bond_laws = &builtin_bond_laws();  // the registry the classes' laws were read from
+  std::string contact_law = "hertz_mindlin";  // pairs[].law: one contact law for every pair
+  LawRegistries laws;                         // the registries the laws were read from (they must outlive the scenario)
   std::vector<BondSpec> bonds;       // created at t = 0 with zero force
   std::vector<WallSpec> walls;
   std::vector<ProbeSpec> probes;
@@ -118,15 +126,13 @@ struct Scenario {
 // Loads and validates a scenario. `overrides` are "dotted.key=value" strings (value in YAML syntax),
 // applied before validation; `seed` replaces the file's seed. Throws InputError on any problem.
 // build = false validates without building the cohesive particle (fast; its spheres are then absent).
-// `laws`: the bond laws a class may name (the built-in ones, or a copy with more: it must outlive the scenario).
+// `laws`: the contact and bond laws the file may name (the built-in ones, or copies with more).
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
-                       std::optional<std::uint64_t> seed = std::nullopt, bool build = true,
-                       const BondLawRegistry& laws = builtin_bond_laws());
+                       std::optional<std::uint64_t> seed = std::nullopt, bool build = true, const LawRegistries& laws = {});
 
 // The same from YAML text (tests); `name` stands for the file in messages, relative paths resolve against base_dir.
 Scenario load_scenario_text(const std::string& yaml, const std::string& name, const std::filesystem::path& base_dir,
                             const std::vector<std::string>& overrides = {},
-                            std::optional<std::uint64_t> seed = std::nullopt,
-                            const BondLawRegistry& laws = builtin_bond_laws());
+                            std::optional<std::uint64_t> seed = std::nullopt, const LawRegistries& laws = {});
 
 }  // namespace crushlab::sim

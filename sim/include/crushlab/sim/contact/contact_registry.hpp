@@ -1,0 +1,56 @@
+#pragma once
+// The contact-law registry: laws chosen by name (pairs[].law in a scenario, one law per scenario),
+// each with its declared properties and history (contact_law.hpp), its coefficients, force, energy
+// and pair kernel. The built-in laws are listed in contact_registry.cpp, one line each; a caller may
+// add its own to a copy (tests do) and pass it to load_scenario.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "crushlab/sim/contact/material.hpp"
+#include "crushlab/sim/contact/pair_kernel.hpp"
+
+namespace crushlab::sim {
+
+struct ContactLawEntry {
+  std::string_view name, source;
+  std::vector<std::string_view> material_properties, pair_properties;
+  int history_doubles = 0;
+  ContactCoefficients (*coefficients)(const Material&, const Material&, const PairProperties&) = nullptr;
+  void (*evaluate)(const ContactCoefficients&, double r_eff, double m_eff, double overlap, const double n[3], const double u[3],
+                   double dt, double history[3], ContactResult&) = nullptr;
+  double (*energy)(const ContactCoefficients&, double r_eff, double overlap) = nullptr;
+  void (*pair_kernel)(const PairStepInput&) = nullptr;
+};
+
+class ContactLawRegistry {
+ public:
+  template <class Law>
+  void add() {
+    static_assert(Law::kHistoryDoubles >= 0 && Law::kHistoryDoubles <= 3, "the engine keeps three history doubles per contact");
+    entries_.push_back({Law::kName, Law::kSource,
+                        std::vector<std::string_view>(Law::kMaterialProperties.begin(), Law::kMaterialProperties.end()),
+                        std::vector<std::string_view>(Law::kPairProperties.begin(), Law::kPairProperties.end()), Law::kHistoryDoubles,
+                        &Law::coefficients, &Law::evaluate, &Law::energy, &pair_kernel<Law>});
+  }
+  int index_of(std::string_view name) const {
+    for (size_t i = 0; i < entries_.size(); ++i)
+      if (entries_[i].name == name) return static_cast<int>(i);
+    return -1;
+  }
+  const ContactLawEntry& at(int i) const { return entries_.at(static_cast<size_t>(i)); }
+  const std::vector<ContactLawEntry>& entries() const { return entries_; }
+  std::string names() const {
+    std::string s;
+    for (const auto& e : entries_) s += (s.empty() ? "" : ", ") + std::string(e.name);
+    return s;
+  }
+
+ private:
+  std::vector<ContactLawEntry> entries_;
+};
+
+// The laws crushlab ships (an immutable registry built once).
+const ContactLawRegistry& builtin_contact_laws();
+
+}  // namespace crushlab::sim

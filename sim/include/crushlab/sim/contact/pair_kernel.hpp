@@ -1,0 +1,84 @@
+#pragma once
+// The sphere-sphere contact loop of one step for one law: over the half pair list, the overlap, the
+// normal, the relative velocity of the contact points, the law's force, one record per pair for the
+// gather. Called by every thread of the engine's team (an orphaned `omp for ... nowait`; the next
+// loop's barrier closes it). Instantiated once per law by ContactLawRegistry::add.
+#include <cmath>
+#include <cstdint>
+
+#include "crushlab/sim/contact/contact_law.hpp"
+#include "crushlab/sim/contact/rolling_friction_cdt.hpp"
+
+namespace crushlab::sim {
+
+// Per-pair results of a step, one 64-byte record each (the gather reads one cache line).
+struct PairOut {
+  double f[3];     // force on first (N)
+  double t[3];     // n x F_t: torque per unit arm (N)
+  double overlap;  // m
+  double roll;     // rolling torque per unit arm, mu_r max(F_n, 0) (N)
+  double fn;       // total normal force (N), for probes
+};
+
+struct PairStepInput {
+  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *radius, *mass, *inv_mass;
+  const int* material;
+  const int *first, *second;  // the half pair list
+  int count;
+  const ContactCoefficients* coeffs;  // nmat x nmat
+  int nmat;
+  double dt_s;
+  std::uint8_t* active;        // in contact last step
+  double *hx, *hy, *hz;        // history (the law's, up to three doubles)
+  PairOut* out;
+};
+
+template <class Law>
+void pair_kernel(const PairStepInput& in) {
+  const double *x = in.x, *y = in.y, *z = in.z, *vx = in.vx, *vy = in.vy, *vz = in.vz;
+  const double *wx = in.wx, *wy = in.wy, *wz = in.wz, *r = in.radius, *m = in.mass, *im = in.inv_mass;
+  const int* mat = in.material;
+  const int *fi = in.first, *se = in.second;
+  const int np = in.count;
+#pragma omp for schedule(static) nowait
+  for (int k = 0; k < np; ++k) {
+    const int i = fi[k], j = se[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    const double rs = r[i] + r[j];
+    if (d2 >= rs * rs) {
+      if (in.active[k]) {  // contact just ended: forget its history
+        in.active[k] = 0;
+        in.hx[k] = in.hy[k] = in.hz[k] = 0.0;
+      }
+      continue;
+    }
+    const double d = std::sqrt(d2), inv = 1.0 / d;
+    const double n[3] = {dx * inv, dy * inv, dz * inv};
+    const double ov = rs - d;
+    const double arm_i = r[i] - 0.5 * ov, arm_j = r[j] - 0.5 * ov;
+    // Velocity of i's contact point relative to j's: v_i - v_j + (arm_i w_i + arm_j w_j) x n.
+    const double sx = arm_i * wx[i] + arm_j * wx[j], sy = arm_i * wy[i] + arm_j * wy[j], sz = arm_i * wz[i] + arm_j * wz[j];
+    const double u[3] = {vx[i] - vx[j] + (sy * n[2] - sz * n[1]), vy[i] - vy[j] + (sz * n[0] - sx * n[2]),
+                         vz[i] - vz[j] + (sx * n[1] - sy * n[0])};
+    const double inv_sum = im[i] + im[j];
+    const double r_eff = r[i] * r[j] / rs, m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : m[i];
+    const ContactCoefficients& c = in.coeffs[mat[i] * in.nmat + mat[j]];
+    double h[3] = {in.hx[k], in.hy[k], in.hz[k]};
+    ContactResult res;
+    Law::evaluate(c, r_eff, m_eff, ov, n, u, in.dt_s, h, res);
+    in.hx[k] = h[0]; in.hy[k] = h[1]; in.hz[k] = h[2];
+    PairOut& o = in.out[k];
+    for (int a = 0; a < 3; ++a) o.f[a] = -res.fn * n[a] + res.ft[a];
+    // Torques: arm_i n x F_t on i, arm_j n x F_t on j (arms from the overlap in the gather).
+    o.t[0] = n[1] * res.ft[2] - n[2] * res.ft[1];
+    o.t[1] = n[2] * res.ft[0] - n[0] * res.ft[2];
+    o.t[2] = n[0] * res.ft[1] - n[1] * res.ft[0];
+    o.overlap = ov;
+    o.fn = res.fn;
+    o.roll = RollingFrictionCDT::magnitude(c.mu_r, res.fn, 1.0);
+    in.active[k] = 1;
+  }
+}
+
+}  // namespace crushlab::sim
