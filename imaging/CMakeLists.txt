@@ -7,6 +7,7 @@ add_library(crushlab_imaging
   src/velocity.cpp
   src/size_command.cpp
   src/compare.cpp
+  src/lab_chain.cpp
 )
 target_include_directories(crushlab_imaging PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(crushlab_imaging

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "crushlab/core/error.hpp"
+#include "crushlab/imaging/lab_chain.hpp"
 #include "crushlab/core/settings_reader.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
@@ -16,7 +17,7 @@ namespace crushlab::loop {
 
 namespace {
 
-constexpr double kOpticalAboveMm = 4.75;  // the lab sizes optically above this sieve (paper sec. 2.4)
+constexpr double kOpticalAboveMm = imaging::kLabSieveMm;  // the lab sizes optically above this sieve (paper sec. 2.4)
 
 using Reader = core::SettingsReader;
 
@@ -193,16 +194,9 @@ Shot observe(const sim::BreakageRecord& r, double speed_m_s, const MeasuredCondi
   std::vector<sim::SizedMass> pieces;
   std::vector<sim::Progeny> fines;
   sim::comminute(r, p.comminution, pieces, fines);
-  std::vector<sim::SizedMass> kept;
-  for (auto q : pieces) {
-    if (q.mass_kg <= 0.0) continue;
-    if (1e3 * q.sieve_size_m > p.measurement.optical_above_mm) q.sieve_size_m *= 1.0 + p.measurement.sizing_bias;  // sized on the photo
-    kept.push_back(q);
-  }
-  const std::vector<double> series = sieve_series(c);
-  const sim::SieveAnalysis a = sim::sieve_analysis(kept, fines, r.feed_diameter_m, kOpticalAboveMm, series);
+  sim::SieveAnalysis a;
   Shot s;
-  s.psd = lose_fines(a.sieve_mm, a.retained_mass_fraction, p.measurement);
+  s.psd = measured_psd(sieve_series(c), pieces, fines, r.feed_diameter_m, p.measurement, &a);
   s.pieces = a.pieces;
   ratios(a.sieve_mm, s.psd, r.feed_diameter_m, s);
   s.velocity_mps = measured_velocity(speed_m_s, p.measurement);

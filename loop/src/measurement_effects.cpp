@@ -20,21 +20,18 @@ std::vector<double> lose_fines(const std::vector<double>& sieve_mm, const std::v
   return out;
 }
 
-std::vector<double> measured_psd(const std::vector<double>& sieve_mm, const std::vector<double>& sizes_mm, const std::vector<double>& masses_kg,
-                                 const MeasurementEffects& e) {
-  if (sizes_mm.size() != masses_kg.size()) throw std::invalid_argument("measured_psd: one mass per fragment");
-  std::vector<double> w(sieve_mm.size(), 0.0);
-  double total = 0.0;
-  for (size_t i = 0; i < sizes_mm.size(); ++i) {
-    const double s = sizes_mm[i] > e.optical_above_mm ? sizes_mm[i] * (1.0 + e.sizing_bias) : sizes_mm[i];
-    size_t k = 0;  // retained on the first sieve it does not pass, as sim/ sieves
-    while (k + 1 < sieve_mm.size() && sieve_mm[k] >= s) ++k;
-    w[k] += masses_kg[i];
-    total += masses_kg[i];
+std::vector<double> measured_psd(const std::vector<double>& sieve_mm, const std::vector<sim::SizedMass>& pieces,
+                                 const std::vector<sim::Progeny>& fines, double feed_diameter_m, const MeasurementEffects& e,
+                                 sim::SieveAnalysis* sieved) {
+  std::vector<sim::SizedMass> kept;
+  for (auto q : pieces) {
+    if (q.mass_kg <= 0.0) continue;
+    if (1e3 * q.sieve_size_m > e.optical_above_mm) q.sieve_size_m *= 1.0 + e.sizing_bias;  // sized on the photo
+    kept.push_back(q);
   }
-  if (total > 0.0)
-    for (double& x : w) x /= total;
-  return lose_fines(sieve_mm, w, e);
+  const sim::SieveAnalysis a = sim::sieve_analysis(kept, fines, feed_diameter_m, e.optical_above_mm, sieve_mm);
+  if (sieved) *sieved = a;
+  return lose_fines(a.sieve_mm, a.retained_mass_fraction, e);
 }
 
 const std::vector<MeasurementEffectInfo>& measurement_effect_library() {

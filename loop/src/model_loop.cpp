@@ -377,39 +377,34 @@ class Loop {
   }
 
 
-  // Raw data of a condition measured by imaging/ with the camera file beside it (camera.yaml): the
-  // velocity from its frames, the PSD from its tray photo (sizes on the tray plane z = 0), each one
-  // measurement (n = 1; the velocity's sem its fit uncertainty). Numbers in the file take precedence.
+  // Raw data of a condition measured by the lab chain (imaging/lab_chain.hpp), with the camera file
+  // beside it: the velocity from its frames (n = 1; the sem its fit uncertainty); the coarse fraction's
+  // split from its tray photo: the photo shows the fragments retained on the lab sieve, so the
+  // condition's psd (the classes as sieved, the coarse ones weighed together in any split) must be
+  // given, and the photo redistributes the coarse classes' total over them. Numbers in the file that
+  // the raw data would give take precedence (a velocity given is not measured again).
   void measure_raw(MeasuredCondition& c) const {
     const fs::path dir = opt_.out_dir / "measured" / c.name;
+    const std::string key = "conditions." + c.name;
     if (!c.frames.empty() && !c.velocity_mps) {
-      imaging::SizeOptions so;
-      so.input = c.frames;
-      so.calib = (fs::is_directory(c.frames) ? c.frames : c.frames.parent_path()) / "camera.yaml";
-      so.out_dir = dir / "frames";
-      so.sizing_file = opt_.sizing_file;
-      so.threads = opt_.threads;
-      const nlohmann::json r = imaging::size_command(so);
-      if (!r["velocity"]["measured"].get<bool>())
-        throw InputError(data_.source_file, 0, "conditions." + c.name + ".frames", "expected frames a velocity can be measured from: " + r["velocity"].value("reason", std::string()));
-      c.velocity_mps = Stat{r["velocity"]["velocity_mps"].get<double>(), r["velocity"]["uncertainty_mps"].get<double>(), 1};
+      const imaging::FlightVelocity v = imaging::measure_flight(c.frames, dir / "frames", opt_.sizing_file, opt_.threads);
+      if (!v.measured) throw InputError(data_.source_file, 0, key + ".frames", "expected frames a velocity can be measured from: " + v.reason);
+      c.velocity_mps = Stat{v.velocity_mps, v.uncertainty_mps, 1};
     }
-    if (!c.tray_photo.empty() && c.retained_fraction.empty()) {
-      imaging::SizeOptions so;
-      so.input = c.tray_photo;
-      so.calib = c.tray_photo.parent_path() / "camera.yaml";
-      if (fs::exists(c.tray_photo.parent_path() / "background.png")) so.background = c.tray_photo.parent_path() / "background.png";
-      so.out_dir = dir / "tray";
-      so.sizing_file = opt_.sizing_file;
-      so.plane_normal = cv::Vec3d(0, 0, 1);
-      so.threads = opt_.threads;
-      imaging::SizingResult det;
-      imaging::size_command(so, &det);
-      const std::vector<double> series = detail::sieve_series(c);
-      const imaging::Psd psd = imaging::particle_psd(det.particles, std::vector<double>(series.begin(), series.end() - 1));
-      c.sieve_mm = series;
-      for (double w : psd.retained_fraction) c.retained_fraction.push_back({w, 0.0, 1});
-    }
+    if (c.tray_photo.empty()) return;
+    if (c.retained_fraction.empty())
+      throw InputError(data_.source_file, 0, key + ".psd",
+                       fmt::format("expected the sieved psd with the tray photo: the photo shows the fraction retained on {:g} mm, weighed as one", imaging::kLabSieveMm));
+    const std::vector<double> series = detail::sieve_series(c);
+    const imaging::SizingResult det = imaging::size_tray_photo(c.tray_photo, dir / "tray", opt_.sizing_file, opt_.threads);
+    double coarse = 0.0;
+    for (size_t k = 0; k < series.size(); ++k)
+      if (series[k] >= imaging::kLabSieveMm) coarse += c.retained_fraction[k].mean;
+    if (coarse > 0.0 && det.particles.empty())
+      throw InputError(data_.source_file, 0, key + ".tray_photo", "expected fragments on the tray photo (the psd has a coarse fraction)");
+    const std::vector<double> split = imaging::split_weighed_mass(det.particles, std::vector<double>(series.begin(), series.end() - 1), coarse);
+    for (size_t k = 0; k < series.size(); ++k)
+      if (series[k] >= imaging::kLabSieveMm) c.retained_fraction[k] = {split[k], 0.0, c.retained_fraction[k].n};
   }
 
   LoopOptions opt_;

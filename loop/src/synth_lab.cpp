@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kLabSieveMm = 4.75;
+using imaging::kLabSieveMm;
 constexpr double kSpeedScatter = 0.02;     // relative, per shot (gas gun)
 constexpr double kScalePrecisionKg = 2e-6; // per weighed class
 
@@ -161,16 +161,10 @@ nlohmann::json synth_lab(const SynthOptions& opt) {
       fo.threads = opt.threads;
       render::render_run(fo);
       const sim::Scenario s = sim::load_scenario(run / "scenario.yaml", {}, std::nullopt, false);
-      imaging::SizeOptions fso;
-      fso.input = fo.out_dir;
-      fso.calib = fo.out_dir / "camera.yaml";
-      fso.out_dir = run / "flight_size";
-      fso.sizing_file = opt.sizing_file;
-      fso.plane_point = cv::Vec3d(s.particle.centre_m.x(), s.particle.centre_m.y(), s.particle.centre_m.z());
-      fso.threads = opt.threads;
-      const nlohmann::json fsz = imaging::size_command(fso);
-      const bool v_ok = fsz["velocity"]["measured"].get<bool>();
-      if (v_ok) vel.push_back(measured_velocity(fsz["velocity"]["velocity_mps"].get<double>(), post.measurement));
+      const imaging::FlightVelocity fv = imaging::measure_flight(fo.out_dir, run / "flight_size", opt.sizing_file, opt.threads,
+                                                                 cv::Vec3d(s.particle.centre_m.x(), s.particle.centre_m.y(), s.particle.centre_m.z()));
+      const bool v_ok = fv.measured;
+      if (v_ok) vel.push_back(measured_velocity(fv.velocity_mps, post.measurement));
       // The fragments after the (hidden) comminution: the coarse ones weighed and photographed, the rest sieved.
       std::vector<sim::SizedMass> frags, fine_pieces;
       std::vector<sim::Progeny> fines;
@@ -192,23 +186,14 @@ nlohmann::json synth_lab(const SynthOptions& opt) {
         to.min_sieve_mm = kLabSieveMm;
         to.threads = opt.threads;
         render::render_run(to);
-        imaging::SizeOptions tso;
-        tso.input = to.out_dir / "tray.png";
-        tso.background = to.out_dir / "background.png";
-        tso.calib = to.out_dir / "camera.yaml";
-        tso.out_dir = run / "tray_coarse_size";
-        tso.sizing_file = opt.sizing_file;
-        tso.plane_normal = cv::Vec3d(0, 0, 1);
-        tso.threads = opt.threads;
-        imaging::SizingResult det;
-        imaging::size_command(tso, &det);
+        imaging::SizingResult det = imaging::size_tray_photo(to.out_dir / "tray.png", run / "tray_coarse_size", opt.sizing_file, opt.threads);
         for (auto& q : det.particles) {
           q.sieve_mm *= 1.0 + post.measurement.sizing_bias;  // the (hidden) image-sizing bias
           if (q.sieve_mm > kLabSieveMm) ++n_pieces;
         }
-        const imaging::Psd pc = imaging::particle_psd(det.particles, apertures);
         const double weighed = coarse_kg + kScalePrecisionKg * rng.normal();
-        for (size_t j = 0; j < kg.size(); ++j) kg[j] += pc.detected_kg > 0.0 ? weighed * pc.retained_kg[j] / pc.detected_kg : 0.0;
+        const std::vector<double> split = imaging::split_weighed_mass(det.particles, apertures, weighed);
+        for (size_t j = 0; j < kg.size(); ++j) kg[j] += split[j];
       }
       double total = 0.0;
       for (double w : kg) total += w;

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kLabSieveMm = 4.75;  // the lab sizes optically above this sieve, sieves below (paper sec. 2.4)
+using imaging::kLabSieveMm;  // the lab sizes optically above this sieve, sieves below
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -101,19 +101,13 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
   fo.look = opt.look;
   fo.threads = opt.threads;
   render::render_run(fo);
-  imaging::SizeOptions fso;
-  fso.input = fo.out_dir;
-  fso.calib = fo.out_dir / "camera.yaml";
-  fso.out_dir = opt.out_dir / "flight_size";
-  fso.sizing_file = opt.sizing_file;
-  fso.plane_point = cv::Vec3d(c.x(), c.y(), c.z());  // the launch axis: known geometry of the rig
-  fso.threads = opt.threads;
-  const nlohmann::json fsz = imaging::size_command(fso);
-  const nlohmann::json& vel = fsz["velocity"];
+  // The launch axis is the rig's known geometry.
+  const imaging::FlightVelocity vel =
+      imaging::measure_flight(fo.out_dir, opt.out_dir / "flight_size", opt.sizing_file, opt.threads, cv::Vec3d(c.x(), c.y(), c.z()));
   double v_true = 0.0;
   int n_true = 0;
-  if (vel["measured"].get<bool>())
-    for (const auto& t : vel["track"]) {
+  if (vel.measured)
+    for (const auto& t : vel.track) {
       const auto j = read_json(fo.out_dir / (t["frame"].get<std::string>() + ".json"));
       for (const auto& f : j["fragments"])
         if (f["id"] == 1) {
@@ -123,7 +117,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
         }
     }
   if (n_true > 0) v_true /= n_true;
-  const double v_meas = vel["measured"].get<bool>() ? vel["velocity_mps"].get<double>() : 0.0;
+  const double v_meas = vel.measured ? vel.velocity_mps : 0.0;
 
   // Tray photo: sizes, matched against the truth mask.
   render::RenderRunOptions to;
@@ -147,17 +141,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
     q.mass_kg = f["mass_kg"].get<double>();
     truth_particles.push_back(q);
   }
-  imaging::SizeOptions tso;
-  tso.input = to.out_dir / "tray.png";
-  tso.background = to.out_dir / "background.png";
-  tso.calib = to.out_dir / "camera.yaml";
-  tso.out_dir = opt.out_dir / "tray_size";
-  tso.sizing_file = opt.sizing_file;
-  tso.plane_normal = cv::Vec3d(0, 0, 1);  // the tray, z = 0
-  tso.feed_mass_kg = feed_kg;
-  tso.threads = opt.threads;
-  imaging::SizingResult det;
-  imaging::size_command(tso, &det);
+  const imaging::SizingResult det = imaging::size_tray_photo(to.out_dir / "tray.png", opt.out_dir / "tray_size", opt.sizing_file, opt.threads, feed_kg);
   const cv::Mat truth_mask = cv::imread((to.out_dir / "tray_mask.png").string(), cv::IMREAD_UNCHANGED);
   if (truth_mask.type() != CV_16UC1 || truth_mask.size() != det.labels.size())
     throw std::runtime_error("validate-sizing: the truth mask is not a 16-bit image of the photo's size");
@@ -193,16 +177,10 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
     co.out_dir = opt.out_dir / "tray_coarse";
     co.min_sieve_mm = kLabSieveMm;
     render::render_run(co);
-    imaging::SizeOptions cso = tso;
-    cso.input = co.out_dir / "tray.png";
-    cso.background = co.out_dir / "background.png";
-    cso.calib = co.out_dir / "camera.yaml";
-    cso.out_dir = opt.out_dir / "tray_coarse_size";
-    cso.feed_mass_kg = 0.0;
-    imaging::SizingResult cdet;
-    imaging::size_command(cso, &cdet);
+    const imaging::SizingResult cdet = imaging::size_tray_photo(co.out_dir / "tray.png", opt.out_dir / "tray_coarse_size", opt.sizing_file, opt.threads);
     const imaging::Psd pc = imaging::particle_psd(cdet.particles, sp.sieve_mm);
-    for (size_t k = 0; k < lab.size(); ++k) lab[k] += pc.detected_kg > 0.0 ? coarse_kg * pc.retained_kg[k] / pc.detected_kg : 0.0;
+    const std::vector<double> split = imaging::split_weighed_mass(cdet.particles, sp.sieve_mm, coarse_kg);
+    for (size_t k = 0; k < lab.size(); ++k) lab[k] += split[k];
     coarse_json = {{"fragments_true", read_json(co.out_dir / "tray.json")["fragments"].size()}, {"fragments_detected", cdet.particles.size()},
                    {"mass_weighed_kg", coarse_kg}, {"mass_estimated_from_photo_kg", pc.detected_kg}};
   }
@@ -219,9 +197,9 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"look", opt.look},
       {"velocity_rel_error", n_true > 0 && v_true > 0.0 ? std::abs(v_meas - v_true) / v_true : 1.0},
       {"velocity_measured_mps", v_meas},
-      {"velocity_uncertainty_mps", vel.value("uncertainty_mps", 0.0)},
+      {"velocity_uncertainty_mps", vel.uncertainty_mps},
       {"velocity_true_mps", v_true},
-      {"velocity_frames", vel.contains("track") ? vel["track"].size() : 0},
+      {"velocity_frames", vel.track.size()},
       {"count_recall", in_view > 0 ? static_cast<double>(matches.size()) / static_cast<double>(in_view) : 0.0},
       {"count_precision", det.particles.empty() ? 0.0 : static_cast<double>(matches.size()) / static_cast<double>(det.particles.size())},
       {"fragments_true", in_view},

@@ -299,19 +299,40 @@ TEST(Cli_Loop, RawFramesAndTrayPhotoAreMeasuredByImaging) {
   ASSERT_EQ(crushlab("run " + asset("scenarios/impact.yaml") + " --out " + run +
                      " --set cohesive_particle.diameter_m=0.01 --set impact.speed_m_s=20 --quiet").code, 0);
   ASSERT_EQ(crushlab("render " + run + " --out " + (dir / "flight").string() + " --fps 10000 --to 0 --look dem").code, 0);
-  ASSERT_EQ(crushlab("render " + run + " --out " + (dir / "tray").string() + " --scene tray").code, 0);
+  // The lab chain: the fraction retained on 4.75 mm photographed on a tray, the classes sieved (here the run's own).
+  ASSERT_EQ(crushlab("render " + run + " --out " + (dir / "tray").string() + " --scene tray --min-sieve-mm 4.75").code, 0);
+  const auto summary = nlohmann::json::parse(std::ifstream(fs::path(run) / "summary.json"));
+  auto list = [](const nlohmann::json& a) {
+    std::string s = "[";
+    for (const auto& x : a) {
+      std::ostringstream o;
+      o.precision(17);
+      o << x.get<double>();
+      s += (s.size() > 1 ? ", " : "") + o.str();
+    }
+    return s + "]";
+  };
+  const std::string psd = "{sieve_mm: " + list(summary["psd"]["sieve_mm"]) + ", retained_fraction_mean: " + list(summary["psd"]["retained_mass_fraction"]) + "}";
   { std::ofstream(dir / "m.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, frames: flight, tray_photo: tray/tray.png}\n"; }
+  {  // a tray photo without the sieved classes is refused: it shows only the coarse fraction
+    const auto bad = crushlab("loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "bad").string() + " --quick --quiet");
+    EXPECT_EQ(bad.code, 2) << bad.output;
+    EXPECT_NE(bad.output.find("conditions.d10_v20.psd"), std::string::npos) << bad.output;
+  }
+  { std::ofstream(dir / "m.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, frames: flight, tray_photo: tray/tray.png, psd: " << psd << "}\n"; }
   const auto r = crushlab("loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "loop").string() + " --quick --threads 2 --quiet");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto j = nlohmann::json::parse(std::ifstream(dir / "loop" / "loop.json"));
-  int psd = 0;
-  double velocity = 0.0;
+  int psd_classes = 0;
+  double velocity = 0.0, sand = 0.0;
   for (const auto& o : j["conditions"][0]["observables"]) {
-    if (o["observable"] == "psd") ++psd;
+    if (o["observable"] == "psd") ++psd_classes;
     if (o["observable"] == "velocity") velocity = o["measured"].get<double>();
+    if (o["observable"] == "psd" && !o["class"].is_null() && o["class"].get<double>() < 4.75) sand += o["measured"].get<double>();
   }
-  EXPECT_GT(psd, 3);
+  EXPECT_GT(psd_classes, 3);
   EXPECT_NEAR(velocity, 20.0, 0.5);  // measured on the frames
+  EXPECT_GT(sand, 0.0);  // the sieved classes below 4.75 mm are kept beside the photo's coarse split
   EXPECT_TRUE(fs::exists(dir / "loop" / "measured" / "d10_v20" / "tray" / "psd.csv"));
 }
 

@@ -102,12 +102,13 @@ TEST(Loop_MeasurementEffects, VelocityBiasFinesLostAndSizingBiasAsDefined) {
   // Sizing bias +10 %: a 9.0 mm fragment reads 9.9 mm and moves to the 9.5 mm class; a 4.0 mm one is sieved, not imaged.
   e = {};
   e.sizing_bias = 0.1;
-  const auto m = measured_psd(sieve, {9.0, 4.0}, {1.0, 1.0}, e);
+  const std::vector<crushlab::sim::SizedMass> two{{9.0e-3, 1.0}, {4.0e-3, 1.0}};
+  const auto m = measured_psd(sieve, two, {}, 0.015, e);
   EXPECT_DOUBLE_EQ(m[0], 0.5);
   EXPECT_DOUBLE_EQ(m[1], 0.0);
   EXPECT_DOUBLE_EQ(m[2], 0.5);
   e.sizing_bias = 0.0;
-  const auto m0 = measured_psd(sieve, {9.0, 4.0}, {1.0, 1.0}, e);
+  const auto m0 = measured_psd(sieve, two, {}, 0.015, e);
   EXPECT_DOUBLE_EQ(m0[1], 0.5);
   EXPECT_EQ(measurement_effect_library().size(), 3u);
 }

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "crushlab/sim/analysis/fragments.hpp"
+
 namespace crushlab::loop {
 
 struct MeasurementEffects {
@@ -27,10 +29,13 @@ double measured_velocity(double true_mps, const MeasurementEffects& e);
 // Mass-retained fractions on a sieve series (largest first, the pan 0 last) after losing fines.
 std::vector<double> lose_fines(const std::vector<double>& sieve_mm, const std::vector<double>& fraction, const MeasurementEffects& e);
 
-// Mass-retained fractions of fragments (sieve sizes mm, masses kg) as the lab would report them:
-// optical sizes scaled by the sizing bias, then fines lost.
-std::vector<double> measured_psd(const std::vector<double>& sieve_mm, const std::vector<double>& sizes_mm, const std::vector<double>& masses_kg,
-                                 const MeasurementEffects& e);
+// Mass-retained fractions of pieces (and fines) as the lab would report them on a sieve series
+// (largest first, the pan 0 last): the optical sizes (above optical_above_mm) scaled by the sizing
+// bias, sieved (sim::sieve_analysis), then fines lost. `sieved` receives the analysis before the loss.
+// The one implementation: the loop's model shots (observe) go through it.
+std::vector<double> measured_psd(const std::vector<double>& sieve_mm, const std::vector<sim::SizedMass>& pieces,
+                                 const std::vector<sim::Progeny>& fines, double feed_diameter_m, const MeasurementEffects& e,
+                                 sim::SieveAnalysis* sieved = nullptr);
 
 struct MeasurementEffectInfo {
   std::string name, parameter, unit, model, source;
