@@ -14,6 +14,17 @@ namespace crushlab::render {
 namespace {
 
 
+// Fills buffer `buf` and points vertex attribute `slot` at it (integer attributes stay integers).
+void vertex_attribute(int slot, GLuint buf, const void* data, size_t bytes, int comps, GLenum type, bool integer, GLenum usage) {
+  glBindBuffer(GL_ARRAY_BUFFER, buf);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, usage);
+  glEnableVertexAttribArray(slot);
+  if (integer)
+    glVertexAttribIPointer(slot, comps, type, 0, nullptr);
+  else
+    glVertexAttribPointer(slot, comps, type, GL_FALSE, 0, nullptr);
+}
+
 GLuint compile(GLenum type, const char* src) {
   const GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, nullptr);
@@ -240,14 +251,8 @@ Frame SceneRenderer::render(const Camera& camera, const SphereInstances& s, cons
   const GLsizei n = static_cast<GLsizei>(s.centre_m.size());
   glBindVertexArray(g.vao);
   auto upload = [&](int slot, GLuint buf, const void* data, size_t bytes, int comps, GLenum type, bool integer) {
-    glBindBuffer(GL_ARRAY_BUFFER, buf);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, GL_STREAM_DRAW);
-    glEnableVertexAttribArray(slot);
-    if (integer)
-      glVertexAttribIPointer(slot, comps, type, 0, nullptr);
-    else
-      glVertexAttribPointer(slot, comps, type, GL_FALSE, 0, nullptr);
-    glVertexAttribDivisor(slot, 1);
+    vertex_attribute(slot, buf, data, bytes, comps, type, integer, GL_STREAM_DRAW);
+    glVertexAttribDivisor(slot, 1);  // one value per instance
   };
   upload(1, g.inst[0], s.centre_m.data(), n * sizeof(Eigen::Vector3f), 3, GL_FLOAT, false);
   upload(2, g.inst[1], s.radius_m.data(), n * sizeof(float), 1, GL_FLOAT, false);
@@ -273,13 +278,7 @@ void SceneRenderer::set_rock(const RockCells& cells) {
   }
   glBindVertexArray(r.vao);
   auto attrib = [&](int slot, const void* data, size_t bytes, int comps, bool integer) {
-    glBindBuffer(GL_ARRAY_BUFFER, r.vbo[slot]);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, GL_STATIC_DRAW);
-    glEnableVertexAttribArray(slot);
-    if (integer)
-      glVertexAttribIPointer(slot, comps, GL_UNSIGNED_INT, 0, nullptr);
-    else
-      glVertexAttribPointer(slot, comps, GL_FLOAT, GL_FALSE, 0, nullptr);
+    vertex_attribute(slot, r.vbo[slot], data, bytes, comps, integer ? GL_UNSIGNED_INT : GL_FLOAT, integer, GL_STATIC_DRAW);
   };
   attrib(0, cells.position_m.data(), cells.position_m.size() * sizeof(Eigen::Vector3f), 3, false);
   attrib(1, cells.normal.data(), cells.normal.size() * sizeof(Eigen::Vector3f), 3, false);

@@ -15,6 +15,25 @@ int PairTopology::find(int i, int j) const {
   return (it != e && *it == j) ? static_cast<int>(it - second.begin()) : -1;
 }
 
+namespace {
+
+// Cells of side `cell` over [lo, hi] per axis; the side grows by 1.25x until there are at most
+// max_cells (a sparse set never allocates a huge empty grid). Returns the side.
+template <class Lo, class Hi>
+double grid_dims(const Lo& lo, const Hi& hi, double cell, double max_cells, int dims[3]) {
+  for (;;) {
+    double total = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      dims[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1);
+      total *= dims[a];
+    }
+    if (total <= max_cells) return cell;
+    cell *= 1.25;
+  }
+}
+
+}  // namespace
+
 int PairBuilder::coord(double v, int a) const {
   const int c = static_cast<int>((v - lo_[a]) / h_);
   return std::clamp(c, 0, dims_[a] - 1);
@@ -32,17 +51,7 @@ void PairBuilder::make_grid(const double* x, const double* y, const double* z, c
     }
   }
   // Keep the cell count O(N) when particles spread out: enlarge cells rather than allocate empty ones.
-  const double max_cells = 8.0 * n + 64.0;
-  h_ = cell;
-  for (;;) {
-    double total = 1.0;
-    for (int a = 0; a < 3; ++a) {
-      dims_[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo_[a]) / h_)) + 1);
-      total *= dims_[a];
-    }
-    if (total <= max_cells) break;
-    h_ *= 1.25;
-  }
+  h_ = grid_dims(lo_, hi, cell, 8.0 * n + 64.0, dims_);
   const int ncell = dims_[0] * dims_[1] * dims_[2];
   count_.resize(n);
   cell_start_.assign(ncell + 1, 0);
@@ -138,17 +147,8 @@ void build_pairs(const double* x, const double* y, const double* z, const double
 
 MeshGrid::MeshGrid(const TriangleMesh& mesh, double cell_m) {
   const Eigen::Vector3d lo = mesh.bbox_min(), hi = mesh.bbox_max();
-  cell_ = cell_m;
   origin_ = lo;
-  for (;;) {
-    double total = 1.0;
-    for (int a = 0; a < 3; ++a) {
-      dims_[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / cell_)) + 1);
-      total *= dims_[a];
-    }
-    if (total <= 4.0e6) break;
-    cell_ *= 1.25;
-  }
+  cell_ = grid_dims(lo, hi, cell_m, 4.0e6, dims_);
   auto cells_of = [&](const std::array<int, 3>& t, int lo_c[3], int hi_c[3]) {
     for (int a = 0; a < 3; ++a) {
       const double mn = std::min({mesh.vertices[t[0]][a], mesh.vertices[t[1]][a], mesh.vertices[t[2]][a]});

@@ -4,6 +4,8 @@
 // and pair kernel. The built-in laws are listed in contact_registry.cpp, one line each; a caller may
 // add its own to a copy (tests do) and pass it to load_scenario.
 #include <string>
+
+#include "crushlab/core/named_registry.hpp"
 #include <string_view>
 #include <vector>
 
@@ -23,7 +25,7 @@ struct ContactLawEntry {
   void (*pair_kernel)(const PairStepInput&) = nullptr;
 };
 
-class ContactLawRegistry {
+class ContactLawRegistry : public core::NamedRegistry<ContactLawEntry> {
  public:
   template <class Law>
   void add() {
@@ -33,21 +35,6 @@ class ContactLawRegistry {
                         std::vector<std::string_view>(Law::kPairProperties.begin(), Law::kPairProperties.end()), Law::kHistoryDoubles,
                         &Law::coefficients, &Law::evaluate, &Law::energy, &pair_kernel<Law>});
   }
-  int index_of(std::string_view name) const {
-    for (size_t i = 0; i < entries_.size(); ++i)
-      if (entries_[i].name == name) return static_cast<int>(i);
-    return -1;
-  }
-  const ContactLawEntry& at(int i) const { return entries_.at(static_cast<size_t>(i)); }
-  const std::vector<ContactLawEntry>& entries() const { return entries_; }
-  std::string names() const {
-    std::string s;
-    for (const auto& e : entries_) s += (s.empty() ? "" : ", ") + std::string(e.name);
-    return s;
-  }
-
- private:
-  std::vector<ContactLawEntry> entries_;
 };
 
 // The laws crushlab ships (an immutable registry built once).
