@@ -29,7 +29,7 @@ target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_D
 gtest_discover_tests(crushlab_verification_tests PROPERTIES LABELS verification DISCOVERY_TIMEOUT 60)
 
 # End-to-end: the CLI on small scenarios, files checked.
-add_executable(crushlab_e2e_tests cli/test_cli.cpp)
+add_executable(crushlab_e2e_tests cli/test_cli.cpp cli/test_cli_render_imaging.cpp)
 target_link_libraries(crushlab_e2e_tests PRIVATE crushlab_warnings GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(crushlab_e2e_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
   CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")

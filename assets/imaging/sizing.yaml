@@ -7,10 +7,14 @@ fixed_threshold: 40.0      # DN (8-bit scale), for "fixed"
 adaptive_block_px: 51      # odd, for "adaptive"
 adaptive_offset: -10.0     # DN, for "adaptive"
 dark_objects: 0            # 1: objects darker than the background (without a background frame)
+background_radius_px: 0    # > 0: uneven light removed first by a top-hat with a disc of this radius (px), larger than any object
 open_radius_px: 1          # morphological opening against noise specks (0 = none)
+close_radius_px: 0         # morphological closing before hole filling: mends broken outlines (0 = none)
 min_area_px: 6             # smaller blobs are noise, not fragments
 split_touching: 1          # watershed split of touching fragments
 split_level: 0.4           # markers where the distance transform exceeds this share of the blob's peak
+split_dynamic_px: 0.0      # > 0: markers are the h-maxima of the distance transform with this dynamic (px) instead
+# sieve_mm: [26.5, 19.0, ...]  apertures (mm, largest first) of psd.csv; absent: the paper's series 26.5 ... 0.075 mm
 # Shape model (our choice, not measured here): a fragment rests on its largest face, so the view shows
 # a x b (b = Feret min); its thickness is c = thickness_ratio x b (crushed rock: c/b about 0.6-0.8).
 thickness_ratio: 0.7

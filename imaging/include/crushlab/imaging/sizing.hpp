@@ -39,7 +39,7 @@ struct SizingParams {
                                     // so a small fragment touching a large one gets its own marker
   double thickness_ratio = 0.7;     // c / b of resting fragments (our choice: crushed-rock flakiness ~0.6-0.8)
   double density_kg_m3 = 2650.0;    // limestone (paper Table 1)
-  std::vector<double> sieve_mm;     // empty: the paper's series (sim/fragments.hpp)
+  std::vector<double> sieve_mm;     // empty: the paper's series (core/sieve_series.hpp)
 };
 // Sizing parameters from a FileStorage YAML file (keys as above); missing keys keep their defaults.
 SizingParams load_sizing_params(const std::filesystem::path& file);

@@ -42,7 +42,7 @@ struct CohesiveParticle {
   int crack_bonds = 0, defect_bonds = 0;
 };
 
-// Builds the particle; `class_strength` orders classes for defects (normal strength, Pa).
+// Builds the particle; defects go to the weakest classes (ordered by their normal strength, Pa).
 CohesiveParticle build_cohesive_particle(const CohesiveParticleSpec& spec, const std::vector<BondClass>& classes,
                                          std::uint64_t seed);
 

@@ -1,0 +1,38 @@
+#pragma once
+// The end-to-end tests' helpers: run the crushlab executable, fresh scratch folders, asset paths.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace e2e {
+
+namespace fs = std::filesystem;
+
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+inline Result shell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (p && fgets(buf, sizeof buf, p)) out += buf;
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+inline Result crushlab(const std::string& args) { return shell(std::string(CRUSHLAB_BIN) + " " + args); }
+
+inline fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_e2e_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+inline std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
+
+
+}  // namespace e2e
