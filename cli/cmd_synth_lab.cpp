@@ -40,7 +40,7 @@ class SynthLabCommand final : public Command {
   syo.tray_camera = asset("cameras/tray.yaml");
   syo.sizing_file = asset("imaging/sizing.yaml");
   syo.threads = threads_or_default(threads_);
-  syo.progress = stage_progress("synth-lab", !quiet_);
+  syo.progress = stage_progress("synth-lab", !quiet_, "");
   stop_on_signals();
   const auto truth = loop::synth_lab(syo);
   std::fprintf(stderr, "%scrushlab: synth-lab: %zu shots measured; wrote %s (the hidden effect in its .truth.json)\n", end_of_progress(!quiet_),

@@ -31,7 +31,6 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app);
 
 // Installs SIGINT/SIGTERM handlers: a running job then stops and is marked interrupted.
 void stop_on_signals();
-bool stop_requested();
 
 int threads_or_default(int threads);
 std::string asset(const std::string& rel);  // a file under the project's assets/
@@ -49,8 +48,10 @@ class RunProgressBar {
   std::chrono::steady_clock::time_point start_;
 };
 
-// Progress of a job of many runs ("loop: base: 12 of 40 runs on this rank, 3.1 s"); returns false to stop.
-std::function<bool(const std::string& stage, int done, int total)> stage_progress(const std::string& job, bool show);
+// Progress of a job in stages ("loop: base: 12 of 40 runs on this rank, 3.1 s"); `unit` names what is
+// counted. Returns false to stop.
+std::function<bool(const std::string& stage, int done, int total)> stage_progress(const std::string& job, bool show,
+                                                                               const std::string& unit = "runs on this rank");
 
 // Ends a progress line that was redrawn in place before the summary line is printed.
 const char* end_of_progress(bool shown);

@@ -21,8 +21,6 @@ void stop_on_signals() {
   std::signal(SIGTERM, on_signal);
 }
 
-bool stop_requested() { return g_stop; }
-
 int threads_or_default(int t) { return t > 0 ? t : omp_get_max_threads(); }
 
 std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
@@ -47,12 +45,12 @@ bool RunProgressBar::operator()(const sim::RunProgress& p) {
   return !g_stop;
 }
 
-std::function<bool(const std::string&, int, int)> stage_progress(const std::string& job, bool show) {
+std::function<bool(const std::string&, int, int)> stage_progress(const std::string& job, bool show, const std::string& unit) {
   const auto t0 = std::chrono::steady_clock::now();
-  return [job, show, t0](const std::string& stage, int done, int total) {
+  return [job, show, unit, t0](const std::string& stage, int done, int total) {
     if (show)
-      std::fprintf(stderr, "%s%s: %s%s%d of %d runs on this rank, %.1f s%s", tty() ? "\r" : "", job.c_str(), stage.c_str(),
-                   stage.empty() ? "" : ": ", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+      std::fprintf(stderr, "%s%s: %s%s%d of %d%s%s, %.1f s%s", tty() ? "\r" : "", job.c_str(), stage.c_str(), stage.empty() ? "" : ": ", done,
+                   total, unit.empty() ? "" : " ", unit.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                    tty() ? "  " : "\n");
     return !g_stop;
   };

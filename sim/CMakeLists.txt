@@ -30,5 +30,6 @@ add_library(crushlab_sim
 target_include_directories(crushlab_sim PUBLIC include)
 target_link_libraries(crushlab_sim
   PUBLIC crushlab_core Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE crushlab_warnings yaml-cpp assimp::assimp fmt::fmt OpenMP::OpenMP_CXX)
+         OpenMP::OpenMP_CXX  # public: the law kernels are templates compiled where a law is registered
+  PRIVATE crushlab_warnings yaml-cpp assimp::assimp fmt::fmt)
 target_compile_definitions(crushlab_sim PUBLIC CRUSHLAB_VERSION="${PROJECT_VERSION}")

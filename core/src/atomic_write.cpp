@@ -32,12 +32,20 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   while (done < content.size()) {
     const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
     if (w < 0 && errno == EINTR) continue;
+    if (w == 0) errno = EIO;
     if (w <= 0) fail(tmp, fd, "write failed:");
     done += static_cast<size_t>(w);
   }
   if (::fsync(fd) != 0) fail(tmp, fd, "fsync failed:");
   if (::close(fd) != 0) fail(tmp, -1, "close failed:");
   if (::rename(tmp.c_str(), path.c_str()) != 0) fail(tmp, -1, "rename failed:");
+  // The rename itself is durable once the folder is flushed.
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
 }
 
 void write_json_atomic(const std::filesystem::path& path, const nlohmann::json& j) {

@@ -79,14 +79,15 @@ YAML::Node SettingsReader::child(const YAML::Node& map, const std::string& path,
 }
 
 double SettingsReader::number(const YAML::Node& n, const std::string& path, const Pred& ok, const char* expectation) const {
-  if (!n.IsScalar()) fail(n, path, fmt::format("expected a number {}", expectation));
+  const std::string what = *expectation ? fmt::format("expected a number {}", expectation) : "expected a finite number";
+  if (!n.IsScalar()) fail(n, path, what);
   double v = 0.0;
   try {
     v = n.as<double>();
   } catch (const YAML::Exception&) {
-    fail(n, path, fmt::format("expected a number {}, got '{}'", expectation, n.Scalar()));
+    fail(n, path, fmt::format("{}, got '{}'", what, n.Scalar()));
   }
-  if (!std::isfinite(v) || (ok && !ok(v))) fail(n, path, fmt::format("expected a number {}, got {}", expectation, n.Scalar()));
+  if (!std::isfinite(v) || (ok && !ok(v))) fail(n, path, fmt::format("{}, got {}", what, n.Scalar()));
   return v;
 }
 
@@ -99,7 +100,7 @@ double SettingsReader::number(const YAML::Node& map, const std::string& path, co
 
 std::vector<double> SettingsReader::numbers(const YAML::Node& n, const std::string& path, const Pred& ok,
                                             const char* expectation) const {
-  if (!n.IsSequence()) fail(n, path, fmt::format("expected a list of numbers {}", expectation));
+  if (!n.IsSequence()) fail(n, path, *expectation ? fmt::format("expected a list of numbers {}", expectation) : "expected a list of numbers");
   std::vector<double> v;
   for (size_t i = 0; i < n.size(); ++i) v.push_back(number(n[i], fmt::format("{}.{}", path, i), ok, expectation));
   return v;

@@ -24,7 +24,7 @@ using Reader = core::SettingsReader;
 ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& path, ModeSettings m) {
   r.keys(n, path, {"resolution_scale", "repeats", "seed_base"});
   m.resolution_scale = r.number(n, path, "resolution_scale", m.resolution_scale, nullptr, "");
-  m.repeats = static_cast<int>(r.integer(n, path, "repeats", m.repeats, 2, 1000000));
+  m.repeats = static_cast<int>(r.integer(n, path, "repeats", m.repeats, 1, 1000000));
   m.seed_base = static_cast<std::uint64_t>(r.integer(n, path, "seed_base", static_cast<long long>(m.seed_base), 0, std::numeric_limits<long long>::max()));
   if (!(m.resolution_scale > 0.2 && m.resolution_scale < 5.0)) r.fail(n, path + ".resolution_scale", "expected 0.2 < s < 5");
   if (m.repeats < 2) r.fail(n, path + ".repeats", "expected at least 2 repeats (the scatter is the noise)");
@@ -68,7 +68,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     s.explained_share = r.number(d, "decision", "explained_share", s.explained_share, nullptr, "");
     s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement, nullptr, "");
     s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter, nullptr, "");
-    s.fit_leading = static_cast<int>(r.integer(d, "decision", "fit_leading", s.fit_leading, 1, 100));
+    s.fit_leading = static_cast<int>(r.integer(d, "decision", "fit_leading", s.fit_leading, 0, 100));
     if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");
     if (!(s.explained_share > 0.0 && s.explained_share <= 1.0)) r.fail(d, "decision.explained_share", "expected 0 < share <= 1");
     if (s.fit_leading < 1) r.fail(d, "decision.fit_leading", "expected >= 1");

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstdlib>
 
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/gnuplot.hpp"

@@ -1,13 +1,16 @@
 #include "crushlab/loop/measured.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <set>
 
 #include "crushlab/core/error.hpp"
 #include "crushlab/core/settings_reader.hpp"
+#include "crushlab/imaging/lab_chain.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
 
 namespace crushlab::loop {
@@ -53,7 +56,7 @@ struct Ctx {
 MeasuredData load_measured(const std::filesystem::path& file) {
   const YAML::Node root = core::load_yaml_file(file, "measured-data file");
   const Ctx c{core::SettingsReader(file.string())};
-  c.keys(root, "", {"schema", "name", "material", "conditions", "checks", "source"});  // checks: the campaign's stated observations (sim/campaign.hpp)
+  c.keys(root, "", {"schema", "name", "material", "conditions", "checks", "source"});  // checks: the campaign's stated observations (sim/campaign/campaign.hpp)
   if (!root["schema"] || c.number(root["schema"], "schema") != 2) c.fail(root, "schema", "expected 2 (per-condition observables)");
   MeasuredData d;
   d.source_file = file.string();
@@ -135,6 +138,12 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     };
     raw("frames", m.frames);
     raw("tray_photo", m.tray_photo);
+    if (!m.tray_photo.empty()) {  // the lab chain (imaging/lab_chain.hpp): the photo shows the coarse fraction only
+      if (m.retained_fraction.empty())
+        c.fail(n["tray_photo"], path + ".psd", fmt::format("expected the sieved psd with the tray photo: the photo shows the fraction retained on {:g} mm, weighed as one", imaging::kLabSieveMm));
+      if (std::find(m.sieve_mm.begin(), m.sieve_mm.end(), imaging::kLabSieveMm) == m.sieve_mm.end())
+        c.fail(n["psd"], path + ".psd.sieve_mm", fmt::format("expected the lab sieve {:g} mm in the series (the tray photo sizes what it retains)", imaging::kLabSieveMm));
+    }
     if (m.retained_fraction.empty() && !m.pieces && !m.crushing_ratio && !m.sand_ratio && !m.velocity_mps && !m.mass_share && m.frames.empty() &&
         m.tray_photo.empty())
       c.fail(n, path, "expected at least one observable (psd, pieces, crushing_ratio, sand_ratio, velocity_mps, frames, tray_photo)");

@@ -380,8 +380,8 @@ class Loop {
   // Raw data of a condition measured by the lab chain (imaging/lab_chain.hpp), with the camera file
   // beside it: the velocity from its frames (n = 1; the sem its fit uncertainty); the coarse fraction's
   // split from its tray photo: the photo shows the fragments retained on the lab sieve, so the
-  // condition's psd (the classes as sieved, the coarse ones weighed together in any split) must be
-  // given, and the photo redistributes the coarse classes' total over them. Numbers in the file that
+  // condition's psd (the classes as sieved, the coarse ones weighed together in any split) comes with
+  // it, and the photo redistributes the coarse classes' total over them. Numbers in the file that
   // the raw data would give take precedence (a velocity given is not measured again).
   void measure_raw(MeasuredCondition& c) const {
     const fs::path dir = opt_.out_dir / "measured" / c.name;
@@ -391,10 +391,7 @@ class Loop {
       if (!v.measured) throw InputError(data_.source_file, 0, key + ".frames", "expected frames a velocity can be measured from: " + v.reason);
       c.velocity_mps = Stat{v.velocity_mps, v.uncertainty_mps, 1};
     }
-    if (c.tray_photo.empty()) return;
-    if (c.retained_fraction.empty())
-      throw InputError(data_.source_file, 0, key + ".psd",
-                       fmt::format("expected the sieved psd with the tray photo: the photo shows the fraction retained on {:g} mm, weighed as one", imaging::kLabSieveMm));
+    if (c.tray_photo.empty()) return;  // load_measured made sure a psd with the lab sieve comes with a tray photo
     const std::vector<double> series = detail::sieve_series(c);
     const imaging::SizingResult det = imaging::size_tray_photo(c.tray_photo, dir / "tray", opt_.sizing_file, opt_.threads);
     double coarse = 0.0;

@@ -290,7 +290,7 @@ TEST(Cli_Loop, RawFramesAndTrayPhotoAreMeasuredByImaging) {
   {  // a tray photo without the sieved classes is refused: it shows only the coarse fraction
     const auto bad = crushlab("loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "bad").string() + " --quick --quiet");
     EXPECT_EQ(bad.code, 2) << bad.output;
-    EXPECT_NE(bad.output.find("conditions.d10_v20.psd"), std::string::npos) << bad.output;
+    EXPECT_NE(bad.output.find("conditions.0.psd"), std::string::npos) << bad.output;
   }
   { std::ofstream(dir / "m.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, frames: flight, tray_photo: tray/tray.png, psd: " << psd << "}\n"; }
   const auto r = crushlab("loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "loop").string() + " --quick --threads 2 --quiet");

@@ -1,6 +1,6 @@
 #pragma once
 // core: output files are written to a temporary name beside the target, flushed to disk (fsync), then
-// renamed (atomic on POSIX), so a reader never sees a half-written file. A failed write removes its
+// renamed (atomic on POSIX) and the folder flushed, so a reader never sees a half-written file. A failed write removes its
 // temporary file and throws std::runtime_error naming the path.
 #include <filesystem>
 #include <string>

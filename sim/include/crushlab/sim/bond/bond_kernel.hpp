@@ -7,6 +7,10 @@
 
 #include "crushlab/sim/bond/bond_set.hpp"
 
+#ifndef _OPENMP
+#error "a law kernel must be compiled with OpenMP (link OpenMP::OpenMP_CXX): its loop is shared by the engine's threads"
+#endif
+
 namespace crushlab::sim {
 
 template <class Law>

@@ -14,7 +14,10 @@
 // and one line in contact_registry.cpp (`laws.add<NewLaw>();`). The engine finds the pairs and wall
 // contacts, computes the geometry and relative velocity, keeps the history, applies the forces and
 // the rolling friction (rolling_friction_cdt.hpp); the law owns the force-displacement rule.
-// One contact law runs per scenario (the pair loop is compiled per law).
+// One contact law runs per scenario (the pair loop is compiled per law; wall contacts call the law's
+// evaluate through the registry entry). The automatic time step is estimated with Hertz theory
+// (engine/timestep.cpp) whatever the law: a law much stiffer than Hertz at the same E* wants a fixed
+// time.step_s.
 #include <array>
 
 namespace crushlab::sim {

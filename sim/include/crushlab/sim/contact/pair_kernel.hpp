@@ -9,9 +9,13 @@
 #include "crushlab/sim/contact/contact_law.hpp"
 #include "crushlab/sim/contact/rolling_friction_cdt.hpp"
 
+#ifndef _OPENMP
+#error "a law kernel must be compiled with OpenMP (link OpenMP::OpenMP_CXX): its loop is shared by the engine's threads"
+#endif
+
 namespace crushlab::sim {
 
-// Per-pair results of a step, one 64-byte record each (the gather reads one cache line).
+// Per-pair results of a step, one record each (the gather reads it as one block).
 struct PairOut {
   double f[3];     // force on first (N)
   double t[3];     // n x F_t: torque per unit arm (N)

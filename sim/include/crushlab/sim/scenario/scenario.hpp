@@ -91,7 +91,10 @@ struct OutputSpec {
   std::vector<double> state_times_s; // also a frame at the first step at or after each of these times
 };
 
-// The law registries a scenario's names are read from (the built-in ones, or copies with more).
+// The law registries a scenario's names are read from (the built-in ones, or copies with more). A
+// caller's own registry must outlive the scenario and every Simulation made from it, and gets no
+// more laws after loading (the engine keeps pointers to its entries). A run directory records law
+// names only: `render` and the loop reread it with the built-in registries.
 struct LawRegistries {
   const ContactLawRegistry* contact = &builtin_contact_laws();
   const BondLawRegistry* bond = &builtin_bond_laws();
