@@ -288,3 +288,25 @@ TEST(Imaging_Settings, MisspeltSizingKeyIsRefusedWithItsLine) {
   std::filesystem::remove(f);
   EXPECT_NO_THROW(load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml"));
 }
+
+TEST(Imaging_LabChain, WeighedCoarseMassIsSplitAsThePhotoShowsIt) {
+  // Two fragments on the photo, 10 g at 11 mm and 30 g at 5.5 mm; the coarse fraction weighed 50 g.
+  std::vector<Particle> photo(2);
+  photo[0].sieve_mm = 11.0;
+  photo[0].mass_kg = 0.010;
+  photo[1].sieve_mm = 5.5;
+  photo[1].mass_kg = 0.030;
+  const std::vector<double> apertures{13.2, 9.5, 4.75, 2.36};
+  const std::vector<double> kg = split_weighed_mass(photo, apertures, 0.050);
+  ASSERT_EQ(kg.size(), apertures.size() + 1);  // the pan
+  EXPECT_DOUBLE_EQ(kg[0], 0.0);
+  EXPECT_DOUBLE_EQ(kg[1], 0.050 * 0.25);  // retained on the first sieve it does not pass: 9.5 mm
+  EXPECT_DOUBLE_EQ(kg[2], 0.050 * 0.75);
+  // A fragment the photo measures below the lab sieve was retained on it: it counts in the 4.75 mm class.
+  photo[1].sieve_mm = 4.2;
+  const std::vector<double> low = split_weighed_mass(photo, apertures, 0.050);
+  EXPECT_DOUBLE_EQ(low[2], 0.050 * 0.75);
+  EXPECT_DOUBLE_EQ(low[3], 0.0);
+  // Nothing on the photo: nothing to split.
+  for (double w : split_weighed_mass({}, apertures, 0.050)) EXPECT_EQ(w, 0.0);
+}
