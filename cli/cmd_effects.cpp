@@ -14,15 +14,15 @@ namespace {
 class EffectsCommand final : public Command {
  public:
   explicit EffectsCommand(CLI::App& app) {
-  app_ = app.add_subcommand("effects", "List the candidate effects the base model lacks (off by default; scenario key effects.NAME)");
+    app_ = app.add_subcommand("effects", "List the candidate effects the base model lacks (off by default; scenario key effects.NAME)");
   }
 
   int run(const Mpi&) override {
-  for (const auto& e : sim::effect_library()) {
-    std::printf("%s  [%s]\n  model:  %s\n  source: %s\n", e.name.c_str(), e.where.c_str(), e.model.c_str(), e.source.c_str());
-    for (const auto& p : e.parameters)
-      std::printf("  effects.%s.%s = %g %s  (%s)\n", e.name.c_str(), p.key.c_str(), p.default_value, p.unit.c_str(), p.meaning.c_str());
-    std::printf("\n");
+    for (const auto& e : sim::effect_library()) {
+      std::printf("%s  [%s]\n  model:  %s\n  source: %s\n", e.name.c_str(), e.where.c_str(), e.model.c_str(), e.source.c_str());
+      for (const auto& p : e.parameters)
+        std::printf("  effects.%s.%s = %g %s  (%s)\n", e.name.c_str(), p.key.c_str(), p.default_value, p.unit.c_str(), p.meaning.c_str());
+      std::printf("\n");
   }
   for (const auto& e : loop::measurement_effect_library())
     std::printf("%s  [measurement chain]\n  model:  %s\n  source: %s\n  parameter: %s (%s)\n\n", e.name.c_str(), e.model.c_str(), e.source.c_str(),

@@ -15,30 +15,30 @@ namespace {
 class RunCommand final : public Command {
  public:
   explicit RunCommand(CLI::App& app) {
-  app_ = app.add_subcommand("run", "Run a scenario and write its run directory (summary.json, CSVs)");
-  app_->add_option("scenario", scenario_file_, "Scenario file (YAML, keys in assets/README.md)")->required();
-  app_->add_option("--out", out_dir_, "Output directory (created)")->required();
-  app_->add_option("--seed", seed_, "Seed (replaces the scenario's)");
-  app_->add_option("--set", overrides_, "Override a key: dotted.key=value (value in YAML syntax; lists index by number)")->take_all();
-  app_->add_option("--threads", threads_, "Threads (default: OMP_NUM_THREADS or all cores); results do not depend on it");
-  app_->add_flag("--quiet", quiet_, "No progress output");
+    app_ = app.add_subcommand("run", "Run a scenario and write its run directory (summary.json, CSVs)");
+    app_->add_option("scenario", scenario_file_, "Scenario file (YAML, keys in assets/README.md)")->required();
+    app_->add_option("--out", out_dir_, "Output directory (created)")->required();
+    app_->add_option("--seed", seed_, "Seed (replaces the scenario's)");
+    app_->add_option("--set", overrides_, "Override a key: dotted.key=value (value in YAML syntax; lists index by number)")->take_all();
+    app_->add_option("--threads", threads_, "Threads (default: OMP_NUM_THREADS or all cores); results do not depend on it");
+    app_->add_flag("--quiet", quiet_, "No progress output");
   }
 
   int run(const Mpi&) override {
-  const auto s = sim::load_scenario(scenario_file_, overrides_, seed_);
-  stop_on_signals();
-  RunProgressBar progress(quiet_);
-  sim::RunOptions opt;
-  opt.out_dir = out_dir_;
-  opt.threads = threads_or_default(threads_);
-  opt.progress = [&](const sim::RunProgress& p) { return progress(p); };
-  const auto res = sim::run_scenario(s, opt);
-  const auto& perf = res.summary["performance"];
-  std::fprintf(stderr, "crushlab: %s: %ld steps of %.4g s, %zu spheres, %.3g particle-steps/s on %d thread(s); wrote %s/summary.json\n",
-               res.complete ? "complete" : "INTERRUPTED (partial result, marked in summary.json and run.status)",
-               res.summary["time"]["steps"].get<long>(), res.summary["time"]["step_s"].get<double>(), s.spheres.size(),
-               perf["particle_steps_per_s"].get<double>(), perf["threads"].get<int>(), out_dir_.c_str());
-  return res.complete ? 0 : 130;
+    const auto s = sim::load_scenario(scenario_file_, overrides_, seed_);
+    stop_on_signals();
+    RunProgressBar progress(quiet_);
+    sim::RunOptions opt;
+    opt.out_dir = out_dir_;
+    opt.threads = threads_or_default(threads_);
+    opt.progress = [&](const sim::RunProgress& p) { return progress(p); };
+    const auto res = sim::run_scenario(s, opt);
+    const auto& perf = res.summary["performance"];
+    std::fprintf(stderr, "crushlab: %s: %ld steps of %.4g s, %zu spheres, %.3g particle-steps/s on %d thread(s); wrote %s/summary.json\n",
+                 res.complete ? "complete" : "INTERRUPTED (partial result, marked in summary.json and run.status)",
+                 res.summary["time"]["steps"].get<long>(), res.summary["time"]["step_s"].get<double>(), s.spheres.size(),
+                 perf["particle_steps_per_s"].get<double>(), perf["threads"].get<int>(), out_dir_.c_str());
+    return res.complete ? 0 : 130;
   }
 
  private:

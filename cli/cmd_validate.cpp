@@ -13,30 +13,30 @@ namespace {
 class ValidateCommand final : public Command {
  public:
   explicit ValidateCommand(CLI::App& app) {
-  app_ = app.add_subcommand("validate-sizing", "Render a run's flight footage and tray photo, measure them with imaging/, score against the exact truth");
-  app_->add_option("run_dir", run_, "A run directory written by 'crushlab run'")->required();
-  app_->add_option("--out", out_dir_, "Output directory (validation.json, report.md, matches.csv, flight/, tray/, *_size/)")->required();
-  app_->add_option("--look", vo_.look, "photo or dem")->check(CLI::IsMember({"dem", "photo"}))->capture_default_str();
-  app_->add_flag("--touching", vo_.touching, "Lay the tray's fragments touching (tests the watershed split)");
-  app_->add_flag("--sweep", sweep_, "Repeat over a grid of exposure, noise and resolution (assets/imaging/sweep.yaml): sweep.csv, sweep.png");
-  app_->add_option("--sweep-file", sweep_file_, "The sweep's grid (FileStorage YAML: exposure_s, read_noise_e, resolution_px)");
-  app_->add_option("--sizing", sizing_file_, "Sizing parameters (default assets/imaging/sizing.yaml)");
-  app_->add_option("--threads", threads_, "Threads");
+    app_ = app.add_subcommand("validate-sizing", "Render a run's flight footage and tray photo, measure them with imaging/, score against the exact truth");
+    app_->add_option("run_dir", run_, "A run directory written by 'crushlab run'")->required();
+    app_->add_option("--out", out_dir_, "Output directory (validation.json, report.md, matches.csv, flight/, tray/, *_size/)")->required();
+    app_->add_option("--look", vo_.look, "photo or dem")->check(CLI::IsMember({"dem", "photo"}))->capture_default_str();
+    app_->add_flag("--touching", vo_.touching, "Lay the tray's fragments touching (tests the watershed split)");
+    app_->add_flag("--sweep", sweep_, "Repeat over a grid of exposure, noise and resolution (assets/imaging/sweep.yaml): sweep.csv, sweep.png");
+    app_->add_option("--sweep-file", sweep_file_, "The sweep's grid (FileStorage YAML: exposure_s, read_noise_e, resolution_px)");
+    app_->add_option("--sizing", sizing_file_, "Sizing parameters (default assets/imaging/sizing.yaml)");
+    app_->add_option("--threads", threads_, "Threads");
   }
 
   int run(const Mpi&) override {
-  loop::ValidateOptions vo = vo_;
-  vo.run_dir = run_;
-  vo.out_dir = out_dir_;
-  vo.flight_camera = asset("cameras/highspeed.yaml");
-  vo.tray_camera = asset("cameras/tray.yaml");
-  vo.sizing_file = !sizing_file_.empty() ? sizing_file_ : asset("imaging/sizing.yaml");
-  vo.threads = threads_or_default(threads_);
-  if (sweep_) {
-    const auto grid = loop::load_sweep_grid(!sweep_file_.empty() ? sweep_file_ : asset("imaging/sweep.yaml"));
-    const auto res = loop::sweep_sizing(vo, grid);
-    std::fprintf(stderr, "crushlab: sizing sweep of %zu cases; wrote %s (sweep.csv, sweep.png, sweep.json)\n", res["rows"].size(), out_dir_.c_str());
-    return 0;
+    loop::ValidateOptions vo = vo_;
+    vo.run_dir = run_;
+    vo.out_dir = out_dir_;
+    vo.flight_camera = asset("cameras/highspeed.yaml");
+    vo.tray_camera = asset("cameras/tray.yaml");
+    vo.sizing_file = !sizing_file_.empty() ? sizing_file_ : asset("imaging/sizing.yaml");
+    vo.threads = threads_or_default(threads_);
+    if (sweep_) {
+      const auto grid = loop::load_sweep_grid(!sweep_file_.empty() ? sweep_file_ : asset("imaging/sweep.yaml"));
+      const auto res = loop::sweep_sizing(vo, grid);
+      std::fprintf(stderr, "crushlab: sizing sweep of %zu cases; wrote %s (sweep.csv, sweep.png, sweep.json)\n", res["rows"].size(), out_dir_.c_str());
+      return 0;
   }
   const auto v = loop::validate_sizing(vo);
   std::fprintf(stderr,
