@@ -15,12 +15,13 @@ class SynthLabCommand final : public Command {
  public:
   explicit SynthLabCommand(CLI::App& app) {
     app_ = app.add_subcommand("synth-lab", "Measured data with a hidden effect, made through the whole chain (simulation, rendering, image sizing, sieving)");
-    app_->add_option("--effect", syo_.effect, "The hidden effect: none, or one of --list-effects")->capture_default_str();
-    app_->add_option("--seed", syo_.seed, "Seed (the effect's parameter, the shots' seeds and speeds, the noise)")->capture_default_str();
+    app_->add_option("--effect", syo_.effect, "The hidden effects: none, or NAME[=VALUE][+NAME[=VALUE]...] with NAME from --list-effects (VALUE: the parameter; default drawn from the seed)")->capture_default_str();
+    app_->add_option("--seed", syo_.seed, "Seed (the effects' parameters; the shots' seeds, speeds and noise, shared by every effect at this seed)")->capture_default_str();
     app_->add_option("--out", out_, "Measured file to write (schema 2; the truth goes to <stem>.truth.json, the shots to <stem>_lab/)");
     app_->add_option("--model", model_, "The scenario behind the shots (default assets/scenarios/impact.yaml)");
     app_->add_option("--settings", settings_, "Loop settings (the lab's modes; default assets/loop/loop.yaml)");
-    app_->add_flag("--quick", syo_.quick, "Four conditions at a coarser resolution (modes.lab_quick; for CI)");
+    app_->add_flag("--quick", syo_.quick, "Five conditions at a coarser resolution (modes.lab_quick; for CI)");
+    app_->add_option("--cache", syo_.cache_dir, "Keep each measured shot (record, velocity, photo sizes) here by its scenario's hash; data sets at the same seed reuse them");
     app_->add_flag("--list-effects", list_effects_, "Print the effects that can be hidden, one per line, and exit");
     app_->add_option("--threads", threads_, "Threads");
     app_->add_flag("--quiet", quiet_, "No progress output");

@@ -51,8 +51,9 @@ target_compile_definitions(crushlab_imaging_tests PRIVATE CRUSHLAB_ASSETS_DIR="$
 gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_TIMEOUT 60)
 
 # loop/: measured data and the measurement chain's effects.
-add_executable(crushlab_loop_tests loop/test_loop.cpp)
+add_executable(crushlab_loop_tests loop/test_loop.cpp loop/test_select.cpp)
 target_link_libraries(crushlab_loop_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
+target_include_directories(crushlab_loop_tests PRIVATE ${CMAKE_SOURCE_DIR}/loop/src)  # the selection's private header
 target_compile_definitions(crushlab_loop_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_loop_tests PROPERTIES LABELS loop DISCOVERY_TIMEOUT 60)
 
@@ -61,4 +62,18 @@ add_executable(crushlab_identify_tests loop/test_identify.cpp)
 target_link_libraries(crushlab_identify_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
 target_compile_definitions(crushlab_identify_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
                            CRUSHLAB_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/identify")
-gtest_discover_tests(crushlab_identify_tests PROPERTIES LABELS identify TIMEOUT 900 DISCOVERY_TIMEOUT 60)
+# The identify cases share the lab's shots and the model's runs: the `none` case builds both caches (a
+# fixture), the size case the size effect's shots for the case with comminution added.
+function(crushlab_identify_test test timeout)
+  add_test(NAME ${test} COMMAND crushlab_identify_tests --gtest_filter=${test})
+  set_tests_properties(${test} PROPERTIES LABELS identify TIMEOUT ${timeout} ${ARGN})
+endfunction()
+crushlab_identify_test(Loop_Identify.AnswersNoneWithoutAHiddenEffect 900 FIXTURES_SETUP identify_caches)
+crushlab_identify_test(Loop_Identify.VelocityBiasWithItsClosedFormInterval 600 FIXTURES_REQUIRED identify_caches)
+foreach(case fines_lost comminution velocity_bias_fines_lost)
+  crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/${case} 600 FIXTURES_REQUIRED identify_caches)
+endforeach()
+crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75 900 FIXTURES_REQUIRED identify_caches FIXTURES_SETUP identify_size)
+crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75_comminution 600)
+set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75_comminution PROPERTY FIXTURES_REQUIRED identify_caches identify_size)
+crushlab_identify_test(Loop_Identify.AnswersUnexplainedForAnEffectOutsideTheLibrary 900 FIXTURES_REQUIRED identify_caches)

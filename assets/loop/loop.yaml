@@ -4,8 +4,14 @@ schema: 1
 modes:
   # resolution_scale s: sub-sphere and bond-disc radii x s, bond stiffness per area x 1/s (bulk
   # stiffness and strengths kept). The loop's model runs coarser than synth-lab's lab (no inverse crime).
-  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000}
-  full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000}
+  # reference_scale: the base model also runs at this finer resolution; the difference, beyond its noise,
+  # is the measured resolution floor per observable (loop.json -> resolution_floors). Each mode's
+  # reference is its synth-lab lab's resolution: the discrepancy such data has by construction. Against
+  # a converged model (and a real lab) it is larger: x1.5 against x1.0 measured psd 0.11 per class, sand
+  # ratio 0.14, crushing ratio 15 % on the quick lab's five conditions (2026-12-18), too coarse to resolve
+  # measurement effects on the PSD; compare real data in full mode.
+  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3}
+  full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85}
   lab_quick: {resolution_scale: 1.3, repeats: 4, seed_base: 500000}    # synth-lab --quick
   lab_full:  {resolution_scale: 0.85, repeats: 5, seed_base: 500000}   # synth-lab
 floors:            # added in quadrature to the standard errors: the model's resolution tolerance, the scale's precision
@@ -21,11 +27,15 @@ decision:
   explained_share: 0.75      # or: the held-out chi2 removed for an effect to count as explaining
   min_improvement: 8.6       # held-out chi2 drop that counts: 6.63 (chi2_1 at 1 %) + 2 per parameter
   penalty_per_parameter: 2.0 # AIC (Akaike 1974)
-  fit_leading: 4             # candidates fitted, by the share of the residual their signature explains
+  fit_leading: 4             # candidates fitted per step, by the share of the residual their signature explains
+  max_effects: 3             # effects adopted at most (forward stepwise selection)
 fines_below_mm: 2.36         # fines_lost acts on the mass passing this sieve (single sub-spheres pass it)
 reference_diameter_m: 0.015  # size_strength: D_ref, where the bond strengths hold as given
+design:                      # the grid searched for the shot to make next (a candidate the measured conditions cannot reveal)
+  diameters_m: [0.010, 0.015, 0.022]
+  speeds_m_s: [20, 35, 50]
 candidates:                  # one fitted parameter each; 0 is the base model
-  size_strength: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 1.2]}       # theta = 3 / m: strength ~ D^-theta
+  size_strength: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 0.9, 1.2]}  # theta = 3 / m: strength ~ D^-theta
   rate_strength: {lo: 0.0, hi: 0.01, grid: [0.001, 0.003, 0.01]}  # theta = 1 / eps_dot_0 (s), n = 1
   comminution:   {lo: 0.0, hi: 0.02}                            # theta = 1 / e_c (kg/J), e_0 = 0, t10 = 0.3
   velocity_bias: {lo: -0.2, hi: 0.2}                            # b: measured = true (1 + b)

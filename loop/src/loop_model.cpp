@@ -22,12 +22,15 @@ constexpr double kOpticalAboveMm = imaging::kLabSieveMm;  // the lab sizes optic
 using Reader = core::SettingsReader;
 
 ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& path, ModeSettings m) {
-  r.keys(n, path, {"resolution_scale", "repeats", "seed_base"});
+  r.keys(n, path, {"resolution_scale", "repeats", "seed_base", "reference_scale"});
   m.resolution_scale = r.number(n, path, "resolution_scale", m.resolution_scale, nullptr, "");
   m.repeats = static_cast<int>(r.integer(n, path, "repeats", m.repeats, 1, 1000000));
   m.seed_base = static_cast<std::uint64_t>(r.integer(n, path, "seed_base", static_cast<long long>(m.seed_base), 0, std::numeric_limits<long long>::max()));
   if (!(m.resolution_scale > 0.2 && m.resolution_scale < 5.0)) r.fail(n, path + ".resolution_scale", "expected 0.2 < s < 5");
   if (m.repeats < 2) r.fail(n, path + ".repeats", "expected at least 2 repeats (the scatter is the noise)");
+  m.reference_scale = r.number(n, path, "reference_scale", m.reference_scale, nullptr, "");
+  if (n["reference_scale"] && !(m.reference_scale > 0.2 && m.reference_scale < m.resolution_scale))
+    r.fail(n["reference_scale"], path + ".reference_scale", "expected 0.2 < reference_scale < resolution_scale (a finer resolution)");
   return m;
 }
 
@@ -36,7 +39,7 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
 LoopSettings load_loop_settings(const std::filesystem::path& file) {
   const YAML::Node root = core::load_yaml_file(file, "loop settings file");
   const Reader r(file.string());
-  r.keys(root, "", {"schema", "modes", "floors", "decision", "fines_below_mm", "reference_diameter_m", "candidates"});
+  r.keys(root, "", {"schema", "modes", "floors", "decision", "fines_below_mm", "reference_diameter_m", "design", "candidates"});
   if (r.integer(root, "", "schema", 0, 0, 1000) != 1) r.fail(root["schema"], "schema", "expected 1");
   LoopSettings s;
   s.source_file = file.string();
@@ -63,12 +66,13 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       if (!(v > 0.0)) r.fail(f, "floors", "expected every floor > 0 (a zero scatter must not make a residual infinite)");
   }
   if (const YAML::Node d = root["decision"]) {
-    r.keys(d, "decision", {"alpha", "explained_share", "min_improvement", "penalty_per_parameter", "fit_leading"});
+    r.keys(d, "decision", {"alpha", "explained_share", "min_improvement", "penalty_per_parameter", "fit_leading", "max_effects"});
     s.alpha = r.number(d, "decision", "alpha", s.alpha, nullptr, "");
     s.explained_share = r.number(d, "decision", "explained_share", s.explained_share, nullptr, "");
     s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement, nullptr, "");
     s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter, nullptr, "");
     s.fit_leading = static_cast<int>(r.integer(d, "decision", "fit_leading", s.fit_leading, 0, 100));
+    s.max_effects = static_cast<int>(r.integer(d, "decision", "max_effects", s.max_effects, 1, 10));
     if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");
     if (!(s.explained_share > 0.0 && s.explained_share <= 1.0)) r.fail(d, "decision.explained_share", "expected 0 < share <= 1");
     if (s.fit_leading < 1) r.fail(d, "decision.fit_leading", "expected >= 1");
@@ -76,6 +80,16 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
   s.fines_below_mm = r.number(root, "", "fines_below_mm", s.fines_below_mm, nullptr, "");
   s.reference_diameter_m = r.number(root, "", "reference_diameter_m", s.reference_diameter_m, nullptr, "");
   if (!(s.fines_below_mm > 0.0) || !(s.reference_diameter_m > 0.0)) r.fail(root, "fines_below_mm", "expected fines_below_mm and reference_diameter_m > 0");
+  if (const YAML::Node d = root["design"]) {
+    r.keys(d, "design", {"diameters_m", "speeds_m_s"});
+    s.design_diameters_m = d["diameters_m"] ? r.numbers(d["diameters_m"], "design.diameters_m", nullptr, "") : std::vector<double>{};
+    s.design_speeds_m_s = d["speeds_m_s"] ? r.numbers(d["speeds_m_s"], "design.speeds_m_s", nullptr, "") : std::vector<double>{};
+    if (s.design_diameters_m.empty() || s.design_speeds_m_s.empty()) r.fail(d, "design", "expected diameters_m and speeds_m_s, each a non-empty list");
+    for (double x : s.design_diameters_m)
+      if (!(x > 0.0 && x < 1.0)) r.fail(d["diameters_m"], "design.diameters_m", "expected diameters in m, 0 < D < 1");
+    for (double x : s.design_speeds_m_s)
+      if (!(x > 0.0 && x < 1000.0)) r.fail(d["speeds_m_s"], "design.speeds_m_s", "expected speeds in m/s, 0 < v < 1000");
+  }
   const YAML::Node c = root["candidates"];
   if (!c || !c.IsMap() || c.size() == 0) r.fail(root, "candidates", "expected a map of candidate effects");
   for (const auto& kv : c) {
@@ -146,11 +160,8 @@ std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::
   return {};
 }
 
-PostParams candidate_post(const LoopSettings& st, const std::string& name, double theta) {
-  PostParams p;
-  p.measurement.fines_below_mm = st.fines_below_mm;
-  p.measurement.optical_above_mm = kOpticalAboveMm;
-  if (theta == 0.0) return p;
+void apply_post(const std::string& name, double theta, PostParams& p) {
+  if (theta == 0.0) return;
   if (name == "comminution") {
     p.comminution.on = true;
     p.comminution.threshold_j_kg = 0.0;
@@ -163,6 +174,13 @@ PostParams candidate_post(const LoopSettings& st, const std::string& name, doubl
   } else if (name == "sizing_bias") {
     p.measurement.sizing_bias = theta;
   }
+}
+
+PostParams candidate_post(const LoopSettings& st, const std::string& name, double theta) {
+  PostParams p;
+  p.measurement.fines_below_mm = st.fines_below_mm;
+  p.measurement.optical_above_mm = kOpticalAboveMm;
+  apply_post(name, theta, p);
   return p;
 }
 

@@ -20,6 +20,8 @@ struct PostParams {
 // A candidate at parameter theta: scenario overrides (simulated effects) or post-run parameters.
 std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::string& name, double theta);
 PostParams candidate_post(const LoopSettings& st, const std::string& name, double theta);
+// Adds a post-run candidate at theta to p (several post-run effects compose); simulated ones add nothing.
+void apply_post(const std::string& name, double theta, PostParams& p);
 
 // The observables of one shot, as the lab reports them.
 struct Shot {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <map>
 
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/gnuplot.hpp"
@@ -89,13 +90,13 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
     if (!fs::exists(plots / (std::string(name) + ".gp"))) continue;
     if (core::draw_gnuplot(plots, name)) pngs.push_back(std::string("plots/") + name + ".png");
   }
-  std::string csv = "condition,diameter_m,speed_m_s,observable,sieve_mm,measured,measured_sem,model_before,model_before_sem,model_after,model_after_sem,z_before,z_after\n";
+  std::string csv = "condition,diameter_m,speed_m_s,observable,sieve_mm,measured,measured_sem,model_before,model_before_sem,model_after,model_after_sem,z_before,z_after,informative\n";
   for (const auto& c : out["conditions"])
     for (const auto& o : c["observables"])
-      csv += fmt::format("{},{:g},{:g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4f},{:.4f}\n", c["name"].get<std::string>(), c["diameter_m"].get<double>(),
+      csv += fmt::format("{},{:g},{:g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4f},{:.4f},{}\n", c["name"].get<std::string>(), c["diameter_m"].get<double>(),
                          c["speed_m_s"].get<double>(), o["observable"].get<std::string>(), o["class"].is_null() ? "" : fmt::format("{:g}", o["class"].get<double>()),
                          o["measured"].get<double>(), o["measured_sem"].get<double>(), o["model_before"].get<double>(), o["model_before_sem"].get<double>(),
-                         o["model_after"].get<double>(), o["model_after_sem"].get<double>(), o["z_before"].get<double>(), o["z_after"].get<double>());
+                         o["model_after"].get<double>(), o["model_after_sem"].get<double>(), o["z_before"].get<double>(), o["z_after"].get<double>(), o["informative"].get<bool>() ? 1 : 0);
   write_file_atomic(opt_.out_dir / "residuals.csv", csv);
   nlohmann::json j = out;
   j["plots"] = pngs;
@@ -105,21 +106,56 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
   std::string md = fmt::format("# Model-measurement loop: {}\n\nMeasured: `{}`; model: `{}` ({} mode: resolution x{:g}, {} repeats per condition, seeds {}..{}).\n\n",
                                out["effect"].get<std::string>(), data_.source_file, model_.string(), out["mode"].get<std::string>(), mode_.resolution_scale,
                                mode_.repeats, mode_.seed_base, mode_.seed_base + mode_.repeats - 1);
-  md += fmt::format("**Outcome: {}.** {}.\n\n| | error (sqrt(chi2/N), N = {} measured numbers) |\n|---|---|\n| before | {:.3f} |\n| after (in sample) | {:.3f} |\n| after (held out) | {:.3f} |\n\n",
-                    out["effect"].get<std::string>(), out["reason"].get<std::string>(), out["dof"].get<int>(), out["error_before"].get<double>(),
-                    out["error_after"].get<double>(), out["error_after_held_out"].get<double>());
+  md += fmt::format("**Outcome: {}.** {}.\n\n| | error (sqrt(chi2/N), N = {} informative numbers of {}) |\n|---|---|\n| before | {:.3f} |\n| after (in sample) | {:.3f} |\n| after (held out) | {:.3f} |\n\n",
+                    out["effect"].get<std::string>(), out["reason"].get<std::string>(), out["dof"].get<int>(), out["numbers"]["measured"].get<int>(),
+                    out["error_before"].get<double>(), out["error_after"].get<double>(), out["error_after_held_out"].get<double>());
+  if (out["numbers"]["dropped"].get<size_t>() > 0) {
+    std::map<std::string, int> why;
+    for (const auto& d : out["numbers"]["dropped_numbers"]) ++why[d["why"].get<std::string>()];
+    md += fmt::format("Not counted in N ({} numbers, listed in `loop.json` → `numbers`):", out["numbers"]["dropped"].get<size_t>());
+    for (const auto& [w, k] : why) md += fmt::format(" {} {};", k, w);
+    md += "\n\n";
+  }
+  if (out["resolution_floors"].value("measured", false)) {
+    md += fmt::format("Resolution floors measured (the base model at x{:g} against x{:g}; each number's floor is the larger of this and the settings' floor):",
+                      out["resolution_floors"]["resolution_scale"].get<double>(), out["resolution_floors"]["reference_scale"].get<double>());
+    for (const auto& [g, v] : out["resolution_floors"]["groups"].items())
+      md += fmt::format(" {} {:.3g}{};", g, v["floor"].get<double>(), v["relative"].get<bool>() ? " (relative)" : "");
+    md += "\n\n";
+  }
+  auto range = [](const nlohmann::json& p) {
+    std::string r = fmt::format("{:.4g} .. {:.4g}", p["lo"].get<double>(), p["hi"].get<double>());
+    if (!p["identifiable"].get<bool>())
+      r += fmt::format(", not identifiable: chi2 flat on [{:.4g}, {:.4g}]", p["flat_range"][0].get<double>(), p["flat_range"][1].get<double>());
+    if (p.contains("at_range_limit")) r += " (reaches the range limit)";
+    return r;
+  };
   for (const auto& [name, p] : out["parameters"].items())
-    md += fmt::format("Fitted `{}` = {:.4g} {} (chi2 + 1 interval {:.4g} .. {:.4g}).\n\n", name, p["value"].get<double>(), p["unit"].get<std::string>(),
-                      p["lo"].get<double>(), p["hi"].get<double>());
-  md += "## Candidates (by the share of the residual their signature explains)\n\n| candidate | share | fitted parameter | error in sample | error held out | score (held-out chi2 + penalty) |\n|---|---|---|---|---|---|\n";
-  md += fmt::format("| base model | - | - | {:.3f} | {:.3f} | {:.1f} |\n", out["error_before"].get<double>(), out["error_before"].get<double>(), out["chi2_before"].get<double>());
+    md += fmt::format("Fitted `{}` = {:.4g} {} ({}: {}).\n\n", name, p["value"].get<double>(), p["unit"].get<std::string>(), p["interval"].get<std::string>(), range(p));
+  md += "## Steps (forward selection: adopt the best candidate while it lowers the held-out chi2 by more than the threshold)\n\n"
+        "| step | added | effects | parameters | error in sample | error held out | p (in sample, N - k) | p (held out) |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& st : out["steps"]) {
+    std::string ps;
+    for (const auto& [k, v] : st["parameters"].items()) ps += fmt::format("{}{} = {:.4g}", ps.empty() ? "" : ", ", k, v.get<double>());
+    std::string ef;
+    for (const auto& e : st["effects"]) ef += (ef.empty() ? "" : " + ") + e.get<std::string>();
+    md += fmt::format("| {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3g} | {:.3g} |\n", st["step"].get<int>(), st["added"].get<std::string>(), ef.empty() ? "-" : ef,
+                      ps.empty() ? "-" : ps, st["error_in_sample"].get<double>(), st["error_held_out"].get<double>(), st["p"].get<double>(),
+                      st["p_held_out"].get<double>());
+  }
+  md += "\n## Candidates on the base model (by the share of the residual their signature explains)\n\n"
+        "| candidate | share | fitted parameter (chi2 + 1 interval) | error in sample | error held out | largest signature (chi2) | note |\n|---|---|---|---|---|---|---|\n";
   for (const auto& c : out["candidates"]) {
-    if (c["fitted"].get<bool>())
-      md += fmt::format("| {} | {:.2f} | {} = {:.4g} {} | {:.3f} | {:.3f} | {:.1f} |\n", c["name"].get<std::string>(), c["residual_share"].get<double>(),
-                        c["parameter"].get<std::string>(), c["parameters"][c["parameter"].get<std::string>()]["value"].get<double>(), c["unit"].get<std::string>(),
-                        c["error_in_sample"].get<double>(), c["error_held_out"].get<double>(), c["score"].get<double>());
-    else
-      md += fmt::format("| {} | {:.2f} | not fitted (not among the leading {}) | | | |\n", c["name"].get<std::string>(), c["residual_share"].get<double>(), st_.fit_leading);
+    const std::string sig = fmt::format("{:.1f}{}", c["largest_signature_chi2"].get<double>(),
+                                        c["identifiable_at_these_conditions"].get<bool>() ? "" : " (below the threshold: not identifiable at these conditions)");
+    if (c["fitted"].get<bool>()) {
+      const auto& p = c["parameters"][c["parameter"].get<std::string>()];
+      md += fmt::format("| {} | {:.2f} | {} = {:.4g} {} ({}) | {:.3f} | {:.3f} | {} | {} |\n", c["name"].get<std::string>(), c["residual_share"].get<double>(),
+                        c["parameter"].get<std::string>(), p["value"].get<double>(), c["unit"].get<std::string>(), range(p), c["error_in_sample"].get<double>(),
+                        c["error_held_out"].get<double>(), sig, c["note"].get<std::string>());
+    } else {
+      md += fmt::format("| {} | {:.2f} | - | | | {} | {} |\n", c["name"].get<std::string>(), c["residual_share"].get<double>(), sig, c["note"].get<std::string>());
+    }
   }
   md += "\n## Conditions\n\n| condition | D (mm) | v (m/s) | chi2 before | chi2 after | measured numbers |\n|---|---|---|---|---|---|\n";
   for (const auto& c : out["conditions"])

@@ -20,10 +20,11 @@ struct Elem {
   int group = 0, cls = 0, cls_last = 0;  // psd: the sieve classes cls..cls_last (merged where a sub-sphere straddles them)
   double data_mean = 0.0, data_sem = 0.0, floor = 0.0;
   double weight = 1.0;              // the element's weight in chi2
+  bool informative = true;          // counts in N (see model_loop.cpp, mark_informative)
 };
 struct CondElems {
   std::vector<Elem> elems;
-  int dof = 0;                      // measured numbers: one degree of freedom each
+  int dof = 0;                      // informative numbers: one degree of freedom each
 };
 
 // The model's mean and standard error per element of a condition.

@@ -51,6 +51,17 @@ struct Ctx {
   }
 };
 
+// Mass-retained fractions of one sieving (or their means): each in [0, 1], together 1 within 1e-3
+// (a sieving accounts for the whole recovered mass; a share lost is reported by renormalising).
+void check_fractions(const Ctx& c, const YAML::Node& n, const std::string& key, const std::vector<double>& w) {
+  double sum = 0.0;
+  for (size_t j = 0; j < w.size(); ++j) {
+    if (!(w[j] >= 0.0 && w[j] <= 1.0)) c.fail(n, key, fmt::format("expected mass fractions in [0, 1]; class {} holds {:g}", j, w[j]));
+    sum += w[j];
+  }
+  if (!(std::abs(sum - 1.0) <= 1e-3)) c.fail(n, key, fmt::format("expected mass fractions that sum to 1 within 1e-3 (sum {:.6g})", sum));
+}
+
 }  // namespace
 
 MeasuredData load_measured(const std::filesystem::path& file) {
@@ -71,6 +82,7 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     c.keys(n, path, {"name", "material", "diameter_m", "speed_m_s", "repeats", "psd", "pieces", "crushing_ratio", "sand_ratio",
                      "velocity_mps", "mass_share", "frames", "tray_photo", "source"});
     MeasuredCondition m;
+    m.line = n.Mark().line + 1;
     if (!n["name"]) c.fail(n, path + ".name", "expected a name");
     m.name = n["name"].as<std::string>();
     if (!names.insert(m.name).second) c.fail(n["name"], path + ".name", "expected a unique name, '" + m.name + "' repeats");
@@ -84,14 +96,19 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     if (const YAML::Node p = n["psd"]) {
       c.keys(p, path + ".psd", {"sieve_mm", "retained_fraction", "retained_fraction_mean", "retained_fraction_std"});
       m.sieve_mm = p["sieve_mm"] ? c.numbers(p["sieve_mm"], path + ".psd.sieve_mm") : sim::sieve_series_mm();
+      for (size_t j = 0; j < m.sieve_mm.size(); ++j)
+        if (!(m.sieve_mm[j] >= 0.0) || (j > 0 && !(m.sieve_mm[j] < m.sieve_mm[j - 1])))
+          c.fail(p["sieve_mm"], path + ".psd.sieve_mm", "expected apertures in mm, decreasing, the pan (0) last if given");
       if (m.sieve_mm.empty() || m.sieve_mm.back() != 0.0) m.sieve_mm.push_back(0.0);  // the pan
       const size_t nk = m.sieve_mm.size();
       if (const YAML::Node r = p["retained_fraction"]) {  // per repeat: a list of lists
         if (!r.IsSequence() || r.size() == 0) c.fail(r, path + ".psd.retained_fraction", "expected one list per repeat");
         std::vector<std::vector<double>> reps;
         for (size_t k = 0; k < r.size(); ++k) {
-          reps.push_back(c.numbers(r[k], path + ".psd.retained_fraction." + std::to_string(k)));
+          const std::string key = path + ".psd.retained_fraction." + std::to_string(k);
+          reps.push_back(c.numbers(r[k], key));
           if (reps.back().size() != nk) c.fail(r[k], path + ".psd.retained_fraction", "expected one value per sieve class and the pan");
+          check_fractions(c, r[k], key, reps.back());
         }
         for (size_t j = 0; j < nk; ++j) {
           std::vector<double> v;
@@ -103,6 +120,9 @@ MeasuredData load_measured(const std::filesystem::path& file) {
         const auto sd = p["retained_fraction_std"] ? c.numbers(p["retained_fraction_std"], path + ".psd.retained_fraction_std")
                                                    : std::vector<double>(mu.size(), 0.0);
         if (mu.size() != nk || sd.size() != nk) c.fail(mean, path + ".psd", "expected one value per sieve class and the pan");
+        check_fractions(c, mean, path + ".psd.retained_fraction_mean", mu);
+        for (double v : sd)
+          if (!(v >= 0.0)) c.fail(p["retained_fraction_std"], path + ".psd.retained_fraction_std", "expected standard deviations >= 0");
         for (size_t j = 0; j < nk; ++j) m.retained_fraction.push_back({mu[j], sd[j], m.repeats});
       } else {
         c.fail(p, path + ".psd", "expected retained_fraction (per repeat) or retained_fraction_mean");

@@ -258,6 +258,15 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.output.find("bad.yaml:6"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("peices"), std::string::npos) << bad.output;
+  // A condition with no informative number (only a velocity given exactly as set, which the model takes
+  // as given): refused with its line and key, no outputs.
+  { std::ofstream(dir / "flat.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, repeats: 3, pieces: [1, 0, 1]}\n"
+                                        "  - {name: given, diameter_m: 0.01, speed_m_s: 20, repeats: 3, velocity_mps: [20, 20, 20]}\n"; }
+  const auto flat = crushlab("loop --measured " + (dir / "flat.yaml").string() + " --out " + (dir / "d").string() + " --cache " + (dir / "a" / "cache").string() + " --quick");
+  EXPECT_EQ(flat.code, 2) << flat.output;
+  EXPECT_NE(flat.output.find("flat.yaml:4"), std::string::npos) << flat.output;
+  EXPECT_NE(flat.output.find("conditions.1"), std::string::npos) << flat.output;
+  EXPECT_FALSE(fs::exists(dir / "d" / "loop.json"));
   const auto list = crushlab("synth-lab --list-effects");
   EXPECT_EQ(list.code, 0);
   EXPECT_NE(list.output.find("comminution\n"), std::string::npos) << list.output;

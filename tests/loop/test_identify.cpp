@@ -1,10 +1,21 @@
-// The loop on data with an undeclared effect (`synth-lab`, quick sizes): for hidden effects from the
-// library it must name the effect and at least halve the error; with none hidden it must answer
-// `none`; with an effect outside the library (batch_strength) `unexplained`, not a wrong name.
-// The loops share one run cache (the model's runs do not depend on the data), so only the first
-// one simulates the model; each test makes its own lab data (finer resolution, other seeds).
+// The loop on data with undeclared effects (`synth-lab --quick`: 5 conditions x 4 shots, finer than the
+// loop's model, other seeds, measured through render and imaging). With nothing hidden it must answer
+// `none` and no candidate may count; with effects from the library it must name every one, at least
+// halve the error and fit each parameter where it is (the interval, widened by the known bias, holds the
+// hidden value); with an effect outside the library it must answer `unexplained`, not a wrong name.
+//
+// Known bias: the lab's chain and resolution differ from the loop's model, so on data with nothing
+// hidden each candidate fits a small value of its own (the null fit, e.g. the imaging's velocity
+// error). A hidden effect composes with it: velocity_bias and fines_lost multiply (1 + b)(1 + b0) and
+// (1 - f)(1 - f0); size and comminution exponents add. The tests assert the composed value lies within
+// 3 sigma of the fit, sigma the two chi2 + 1 half-widths in quadrature.
+//
+// The data sets share the lab's shots (the measurement effects act after the shots, and every data set
+// at seed 1 draws the same shots: `synth-lab --cache`) and the model's runs (`loop --cache`); the first
+// test (`none`) builds both caches as a ctest fixture (tests/CMakeLists.txt).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,19 +29,26 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kAssets = CRUSHLAB_ASSETS_DIR;
+const fs::path kWork = CRUSHLAB_TEST_WORK_DIR;
 
 int threads() {
   const char* t = std::getenv("CRUSHLAB_TEST_THREADS");
   return t ? std::max(1, std::atoi(t)) : 2;
 }
 
-nlohmann::json synth_and_loop(const std::string& effect, std::uint64_t seed, nlohmann::json& truth) {
-  const fs::path dir = fs::path(CRUSHLAB_TEST_WORK_DIR) / ("identify_" + effect);
+std::string dir_name(std::string spec) {
+  for (char& c : spec)
+    if (c == '+' || c == '=' || c == '.') c = '_';
+  return "identify_" + spec;
+}
+
+nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
+  const fs::path dir = kWork / dir_name(spec);
   fs::remove_all(dir);
   fs::create_directories(dir);
   loop::SynthOptions so;
-  so.effect = effect;
-  so.seed = seed;
+  so.effect = spec;
+  so.seed = 1;
   so.quick = true;
   so.out_file = dir / "measured.yaml";
   so.model = kAssets + "/scenarios/impact.yaml";
@@ -38,6 +56,7 @@ nlohmann::json synth_and_loop(const std::string& effect, std::uint64_t seed, nlo
   so.flight_camera = kAssets + "/cameras/highspeed.yaml";
   so.tray_camera = kAssets + "/cameras/tray.yaml";
   so.sizing_file = kAssets + "/imaging/sizing.yaml";
+  so.cache_dir = kWork / "lab_cache";
   so.threads = threads();
   truth = loop::synth_lab(so);
   loop::LoopOptions lo;
@@ -45,54 +64,130 @@ nlohmann::json synth_and_loop(const std::string& effect, std::uint64_t seed, nlo
   lo.out_dir = dir / "loop";
   lo.model = so.model;
   lo.settings = so.settings;
-  lo.cache_dir = fs::path(CRUSHLAB_TEST_WORK_DIR) / "loop_cache";
+  lo.cache_dir = kWork / "loop_cache";
   lo.quick = true;
   lo.threads = threads();
   const nlohmann::json r = loop::run_loop(lo);
-  std::printf("[identify] hidden %s = %.4g -> loop says %s; error %.3f -> %.3f (held out %.3f); %s\n", effect.c_str(), truth["value"].get<double>(),
-              r["effect"].get<std::string>().c_str(), r["error_before"].get<double>(), r["error_after"].get<double>(),
-              r["error_after_held_out"].get<double>(), r["reason"].get<std::string>().c_str());
+  std::printf("[identify] hidden %s -> loop says %s; error %.3f -> %.3f (held out %.3f); %d of %d numbers informative; %s\n", spec.c_str(),
+              r["effect"].get<std::string>().c_str(), r["error_before"].get<double>(), r["error_after"].get<double>(), r["error_after_held_out"].get<double>(),
+              r["dof"].get<int>(), r["numbers"]["measured"].get<int>(), r["reason"].get<std::string>().c_str());
   for (const auto& c : r["candidates"])
     if (c["fitted"].get<bool>())
-      std::printf("[identify]   %-14s share %.2f  theta %.4g  error in sample %.3f held out %.3f\n", c["name"].get<std::string>().c_str(),
-                  c["residual_share"].get<double>(), c["parameters"][c["parameter"].get<std::string>()]["value"].get<double>(),
-                  c["error_in_sample"].get<double>(), c["error_held_out"].get<double>());
+      std::printf("[identify]   %-14s share %.2f  theta %.4g  held-out chi2 %.1f  %s\n", c["name"].get<std::string>().c_str(), c["residual_share"].get<double>(),
+                  c["parameters"][c["parameter"].get<std::string>()]["value"].get<double>(), c["chi2_held_out"].get<double>(), c["note"].get<std::string>().c_str());
+  for (const auto& [name, p] : r["parameters"].items())
+    std::printf("[identify]   fitted %s = %.4g (%.4g .. %.4g)\n", name.c_str(), p["value"].get<double>(), p["lo"].get<double>(), p["hi"].get<double>());
   EXPECT_TRUE(fs::exists(lo.out_dir / "loop.json"));
   EXPECT_TRUE(fs::exists(lo.out_dir / "report.md"));
-  // The measured file names no effect.
-  std::ifstream in(so.out_file);
+  std::ifstream in(so.out_file);  // the measured file names no effect
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(text.find(effect == "none" ? "no_such_word" : effect), std::string::npos);
+  for (const auto& e : truth["effects"]) EXPECT_EQ(text.find(e["effect"].get<std::string>()), std::string::npos);
   return r;
 }
 
-class Loop_Identify : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(Loop_Identify, NamesTheHiddenEffectAndHalvesTheError) {
-  nlohmann::json truth;
-  const nlohmann::json r = synth_and_loop(GetParam(), 1, truth);
-  EXPECT_EQ(r["effect"], GetParam());
-  EXPECT_LE(r["error_after"].get<double>(), 0.5 * r["error_before"].get<double>());
-  ASSERT_EQ(r["parameters"].size(), 1u);
-  const auto& p = r["parameters"].begin().value();
-  std::printf("[identify] %s: fitted %.4g (%.4g .. %.4g), hidden %.4g\n", GetParam(), p["value"].get<double>(), p["lo"].get<double>(), p["hi"].get<double>(),
-              truth["value"].get<double>());
+// The null data's fit of a candidate (value, chi2 + 1 half-width): the known bias.
+std::pair<double, double> null_fit(const std::string& name) {
+  std::ifstream in(kWork / dir_name("none") / "loop" / "loop.json");
+  if (!in) return {0.0, 0.0};
+  const nlohmann::json r = nlohmann::json::parse(in);
+  for (const auto& c : r["candidates"])
+    if (c["name"] == name && c["fitted"].get<bool>()) {
+      const auto& p = c["parameters"][c["parameter"].get<std::string>()];
+      return {p["value"].get<double>(), 0.5 * (p["hi"].get<double>() - p["lo"].get<double>())};
+    }
+  return {0.0, 0.0};
 }
 
-INSTANTIATE_TEST_SUITE_P(HiddenEffects, Loop_Identify, ::testing::Values("velocity_bias", "fines_lost", "comminution", "size_strength"),
-                         [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
+double composed(const std::string& effect, double hidden, double bias) {
+  if (effect == "velocity_bias") return (1.0 + hidden) * (1.0 + bias) - 1.0;
+  if (effect == "fines_lost") return 1.0 - (1.0 - hidden) * (1.0 - bias);
+  return hidden + bias;
+}
+
+// Every hidden effect named, each fitted within 3 sigma of its hidden value composed with the known bias;
+// the error at least halved (where `halve`).
+void expect_identified(const nlohmann::json& r, const nlohmann::json& truth, bool halve = true) {
+  ASSERT_EQ(r["effects"].size(), truth["effects"].size()) << r["effect"];
+  for (const auto& h : truth["effects"]) {
+    const std::string name = h["effect"], param = h["parameter"];
+    EXPECT_NE(std::find(r["effects"].begin(), r["effects"].end(), name), r["effects"].end()) << name << " not named: " << r["effect"];
+    ASSERT_TRUE(r["parameters"].contains(param)) << param;
+    const auto& p = r["parameters"][param];
+    EXPECT_TRUE(p["identifiable"].get<bool>()) << param;
+    const auto [b0, s0] = null_fit(name);
+    const double expect = composed(name, h["value"].get<double>(), b0), s = 0.5 * (p["hi"].get<double>() - p["lo"].get<double>());
+    std::printf("[identify]   %s: fitted %.4g +- %.2g, hidden %.4g, with the known bias %.4g +- %.2g: %.4g\n", param.c_str(), p["value"].get<double>(), s,
+                h["value"].get<double>(), b0, s0, expect);
+    EXPECT_LE(std::abs(p["value"].get<double>() - expect), 3.0 * std::hypot(s, s0)) << param;
+  }
+  if (halve) {
+    EXPECT_LE(r["error_after"].get<double>(), 0.5 * r["error_before"].get<double>());
+  }
+}
 
 TEST(Loop_Identify, AnswersNoneWithoutAHiddenEffect) {
   nlohmann::json truth;
-  const nlohmann::json r = synth_and_loop("none", 1, truth);
+  const nlohmann::json r = synth_and_loop("none", truth);
   EXPECT_EQ(r["effect"], "none");
   EXPECT_GT(r["p_before"].get<double>(), 0.01);
   EXPECT_TRUE(r["parameters"].empty());
+  // Numbers zero on both sides (empty classes) are not degrees of freedom; the report says how many.
+  int informative = 0;
+  for (const auto& c : r["conditions"])
+    for (const auto& o : c["observables"]) informative += o["informative"].get<bool>();
+  EXPECT_EQ(r["dof"].get<int>(), informative);
+  EXPECT_LT(r["dof"].get<int>(), r["numbers"]["measured"].get<int>());
+  EXPECT_EQ(r["numbers"]["dropped"].get<int>(), r["numbers"]["measured"].get<int>() - r["dof"].get<int>());
+  // No candidate lowers the held-out chi2 by more than the threshold (the model's discrepancy is not
+  // absorbed by an effect).
+  const double threshold = loop::load_loop_settings(kAssets + "/loop/loop.yaml").min_improvement;
+  for (const auto& c : r["candidates"]) {
+    if (c["fitted"].get<bool>()) {
+      EXPECT_GT(c["chi2_held_out"].get<double>(), r["chi2_before"].get<double>() - threshold) << c["name"];
+    }
+  }
 }
+
+TEST(Loop_Identify, VelocityBiasWithItsClosedFormInterval) {
+  nlohmann::json truth;
+  const nlohmann::json r = synth_and_loop("velocity_bias", truth);
+  EXPECT_EQ(r["effect"], "velocity_bias");
+  expect_identified(r, truth);
+  // chi2 is quadratic in b (only the velocities move, by v_model b): the chi2 + 1 half-width is
+  // 1 / sqrt(sum v^2 / sd^2), sd^2 = sem_data^2 + sem_model^2 + (floor_rel v_measured)^2.
+  const double floor_rel = loop::load_loop_settings(kAssets + "/loop/loop.yaml").floor_velocity_rel;
+  double a = 0.0;
+  for (const auto& c : r["conditions"])
+    for (const auto& o : c["observables"])
+      if (o["observable"] == "velocity") {
+        const double v = o["model_before"], sd2 = std::pow(o["measured_sem"].get<double>(), 2) + std::pow(o["model_before_sem"].get<double>(), 2) +
+                                                      std::pow(floor_rel * o["measured"].get<double>(), 2);
+        a += v * v / sd2;
+      }
+  ASSERT_GT(a, 0.0);
+  const auto& p = r["parameters"]["velocity_bias"];
+  EXPECT_NEAR(0.5 * (p["hi"].get<double>() - p["lo"].get<double>()), 1.0 / std::sqrt(a), 2e-3 / std::sqrt(a));
+}
+
+class Loop_IdentifyOne : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Loop_IdentifyOne, NamesTheHiddenEffectAndFitsIt) {
+  nlohmann::json truth;
+  const nlohmann::json r = synth_and_loop(GetParam(), truth);
+  // A size effect at 0.75 alone is weak against the noise (error before ~1.8): it must be named and
+  // fitted; its error after is printed, not required halved.
+  expect_identified(r, truth, std::string(GetParam()) != "size_strength=0.75");
+}
+
+// A size effect at theta 0.75 (Weibull m = 4), two measurement effects at once, a size effect with
+// comminution, a measurement effect alone and comminution alone.
+INSTANTIATE_TEST_SUITE_P(HiddenEffects, Loop_IdentifyOne,
+                         ::testing::Values("fines_lost", "comminution", "size_strength=0.75", "velocity_bias+fines_lost", "size_strength=0.75+comminution"),
+                         [](const ::testing::TestParamInfo<const char*>& p) { return dir_name(p.param).substr(9); });
 
 TEST(Loop_Identify, AnswersUnexplainedForAnEffectOutsideTheLibrary) {
   nlohmann::json truth;
-  const nlohmann::json r = synth_and_loop("batch_strength", 1, truth);
+  const nlohmann::json r = synth_and_loop("batch_strength", truth);
   EXPECT_EQ(r["effect"], "unexplained");
   EXPECT_LT(r["p_before"].get<double>(), 0.01);  // the residual is real
 }

@@ -72,6 +72,12 @@ TEST(Loop_Measured, BadFilesNameTheirLineAndKey) {
                         Case{"schema: 2\nconditions:\n  - {name: a, diameter_m: -1, speed_m_s: 20, pieces: [2]}\n", "conditions.0", 3},
                         Case{"schema: 2\nconditions:\n  - name: a\n    diameter_m: 0.015\n    speed_m_s: 20\n    psd: {sieve_mm: [4.75], retained_fraction: [[0.5]]}\n",
                              "conditions.0.psd.retained_fraction", 6},
+                        Case{"schema: 2\nconditions:\n  - name: a\n    diameter_m: 0.015\n    speed_m_s: 20\n    psd: {sieve_mm: [4.75], retained_fraction: [[1.2, -0.2]]}\n",
+                             "conditions.0.psd.retained_fraction.0", 6},  // a negative fraction
+                        Case{"schema: 2\nconditions:\n  - name: a\n    diameter_m: 0.015\n    speed_m_s: 20\n    psd: {sieve_mm: [4.75], retained_fraction: [[0.5, 0.5], [0.6, 0.39]]}\n",
+                             "conditions.0.psd.retained_fraction.1", 6},  // sums to 0.99
+                        Case{"schema: 2\nconditions:\n  - name: a\n    diameter_m: 0.015\n    speed_m_s: 20\n    psd: {sieve_mm: [2.36, 4.75], retained_fraction_mean: [0.5, 0.3, 0.2]}\n",
+                             "conditions.0.psd.sieve_mm", 6},  // apertures not decreasing
                         Case{"schema: 1\nconditions: []\n", "schema", 1}}) {
     const auto f = write("crushlab_measured_bad.yaml", c.text);
     try {

@@ -22,6 +22,7 @@ struct Stat {
 struct MeasuredCondition {
   std::string name;
   std::string material;
+  int line = 0;                          // where the condition starts in its file (1-based)
   double diameter_m = 0.0, speed_m_s = 0.0;
   int repeats = 1;
   std::vector<double> sieve_mm;          // apertures, largest first; the pan (0) last

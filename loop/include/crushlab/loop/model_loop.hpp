@@ -8,21 +8,27 @@
 //        z = (model mean - measured mean) / sqrt(sem_model^2 + sem_data^2 + floor^2)
 //      (sem from the repeat scatter of each side; floor from the settings file: the model's
 //      resolution tolerance and the scale's precision; for a sieve class abs + rel x measured share).
-//      chi2 sums z^2 over the N numbers (one degree of freedom each), and the error figure is
-//        error = sqrt(chi2 / N)          (1: the residual is the size of the noise).
-//   2. Candidates (effects.hpp in sim/, measurement_effects.hpp here), one parameter each, 0 = off.
-//      Their signatures dz/dtheta come from finite differences at the shared seeds; the residual's
-//      projection on each (the share of chi2 a linearised fit removes) ranks them, and the leading
-//      ones are fitted: golden-section search over a grid of cached evaluations (simulated effects:
-//      piecewise-linear surrogate between grid points, each point one set of cached runs; post-run
-//      effects — comminution and the measurement chain — are applied to the kept breakage records
-//      at any parameter without running again).
-//   3. Leave-one-condition-out: each condition is predicted with the parameter fitted to the others;
-//      score = held-out chi2 + 2 per parameter (the base model has none: its held-out chi2 is its chi2).
+//      chi2 sums z^2 over the numbers. N counts the informative ones: a number equal on both sides
+//      without scatter in every repeat and every model run (an empty class on both sides, a velocity the
+//      model takes as given) has z = 0 by construction and is no degree of freedom; the report lists
+//      them. A condition left with none is refused (file, line, key). error = sqrt(chi2 / N).
+//   2. Candidates (effects.hpp in sim/, measurement_effects.hpp here), one parameter each, 0 = off;
+//      simulated ones (new runs: a piecewise-linear surrogate between their grid points) and post-run
+//      ones (comminution and the measurement chain, applied to the kept breakage records at any
+//      parameter). Several compose: post-run effects act together on the records of at most one
+//      simulated effect (two simulated effects would need joint runs).
+//   3. Forward stepwise selection (loop_select.hpp): rank the candidates by the share of the current
+//      residual their signature explains, fit the leading ones jointly with the adopted set (coordinate
+//      descent), score each by leave-one-condition-out (held-out chi2 + penalty per parameter), adopt the
+//      best while it lowers the held-out chi2 by more than min_improvement and the current residual is
+//      beyond the noise (p <= alpha on N); a candidate whose chi2 is flat or piecewise constant at its
+//      minimum is not identifiable and not adopted. Intervals: profile likelihood, chi2 <= chi2_min + 1,
+//      each crossing resolved by bisection.
 //   4. Outcome: none when the base chi2 is within the noise (p > alpha, chi2 with N degrees of
-//      freedom, Wilson-Hilferty); otherwise the best-scoring candidate if it lowers the held-out chi2 by more than
-//      the significance threshold and leaves a held-out residual within noise (p > alpha) or removes
-//      at least `explained_share` of it; otherwise unexplained. Never a forced fit.
+//      freedom, Wilson-Hilferty); otherwise every adopted effect ("a+b") if the held-out residual is then
+//      within the noise or at least `explained_share` of it is removed; otherwise unexplained. Never a
+//      forced fit. Each candidate's largest signature over its evaluated range says whether the measured
+//      conditions could reveal it at all (below min_improvement: not identifiable at these conditions).
 // Writes DIR/loop.json, DIR/report.md, DIR/residuals.csv, DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
 // scenario hash: a second loop over the same model reuses them), DIR/runs/.
 #include <cstdint>
@@ -47,6 +53,7 @@ struct ModeSettings {
   double resolution_scale = 1.0;      // sub-sphere radii and bond disc radii x s, bond stiffness x 1/s
   int repeats = 4;
   std::uint64_t seed_base = 1000;
+  double reference_scale = 0.0;       // > 0: the base model also runs at this (finer) resolution; the difference sets the floors
 };
 
 struct LoopSettings {
@@ -59,9 +66,11 @@ struct LoopSettings {
   double explained_share = 0.75;      // held-out chi2 removed for an effect to count as explaining
   double min_improvement = 8.6;       // held-out chi2 drop that counts (6.63, chi2_1 at 1 %, + 2 per parameter)
   double penalty_per_parameter = 2.0;
-  int fit_leading = 4;                // candidates fitted, by projection share
+  int fit_leading = 4;                // candidates fitted per step, by projection share
+  int max_effects = 3;                // effects adopted at most (forward stepwise selection)
   double fines_below_mm = 2.36;       // fines_lost acts on the mass passing this sieve
   double reference_diameter_m = 0.015;  // size_strength's D_ref
+  std::vector<double> design_diameters_m, design_speeds_m_s;  // the grid searched for the shot to make next
   std::vector<LoopCandidate> candidates;
 };
 
@@ -90,7 +99,8 @@ nlohmann::json run_loop(const LoopOptions& opt);
 
 // `crushlab synth-lab`: measured data with a hidden effect, made through the whole chain.
 struct SynthOptions {
-  std::string effect = "none";
+  std::string effect = "none";        // none, or NAME[=VALUE][+NAME[=VALUE]...]: several at once, a value given or drawn
+  std::filesystem::path cache_dir;    // non-empty: each measured shot (record, velocity, photo sizes) kept by its scenario's hash
   std::uint64_t seed = 1;
   std::filesystem::path out_file, model, settings, work_dir;  // work_dir default: <out_file stem>_lab/
   std::filesystem::path flight_camera, tray_camera, sizing_file;  // the lab's rigs and sizing parameters (assets/)

@@ -1,0 +1,146 @@
+// The loop's measured numbers (elements), which of them are degrees of freedom, and the measured
+// resolution floors (loop_engine.hpp).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "crushlab/core/error.hpp"
+#include "loop_engine.hpp"
+
+namespace crushlab::loop {
+
+using namespace stats;
+
+// The measured numbers of a condition (one degree of freedom each, unless found uninformative).
+CondElems Loop::elements_of(const MeasuredCondition& c) const {
+  CondElems ce;
+  if (!c.retained_fraction.empty()) {  // the classes a piece of the feed can be retained on
+    const std::vector<double> series = detail::sieve_series(c);
+    // A single sub-sphere's size is the model's resolution, not a measured size: the classes its
+    // sizes (the model's sub-sphere diameters) fall in are compared as one.
+    auto class_of = [&](double size_mm) {
+      size_t j = 0;
+      while (j + 1 < series.size() && series[j] >= size_mm) ++j;
+      return static_cast<int>(j);
+    };
+    const int band_first = class_of(sub_diameter_max_mm_), band_last = class_of(sub_diameter_min_mm_);
+    for (int j = 0; j < static_cast<int>(c.retained_fraction.size()); ++j) {
+      if (series[j] >= 1e3 * c.diameter_m) continue;
+      const int last = j == band_first ? std::max(j, band_last) : j;
+      double mean = 0.0, var = 0.0;
+      for (int q = j; q <= last; ++q) mean += c.retained_fraction[q].mean, var += c.retained_fraction[q].sem() * c.retained_fraction[q].sem();
+      ce.elems.push_back({kPsd, j, last, mean, std::sqrt(var), std::max(st_.floor_psd_abs + st_.floor_psd_rel * mean, resolution_floor_[kPsd]), 1.0});
+      ++ce.dof;
+      j = last;
+    }
+  }
+  auto scalar = [&](int g, const std::optional<Stat>& v, double floor, bool relative) {
+    if (!v) return;
+    const double res = relative ? resolution_floor_[g] * std::abs(v->mean) : resolution_floor_[g];
+    ce.elems.push_back({g, 0, 0, v->mean, v->sem(), std::max(relative ? floor * std::abs(v->mean) : floor, res), 1.0});
+    ++ce.dof;
+  };
+  scalar(kPieces, c.pieces, st_.floor_pieces, false);
+  scalar(kCrushingRatio, c.crushing_ratio, st_.floor_crushing_ratio_rel, true);
+  scalar(kSandRatio, c.sand_ratio, st_.floor_sand_ratio, false);
+  scalar(kVelocity, c.velocity_mps, st_.floor_velocity_rel, true);
+  scalar(kMassShare, c.mass_share, st_.floor_mass_share, false);
+  return ce;
+}
+
+void Loop::build_elements() {
+  for (int k : all_) elems_.push_back(elements_of(data_.conditions[k]));
+  mark_informative();
+}
+
+// The model's resolution discrepancy, measured: the base model at the mode's resolution against the
+// same at its reference resolution (finer), per observable group over the informative numbers,
+//   floor_g^2 = mean(d^2 - sem_a^2 - sem_b^2)^+   (d the difference of the means; relative groups in d / measured),
+// the excess of the difference over its noise. Each number's floor becomes the larger of the
+// settings' and the measured one: the discrepancy is stated and widens the errors, no effect absorbs it.
+nlohmann::json Loop::measure_resolution_floors() {
+  nlohmann::json out = {{"reference_scale", mode_.reference_scale}, {"resolution_scale", mode_.resolution_scale}};
+  if (mode_.reference_scale <= 0.0) {
+    out["measured"] = false;
+    return out;
+  }
+  const detail::PostParams post = detail::candidate_post(st_, "", 0.0);
+  const Preds a = preds_of("base", post), b = preds_of(kReference, post);
+  std::array<double, kGroups> sum{};
+  std::array<double, kGroups>& rel = resolution_floor_;
+  std::array<int, kGroups> n{};
+  const auto relative = [](int g) { return g == kCrushingRatio || g == kVelocity; };
+  for (int k : all_)
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      const Elem& e = elems_[k].elems[i];
+      if (!e.informative) continue;
+      const double d = a[k].mean[i] - b[k].mean[i], var = a[k].sem[i] * a[k].sem[i] + b[k].sem[i] * b[k].sem[i];
+      const double scale = relative(e.group) ? std::max(std::abs(e.data_mean), 1e-12) : 1.0;
+      sum[e.group] += (d * d - var) / (scale * scale);
+      ++n[e.group];
+    }
+  nlohmann::json groups = nlohmann::json::object();
+  for (int g = 0; g < kGroups; ++g) {
+    if (n[g] == 0) continue;
+    rel[g] = std::sqrt(std::max(0.0, sum[g] / n[g]));
+    groups[kGroupName[g]] = {{"floor", rel[g]}, {"relative", relative(g)}, {"numbers", n[g]}};
+  }
+  for (int k : all_)
+    for (Elem& e : elems_[k].elems) e.floor = std::max(e.floor, relative(e.group) ? rel[e.group] * std::abs(e.data_mean) : rel[e.group]);
+  out["measured"] = true;
+  out["groups"] = groups;
+  out["definition"] = "floor^2 = mean over the group's informative numbers of (d^2 - sem_a^2 - sem_b^2), at least 0; d = base model at resolution_scale minus at reference_scale "
+                      "(relative groups: d / measured); each number's floor is the larger of this and the settings' floor";
+  return out;
+}
+
+// A number equal on both sides without scatter — in every measured repeat and in every model run (the
+// base and every simulated candidate's grid) — has z = 0 by construction: not a degree of freedom
+// (an empty sieve class on both sides, a velocity the model takes as given). A condition left with none
+// is refused.
+void Loop::mark_informative() {
+  const detail::PostParams post = detail::candidate_post(st_, "", 0.0);
+  std::vector<Preds> runs;
+  for (const auto& [key, recs] : records_) runs.push_back(preds_of(key, post));
+  for (int k : all_) {
+    int n = 0;
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      Elem& e = elems_[k].elems[i];
+      bool fixed = e.data_sem == 0.0;
+      for (const Preds& p : runs) fixed = fixed && p[k].sem[i] == 0.0 && std::abs(p[k].mean[i] - e.data_mean) <= 1e-12 * std::max(1.0, std::abs(e.data_mean));
+      e.informative = !fixed;
+      n += e.informative;
+    }
+    elems_[k].dof = n;
+    if (n == 0)
+      throw InputError(data_.source_file, data_.conditions[k].line, fmt::format("conditions.{}", k),
+                       fmt::format("expected at least one informative number in condition '{}': every measured number equals the model's in every repeat and every run, "
+                                   "without scatter (nothing to compare)", data_.conditions[k].name));
+  }
+}
+
+int Loop::informative_count() const {
+  int n = 0;
+  for (const auto& ce : elems_)
+    for (const auto& e : ce.elems) n += e.informative;
+  return n;
+}
+
+// The numbers counted in N and those dropped, with why.
+nlohmann::json Loop::numbers_json() const {
+  nlohmann::json dropped = nlohmann::json::array();
+  int total = 0;
+  for (int k : all_)
+    for (const Elem& e : elems_[k].elems) {
+      ++total;
+      if (e.informative) continue;
+      dropped.push_back({{"condition", data_.conditions[k].name}, {"observable", kGroupName[e.group]},
+                         {"class", e.group == kPsd ? nlohmann::json(detail::sieve_series(data_.conditions[k])[e.cls_last]) : nlohmann::json()},
+                         {"why", e.data_mean == 0.0 ? "empty on both sides in every repeat and every model run" : "equal on both sides without scatter in every repeat and every model run (given, not measured)"}});
+    }
+  return {{"measured", total}, {"informative", informative_count()}, {"dropped", dropped.size()}, {"dropped_numbers", dropped}};
+}
+
+}  // namespace crushlab::loop

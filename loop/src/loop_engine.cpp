@@ -1,0 +1,142 @@
+// The loop's model runs (cached by scenario hash), its predictions with candidate effects, and raw
+// measured data (frames, tray photo) measured by imaging/ (loop_engine.hpp).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include "crushlab/core/error.hpp"
+#include "crushlab/imaging.hpp"
+#include "crushlab/sim/campaign/campaign.hpp"
+#include "loop_engine.hpp"
+
+namespace crushlab::loop {
+
+namespace fs = std::filesystem;
+using namespace stats;
+using detail::Shot;
+
+// Runs (or reads from the cache) the model for candidate configurations, every condition and repeat.
+void Loop::simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds) {
+  std::vector<sim::RunJob> jobs;
+  std::vector<std::tuple<std::string, int, int>> where;
+  for (const auto& [name, theta] : configs) {
+    const std::string key = config_key(name, theta);
+    for (int k : conds) {
+      if (records_.count(key) && !records_.at(key)[k].empty()) continue;
+      const MeasuredCondition& c = condition(k);
+      for (int r = 0; r < mode_.repeats; ++r) {
+        sim::RunJob j;
+        j.scenario = model_;
+        j.overrides = name == kReference ? reference_ : resolution_;
+        j.overrides.push_back(fmt::format("cohesive_particle.diameter_m={:.17g}", c.diameter_m));
+        j.overrides.push_back(fmt::format("impact.speed_m_s={:.17g}", c.speed_m_s));
+        for (const auto& o : detail::candidate_overrides(st_, name, theta)) j.overrides.push_back(o);
+        j.seed = mode_.seed_base + r;
+        j.dir = fmt::format("runs/{}/{}_r{}", key, c.name, r);
+        j.cost = std::pow(c.diameter_m, 3) * c.speed_m_s;
+        jobs.push_back(j);
+        where.emplace_back(key, k, r);
+      }
+    }
+  }
+  if (jobs.empty()) return;
+  sim::JobOptions jo;
+  jo.out_dir = opt_.out_dir;
+  jo.threads = opt_.threads;
+  jo.mpi_rank = opt_.mpi_rank;
+  jo.mpi_size = opt_.mpi_size;
+  jo.gather = opt_.allgather;
+  jo.breakage_record = true;
+  jo.cache_dir = cache_;
+  if (opt_.progress) jo.progress = [&](int d, int t) { return opt_.progress(stage, d, t); };
+  const std::vector<nlohmann::json> sums = sim::run_jobs(jobs, jo);
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const auto& [key, k, r] = where[i];
+    if (sums[i].is_null() || !sums[i].contains("breakage_record"))
+      throw std::runtime_error(fmt::format("loop: run {} did not complete (interrupted: the completed runs are in the cache, {}; run the loop again to go on)", jobs[i].dir, cache_.string()));
+    if (sums[i].value("status", "complete") != "complete") throw std::runtime_error("loop: run " + jobs[i].dir + " was interrupted");
+    auto& recs = records_[key];
+    if (recs.empty()) recs.resize(data_.conditions.size() + design_.size());
+    if (recs[k].empty()) recs[k].resize(mode_.repeats);
+    recs[k][r] = sim::breakage_record_from_json(sums[i]["breakage_record"]);
+  }
+  runs_done_ += static_cast<int>(jobs.size());
+}
+
+const MeasuredCondition& Loop::condition(int k) const {
+  const int n = static_cast<int>(data_.conditions.size());
+  return k < n ? data_.conditions[k] : design_[k - n];
+}
+
+std::vector<Shot> Loop::shots(const std::string& key, int k, const detail::PostParams& p) const {
+  std::vector<Shot> s;
+  for (const auto& rec : records_.at(key)[k]) s.push_back(detail::observe(rec, condition(k).speed_m_s, condition(k), p));
+  return s;
+}
+
+Preds Loop::preds_of(const std::string& key, const detail::PostParams& p) const {
+  Preds out;
+  for (int k : all_) out.push_back(predict(shots(key, k, p), elems_[k]));
+  return out;
+}
+
+// The model's predictions with the candidates `set` at theta: post-run effects composed and applied to
+// the kept records, a simulated one (at most one) interpolated linearly between its grid points (0 =
+// the base model).
+Preds Loop::preds(const std::vector<int>& set, const std::vector<double>& theta) const {
+  detail::PostParams post = detail::candidate_post(st_, "", 0.0);
+  const LoopCandidate* simc = nullptr;
+  double t = 0.0;
+  for (size_t j = 0; j < set.size(); ++j) {
+    const LoopCandidate& c = st_.candidates[set[j]];
+    if (c.simulated) {
+      if (simc) throw std::logic_error("loop: two simulated effects in one set");
+      simc = &c, t = theta[j];
+    } else {
+      detail::apply_post(c.name, theta[j], post);
+    }
+  }
+  if (!simc || t == 0.0) return preds_of("base", post);
+  std::vector<double> xs{0.0};
+  for (double g : simc->grid) xs.push_back(g);
+  if (t <= xs.front()) return preds_of(config_key(simc->name, xs.front()), post);
+  for (size_t i = 1; i < xs.size(); ++i)
+    if (t <= xs[i]) {
+      const Preds a = preds_of(config_key(simc->name, xs[i - 1]), post), b = preds_of(config_key(simc->name, xs[i]), post);
+      Preds out;
+      for (size_t k = 0; k < a.size(); ++k) out.push_back(lerp(a[k], b[k], (t - xs[i - 1]) / (xs[i] - xs[i - 1])));
+      return out;
+    }
+  return preds_of(config_key(simc->name, xs.back()), post);
+}
+
+// Raw data of a condition measured by the lab chain (imaging/lab_chain.hpp), with the camera file
+// beside it: the velocity from its frames (n = 1; the sem its fit uncertainty); the coarse fraction's
+// split from its tray photo: the photo shows the fragments retained on the lab sieve, so the
+// condition's psd (the classes as sieved, the coarse ones weighed together in any split) comes with
+// it, and the photo redistributes the coarse classes' total over them. Numbers in the file that
+// the raw data would give take precedence (a velocity given is not measured again).
+void Loop::measure_raw(MeasuredCondition& c) const {
+  const fs::path dir = opt_.out_dir / "measured" / c.name;
+  const std::string key = "conditions." + c.name;
+  if (!c.frames.empty() && !c.velocity_mps) {
+    const imaging::FlightVelocity v = imaging::measure_flight(c.frames, dir / "frames", opt_.sizing_file, opt_.threads);
+    if (!v.measured) throw InputError(data_.source_file, 0, key + ".frames", "expected frames a velocity can be measured from: " + v.reason);
+    c.velocity_mps = Stat{v.velocity_mps, v.uncertainty_mps, 1};
+  }
+  if (c.tray_photo.empty()) return;  // load_measured made sure a psd with the lab sieve comes with a tray photo
+  const std::vector<double> series = detail::sieve_series(c);
+  const imaging::SizingResult det = imaging::size_tray_photo(c.tray_photo, dir / "tray", opt_.sizing_file, opt_.threads);
+  double coarse = 0.0;
+  for (size_t k = 0; k < series.size(); ++k)
+    if (series[k] >= imaging::kLabSieveMm) coarse += c.retained_fraction[k].mean;
+  if (coarse > 0.0 && det.particles.empty())
+    throw InputError(data_.source_file, 0, key + ".tray_photo", "expected fragments on the tray photo (the psd has a coarse fraction)");
+  const std::vector<double> split = imaging::split_weighed_mass(det.particles, std::vector<double>(series.begin(), series.end() - 1), coarse);
+  for (size_t k = 0; k < series.size(); ++k)
+    if (series[k] >= imaging::kLabSieveMm) c.retained_fraction[k] = {split[k], 0.0, c.retained_fraction[k].n};
+}
+
+}  // namespace crushlab::loop

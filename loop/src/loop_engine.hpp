@@ -1,0 +1,79 @@
+#pragma once
+// The loop's engine (private to loop/src): its state and steps, defined over four files —
+//   model_loop.cpp     the run: selection, outcome, loop.json
+//   loop_engine.cpp    the model's runs (cached), its predictions with candidates, raw data measured
+//   loop_elements.cpp  the measured numbers, which are informative, the measured resolution floors
+//   loop_design.cpp    which shot next: where an unidentifiable candidate's signature is largest
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "crushlab/loop/model_loop.hpp"
+#include "crushlab/sim/analysis/comminution.hpp"
+#include "loop_model.hpp"
+#include "loop_select.hpp"
+#include "loop_stats.hpp"
+
+namespace crushlab::loop {
+
+class Loop {
+ public:
+  explicit Loop(const LoopOptions& opt);
+  nlohmann::json run();
+
+ private:
+  using Err = std::function<double(double)>;
+  static constexpr const char* kReference = "reference";  // the base model at the mode's reference resolution
+  static std::string config_key(const std::string& name, double theta);
+
+  // loop_engine.cpp
+  // Runs (or reads from the cache) the model for candidate configurations at conditions `conds`
+  // (indices into condition(); default the measured ones), every repeat.
+  void simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds);
+  const MeasuredCondition& condition(int k) const;  // measured, then the design grid's
+  std::vector<detail::Shot> shots(const std::string& key, int k, const detail::PostParams& p) const;
+  stats::Preds preds_of(const std::string& key, const detail::PostParams& p) const;
+  stats::Preds preds(const std::vector<int>& set, const std::vector<double>& theta) const;
+  void measure_raw(MeasuredCondition& c) const;
+
+  // loop_elements.cpp
+  stats::CondElems elements_of(const MeasuredCondition& c) const;
+  void build_elements();
+  nlohmann::json measure_resolution_floors();
+  void mark_informative();
+  int informative_count() const;
+  nlohmann::json numbers_json() const;
+
+  // loop_design.cpp
+  nlohmann::json next_shots(const std::vector<int>& cands);
+
+  // model_loop.cpp
+  nlohmann::json header_json() const;
+  nlohmann::json interval_json(const select::Interval& iv) const;
+  nlohmann::json parameter_json(const select::SetFit& f, size_t j, const select::Interval& iv) const;
+  nlohmann::json step_json(const select::Step& s, int index, const Err& err) const;
+  nlohmann::json candidate_json(const select::Try& t, double signature, const Err& err) const;
+  nlohmann::json condition_json(int k, const stats::Pred& before, const stats::Pred& after) const;
+
+  LoopOptions opt_;
+  std::filesystem::path model_, cache_;
+  LoopSettings st_;
+  ModeSettings mode_;
+  MeasuredData data_;
+  std::vector<MeasuredCondition> design_;  // the design grid's conditions (no measurements)
+  std::vector<std::string> resolution_, reference_;
+  double sub_diameter_min_mm_ = 0.0, sub_diameter_max_mm_ = 0.0;  // the model's sub-spheres at its resolution
+  std::array<double, stats::kGroups> resolution_floor_{};  // measured (relative for crushing ratio and velocity)
+  std::vector<int> all_;
+  std::vector<stats::CondElems> elems_;
+  std::map<std::string, std::vector<std::vector<sim::BreakageRecord>>> records_;  // config -> [condition][repeat]
+  int runs_done_ = 0;
+};
+
+}  // namespace crushlab::loop

@@ -1,0 +1,129 @@
+// loop/'s model selection (loop/src/loop_select.hpp) on problems with closed forms: the chi2 + 1
+// interval of a quadratic, a step function (not identifiable), the profile interval of correlated
+// linear parameters ((G^T G)^-1), and forward stepwise selection of two effects out of three.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "loop_select.hpp"
+
+using namespace crushlab::loop::select;
+
+namespace {
+
+TEST(Loop_Select, QuadraticIntervalMatchesTheClosedForm) {
+  for (const double sigma : {0.01, 1e-5, 1.0}) {  // 1e-5: far below any scan step of the range
+    const auto f = [&](double x) { return std::pow((x - 0.03) / sigma, 2) + 5.0; };
+    const Interval iv = interval_1d(f, 0.03, 5.0, -0.2, 0.4);
+    EXPECT_TRUE(iv.identifiable);
+    EXPECT_FALSE(iv.step);
+    if (sigma < 0.5) {
+      EXPECT_NEAR(iv.lo, 0.03 - sigma, 2e-3 * sigma) << sigma;
+      EXPECT_NEAR(iv.hi, 0.03 + sigma, 2e-3 * sigma) << sigma;
+    } else {  // wider than the range: both limits reached and said
+      EXPECT_TRUE(iv.lo_at_limit && iv.hi_at_limit);
+      EXPECT_DOUBLE_EQ(iv.lo, -0.2);
+      EXPECT_DOUBLE_EQ(iv.hi, 0.4);
+    }
+  }
+}
+
+TEST(Loop_Select, PiecewiseConstantChi2IsNotIdentifiable) {
+  // chi2 in steps of 0.05 (a model whose fragments change class at step edges): flat on [0.1, 0.15).
+  const auto f = [](double x) { return 4.0 * std::pow(std::floor(x / 0.05) - 2.0, 2) + 10.0; };
+  const Interval iv = interval_1d(f, 0.12, f(0.12), -0.3, 0.3);
+  EXPECT_FALSE(iv.identifiable);
+  EXPECT_TRUE(iv.step);
+  EXPECT_NEAR(iv.flat_lo, 0.10, 1e-4);  // resolved to 1e-3 of the distance from the minimum
+  EXPECT_NEAR(iv.flat_hi, 0.15, 1e-4);
+}
+
+TEST(Loop_Select, MinimumAtTheRangeLimitIsSaid) {
+  const Interval iv = interval_1d([](double x) { return std::pow(x / 0.1, 2); }, 0.0, 0.0, 0.0, 1.0);
+  EXPECT_TRUE(iv.lo_at_limit);
+  EXPECT_DOUBLE_EQ(iv.lo, 0.0);
+  EXPECT_NEAR(iv.hi, 0.1, 2e-4);
+}
+
+// A linear model: residuals r = e + G (theta_true - theta) over 4 conditions of 12 numbers, three
+// candidates with correlated signatures; the third is not in the data.
+struct Linear {
+  Eigen::MatrixXd g;      // numbers x candidates
+  Eigen::VectorXd d;      // the data's residual at theta = 0
+  Space space;
+  Linear(const Eigen::Vector3d& truth, double noise) {
+    std::mt19937_64 rng(7);
+    auto normal = [&] {
+      const double u = 1.0 - static_cast<double>(rng() >> 11) * 0x1.0p-53, v = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * v);
+    };
+    g.resize(48, 3);
+    for (int i = 0; i < 48; ++i) {
+      const double a = normal(), b = normal();
+      g(i, 0) = 3.0 * a;
+      g(i, 1) = 2.0 * (0.6 * a + 0.8 * b);  // correlated with the first
+      g(i, 2) = 2.0 * normal();
+    }
+    d.resize(48);
+    for (int i = 0; i < 48; ++i) d(i) = noise * normal();
+    d += g * truth;
+    for (const char* n : {"a", "b", "c"}) space.params.push_back({n, -1.0, 1.0, {}, 0.1, false});
+    space.conditions = 4;
+    space.residuals = [this](const std::vector<int>& set, const std::vector<double>& theta) {
+      Eigen::VectorXd r = d;
+      for (size_t j = 0; j < set.size(); ++j) r -= theta[j] * g.col(set[j]);
+      Residuals out(4);
+      for (int i = 0; i < 48; ++i) out[i / 12].push_back(r(i));
+      return out;
+    };
+  }
+};
+
+TEST(Loop_Select, ProfileIntervalOfCorrelatedParametersIsTheCovariance) {
+  const Linear m(Eigen::Vector3d(0.4, -0.3, 0.0), 1.0);
+  Objective o(m.space);
+  const SetFit f = fit_set(o, {0, 1}, {0.0, 0.0}, 2.0);
+  const Eigen::MatrixXd g2 = m.g.leftCols(2);
+  const Eigen::Vector2d best = (g2.transpose() * g2).ldlt().solve(g2.transpose() * m.d);  // least squares
+  const Eigen::Matrix2d cov = (g2.transpose() * g2).inverse();
+  for (size_t j = 0; j < 2; ++j) {
+    EXPECT_NEAR(f.theta[j], best(j), 1e-4) << j;
+    const Interval iv = profile_interval(o, f, j);
+    const double half = std::sqrt(cov(j, j));  // profile chi2 + 1: sqrt of the covariance's diagonal
+    EXPECT_NEAR(0.5 * (iv.hi - iv.lo), half, 3e-3 * half) << j;
+    // Holding the other parameter instead gives 1 / sqrt(G_j^T G_j), narrower: the profile is not that.
+    EXPECT_GT(half, 1.05 / m.g.col(static_cast<int>(j)).norm());
+  }
+}
+
+TEST(Loop_Select, StepwiseAdoptsBothEffectsAndNotTheThird) {
+  const Linear m(Eigen::Vector3d(0.5, -0.8, 0.0), 1.0);
+  Objective o(m.space);
+  const std::vector<Step> steps = stepwise(o, Decision{}, 48);
+  ASSERT_EQ(steps.size(), 3u);  // base, one effect, two effects
+  std::vector<int> set = steps.back().fit.set;
+  std::sort(set.begin(), set.end());
+  EXPECT_EQ(set, (std::vector<int>{0, 1}));
+  EXPECT_GT(steps.back().p, 0.01);
+  EXPECT_LT(steps[1].p, 0.01);  // one effect alone leaves a residual beyond the noise
+  ASSERT_EQ(steps.back().fit.intervals.size(), 2u);
+  for (size_t j = 0; j < 2; ++j) {
+    const double truth = steps.back().fit.set[j] == 0 ? 0.5 : -0.8;
+    const Interval& iv = steps.back().fit.intervals[j];
+    EXPECT_LE(iv.lo - 3.0 * (iv.hi - iv.lo), truth);
+    EXPECT_GE(iv.hi + 3.0 * (iv.hi - iv.lo), truth);
+  }
+}
+
+TEST(Loop_Select, StepwiseAdoptsNothingOnNoise) {
+  const Linear m(Eigen::Vector3d(0.0, 0.0, 0.0), 1.0);
+  Objective o(m.space);
+  const std::vector<Step> steps = stepwise(o, Decision{}, 48);
+  EXPECT_EQ(steps.size(), 1u);
+  EXPECT_GT(steps[0].p, 0.01);
+  for (const Try& t : steps[0].tries) EXPECT_TRUE(t.fitted);  // the base model's candidates are fitted anyway
+}
+
+}  // namespace
