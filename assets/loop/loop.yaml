@@ -7,8 +7,8 @@ modes:
   # reference_scale: the base model also runs at this finer resolution; the difference, beyond its noise,
   # is the measured resolution floor per observable (loop.json -> resolution_floors). Each mode's
   # reference is its synth-lab lab's resolution: the discrepancy such data has by construction. Against
-  # a converged model (and a real lab) it is larger: x1.5 against x1.0 measured psd 0.11 per class, sand
-  # ratio 0.14, crushing ratio 15 % on the quick lab's five conditions (2026-12-18), too coarse to resolve
+  # a converged model (and a real lab) it is larger: x1.5 against x1.0 measured psd 0.12 per class, sand
+  # ratio 0.15, crushing ratio 17 %, pieces 0.6 on the quick lab's five conditions (2026-12-18), too coarse to resolve
   # measurement effects on the PSD; compare real data in full mode.
   quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3}
   full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85}

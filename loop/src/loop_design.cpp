@@ -63,10 +63,10 @@ nlohmann::json Loop::next_shots(const std::vector<int>& cands) {
       }
       per.push_back({{"condition", condition(grid[i]).name}, {"diameter_m", condition(grid[i]).diameter_m}, {"speed_m_s", condition(grid[i]).speed_m_s},
                      {"signature_chi2", sig}});
-      if (sig > best) best = sig, best_k = grid[i], best_theta = theta;
+      if (std::isfinite(sig) && sig > best) best = sig, best_k = grid[i], best_theta = theta;
     }
-    out[lc.name] = {{"diameter_m", condition(best_k).diameter_m}, {"speed_m_s", condition(best_k).speed_m_s}, {"signature_chi2", best},
-                    {"parameter", {{lc.parameter, best_theta}}}, {"shots", mode_.repeats}, {"grid", per}};
+    out[lc.name] = {{"diameter_m", condition(best_k).diameter_m}, {"speed_m_s", condition(best_k).speed_m_s}, {"signature_chi2", std::max(best, 0.0)},
+                    {"parameter", {{lc.parameter, best_theta}}}, {"shots", mode_.repeats}, {"reveals", best > st_.min_improvement}, {"grid", per}};
   }
   return out;
 }

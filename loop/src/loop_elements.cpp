@@ -12,6 +12,7 @@
 namespace crushlab::loop {
 
 using namespace stats;
+using detail::Shot;
 
 // The measured numbers of a condition (one degree of freedom each, unless found uninformative).
 CondElems Loop::elements_of(const MeasuredCondition& c) const {
@@ -57,7 +58,8 @@ void Loop::build_elements() {
 
 // The model's resolution discrepancy, measured: the base model at the mode's resolution against the
 // same at its reference resolution (finer), per observable group over the informative numbers,
-//   floor_g^2 = mean(d^2 - sem_a^2 - sem_b^2)^+   (d the difference of the means; relative groups in d / measured),
+//   floor_g^2 = mean(d^2 - sem_d^2)^+   (d the mean of the per-seed differences, sem_d its standard error;
+//                                        relative groups in d / measured),
 // the excess of the difference over its noise. Each number's floor becomes the larger of the
 // settings' and the measured one: the discrepancy is stated and widens the errors, no effect absorbs it.
 nlohmann::json Loop::measure_resolution_floors() {
@@ -67,20 +69,25 @@ nlohmann::json Loop::measure_resolution_floors() {
     return out;
   }
   const detail::PostParams post = detail::candidate_post(st_, "", 0.0);
-  const Preds a = preds_of("base", post), b = preds_of(kReference, post);
   std::array<double, kGroups> sum{};
   std::array<double, kGroups>& rel = resolution_floor_;
   std::array<int, kGroups> n{};
   const auto relative = [](int g) { return g == kCrushingRatio || g == kVelocity; };
-  for (int k : all_)
+  for (int k : all_) {
+    const std::vector<Shot> sa = shots("base", k, post), sb = shots(kReference, k, post);
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       const Elem& e = elems_[k].elems[i];
       if (!e.informative) continue;
-      const double d = a[k].mean[i] - b[k].mean[i], var = a[k].sem[i] * a[k].sem[i] + b[k].sem[i] * b[k].sem[i];
+      // Both resolutions run the same seeds: the noise of d is estimated from the paired differences.
+      std::vector<double> dr;
+      for (size_t r = 0; r < sa.size(); ++r) dr.push_back(value(sa[r], e) - value(sb[r], e));
+      const Stat st = Stat::of(dr);
+      const double d = st.mean, var = st.sem() * st.sem();
       const double scale = relative(e.group) ? std::max(std::abs(e.data_mean), 1e-12) : 1.0;
       sum[e.group] += (d * d - var) / (scale * scale);
       ++n[e.group];
     }
+  }
   nlohmann::json groups = nlohmann::json::object();
   for (int g = 0; g < kGroups; ++g) {
     if (n[g] == 0) continue;
@@ -91,8 +98,9 @@ nlohmann::json Loop::measure_resolution_floors() {
     for (Elem& e : elems_[k].elems) e.floor = std::max(e.floor, relative(e.group) ? rel[e.group] * std::abs(e.data_mean) : rel[e.group]);
   out["measured"] = true;
   out["groups"] = groups;
-  out["definition"] = "floor^2 = mean over the group's informative numbers of (d^2 - sem_a^2 - sem_b^2), at least 0; d = base model at resolution_scale minus at reference_scale "
-                      "(relative groups: d / measured); each number's floor is the larger of this and the settings' floor";
+  out["definition"] = "floor^2 = mean over the group's informative numbers of (d^2 - sem_d^2), at least 0; d = base model at resolution_scale minus at reference_scale, "
+                      "the mean of the per-seed differences (the same seeds at both), sem_d its standard error (relative groups: d / measured); each number's floor is "
+                      "the larger of this and the settings' floor";
   return out;
 }
 

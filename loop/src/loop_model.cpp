@@ -29,8 +29,10 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
   if (!(m.resolution_scale > 0.2 && m.resolution_scale < 5.0)) r.fail(n, path + ".resolution_scale", "expected 0.2 < s < 5");
   if (m.repeats < 2) r.fail(n, path + ".repeats", "expected at least 2 repeats (the scatter is the noise)");
   m.reference_scale = r.number(n, path, "reference_scale", m.reference_scale, nullptr, "");
-  if (n["reference_scale"] && !(m.reference_scale > 0.2 && m.reference_scale < m.resolution_scale))
-    r.fail(n["reference_scale"], path + ".reference_scale", "expected 0.2 < reference_scale < resolution_scale (a finer resolution)");
+  if (n["reference_scale"] && path.rfind("modes.lab_", 0) == 0)
+    r.fail(n["reference_scale"], path + ".reference_scale", "expected no reference_scale in a synth-lab mode (the loop's modes measure their floors)");
+  if (n["reference_scale"] && m.reference_scale != 0.0 && !(m.reference_scale > 0.2 && m.reference_scale < m.resolution_scale))
+    r.fail(n["reference_scale"], path + ".reference_scale", "expected 0 (off) or 0.2 < reference_scale < resolution_scale (a finer resolution)");
   return m;
 }
 
@@ -85,10 +87,12 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     s.design_diameters_m = d["diameters_m"] ? r.numbers(d["diameters_m"], "design.diameters_m", nullptr, "") : std::vector<double>{};
     s.design_speeds_m_s = d["speeds_m_s"] ? r.numbers(d["speeds_m_s"], "design.speeds_m_s", nullptr, "") : std::vector<double>{};
     if (s.design_diameters_m.empty() || s.design_speeds_m_s.empty()) r.fail(d, "design", "expected diameters_m and speeds_m_s, each a non-empty list");
-    for (double x : s.design_diameters_m)
-      if (!(x > 0.0 && x < 1.0)) r.fail(d["diameters_m"], "design.diameters_m", "expected diameters in m, 0 < D < 1");
-    for (double x : s.design_speeds_m_s)
-      if (!(x > 0.0 && x < 1000.0)) r.fail(d["speeds_m_s"], "design.speeds_m_s", "expected speeds in m/s, 0 < v < 1000");
+    for (size_t i = 0; i < s.design_diameters_m.size(); ++i)
+      if (!(s.design_diameters_m[i] > 0.0 && s.design_diameters_m[i] < 1.0) || (i > 0 && !(s.design_diameters_m[i] > s.design_diameters_m[i - 1])))
+        r.fail(d["diameters_m"], "design.diameters_m", "expected increasing diameters in m, 0 < D < 1");
+    for (size_t i = 0; i < s.design_speeds_m_s.size(); ++i)
+      if (!(s.design_speeds_m_s[i] > 0.0 && s.design_speeds_m_s[i] < 1000.0) || (i > 0 && !(s.design_speeds_m_s[i] > s.design_speeds_m_s[i - 1])))
+        r.fail(d["speeds_m_s"], "design.speeds_m_s", "expected increasing speeds in m/s, 0 < v < 1000");
   }
   const YAML::Node c = root["candidates"];
   if (!c || !c.IsMap() || c.size() == 0) r.fail(root, "candidates", "expected a map of candidate effects");
@@ -119,6 +123,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       r.fail(kv.first, path, "expected one of size_strength, rate_strength, comminution, velocity_bias, fines_lost, sizing_bias");
     }
     if (k.simulated) {
+      if (k.lo != 0.0) r.fail(n, path + ".lo", "expected lo = 0 for a simulated effect (its grid runs above the base model)");
       if (!n["grid"] || !n["grid"].IsSequence() || n["grid"].size() == 0) r.fail(n, path + ".grid", "expected the parameter values to run (a simulated effect)");
       for (size_t i = 0; i < n["grid"].size(); ++i) {
         const double g = r.number(n["grid"][i], path + ".grid", nullptr, "");

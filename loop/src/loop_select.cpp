@@ -94,7 +94,8 @@ double Objective::chi2(const std::vector<int>& set, const std::vector<double>& t
 }
 
 Interval interval_1d(const std::function<double(double)>& f, double x0, double f0, double lo, double hi) {
-  const double range = hi - lo, tiny = 1e-9 * (1.0 + std::abs(f0));
+  // Flat: within 1e-6 (chi2 units, against the +1 of the interval) plus rounding of chi2_min itself.
+  const double range = hi - lo, tiny = 1e-6 + 1e-12 * std::abs(f0);
   // The edge on one side of the region where `inside` holds: doubling steps out of x0, then bisection
   // until the crossing is resolved to 1e-3 of its distance from x0. Returns the last inside point;
   // `jump` the change of f across the final bracket.
@@ -169,14 +170,13 @@ SetFit fit_set(Objective& o, const std::vector<int>& set, const std::vector<doub
 Interval profile_interval(Objective& o, const SetFit& fit, size_t j) {
   const Param& p = o.space().params[fit.set[j]];
   const std::vector<int> all = all_conditions(o.space());
-  std::vector<double> warm = fit.theta;
+  // Each point refits the others from the joint fit (not from the last point: the profile at t must
+  // not depend on the order the edges are searched).
   auto profile = [&](double t) {
-    std::vector<double> th = warm;
+    std::vector<double> th = fit.theta;
     th[j] = t;
     if (fit.set.size() == 1) return o.chi2(fit.set, th, all);
-    const double v = descend(o, fit.set, th, all, static_cast<int>(j));
-    warm = th;  // the next point starts from this one's optimum
-    return v;
+    return descend(o, fit.set, th, all, static_cast<int>(j));
   };
   return interval_1d(profile, fit.theta[j], fit.chi2, p.lo, p.hi);
 }
@@ -229,7 +229,7 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof) {
   std::vector<Step> steps(1);
   steps[0].fit = fit_set(o, {}, {}, d.penalty_per_parameter);
   steps[0].p = steps[0].p_held_out = stats::chi2_p_value(steps[0].fit.chi2, dof);
-  while (static_cast<int>(steps.size()) <= d.max_effects) {
+  while (static_cast<int>(steps.size()) <= std::min(d.max_effects, dof - 1)) {
     const Step& cur = steps.back();
     const bool within_noise = cur.p > d.alpha;
     // The base model's candidates are fitted even when its residual is within the noise (the report shows
@@ -282,7 +282,8 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof) {
     }
     next.fit = best->fit;
     next.added = best->cand;
-    next.p = stats::chi2_p_value(next.fit.chi2, dof - static_cast<int>(next.fit.set.size()));
+    const int left = dof - static_cast<int>(next.fit.set.size());  // no degrees of freedom left: not a fit within the noise
+    next.p = left > 0 ? stats::chi2_p_value(next.fit.chi2, left) : 0.0;
     next.p_held_out = stats::chi2_p_value(next.fit.chi2_held_out, dof);
     // Keep the tries on the step they were tried from.
     steps.back().tries = next.tries;

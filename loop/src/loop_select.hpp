@@ -9,7 +9,7 @@
 //   interval   profile likelihood (Venzon & Moolgavkar 1988, Appl. Stat. 37, 87): the range where
 //              chi2 <= chi2_min + 1 with the other parameters of the set refitted, its edges found by
 //              doubling steps from the minimum and bisection until each crossing is resolved to 1e-3 of
-//              the half-width. A chi2 flat at its minimum over more than 1 % of that interval (piecewise
+//              its distance from the minimum. A chi2 flat at its minimum over more than 1 % of that interval (piecewise
 //              constant: the fit would return a step edge) is reported as not identifiable, with the
 //              range where it is flat.
 //   stepwise   forward selection (Efroymson 1960; Burnham & Anderson 2002, ch. 2): from the base model,

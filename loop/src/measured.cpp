@@ -131,6 +131,8 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     if (n["pieces"]) m.pieces = c.stat(n["pieces"], path + ".pieces", m.repeats);
     if (n["crushing_ratio"]) m.crushing_ratio = c.stat(n["crushing_ratio"], path + ".crushing_ratio", m.repeats);
     if (n["sand_ratio"]) m.sand_ratio = c.stat(n["sand_ratio"], path + ".sand_ratio", m.repeats);
+    if (m.sand_ratio && !(m.sand_ratio->mean >= 0.0 && m.sand_ratio->mean <= 1.0)) c.fail(n["sand_ratio"], path + ".sand_ratio", "expected a mass share in [0, 1]");
+    if (m.pieces && !(m.pieces->mean >= 0.0)) c.fail(n["pieces"], path + ".pieces", "expected a count >= 0");
     if (n["velocity_mps"]) m.velocity_mps = c.stat(n["velocity_mps"], path + ".velocity_mps", m.repeats);
     if (const YAML::Node ms = n["mass_share"]) {  // {range_mm: [lo, hi], mean, std, n} or {range_mm, values}
       c.keys(ms, path + ".mass_share", {"range_mm", "mean", "std", "n", "values"});
@@ -150,6 +152,7 @@ MeasuredData load_measured(const std::filesystem::path& file) {
         m.mass_share = st;
       }
     }
+    if (m.mass_share && !(m.mass_share->mean >= 0.0 && m.mass_share->mean <= 1.0)) c.fail(n["mass_share"], path + ".mass_share", "expected a mass share in [0, 1]");
     auto raw = [&](const char* key, std::filesystem::path& out) {
       if (!n[key]) return;
       out = std::filesystem::path(n[key].as<std::string>());

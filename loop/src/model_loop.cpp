@@ -115,16 +115,19 @@ nlohmann::json Loop::run() {
   for (size_t c = 0; c < st_.candidates.size(); ++c) {
     const LoopCandidate& lc = st_.candidates[c];
     signature[c] = select::largest_signature(obj, static_cast<int>(c), lc.simulated ? lc.grid : std::vector<double>{lc.lo, lc.hi});
-    if (signature[c] <= st_.min_improvement) unseen.push_back(static_cast<int>(c));
+    const bool adopted_c = std::find(final_fit.set.begin(), final_fit.set.end(), static_cast<int>(c)) != final_fit.set.end();
+    if (signature[c] <= st_.min_improvement && !adopted_c) unseen.push_back(static_cast<int>(c));
   }
   const nlohmann::json next = next_shots(unseen);
   for (int c : unseen) {
     const std::string& n = st_.candidates[c].name;
     reason += fmt::format("; {}: not identifiable at these conditions (its largest signature, chi2 {:.1f}, is below {:g}){}", n, signature[c], st_.min_improvement,
-                          next.contains(n) ? fmt::format(", largest at D = {:g} mm, v = {:g} m/s (chi2 {:.1f} with {} shots): the shot to make next",
-                                                         1e3 * next[n]["diameter_m"].get<double>(), next[n]["speed_m_s"].get<double>(),
-                                                         next[n]["signature_chi2"].get<double>(), mode_.repeats)
-                                           : std::string());
+                          !next.contains(n) ? std::string()
+                          : next[n]["reveals"].get<bool>()
+                              ? fmt::format(", largest at D = {:g} mm, v = {:g} m/s (chi2 {:.1f} with {} shots): the shot to make next", 1e3 * next[n]["diameter_m"].get<double>(),
+                                            next[n]["speed_m_s"].get<double>(), next[n]["signature_chi2"].get<double>(), mode_.repeats)
+                              : fmt::format(", and no condition of the design grid reveals it either (largest chi2 {:.1f}, at D = {:g} mm, v = {:g} m/s)",
+                                            next[n]["signature_chi2"].get<double>(), 1e3 * next[n]["diameter_m"].get<double>(), next[n]["speed_m_s"].get<double>()));
   }
   const bool named = effect != "none" && effect != "unexplained";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -143,7 +146,10 @@ nlohmann::json Loop::run() {
   out["reason"] = reason;
   out["parameters"] = nlohmann::json::object();
   if (named)
-    for (size_t j = 0; j < final_fit.set.size(); ++j) out["parameters"][st_.candidates[final_fit.set[j]].parameter] = parameter_json(final_fit, j, final_fit.intervals[j]);
+    for (size_t j = 0; j < final_fit.set.size(); ++j) {
+      nlohmann::json& pj = out["parameters"][st_.candidates[final_fit.set[j]].parameter] = parameter_json(final_fit, j, final_fit.intervals[j]);
+      if (p_final <= st_.alpha) pj["note"] = "named by the share removed while the fit stays beyond the noise: the chi2 + 1 interval is not scaled for it and is too narrow";
+    }
   out["steps"] = nlohmann::json::array();
   for (size_t i = 0; i < steps.size(); ++i) out["steps"].push_back(step_json(steps[i], static_cast<int>(i), err));
   out["candidates"] = nlohmann::json::array();

@@ -50,6 +50,8 @@ struct Hidden {
 // observables beyond their noise.
 Hidden draw(const std::string& effect, const std::optional<double>& given, Rng& rng, const LoopSettings& st) {
   Hidden h{effect, "", "-", 0.0};
+  if (given && (effect == "batch_strength" || effect == "bond_stiffness") && !(std::abs(*given) <= 2.0))
+    throw InputError("--effect", 0, effect, "expected a log factor in [-2, 2]");
   if (effect == "batch_strength") {
     h.parameter = "log_strength_factor";
     h.value = given ? *given : rng.between(0.4, 0.6);
@@ -60,8 +62,11 @@ Hidden draw(const std::string& effect, const std::optional<double>& given, Rng& 
     h.value = given ? *given : rng.between(0.5, 0.8);
     return h;
   }
+  const LoopCandidate* lib = nullptr;
   for (const auto& c : st.candidates)
-    if (c.name == effect) h.parameter = c.parameter, h.unit = c.unit;
+    if (c.name == effect) lib = &c, h.parameter = c.parameter, h.unit = c.unit;
+  if (given && lib && !(*given >= lib->lo && *given <= lib->hi))
+    throw InputError("--effect", 0, effect, fmt::format("expected a value in the candidate's range [{:g}, {:g}] (assets/loop/loop.yaml)", lib->lo, lib->hi));
   if (effect == "size_strength") h.value = rng.between(0.6, 1.1);
   else if (effect == "rate_strength") h.value = rng.between(0.003, 0.008);
   else if (effect == "comminution") h.value = rng.between(0.004, 0.012);
@@ -73,8 +78,9 @@ Hidden draw(const std::string& effect, const std::optional<double>& given, Rng& 
   return h;
 }
 
-// "none" or NAME[=VALUE][+NAME[=VALUE]...]
-std::vector<Hidden> parse_effects(const std::string& spec, Rng& rng, const LoopSettings& st) {
+// "none" or NAME[=VALUE][+NAME[=VALUE]...]; each effect draws from a stream of its own (the seed and
+// its name), so its value does not depend on the others or their order.
+std::vector<Hidden> parse_effects(const std::string& spec, std::uint64_t seed, const LoopSettings& st) {
   std::vector<Hidden> out;
   if (spec == "none") return out;
   size_t at = 0;
@@ -93,6 +99,9 @@ std::vector<Hidden> parse_effects(const std::string& spec, Rng& rng, const LoopS
     const std::string name = term.substr(0, eq);
     for (const auto& h : out)
       if (h.effect == name) throw InputError("--effect", 0, name, "expected each effect once");
+    std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a of the name (portable, unlike std::hash)
+    for (unsigned char ch : name) h = (h ^ ch) * 0x100000001b3ULL;
+    Rng rng(0xeffec7000ULL + seed + h);
     out.push_back(draw(name, given, rng, st));
     at = plus + 1;
   }
@@ -236,10 +245,11 @@ std::vector<LabShot> lab_shots(const std::vector<sim::RunJob>& jobs, const fs::p
 nlohmann::json synth_lab(const SynthOptions& opt) {
   const LoopSettings st = load_loop_settings(opt.settings);
   const ModeSettings lab = opt.quick ? st.lab_quick : st.lab_full;
-  // Two streams: the hidden parameters, and the shots (speeds, noise), so that data sets with
-  // different measurement effects and the same seed share their shots (and the lab cache).
-  Rng hidden_rng(0xeffec7000ULL + opt.seed), rng(0x5eed0000ULL + opt.seed);
-  const std::vector<Hidden> hidden = parse_effects(opt.effect, hidden_rng, st);
+  // The shots (speeds, noise) draw from a stream of their own, apart from the hidden parameters', so
+  // that data sets with different measurement effects and the same seed share their shots (and the
+  // lab cache).
+  Rng rng(0x5eed0000ULL + opt.seed);
+  const std::vector<Hidden> hidden = parse_effects(opt.effect, opt.seed, st);
   const std::vector<Cond> conds = lab_conditions(opt.quick);
   const fs::path work = opt.work_dir.empty() ? opt.out_file.parent_path() / (opt.out_file.stem().string() + "_lab") : opt.work_dir;
   fs::create_directories(work);

@@ -88,7 +88,7 @@ nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
 // The null data's fit of a candidate (value, chi2 + 1 half-width): the known bias.
 std::pair<double, double> null_fit(const std::string& name) {
   std::ifstream in(kWork / dir_name("none") / "loop" / "loop.json");
-  if (!in) return {0.0, 0.0};
+  if (!in) throw std::runtime_error("the null data's loop.json is missing: the fixture Loop_Identify.AnswersNoneWithoutAHiddenEffect runs first");
   const nlohmann::json r = nlohmann::json::parse(in);
   for (const auto& c : r["candidates"])
     if (c["name"] == name && c["fitted"].get<bool>()) {

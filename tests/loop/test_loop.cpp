@@ -137,6 +137,30 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   }
   const auto g = write("crushlab_loop_bad2.yaml", "schema: 1\ncandidates:\n  moisture: {lo: 0, hi: 1}\n");
   EXPECT_THROW(load_loop_settings(g), InputError);
+  // The selection's and the design's keys: each bad value named with its line.
+  struct Case {
+    const char* text;
+    const char* key;
+    int line;
+  };
+  const char* cands = "candidates:\n  velocity_bias: {lo: -0.1, hi: 0.1}\n";
+  for (const Case& c : {Case{"modes:\n  quick: {resolution_scale: 1.5, repeats: 3, reference_scale: 2.0}\n", "modes.quick.reference_scale", 3},
+                        Case{"modes:\n  lab_quick: {resolution_scale: 1.3, repeats: 4, reference_scale: 1.0}\n", "modes.lab_quick.reference_scale", 3},
+                        Case{"decision: {max_effects: 0}\n", "decision.max_effects", 2},
+                        Case{"design: {diameters_m: [0.015, 0.010], speeds_m_s: [20]}\n", "design.diameters_m", 2},
+                        Case{"design: {diameters_m: [0.015]}\n", "design", 2}}) {
+    const auto h = write("crushlab_loop_bad3.yaml", std::string("schema: 1\n") + c.text + cands);
+    try {
+      load_loop_settings(h);
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
+      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
+    }
+  }
+  EXPECT_GT(st.quick.reference_scale, 0.0);
+  EXPECT_LT(st.quick.reference_scale, st.quick.resolution_scale);
+  EXPECT_FALSE(st.design_diameters_m.empty());
 }
 
 TEST(Loop_Settings, ResolutionScaleKeepsBulkStiffnessAndStrength) {

@@ -6,8 +6,9 @@
 //      a piece of the feed can be retained on — the classes the model's sub-sphere diameters fall in
 //      merged into one, a single sub-sphere's size being the model's resolution —, pieces, crushing ratio, sand ratio, velocity, mass share)
 //        z = (model mean - measured mean) / sqrt(sem_model^2 + sem_data^2 + floor^2)
-//      (sem from the repeat scatter of each side; floor from the settings file: the model's
-//      resolution tolerance and the scale's precision; for a sieve class abs + rel x measured share).
+//      (sem from the repeat scatter of each side; floor the larger of the settings file's minimum — the
+//      scale's precision; for a sieve class abs + rel x measured share — and the measured resolution
+//      floor: the base model at the mode's reference_scale against its own resolution, per group).
 //      chi2 sums z^2 over the numbers. N counts the informative ones: a number equal on both sides
 //      without scatter in every repeat and every model run (an empty class on both sides, a velocity the
 //      model takes as given) has z = 0 by construction and is no degree of freedom; the report lists
@@ -20,13 +21,14 @@
 //   3. Forward stepwise selection (loop_select.hpp): rank the candidates by the share of the current
 //      residual their signature explains, fit the leading ones jointly with the adopted set (coordinate
 //      descent), score each by leave-one-condition-out (held-out chi2 + penalty per parameter), adopt the
-//      best while it lowers the held-out chi2 by more than min_improvement and the current residual is
-//      beyond the noise (p <= alpha on N); a candidate whose chi2 is flat or piecewise constant at its
+//      best while it lowers the held-out chi2 by more than min_improvement and the current fit is
+//      beyond the noise (p <= alpha, its in-sample chi2 on N - k, k the adopted parameters); a candidate whose chi2 is flat or piecewise constant at its
 //      minimum is not identifiable and not adopted. Intervals: profile likelihood, chi2 <= chi2_min + 1,
 //      each crossing resolved by bisection.
 //   4. Outcome: none when the base chi2 is within the noise (p > alpha, chi2 with N degrees of
-//      freedom, Wilson-Hilferty); otherwise every adopted effect ("a+b") if the held-out residual is then
-//      within the noise or at least `explained_share` of it is removed; otherwise unexplained. Never a
+//      freedom, Wilson-Hilferty); otherwise every adopted effect ("a+b") if the fit is then within the
+//      noise (in-sample chi2 on N - k) or at least `explained_share` of the held-out chi2 is removed;
+//      otherwise unexplained. Never a
 //      forced fit. Each candidate's largest signature over its evaluated range says whether the measured
 //      conditions could reveal it at all (below min_improvement: not identifiable at these conditions).
 // Writes DIR/loop.json, DIR/report.md, DIR/residuals.csv, DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
