@@ -5,8 +5,11 @@
 // sizes measured on its rendered tray photo, the finer classes weighed from the sieves (scale
 // precision 2 mg per class). The measured file names no effect; the truth goes to a file of its own.
 #include <fmt/format.h>
+#include <omp.h>
 
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <optional>
 #include <random>
@@ -227,16 +230,29 @@ std::vector<LabShot> lab_shots(const std::vector<sim::RunJob>& jobs, const fs::p
   jo.breakage_record = true;
   if (opt.progress) jo.progress = [&](int d, int t) { return opt.progress("shots", d, t); };
   const std::vector<nlohmann::json> sums = sim::run_jobs(todo, jo);
-  for (size_t q = 0; q < todo.size(); ++q) {
-    const fs::path run = work / todo[q].dir;
-    if (sums[q].is_null() || sums[q].value("status", "complete") != "complete") throw std::runtime_error("synth-lab: shot " + run.string() + " did not complete");
-    shots[where[q]] = measure_shot(run, sums[q], opt);
-    if (!opt.cache_dir.empty()) {
-      fs::create_directories(opt.cache_dir);
-      write_json_atomic(cached[where[q]], to_json(shots[where[q]]));
+  for (size_t q = 0; q < todo.size(); ++q)
+    if (sums[q].is_null() || sums[q].value("status", "complete") != "complete")
+      throw std::runtime_error("synth-lab: shot " + (work / todo[q].dir).string() + " did not complete");
+  if (!opt.cache_dir.empty()) fs::create_directories(opt.cache_dir);
+  // One shot per thread, each rendered in its own OSMesa context and sized with one thread (a shot's
+  // measurement does not depend on which thread makes it, nor on the order).
+  SynthOptions one = opt;
+  one.threads = 1;
+  std::atomic<int> done{0};
+  std::exception_ptr first_error;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, opt.threads))
+  for (int q = 0; q < static_cast<int>(todo.size()); ++q) {
+    try {
+      shots[where[q]] = measure_shot(work / todo[q].dir, sums[q], one);
+      if (!opt.cache_dir.empty()) write_json_atomic(cached[where[q]], to_json(shots[where[q]]));
+    } catch (...) {
+#pragma omp critical(crushlab_synth_error)
+      if (!first_error) first_error = std::current_exception();
     }
-    if (opt.progress) opt.progress("measurements", static_cast<int>(q) + 1, static_cast<int>(todo.size()));
+    const int d = ++done;
+    if (opt.progress && omp_get_thread_num() == 0) opt.progress("measurements", d, static_cast<int>(todo.size()));
   }
+  if (first_error) std::rethrow_exception(first_error);
   return shots;
 }
 
