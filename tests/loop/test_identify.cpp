@@ -12,7 +12,7 @@
 //
 // The data sets share the lab's shots (the measurement effects act after the shots, and every data set
 // at seed 1 draws the same shots: `synth-lab --cache`) and the model's runs (`loop --cache`); the first
-// test (`none`) builds both caches as a ctest fixture (tests/CMakeLists.txt).
+// test (`none`) builds both caches afresh as a ctest fixture (tests/CMakeLists.txt).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -126,6 +126,10 @@ void expect_identified(const nlohmann::json& r, const nlohmann::json& truth, boo
 }
 
 TEST(Loop_Identify, AnswersNoneWithoutAHiddenEffect) {
+  // The fixture: both caches made afresh, so a changed simulation, renderer or sizing is never read
+  // from an earlier build's shots or runs.
+  fs::remove_all(kWork / "lab_cache");
+  fs::remove_all(kWork / "loop_cache");
   nlohmann::json truth;
   const nlohmann::json r = synth_and_loop("none", truth);
   EXPECT_EQ(r["effect"], "none");
