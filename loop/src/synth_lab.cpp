@@ -271,6 +271,7 @@ nlohmann::json synth_lab(const SynthOptions& opt) {
   fs::create_directories(work);
   const std::vector<std::string> res = resolution_overrides(opt.model, lab.resolution_scale);
   const sim::Scenario model0 = sim::load_scenario(opt.model, {}, std::nullopt, false);
+  const sim::Scenario lab_model = sim::load_scenario(opt.model, res, std::nullopt, false);  // at the lab's resolution
   detail::PostParams post = detail::candidate_post(st, "", 0.0);
   for (const auto& h : hidden) detail::apply_post(h.effect, h.value, post);
 
@@ -296,7 +297,7 @@ nlohmann::json synth_lab(const SynthOptions& opt) {
             j.overrides.push_back(fmt::format("bond_classes.{}.shear_strength_pa={:.17g}", b.name, f * b.shear_strength_pa));
           }
         if (h.effect == "bond_stiffness")  // after the resolution overrides: the last value of a key holds
-          for (const auto& b : sim::load_scenario(opt.model, res, std::nullopt, false).bond_classes) {
+          for (const auto& b : lab_model.bond_classes) {
             const double f = std::exp(h.value);
             j.overrides.push_back(fmt::format("bond_classes.{}.normal_stiffness_n_m3={:.17g}", b.name, f * b.normal_stiffness_n_m3));
             j.overrides.push_back(fmt::format("bond_classes.{}.shear_stiffness_n_m3={:.17g}", b.name, f * b.shear_stiffness_n_m3));
