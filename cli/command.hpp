@@ -31,6 +31,8 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app);
 
 // Installs SIGINT/SIGTERM handlers: a running job then stops and is marked interrupted.
 void stop_on_signals();
+bool stop_requested();   // a SIGINT/SIGTERM arrived
+bool isatty_stderr();
 
 int threads_or_default(int threads);
 std::string asset(const std::string& rel);  // a file under the project's assets/

@@ -13,6 +13,7 @@ std::unique_ptr<Command> make_compare_command(CLI::App& app);
 std::unique_ptr<Command> make_loop_command(CLI::App& app);
 std::unique_ptr<Command> make_synth_lab_command(CLI::App& app);
 std::unique_ptr<Command> make_effects_command(CLI::App& app);
+std::unique_ptr<Command> make_material_test_command(CLI::App& app);
 
 std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   std::vector<std::unique_ptr<Command>> c;
@@ -26,6 +27,7 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   c.push_back(make_loop_command(app));
   c.push_back(make_synth_lab_command(app));
   c.push_back(make_effects_command(app));
+  c.push_back(make_material_test_command(app));
   return c;
 }
 

@@ -21,6 +21,9 @@ void stop_on_signals() {
   std::signal(SIGTERM, on_signal);
 }
 
+bool stop_requested() { return g_stop; }
+bool isatty_stderr() { return tty(); }
+
 int threads_or_default(int t) { return t > 0 ? t : omp_get_max_threads(); }
 
 std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }

@@ -18,6 +18,10 @@ add_library(crushlab_sim
   src/engine/run.cpp
   src/engine/vtk.cpp
   src/particle/cohesive_particle.cpp
+  src/particle/packing.cpp
+  src/material/material_test_spec.cpp
+  src/material/material_scenario.cpp
+  src/material/material_test_run.cpp
   src/analysis/fragments.cpp
   src/analysis/comminution.cpp
   src/campaign/campaign.cpp

@@ -24,6 +24,8 @@ add_executable(crushlab_verification_tests
   sim/test_cohesive_particle.cpp
   sim/test_effects.cpp
   sim/test_law_registries.cpp
+  sim/test_material_test.cpp
+  sim/test_rock_bonds.cpp
 )
 target_link_libraries(crushlab_verification_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main fmt::fmt)
 target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"

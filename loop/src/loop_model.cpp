@@ -148,7 +148,8 @@ std::vector<std::string> resolution_overrides(const std::filesystem::path& scena
   for (size_t i = 0; i < s.particle.spec.sub_radii_m.size(); ++i) radii += fmt::format("{}{:.17g}", i ? ", " : "", s.particle.spec.sub_radii_m[i] * scale);
   o.push_back("cohesive_particle.sub_radii_m=" + radii + "]");
   for (const auto& b : s.bond_classes) {
-    o.push_back(fmt::format("bond_classes.{}.disc_radius_m={:.17g}", b.name, b.disc_radius_m * scale));
+    if (b.radius_multiplier == 0.0)  // a multiplied disc follows the radii by itself
+      o.push_back(fmt::format("bond_classes.{}.disc_radius_m={:.17g}", b.name, b.disc_radius_m * scale));
     o.push_back(fmt::format("bond_classes.{}.normal_stiffness_n_m3={:.17g}", b.name, b.normal_stiffness_n_m3 / scale));
     o.push_back(fmt::format("bond_classes.{}.shear_stiffness_n_m3={:.17g}", b.name, b.shear_stiffness_n_m3 / scale));
   }

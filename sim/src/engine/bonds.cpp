@@ -43,6 +43,12 @@ void Simulation::init_bonds() {
     }
   }
   b.group_begin.push_back(static_cast<int>(nb));
+  for (const BondClass& c : s.bond_classes) b.per_bond_geometry = b.per_bond_geometry || c.radius_multiplier > 0.0;
+  if (b.per_bond_geometry) {
+    b.bond_geometry.resize(nb);
+    for (size_t k = 0; k < nb; ++k)
+      b.bond_geometry[k] = BondGeometry::of(s.bond_classes[b.cls[k]], st_.radius[b.first[k]], st_.radius[b.second[k]]);
+  }
   b.intact.assign(nb, 1);
   b.state.assign(nb, BondForceState{});
   b.history.assign(nb * static_cast<size_t>(b.history_stride), 0.0);

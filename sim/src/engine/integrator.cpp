@@ -105,10 +105,13 @@ void Simulation::step_in_team() {
     t_ += dt_;
     ++steps_;
     std::swap(cur_, prev_);  // wall contacts of the last step become the history source
+    move_walls();
   }
   double maxd2 = 0.0;
   for (size_t t = 0; t < thread_max_.size(); t += kPad) maxd2 = std::max(maxd2, thread_max_[t]);
-  if (maxd2 > 0.25 * skin_ * skin_) rebuild();  // the same decision on every thread
+  // The same decision on every thread; a moving wall's travel counts against the skin too.
+  const bool stale = moving_walls_ ? std::sqrt(maxd2) + wall_shift_ > 0.5 * skin_ : maxd2 > 0.25 * skin_ * skin_;
+  if (stale) rebuild();
   pair_forces();
   bond_forces();
   particle_forces(true);

@@ -119,6 +119,11 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
       mesh_grids_[w] = MeshGrid(s.walls[w].mesh, 2.0 * rmax + skin_);
       has_mesh_ = true;
     }
+  woff_.assign(3 * s.walls.size(), 0.0);
+  wvel_.assign(3 * s.walls.size(), 0.0);
+  wref_.assign(3 * s.walls.size(), 0.0);
+  for (const auto& w : s.walls) moving_walls_ = moving_walls_ || w.moving();
+  move_walls();
   thread_max_.assign(kPad, 0.0);
   cur_.resize(n);
   vend_.assign(n, EndVelocity{});
@@ -231,9 +236,9 @@ void Simulation::rebuild() {
     bt.clear();
     std::vector<int> tris;
     for (int i = i0; i < i1; ++i) {
-      const Eigen::Vector3d p(st_.x[i], st_.y[i], st_.z[i]);
       for (size_t w = 0; w < sc_.walls.size(); ++w) {
         if (sc_.walls[w].type != WallType::Mesh) continue;
+        const Eigen::Vector3d p(st_.x[i] - woff_[3 * w], st_.y[i] - woff_[3 * w + 1], st_.z[i] - woff_[3 * w + 2]);  // in the wall's frame
         tris.clear();
         mesh_grids_[w].query(sc_.walls[w].mesh, p, st_.radius[i] + skin_, tris);
         for (int tri : tris) {
@@ -257,6 +262,8 @@ void Simulation::rebuild() {
         cand_tri_.insert(cand_tri_.end(), cand_tri_blocks_[t].begin(), cand_tri_blocks_[t].end());
       }
     ref_x_ = st_.x; ref_y_ = st_.y; ref_z_ = st_.z;
+    wref_ = woff_;
+    wall_shift_ = 0.0;
     ++rebuilds_;
   }
 }
@@ -284,7 +291,7 @@ Energies Simulation::energies() const {
     for (int k = bonds_.group_begin[g]; k < bonds_.group_begin[g + 1]; ++k)
       if (bonds_.intact[k]) {
         const int c = bonds_.cls[k];
-        e.bond_strain_j += bonds_.group_law[g]->energy(sc_.bond_classes[c], bonds_.geometry[c], bonds_.state[k],
+        e.bond_strain_j += bonds_.group_law[g]->energy(sc_.bond_classes[c], bonds_.geometry_of(k), bonds_.state[k],
                                                        bonds_.history.data() + static_cast<size_t>(k) * bonds_.history_stride);
       }
   for (size_t k = 0; k < pairs_.size(); ++k) {
@@ -294,6 +301,33 @@ Energies Simulation::energies() const {
     e.elastic_normal_j += contact_law_->energy(coeff(st_.material[i], st_.material[j]), r_eff, d);
   }
   return e;
+}
+
+void Simulation::move_walls() {
+  if (!moving_walls_) return;
+  wall_shift_ = 0.0;
+  for (size_t w = 0; w < sc_.walls.size(); ++w) {
+    const Eigen::Vector3d o = sc_.walls[w].offset_at(t_), v = sc_.walls[w].velocity_at(t_);
+    double d2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      woff_[3 * w + a] = o[a];
+      wvel_[3 * w + a] = v[a];
+      d2 += (o[a] - wref_[3 * w + a]) * (o[a] - wref_[3 * w + a]);
+    }
+    wall_shift_ = std::max(wall_shift_, std::sqrt(d2));
+  }
+}
+
+Eigen::Vector3d Simulation::wall_force_n(int w) const {
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  const size_t n = st_.size();
+  for (size_t i = 0; i < n; ++i)
+    for (int q = 0; q < cur_.count[i]; ++q) {
+      const size_t s = i * kMaxWallContacts + q;
+      if (cur_.wall[s] != w) continue;
+      f -= Eigen::Vector3d(cur_.fn[s] * cur_.nx[s] + cur_.ftx[s], cur_.fn[s] * cur_.ny[s] + cur_.fty[s], cur_.fn[s] * cur_.nz[s] + cur_.ftz[s]);
+    }
+  return f;
 }
 
 long Simulation::active_contacts() const {

@@ -28,9 +28,14 @@ double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v) {
 
 double bonded_pair_omega2(const BondClass& c, double m_a, double i_a, double arm_a, double m_b, double i_b, double arm_b,
                           bool fixed_a, bool fixed_b) {
+  return bonded_pair_omega2(c, BondGeometry::of(c), m_a, i_a, arm_a, m_b, i_b, arm_b, fixed_a, fixed_b);
+}
+
+double bonded_pair_omega2(const BondClass& c, const BondGeometry& g, double m_a, double i_a, double arm_a, double m_b, double i_b,
+                          double arm_b, bool fixed_a, bool fixed_b) {
   // The bond's modes (bond/parallel_bond.hpp), in mass-normalised coordinates q = M^{1/2} x, each
   // with stiffness k along a unit pattern g: K = k g g^T, eigenvalue k |g|^2.
-  const double a = ParallelBond::area(c), j = ParallelBond::polar(c);
+  const double a = g.area_m2, j = g.polar_m4;
   const double k_n = c.normal_stiffness_n_m3 * a, k_s = c.shear_stiffness_n_m3 * a;
   const double k_b = c.normal_stiffness_n_m3 * 0.5 * j, k_t = c.shear_stiffness_n_m3 * j;
   const double im_a = fixed_a ? 0.0 : 1.0 / m_a, im_b = fixed_b ? 0.0 : 1.0 / m_b;
@@ -63,7 +68,8 @@ double bond_time_step_bound(const Scenario& s) {
     const SphereSpec &sa = s.spheres[b.a], &sb = s.spheres[b.b];
     const double ma = mass(b.a), mb = mass(b.b);
     const double ov = sa.radius_m + sb.radius_m - (sa.position_m - sb.position_m).norm();  // < 0 across a gap
-    const double lambda = bonded_pair_omega2(s.bond_classes[b.bond_class], ma, 0.4 * ma * sa.radius_m * sa.radius_m,
+    const BondClass& bc = s.bond_classes[b.bond_class];
+    const double lambda = bonded_pair_omega2(bc, BondGeometry::of(bc, sa.radius_m, sb.radius_m), ma, 0.4 * ma * sa.radius_m * sa.radius_m,
                                              sa.radius_m - 0.5 * ov, mb, 0.4 * mb * sb.radius_m * sb.radius_m, sb.radius_m - 0.5 * ov,
                                              sa.fixed, sb.fixed);
     sum[b.a] += lambda;
@@ -110,7 +116,7 @@ TimeStepReport choose_time_step(const Scenario& s) {
     for (const auto& w : s.walls) {
       const PairProperties* p = s.pair(ma, w.material);
       if (p == nullptr) continue;
-      consider(HertzMindlin::coefficients(a, s.materials[w.material], *p), ra, mass_a, vmax);
+      consider(HertzMindlin::coefficients(a, s.materials[w.material], *p), ra, mass_a, vmax + w.velocity_m_s.norm());  // a moving wall's speed adds
     }
   }
   rep.bond_bound_s = bond_time_step_bound(s);

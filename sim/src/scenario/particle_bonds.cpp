@@ -62,7 +62,7 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
     if (law < 0) r.fail(n["law"], path + ".law", fmt::format("expected a bond law, one of: {}", laws.names()));
     const BondLawEntry& e = laws.at(law);
     std::vector<std::string> allowed{"law", "normal_stiffness_n_m3", "shear_stiffness_n_m3", "normal_strength_pa",
-                                     "shear_strength_pa", "disc_radius_m", "compression_relieves"};
+                                     "shear_strength_pa", "disc_radius_m", "radius_multiplier", "compression_relieves"};
     for (const auto& p : e.properties) allowed.emplace_back(p.key);
     r.keys(n, path, allowed);
     c.compression_relieves = r.flag(n, path, "compression_relieves", true);
@@ -70,7 +70,13 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
     c.shear_stiffness_n_m3 = r.number(n, path, "shear_stiffness_n_m3", std::nullopt, kPositive, "> 0 (N/m^3)");
     c.normal_strength_pa = r.number(n, path, "normal_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");
     c.shear_strength_pa = r.number(n, path, "shear_strength_pa", std::nullopt, kPositive, "> 0 (Pa)");
-    c.disc_radius_m = r.number(n, path, "disc_radius_m", std::nullopt, kPositive, "> 0 (m)");
+    // The disc: R_B as printed (disc_radius_m) or R_B = lambda min(r_a, r_b) (radius_multiplier); one of them.
+    const bool printed = n["disc_radius_m"].IsDefined() && !n["disc_radius_m"].IsNull();
+    const bool multiplied = n["radius_multiplier"].IsDefined() && !n["radius_multiplier"].IsNull();
+    if (printed == multiplied)
+      r.fail(n, path, "expected one of disc_radius_m (R_B, m) or radius_multiplier (R_B = lambda min(r_a, r_b)); null one to use the other");
+    if (printed) c.disc_radius_m = r.number(n, path, "disc_radius_m", std::nullopt, kPositive, "> 0 (m)");
+    if (multiplied) c.radius_multiplier = r.number(n, path, "radius_multiplier", std::nullopt, [](double v) { return v > 0.0 && v <= 2.0; }, "in (0, 2]");
     for (const auto& p : e.properties) {  // the law's own properties, in its declared order
       const std::string key(p.key), range = fmt::format("in [{:g}, {:g}] ({})", p.min_value, p.max_value, p.meaning);
       const std::optional<double> def = std::isnan(p.default_value) ? std::nullopt : std::optional<double>(p.default_value);

@@ -47,13 +47,6 @@ int material_ref(const Reader& r, const Scenario& s, const YAML::Node& map, cons
   return idx;
 }
 
-}  // namespace scenario_parts
-
-namespace {
-
-using core::kNonNegative;
-using core::kPositive;
-using namespace scenario_parts;
 
 // Applies "a.b.0.c=value" to the YAML tree; returns the dotted key.
 std::string apply_override(YAML::Node& root, const std::string& spec) {
@@ -98,6 +91,15 @@ std::string apply_override(YAML::Node& root, const std::string& spec) {
   }
   return key;
 }
+
+}  // namespace scenario_parts
+
+namespace {
+
+using core::kNonNegative;
+using core::kPositive;
+using namespace scenario_parts;
+
 
 void read_materials(const Reader& r, const YAML::Node& root, Scenario& s) {
   YAML::Node mats = r.child(root, "", "materials", true);
@@ -248,14 +250,14 @@ void read_walls(const Reader& r, const YAML::Node& root, const std::filesystem::
     WallSpec w;
     const std::string type = r.text(n, path, "type", std::nullopt);
     if (type == "plane") {
-      r.keys(n, path, {"type", "name", "material", "point_m", "normal"});
+      r.keys(n, path, {"type", "name", "material", "point_m", "normal", "velocity_m_s", "velocity_ramp_s"});
       w.type = WallType::Plane;
       w.point_m = r.vec3(n, path, "point_m", std::nullopt);
       w.normal = r.vec3(n, path, "normal", std::nullopt);
       if (w.normal.norm() <= 0.0) r.fail(n["normal"], path + ".normal", "expected a non-zero vector");
       w.normal.normalize();
     } else if (type == "mesh") {
-      r.keys(n, path, {"type", "name", "material", "file", "scale", "translate_m"});
+      r.keys(n, path, {"type", "name", "material", "file", "scale", "translate_m", "velocity_m_s", "velocity_ramp_s"});
       w.type = WallType::Mesh;
       const std::filesystem::path file = std::filesystem::absolute(base / r.text(n, path, "file", std::nullopt)).lexically_normal();
       YAML::Node entry = walls[i];
@@ -270,6 +272,8 @@ void read_walls(const Reader& r, const YAML::Node& root, const std::filesystem::
     }
     w.name = r.text(n, path, "name", fmt::format("wall{}", i));
     w.material = material_ref(r, s, n, path, "material");
+    w.velocity_m_s = r.vec3(n, path, "velocity_m_s", Eigen::Vector3d::Zero());
+    w.velocity_ramp_s = r.number(n, path, "velocity_ramp_s", 0.0, kNonNegative, ">= 0 (s)");
     s.walls.push_back(std::move(w));
   }
 }

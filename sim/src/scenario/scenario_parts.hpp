@@ -16,6 +16,9 @@ using Reader = core::SettingsReader;
 // The index of the material named at map[key]; refused when there is none of that name.
 int material_ref(const Reader& r, const Scenario& s, const YAML::Node& map, const std::string& path, const char* key);
 
+// Applies "a.b.0.c=value" (value in YAML syntax) to the tree; returns the dotted key (--set).
+std::string apply_override(YAML::Node& root, const std::string& spec);
+
 void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s);
 void read_bonds(const Reader& r, const YAML::Node& root, Scenario& s);
 // build = false validates without building the particle.

@@ -16,12 +16,13 @@ int Simulation::wall_contacts(int i, int slot0, const double v_end[3], const dou
   struct Hit { int wall; double n[3]; double dist; };
   Hit hits[kMaxWallContacts];
   int nh = 0;
-  const Eigen::Vector3d p(st_.x[i], st_.y[i], st_.z[i]);
+  const Eigen::Vector3d p_lab(st_.x[i], st_.y[i], st_.z[i]);
   const double r = st_.radius[i];
   int c = cand_offsets_[i];
   const int ce = cand_offsets_[i + 1];
   for (int w = 0; w < static_cast<int>(sc_.walls.size()); ++w) {
     const WallSpec& wall = sc_.walls[w];
+    const Eigen::Vector3d p = p_lab - Eigen::Vector3d(woff_[3 * w], woff_[3 * w + 1], woff_[3 * w + 2]);  // in the wall's frame
     if (wall.type == WallType::Plane) {
       const double dist = (p - wall.point_m).dot(wall.normal);
       if (dist < r && dist > -r && nh < kMaxWallContacts) {
@@ -76,7 +77,7 @@ int Simulation::wall_contacts(int i, int slot0, const double v_end[3], const dou
     const int base = slot0;
     const int pc = prev_.count[i];
     double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, M = 0.0;
-    const double v[3] = {st_.vx[i], st_.vy[i], st_.vz[i]}, om[3] = {st_.wx[i], st_.wy[i], st_.wz[i]};
+    const double om[3] = {st_.wx[i], st_.wy[i], st_.wz[i]};
     for (int q = 0; q < nh; ++q) {
       const Hit& hit = hits[q];
       int best = -1;
@@ -102,11 +103,15 @@ int Simulation::wall_contacts(int i, int slot0, const double v_end[3], const dou
       kin.n[0] = nab[0]; kin.n[1] = nab[1]; kin.n[2] = nab[2];
       kin.dt_s = dt_;
       kin.first_step = best < 0;
+      // Velocities relative to the wall (a moving wall translates rigidly).
+      const double* vw = &wvel_[3 * hit.wall];
       double wxn[3];
       cross(om, hit.n, wxn);
-      for (int a = 0; a < 3; ++a) kin.u_step[a] = v[a] - hit.dist * wxn[a];
+      kin.u_step[0] = st_.vx[i] - vw[0] - hit.dist * wxn[0];
+      kin.u_step[1] = st_.vy[i] - vw[1] - hit.dist * wxn[1];
+      kin.u_step[2] = st_.vz[i] - vw[2] - hit.dist * wxn[2];
       cross(w_end, hit.n, wxn);
-      for (int a = 0; a < 3; ++a) kin.u_end[a] = v_end[a] - hit.dist * wxn[a];
+      for (int a = 0; a < 3; ++a) kin.u_end[a] = v_end[a] - vw[a] - hit.dist * wxn[a];
       const ContactCoefficients& cf = coeff(st_.material[i], sc_.walls[hit.wall].material);
       ContactResult res;
       contact_law_->evaluate(cf, kin, h, res);

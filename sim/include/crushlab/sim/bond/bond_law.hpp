@@ -31,7 +31,8 @@ struct BondClass {
   double shear_stiffness_n_m3 = 0.0;   // S_t (N/m^3)
   double normal_strength_pa = 0.0;     // sigma_c (Pa)
   double shear_strength_pa = 0.0;      // tau_c (Pa)
-  double disc_radius_m = 0.0;          // bonded-disc radius R_B (m)
+  double disc_radius_m = 0.0;          // bonded-disc radius R_B (m), as printed ...
+  double radius_multiplier = 0.0;      // ... or, when > 0, R_B = lambda min(r_a, r_b) per bond (PFC's pb_rmul)
   bool compression_relieves = true;    // parallel bond: eq. 9 as printed (see parallel_bond.hpp)
   std::vector<double> properties;      // the law's kProperties, in its declared order
 };
@@ -47,9 +48,16 @@ struct BondLawProperty {
 // The bonded disc: area A = pi R_B^2 and polar moment J = 1/2 pi R_B^4 (I = J/2 for bending).
 struct BondGeometry {
   double area_m2 = 0.0, polar_m4 = 0.0, radius_m = 0.0;
-  static BondGeometry of(const BondClass& c) {
-    const double r2 = c.disc_radius_m * c.disc_radius_m;
-    return {std::numbers::pi * c.disc_radius_m * c.disc_radius_m, 0.5 * std::numbers::pi * r2 * r2, c.disc_radius_m};
+  static BondGeometry of_radius(double rb) {
+    const double r2 = rb * rb;
+    return {std::numbers::pi * rb * rb, 0.5 * std::numbers::pi * r2 * r2, rb};
+  }
+  // The class's disc (disc_radius_m), for classes without a radius multiplier.
+  static BondGeometry of(const BondClass& c) { return of_radius(c.disc_radius_m); }
+  // The disc of a bond between spheres of radii r_a and r_b: R_B = lambda min(r_a, r_b) when the
+  // class has a multiplier (PFC's linear parallel bond convention; Potyondy 2015), else disc_radius_m.
+  static BondGeometry of(const BondClass& c, double r_a, double r_b) {
+    return c.radius_multiplier > 0.0 ? of_radius(c.radius_multiplier * (r_a < r_b ? r_a : r_b)) : of(c);
   }
 };
 

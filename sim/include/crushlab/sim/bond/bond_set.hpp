@@ -20,7 +20,10 @@ struct BondSet {
   std::vector<BondForceState> state;
   std::vector<double> history;              // history_stride doubles per bond (the laws' own history)
   int history_stride = 0;
-  std::vector<BondGeometry> geometry;       // per class
+  std::vector<BondGeometry> geometry;       // per class ...
+  bool per_bond_geometry = false;           // ... or per bond (a class with a radius multiplier)
+  std::vector<BondGeometry> bond_geometry;  // per bond when per_bond_geometry
+  const BondGeometry& geometry_of(int k) const { return per_bond_geometry ? bond_geometry[k] : geometry[cls[k]]; }
   // Per-bond results of a step, one record each (written by the bond loop, read whole by the gather).
   struct Out {
     double f[3];     // force on first (N)

@@ -48,9 +48,8 @@ class ParallelBond {
     for (int k = 0; k < 3; ++k) v[k] = p[k] * s;
   }
 
-  // One increment (eqs. 5-8), then the failure rule (eq. 9).
-  static inline BondBreakMode update(const BondClass& c, const BondGeometry& g, const BondKinematics& q, BondForceState& s,
-                                     double* /*history*/, BondStresses& out) {
+  // One increment of the bond's force and moments (eqs. 5-8), in the rotating bond frame.
+  static inline void advance(const BondClass& c, const BondGeometry& g, const BondKinematics& q, BondForceState& s) {
     const double* n = q.n;
     const double dt = q.dt_s, a = g.area_m2, j = g.polar_m4;
     const double twist = (q.w_mean[0] * n[0] + q.w_mean[1] * n[1] + q.w_mean[2] * n[2]) * dt;
@@ -65,11 +64,23 @@ class ParallelBond {
       s.mt[k] -= kn * 0.5 * j * (q.w_rel[k] - wn * n[k]) * dt;        // eq. 8 (S_n, I = J/2)
     }
     s.mn -= kt * j * wn * dt;                                         // eq. 7
+  }
+
+  // The stresses of the failure rule (eq. 9): sigma (tension + bending) and tau (shear + twist).
+  static inline void stresses(const BondClass& c, const BondGeometry& g, const BondForceState& s, BondStresses& out) {
+    const double a = g.area_m2, j = g.polar_m4;
     const double ft = std::sqrt(s.ft[0] * s.ft[0] + s.ft[1] * s.ft[1] + s.ft[2] * s.ft[2]);
     const double mt = std::sqrt(s.mt[0] * s.mt[0] + s.mt[1] * s.mt[1] + s.mt[2] * s.mt[2]);
     const double normal = c.compression_relieves ? -s.fn / a : std::max(-s.fn / a, 0.0);
-    out.sigma_pa = normal + 2.0 * mt * c.disc_radius_m / j;           // eq. 9
-    out.tau_pa = ft / a + std::abs(s.mn) * c.disc_radius_m / j;
+    out.sigma_pa = normal + 2.0 * mt * g.radius_m / j;                // eq. 9
+    out.tau_pa = ft / a + std::abs(s.mn) * g.radius_m / j;
+  }
+
+  // One increment (eqs. 5-8), then the failure rule (eq. 9).
+  static inline BondBreakMode update(const BondClass& c, const BondGeometry& g, const BondKinematics& q, BondForceState& s,
+                                     double* /*history*/, BondStresses& out) {
+    advance(c, g, q, s);
+    stresses(c, g, s, out);
     if (out.sigma_pa > c.normal_strength_pa * q.strength_factor) return BondBreakMode::TensionBending;
     if (out.tau_pa > c.shear_strength_pa * q.strength_factor) return BondBreakMode::ShearTwist;
     return BondBreakMode::None;

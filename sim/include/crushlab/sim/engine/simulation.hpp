@@ -132,6 +132,10 @@ class Simulation {
   long bonds_broken() const;
   std::vector<BondBreak> bond_breaks() const;  // in order of time, then bond index
   double skin_m() const { return skin_; }
+  // Force the particles exert on wall w now (N; the reaction of its contacts, summed in storage
+  // order), and the wall's displacement from its position in the scenario (m).
+  Eigen::Vector3d wall_force_n(int w) const;
+  Eigen::Vector3d wall_offset_m(int w) const { return {woff_[3 * w], woff_[3 * w + 1], woff_[3 * w + 2]}; }
   // Contact loading energy of a scenario sphere with the walls (J): the Hertz strain energy its wall
   // contacts took up while loading, summed over the run (the comminution effect's input).
   double wall_loading_energy_j(int sphere) const { return wall_work_[slot_of_[sphere]]; }
@@ -154,6 +158,7 @@ class Simulation {
   void kick_drift();
   void step_in_team();
   void init_probes();
+  void move_walls();  // wall offsets and velocities at t_, and how far they moved since the rebuild
   void check_initial_overlaps();  // after the t = 0 forces
   void update_probes();
   double probe_overlap(const ProbeRecord& p) const;
@@ -192,6 +197,9 @@ class Simulation {
   WallSlots cur_, prev_;
   std::vector<double> wall_work_, wall_energy_prev_;  // per slot: loading energy (J), last step's wall strain energy (J)
   std::vector<MeshGrid> mesh_grids_;                 // per wall (empty for planes)
+  bool moving_walls_ = false;
+  std::vector<double> woff_, wvel_, wref_;           // per wall (3 each): offset and velocity at t_, offset at the last rebuild
+  double wall_shift_ = 0.0;                          // largest wall displacement since the last rebuild (m)
   std::vector<int> cand_offsets_, cand_wall_, cand_tri_;  // mesh candidates per particle (CSR)
   std::vector<int> cand_count_;
   std::vector<std::vector<int>> cand_wall_blocks_, cand_tri_blocks_;

@@ -28,6 +28,9 @@ double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v);
 // S_t J; arms from the centres to the bond's contact point; a fixed sphere has no mass term.
 double bonded_pair_omega2(const BondClass& c, double m_a, double i_a, double arm_a, double m_b, double i_b, double arm_b,
                           bool fixed_a = false, bool fixed_b = false);
+// The same for a bond's own disc (a class with a radius multiplier: BondGeometry::of(c, r_a, r_b)).
+double bonded_pair_omega2(const BondClass& c, const BondGeometry& g, double m_a, double i_a, double arm_a, double m_b, double i_b,
+                          double arm_b, bool fixed_a = false, bool fixed_b = false);
 // Velocity-Verlet bound of the bonded network, dt < 2 / omega_max, with omega_max^2 bounded by the
 // largest per-sphere sum of its bonds' pair eigenvalues (exact for one pair; infinite without bonds).
 double bond_time_step_bound(const Scenario& s);

@@ -51,6 +51,19 @@ struct WallSpec {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   // plane: unit normal towards the particles
   TriangleMesh mesh;                                   // mesh walls
   std::string mesh_file;                               // as resolved, for the record
+  // Rigid translation (platens of the material tests): the wall moves with this velocity, reached
+  // linearly over velocity_ramp_s from rest. Its contacts see the particle's velocity relative to it.
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  double velocity_ramp_s = 0.0;
+  bool moving() const { return velocity_m_s.squaredNorm() > 0.0; }
+  // Displacement from the position in the file at time t (m), and the velocity then (m/s).
+  Eigen::Vector3d offset_at(double t_s) const {
+    if (velocity_ramp_s > 0.0 && t_s < velocity_ramp_s) return velocity_m_s * (0.5 * t_s * t_s / velocity_ramp_s);
+    return velocity_m_s * (t_s - 0.5 * velocity_ramp_s);
+  }
+  Eigen::Vector3d velocity_at(double t_s) const {
+    return velocity_ramp_s > 0.0 && t_s < velocity_ramp_s ? Eigen::Vector3d(velocity_m_s * (t_s / velocity_ramp_s)) : velocity_m_s;
+  }
 };
 
 struct ProbeSpec {

@@ -1,0 +1,235 @@
+// Running a material test (material_test.hpp): the loading curve, its macro values, the quasi-static
+// check, and the run directory.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "crushlab/core/atomic_write.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/core/gnuplot.hpp"
+#include "crushlab/sim/engine/simulation.hpp"
+#include "crushlab/sim/engine/timestep.hpp"
+#include "crushlab/sim/material/material_test.hpp"
+
+namespace crushlab::sim {
+
+namespace {
+
+// The specimen's own strains (ucs), as strain gauges over its middle half: the least-squares slope
+// of the axial displacement against the axial position, and the mean radial displacement per radius
+// (rigid motion removed).
+struct Gauge {
+  std::vector<int> slots;
+  std::vector<double> x0, y0, z0;
+  void init(const Scenario& s, const Simulation& sim, double half_length_m) {
+    for (size_t i = 0; i < s.spheres.size(); ++i) {
+      const Eigen::Vector3d& p = s.spheres[i].position_m;
+      if (std::abs(p.z()) > 0.5 * half_length_m) continue;
+      slots.push_back(sim.slot_of(static_cast<int>(i)));
+      x0.push_back(p.x()); y0.push_back(p.y()); z0.push_back(p.z());
+    }
+  }
+  void strains(const Simulation& sim, double& axial, double& lateral) const {
+    const State& st = sim.state();
+    const size_t n = slots.size();
+    double mz = 0, uz = 0, ux = 0, uy = 0, mx = 0, my = 0;
+    for (size_t k = 0; k < n; ++k) {
+      mz += z0[k]; mx += x0[k]; my += y0[k];
+      uz += st.z[slots[k]] - z0[k]; ux += st.x[slots[k]] - x0[k]; uy += st.y[slots[k]] - y0[k];
+    }
+    mz /= n; uz /= n; ux /= n; uy /= n; mx /= n; my /= n;
+    double szz = 0, sz2 = 0, srr = 0, sr2 = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const double dz = z0[k] - mz, dx = x0[k] - mx, dy = y0[k] - my;
+      szz += (st.z[slots[k]] - z0[k] - uz) * dz;
+      sz2 += dz * dz;
+      srr += (st.x[slots[k]] - x0[k] - ux) * dx + (st.y[slots[k]] - y0[k] - uy) * dy;
+      sr2 += dx * dx + dy * dy;
+    }
+    axial = sz2 > 0 ? -szz / sz2 : 0.0;    // compressive strain > 0
+    lateral = sr2 > 0 ? srr / sr2 : 0.0;   // expansion > 0
+  }
+};
+
+double stress_of(const MaterialTestSpec& t, double force_n, double length_m) {
+  switch (t.kind) {
+    case MaterialTestKind::Ucs: return force_n / (0.25 * std::numbers::pi * t.diameter_m * t.diameter_m);
+    case MaterialTestKind::Brazilian: return 2.0 * force_n / (std::numbers::pi * t.diameter_m * t.length_m);  // ISRM 1978
+    case MaterialTestKind::Platen: return 2.8 * force_n / (std::numbers::pi * length_m * length_m);           // Hiramatsu & Oka 1966
+  }
+  return 0.0;
+}
+
+// Least-squares slope of y on x over the rows `rows`.
+double slope(const std::vector<double>& x, const std::vector<double>& y, const std::vector<size_t>& rows) {
+  double mx = 0, my = 0;
+  for (size_t k : rows) { mx += x[k]; my += y[k]; }
+  mx /= rows.size(); my /= rows.size();
+  double sxy = 0, sxx = 0;
+  for (size_t k : rows) { sxy += (x[k] - mx) * (y[k] - my); sxx += (x[k] - mx) * (x[k] - mx); }
+  return sxx > 0 ? sxy / sxx : std::nan("");
+}
+
+std::string curve_csv(const MaterialCurve& c) {
+  std::string s = "t_s,platen_strain,axial_strain,lateral_strain,force_n,stress_pa,bonds_broken\n";
+  for (size_t k = 0; k < c.t_s.size(); ++k)
+    s += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{}\n", c.t_s[k], c.platen_strain[k], c.axial_strain[k], c.lateral_strain[k],
+                     c.force_n[k], c.stress_pa[k], c.bonds_broken[k]);
+  return s;
+}
+
+}  // namespace
+
+MaterialCurve load_specimen(const MaterialTestSpec& t, double speed_m_s, int threads,
+                            const std::function<bool(const MaterialTestProgress&)>& progress) {
+  const Scenario s = material_test_scenario(t, speed_m_s);
+  const TimeStepReport ts = choose_time_step(s);
+  Simulation sim(s, ts.step_s, threads);
+  // Specimen length along the load: between the platens' faces at t = 0, less the two gaps.
+  double lo = 1e300, hi = -1e300;
+  for (const auto& sp : s.spheres) {
+    lo = std::min(lo, sp.position_m.z() - sp.radius_m);
+    hi = std::max(hi, sp.position_m.z() + sp.radius_m);
+  }
+  const double length = hi - lo;
+  Gauge gauge;
+  if (t.kind == MaterialTestKind::Ucs) gauge.init(s, sim, 0.5 * length);
+  const double t_end = s.time.duration_s;
+  const long every = std::max(1L, std::lround(t_end / t.samples / ts.step_s));
+  MaterialCurve c;
+  double peak = 0.0;
+  size_t peak_at = 0;
+  const int bottom = 0, top = 1;
+  for (;;) {
+    sim.run_steps(every);
+    const double travel = sim.wall_offset_m(bottom).z() - sim.wall_offset_m(top).z();
+    const double strain = (travel - 2.0 * t.gap_m) / length;
+    const double force = 0.5 * (sim.wall_force_n(top).z() - sim.wall_force_n(bottom).z());
+    double axial = strain, lateral = 0.0;
+    if (t.kind == MaterialTestKind::Ucs) gauge.strains(sim, axial, lateral);
+    c.t_s.push_back(sim.time_s());
+    c.platen_strain.push_back(strain);
+    c.axial_strain.push_back(axial);
+    c.lateral_strain.push_back(lateral);
+    c.force_n.push_back(force);
+    const double stress = stress_of(t, force, length);
+    c.stress_pa.push_back(stress);
+    c.bonds_broken.push_back(sim.bonds_broken());
+    if (stress > peak) { peak = stress; peak_at = c.t_s.size() - 1; }
+    const bool dropped = peak > 0.0 && c.t_s.size() - 1 > peak_at && stress < t.stop_below_peak * peak;
+    if (progress && !progress({strain, std::clamp(strain / t.max_strain, 0.0, 1.0), 1})) {
+      c.complete = false;
+      break;
+    }
+    if (dropped || strain >= t.max_strain) break;
+  }
+  c.bonds = static_cast<long>(sim.bond_count());
+  for (const BondBreak& b : sim.bond_breaks()) (b.mode == BondBreakMode::TensionBending ? c.broken_tension : c.broken_shear) += 1;
+  return c;
+}
+
+nlohmann::json material_macro_values(const MaterialTestSpec& t, const MaterialCurve& c) {
+  nlohmann::json j;
+  size_t at = 0;
+  for (size_t k = 0; k < c.stress_pa.size(); ++k)
+    if (c.stress_pa[k] > c.stress_pa[at]) at = k;
+  const double peak = c.stress_pa.empty() ? 0.0 : c.stress_pa[at];
+  j["peak_stress_pa"] = peak;
+  j["peak_force_n"] = c.force_n.empty() ? 0.0 : c.force_n[at];
+  j["platen_strain_at_peak"] = c.platen_strain.empty() ? 0.0 : c.platen_strain[at];
+  j["peak_is_last_row"] = at + 1 == c.stress_pa.size();  // no drop seen: the peak may lie beyond max_strain
+  const char* what = t.kind == MaterialTestKind::Ucs ? "ucs_pa" : t.kind == MaterialTestKind::Brazilian ? "tensile_strength_pa" : "platen_strength_pa";
+  j[what] = peak;
+  if (t.kind != MaterialTestKind::Ucs) return j;
+  std::vector<size_t> rows;  // pre-peak rows between 30 % and 70 % of the peak
+  for (size_t k = 0; k <= at && k < c.stress_pa.size(); ++k)
+    if (c.stress_pa[k] >= 0.3 * peak && c.stress_pa[k] <= 0.7 * peak) rows.push_back(k);
+  if (rows.size() < 3) {
+    j["young_modulus_pa"] = nullptr;
+    j["poisson_ratio"] = nullptr;
+    j["note"] = fmt::format("only {} rows between 30 % and 70 % of the peak: raise loading.samples", rows.size());
+    return j;
+  }
+  j["young_modulus_pa"] = slope(c.axial_strain, c.stress_pa, rows);
+  j["young_modulus_platen_strain_pa"] = slope(c.platen_strain, c.stress_pa, rows);
+  j["poisson_ratio"] = slope(c.axial_strain, c.lateral_strain, rows);
+  j["modulus_rows"] = rows.size();
+  return j;
+}
+
+MaterialTestResult run_material_test(const MaterialTestSpec& t, const MaterialTestOptions& opt) {
+  namespace fs = std::filesystem;
+  const Scenario s = material_test_scenario(t, t.platen_speed_m_s);  // refuses bad set-ups: nothing written yet
+  const TimeStepReport ts = choose_time_step(s);
+  if (fs::exists(opt.out_dir) && !(fs::is_directory(opt.out_dir) && fs::is_empty(opt.out_dir)))
+    throw InputError("--out", 0, "--out", fmt::format("expected a new or empty directory, {} exists", opt.out_dir.string()));
+  fs::create_directories(opt.out_dir);
+  write_file_atomic(opt.out_dir / "run.status", "running\n");
+  MaterialTestResult res;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto pass = [&](int p) {
+    return [&opt, p](const MaterialTestProgress& q) { return !opt.progress || opt.progress({q.strain, q.fraction, p}); };
+  };
+  res.curve = load_specimen(t, t.platen_speed_m_s, opt.threads, pass(1));
+  res.complete = res.curve.complete;
+  if (res.complete && t.quasi_static_check) {
+    res.half_speed = load_specimen(t, 0.5 * t.platen_speed_m_s, opt.threads, pass(2));
+    res.complete = res.half_speed.complete;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json& j = res.summary;
+  j["schema"] = 1;
+  j["test"] = material_test_name(t.kind);
+  j["name"] = t.name;
+  j["status"] = res.complete ? "complete" : "interrupted";
+  j["material_from"] = t.material.source_file;
+  j["seed"] = t.seed;
+  const long nb = static_cast<long>(s.bonds.size());
+  j["specimen"] = {{"spheres", s.spheres.size()}, {"bonds", nb}, {"coordination", 2.0 * nb / s.spheres.size()},
+                   {"packing", t.cubic ? "cubic" : "random"}};
+  if (t.kind != MaterialTestKind::Platen) {
+    j["specimen"]["diameter_m"] = t.diameter_m;
+    j["specimen"][t.kind == MaterialTestKind::Ucs ? "length_m" : "thickness_m"] = t.length_m;
+  } else {
+    j["specimen"]["diameter_m"] = t.material.particle.spec.diameter_m;
+  }
+  j["loading"] = {{"platen_speed_m_s", t.platen_speed_m_s}, {"ramp_s", t.ramp_s}, {"stop_below_peak", t.stop_below_peak},
+                  {"max_strain", t.max_strain}, {"time_step_s", ts.step_s}, {"bond_bound_s", ts.bond_bound_s},
+                  {"rayleigh_time_s", ts.rayleigh_time_s}};
+  j["macro"] = material_macro_values(t, res.curve);
+  j["curve"] = {{"rows", res.curve.t_s.size()}, {"file", "stress_strain.csv"}, {"bonds_broken_at_end", res.curve.broken_tension + res.curve.broken_shear},
+                {"broken_in_tension_bending", res.curve.broken_tension}, {"broken_in_shear_twist", res.curve.broken_shear}};
+  if (t.quasi_static_check && res.complete) {
+    const nlohmann::json half = material_macro_values(t, res.half_speed);
+    const double p1 = j["macro"]["peak_stress_pa"].get<double>(), p2 = half["peak_stress_pa"].get<double>();
+    const double change = p1 > 0.0 ? std::abs(p2 - p1) / p1 : 0.0;
+    j["quasi_static"] = {{"half_speed_m_s", 0.5 * t.platen_speed_m_s}, {"half_speed_peak_stress_pa", p2}, {"peak_change", change},
+                         {"limit", 0.03}, {"quasi_static", change < 0.03}, {"half_speed_macro", half},
+                         {"statement", fmt::format("halving the platen speed changed the peak stress by {:.2f} % ({} the 3 % limit)", 100.0 * change,
+                                                   change < 0.03 ? "within" : "OUTSIDE")}};
+    write_file_atomic(opt.out_dir / "stress_strain_half_speed.csv", curve_csv(res.half_speed));
+  } else {
+    j["quasi_static"] = {{"checked", false}};
+  }
+  j["performance"] = {{"wall_s", wall_s}, {"threads", opt.threads}};
+  write_file_atomic(opt.out_dir / "stress_strain.csv", curve_csv(res.curve));
+  // The plot: stress against strain (gnuplot; script and data beside the PNG).
+  const bool ucs = t.kind == MaterialTestKind::Ucs;
+  std::string gp = fmt::format(
+      "set terminal pngcairo size 900,600\nset output 'stress_strain.png'\nset datafile separator ','\n"
+      "set xlabel '{}'\nset ylabel 'stress (MPa)'\nset grid\nset key left top\n"
+      "set title '{} test: {} (peak {:.3g} MPa)' noenhanced\nplot 'stress_strain.csv' every ::1 using ($2*100):($6/1e6) with lines lw 2 title 'platen strain'",
+      "strain (%)", material_test_name(t.kind), t.name, 1e-6 * j["macro"]["peak_stress_pa"].get<double>());
+  if (ucs) gp += ", '' every ::1 using ($3*100):($6/1e6) with lines title 'axial gauge strain', '' every ::1 using (-$4*100):($6/1e6) with lines title 'lateral gauge strain (negated)'";
+  if (j["quasi_static"].contains("peak_change")) gp += ", 'stress_strain_half_speed.csv' every ::1 using ($2*100):($6/1e6) with lines dt 2 title 'half speed'";
+  write_file_atomic(opt.out_dir / "stress_strain.gp", gp + "\n");
+  j["plot"] = core::draw_gnuplot(opt.out_dir, "stress_strain") ? "stress_strain.png" : "";
+  write_json_atomic(opt.out_dir / "summary.json", j);
+  write_file_atomic(opt.out_dir / "run.status", res.complete ? "complete\n" : "interrupted\n");
+  return res;
+}
+
+}  // namespace crushlab::sim
