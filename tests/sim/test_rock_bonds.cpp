@@ -19,22 +19,24 @@ const std::string kClass = "bond_classes.red_dark_green.";
 
 // Sphere 1 closes at v_n and slides at v_t (both kinematic): sigma = S_n v_n t, tau = S_t v_t t, so the
 // bond breaks in shear when S_t v_t t = c + S_n v_n t tan(phi): t = c / (S_t v_t - S_n v_n tan(phi)).
-// Opening (v_n < 0 closing speed) lowers the strength: t = c / (S_t v_t + S_n |v_n| tan(phi)).
+// Opening (v_n < 0 closing speed) leaves tau_c = c by default (t = c / (S_t v_t)); with tension_lowers
+// (PFC's full line) it lowers it: t = c / (S_t v_t + S_n |v_n| tan(phi)).
 TEST(Sim_MohrCoulombBond, ShearStrengthRisesWithCompression) {
   const double vt = 0.01, vn = 0.002, phi = 30.0;
-  struct Case { const char* name; double closing; };
-  for (const Case& c : {Case{"compressed", vn}, Case{"opened", -vn}}) {
+  struct Case { const char* name; double closing; bool lowers; };
+  for (const Case& c : {Case{"compressed", vn, false}, Case{"opened", -vn, false}, Case{"opened_pfc_line", -vn, true}}) {
     const auto f = crushlab::test::run_scenario_file(
         "verification/bond_break.yaml",
-        {kClass + "law=mohr_coulomb_bond", kClass + "friction_angle_deg=" + std::to_string(phi),
+        {kClass + "law=mohr_coulomb_bond", kClass + "friction_angle_deg=" + std::to_string(phi), kClass + "tension_lowers=" + (c.lowers ? "1" : "0"),
          "spheres.1.velocity_m_s=[" + std::to_string(-c.closing) + ", " + std::to_string(vt) + ", 0]"});
     const BondClass& bc = f.scenario.bond_classes[0];
     ASSERT_EQ(f.sim->bonds_broken(), 1) << c.name;
     const BondBreak b = f.sim->bond_breaks().at(0);
     EXPECT_EQ(b.mode, BondBreakMode::ShearTwist) << c.name;
     const double tan_phi = std::tan(phi * std::numbers::pi / 180.0);
-    const double t_theory = bc.shear_strength_pa / (bc.shear_stiffness_n_m3 * vt - bc.normal_stiffness_n_m3 * c.closing * tan_phi);
-    const double sigma = bc.normal_stiffness_n_m3 * c.closing * b.t_s;
+    const double counted = c.closing > 0.0 || c.lowers ? c.closing : 0.0;
+    const double t_theory = bc.shear_strength_pa / (bc.shear_stiffness_n_m3 * vt - bc.normal_stiffness_n_m3 * counted * tan_phi);
+    const double sigma = bc.normal_stiffness_n_m3 * counted * b.t_s;
     std::printf("[mohr-coulomb %s] break at %.6e s (theory %.6e, %+.2e), tau %.6e Pa (c + sigma tan phi = %.6e)\n", c.name, b.t_s,
                 t_theory, b.t_s / t_theory - 1, b.tau_pa, bc.shear_strength_pa + sigma * tan_phi);
     EXPECT_NEAR(b.t_s, t_theory, 0.01 * t_theory) << c.name;
@@ -50,7 +52,7 @@ TEST(Sim_MohrCoulombBond, ShearStrengthRisesWithCompression) {
   ASSERT_EQ(mc.sim->bonds_broken(), 1);
   EXPECT_EQ(pb.sim->bond_breaks()[0].t_s, mc.sim->bond_breaks()[0].t_s);
   BondClass deep = mc.scenario.bond_classes[0];
-  deep.properties = {30.0};
+  deep.properties = {30.0, 1.0};
   EXPECT_DOUBLE_EQ(MohrCoulombBond::shear_strength(deep, -1e9), 0.0);  // floored in deep tension
 }
 
@@ -90,4 +92,43 @@ TEST(Sim_RadiusMultiplier, DiscFollowsTheSmallerSphere) {
                                                                                1e-3 + 0.5e-6, mb, 0.4 * mb * 2.5e-7, 5e-4 + 0.5e-6)));
   // Exactly one of the two ways to give the disc.
   EXPECT_THROW(load_scenario(crushlab::test::asset("verification/bond_break.yaml"), {kClass + "radius_multiplier=0.8"}), crushlab::InputError);
+}
+
+// The candidate effect bond_friction turns every parallel_bond class into a mohr_coulomb_bond class
+// with its phi_b (and keeps the class's strengths, c = shear_strength_pa).
+TEST(Sim_RockEffects, BondFrictionTurnsEveryClassMohrCoulomb) {
+  const auto base = load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {}, std::nullopt, false);
+  const auto s = load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"effects.bond_friction.friction_angle_deg=40"}, std::nullopt, false);
+  ASSERT_EQ(s.bond_classes.size(), base.bond_classes.size());
+  for (size_t c = 0; c < s.bond_classes.size(); ++c) {
+    EXPECT_EQ(s.bond_classes[c].law, std::string(MohrCoulombBond::kName));
+    ASSERT_EQ(s.bond_classes[c].properties.size(), 2u);
+    EXPECT_EQ(s.bond_classes[c].properties[0], 40.0);
+    EXPECT_EQ(s.bond_classes[c].shear_strength_pa, base.bond_classes[c].shear_strength_pa);
+  }
+  EXPECT_TRUE(s.effects.bond_friction.on);
+  EXPECT_THROW(load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"effects.bond_friction.friction_angle_deg=95"}, std::nullopt, false),
+               crushlab::InputError);
+}
+
+// interaction_range widens the bonding rule before the particle is built: more bonds, each shorter
+// than (factor + increase) (r_a + r_b), some across gaps the default rule leaves unbonded.
+TEST(Sim_RockEffects, InteractionRangeBondsNearNeighboursThatDoNotTouch) {
+  const auto base = load_scenario(crushlab::test::asset("scenarios/impact.yaml"));
+  const auto s = load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"effects.interaction_range.increase=0.2"});
+  ASSERT_EQ(s.spheres.size(), base.spheres.size());  // the same packing
+  EXPECT_GT(s.particle.coordination, base.particle.coordination + 0.5);
+  int beyond = 0;
+  for (const BondSpec& b : s.bonds) {
+    const double d = (s.spheres[b.a].position_m - s.spheres[b.b].position_m).norm(), sum = s.spheres[b.a].radius_m + s.spheres[b.b].radius_m;
+    EXPECT_LT(d, 1.25 * sum);
+    beyond += d >= 1.05 * sum;
+  }
+  EXPECT_GT(beyond, 0);
+  try {
+    load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"effects.interaction_range.increase=1.5"}, std::nullopt, false);
+    ADD_FAILURE() << "accepted";
+  } catch (const crushlab::InputError& e) {
+    EXPECT_EQ(e.key(), "effects.interaction_range.increase");
+  }
 }

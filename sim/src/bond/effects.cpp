@@ -19,6 +19,14 @@ const std::vector<EffectInfo>& effect_library() {
        {{"energy_scale_j_kg", "J/kg", "specific energy over the threshold that crushes 63 % of a sub-sphere", 2000.0},
         {"threshold_j_kg", "J/kg", "specific loading energy below which nothing is crushed", 0.0},
         {"t10", "-", "share of the fines passing a tenth of the parent's size", 0.3}}},
+      {"bond_friction", "sim (bond breakage, every step)",
+       "every parallel_bond class becomes mohr_coulomb_bond: shear strength tau_c = c + sigma tan(phi_b) under compression (sigma = F_n / A)",
+       "PFC linear parallel bond (pb_coh, pb_fa); Potyondy 2015, Geosyst. Eng. 18, 1 (sec. 2.2)",
+       {{"friction_angle_deg", "deg", "phi_b, in [0, 89]", 30.0}}},
+      {"interaction_range", "sim (bonds at build)",
+       "the cohesive particle bonds pairs closer than (contact_radius_factor + increase) (r_a + r_b): near neighbours that do not touch",
+       "Scholtes & Donze 2013, J. Mech. Phys. Solids 61, 352 (JCFpm's interaction range)",
+       {{"increase", "-", "added to contact_radius_factor (result <= 2)", 0.1}}},
   };
   return lib;
 }

@@ -155,6 +155,15 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
   sp.solid_fraction = r.number(n, path, "solid_fraction", 0.615, [](double v) { return v > 0.1 && v < 0.74; }, "in (0.1, 0.74)");
   sp.surface_protrusion = r.number(n, path, "surface_protrusion", 0.0, [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
   sp.contact_radius_factor = r.number(n, path, "contact_radius_factor", 1.05, [](double v) { return v >= 1.0 && v <= 2.0; }, "in [1, 2]");
+  if (const YAML::Node e = root["effects"]; e.IsDefined() && e.IsMap() && e["interaction_range"].IsDefined() && !e["interaction_range"].IsNull()) {
+    const YAML::Node ir = e["interaction_range"];  // the candidate effect widens the bonding rule before the build
+    r.require_map(ir, "effects.interaction_range");
+    const double room = 2.0 - sp.contact_radius_factor;
+    const std::string expected = fmt::format("in [0, {:g}] (contact_radius_factor + increase <= 2)", room);
+    s.effects.interaction_range.on = true;
+    s.effects.interaction_range.increase = r.number(ir, "effects.interaction_range", "increase", 0.1, [room](double v) { return v >= 0.0 && v <= room; }, expected.c_str());
+    sp.contact_radius_factor += s.effects.interaction_range.increase;
+  }
   sp.part_classes = class_list(r, s, n, path, "part_classes", std::nullopt);
   sp.parts = 4;
   {

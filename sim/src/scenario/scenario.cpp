@@ -16,6 +16,7 @@
 #include "crushlab/sim/bond/parallel_bond.hpp"
 #include "crushlab/sim/contact/hertz_mindlin.hpp"
 #include "crushlab/core/settings_reader.hpp"
+#include "crushlab/sim/bond/mohr_coulomb_bond.hpp"
 #include "scenario_parts.hpp"
 
 namespace crushlab::sim {
@@ -325,7 +326,23 @@ void read_effects(const Reader& r, const YAML::Node& root, Scenario& s) {
   YAML::Node e = root["effects"];
   if (!e.IsDefined() || e.IsNull()) return;
   r.require_map(e, "effects");
-  r.keys(e, "effects", {"size_strength", "rate_strength", "comminution"});
+  r.keys(e, "effects", {"size_strength", "rate_strength", "comminution", "bond_friction", "interaction_range"});
+  if (YAML::Node n = e["bond_friction"]; n.IsDefined() && !n.IsNull()) {
+    r.keys(n, "effects.bond_friction", {"friction_angle_deg"});
+    auto& x = s.effects.bond_friction;
+    x.on = true;
+    x.friction_angle_deg = r.number(n, "effects.bond_friction", "friction_angle_deg", 30.0, [](double v) { return v >= 0.0 && v <= 89.0; }, "in [0, 89] (deg)");
+    for (auto& c : s.bond_classes) {
+      if (c.law == MohrCoulombBond::kName) continue;  // already has its own phi_b
+      if (c.law != "parallel_bond") r.fail(n, "effects.bond_friction", fmt::format("expected parallel_bond classes, {} is {}", c.name, c.law));
+      c.law = std::string(MohrCoulombBond::kName);
+      c.properties = {x.friction_angle_deg, 0.0};  // MohrCoulombBond::kProperties: friction_angle_deg, tension_lowers
+    }
+  }
+  if (YAML::Node n = e["interaction_range"]; n.IsDefined() && !n.IsNull()) {
+    r.keys(n, "effects.interaction_range", {"increase"});  // read (and applied) with the cohesive particle, before its bonds
+    if (!s.particle.present) r.fail(n, "effects.interaction_range", "expected a cohesive_particle (its bonding rule is what the range widens)");
+  }
   if (YAML::Node n = e["size_strength"]; n.IsDefined() && !n.IsNull()) {
     r.keys(n, "effects.size_strength", {"weibull_modulus", "reference_diameter_m"});
     auto& x = s.effects.size_strength;

@@ -17,6 +17,12 @@
 //                  spread below its own diameter d as P(x) = (x / d)^alpha (Gaudin 1926, Schuhmann 1940)
 //                  with alpha set by t10, the share passing d / 10: alpha = ln t10 / ln 0.1. Applied to
 //                  the fragments after the run (the fines' feedback on the dynamics is neglected).
+//   bond_friction  Mohr-Coulomb shear strength of every parallel bond under compression,
+//                  tau_c = c + sigma tan(phi_b) (PFC's linear parallel bond; Potyondy 2015): each
+//                  parallel_bond class becomes a mohr_coulomb_bond class with this phi_b (mohr_coulomb_bond.hpp).
+//   interaction_range  Bonds between near neighbours that do not touch (Scholtes & Donze 2013, JCFpm's
+//                  interaction range): the cohesive particle bonds pairs closer than
+//                  (contact_radius_factor + increase) (r_a + r_b), raising the coordination number.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -42,10 +48,22 @@ struct ComminutionEffect {
   double t10 = 0.3;                      // share of the fines passing a tenth of the parent's size
 };
 
+struct BondFrictionEffect {
+  bool on = false;
+  double friction_angle_deg = 30.0;      // phi_b
+};
+
+struct InteractionRangeEffect {
+  bool on = false;
+  double increase = 0.1;                 // added to the cohesive particle's contact_radius_factor
+};
+
 struct EffectsSpec {
   SizeStrengthEffect size_strength;
   RateStrengthEffect rate_strength;
   ComminutionEffect comminution;
+  BondFrictionEffect bond_friction;
+  InteractionRangeEffect interaction_range;
 };
 
 // Share of a sub-sphere's mass turned into fines at a specific loading energy (J/kg); 0 when off.
