@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <set>
 
@@ -109,6 +110,12 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       k = {name, "size_exponent", "-", "strength ~ D^-theta, theta = 3 / m (Weibull modulus m)", "Weibull 1951; Bazant & Planas 1998, ch. 12", k.lo, k.hi, {}, true};
     } else if (name == "rate_strength") {
       k = {name, "inverse_reference_rate_s", "s", "DIF = 1 + theta eps_dot (n = 1; theta = 1 / eps_dot_0)", "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411", k.lo, k.hi, {}, true};
+    } else if (name == "bond_friction") {
+      k = {name, "tan_friction_angle", "-", "every parallel bond's shear strength tau_c = c + sigma tan(phi_b) under compression, theta = tan(phi_b)",
+           "PFC linear parallel bond; Potyondy 2015, Geosyst. Eng. 18, 1", k.lo, k.hi, {}, true};
+    } else if (name == "interaction_range") {
+      k = {name, "range_increase", "-", "bonds between sub-spheres closer than (contact_radius_factor + theta) (r_a + r_b)",
+           "Scholtes & Donze 2013, J. Mech. Phys. Solids 61, 352", k.lo, k.hi, {}, true};
     } else if (name == "comminution") {
       k = {name, "inverse_energy_scale_kg_j", "kg/J", "crushed share 1 - exp(-theta e), e the specific wall-contact loading energy; t10 = 0.3",
            "Narayanan & Whiten 1988, Trans. IMM C 97, 115 (t10 model)", k.lo, k.hi, {}, false};
@@ -120,7 +127,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     } else if (name == "sizing_bias") {
       k = {name, "sizing_bias", "-", "optical sizes above 4.75 mm x (1 + theta)", "Maerz, Palangio & Franklin 1996 (WipFrag)", k.lo, k.hi, {}, false};
     } else {
-      r.fail(kv.first, path, "expected one of size_strength, rate_strength, comminution, velocity_bias, fines_lost, sizing_bias");
+      r.fail(kv.first, path, "expected one of size_strength, rate_strength, bond_friction, interaction_range, comminution, velocity_bias, fines_lost, sizing_bias");
     }
     if (k.simulated) {
       if (k.lo != 0.0) r.fail(n, path + ".lo", "expected lo = 0 for a simulated effect (its grid runs above the base model)");
@@ -163,6 +170,8 @@ std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::
   if (name == "size_strength")
     return {fmt::format("effects.size_strength={{weibull_modulus: {:.17g}, reference_diameter_m: {:.17g}}}", 3.0 / theta, st.reference_diameter_m)};
   if (name == "rate_strength") return {fmt::format("effects.rate_strength={{reference_rate_s: {:.17g}, exponent: 1}}", 1.0 / theta)};
+  if (name == "bond_friction") return {fmt::format("effects.bond_friction={{friction_angle_deg: {:.17g}}}", std::atan(theta) * 180.0 / std::numbers::pi)};
+  if (name == "interaction_range") return {fmt::format("effects.interaction_range={{increase: {:.17g}}}", theta)};
   return {};
 }
 

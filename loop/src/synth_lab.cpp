@@ -72,6 +72,8 @@ Hidden draw(const std::string& effect, const std::optional<double>& given, Rng& 
     throw InputError("--effect", 0, effect, fmt::format("expected a value in the candidate's range [{:g}, {:g}] (assets/loop/loop.yaml)", lib->lo, lib->hi));
   if (effect == "size_strength") h.value = rng.between(0.6, 1.1);
   else if (effect == "rate_strength") h.value = rng.between(0.003, 0.008);
+  else if (effect == "bond_friction") h.value = rng.between(0.4, 1.0);
+  else if (effect == "interaction_range") h.value = rng.between(0.1, 0.25);
   else if (effect == "comminution") h.value = rng.between(0.004, 0.012);
   else if (effect == "velocity_bias") h.value = rng.sign() * rng.between(0.05, 0.15);
   else if (effect == "fines_lost") h.value = rng.between(0.5, 0.9);
@@ -131,7 +133,8 @@ std::string list(const std::vector<double>& v) {
 }  // namespace
 
 std::vector<std::string> synth_effect_names() {
-  return {"size_strength", "rate_strength", "comminution", "velocity_bias", "fines_lost", "sizing_bias", "batch_strength", "bond_stiffness"};
+  return {"size_strength", "rate_strength", "bond_friction", "interaction_range", "comminution", "velocity_bias", "fines_lost", "sizing_bias",
+          "batch_strength", "bond_stiffness"};
 }
 
 namespace {

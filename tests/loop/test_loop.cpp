@@ -124,7 +124,8 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   const LoopSettings st = load_loop_settings(std::string(CRUSHLAB_ASSETS_DIR) + "/loop/loop.yaml");
   std::vector<std::string> names;
   for (const auto& c : st.candidates) names.push_back(c.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "comminution", "velocity_bias", "fines_lost", "sizing_bias"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "bond_friction", "interaction_range", "comminution", "velocity_bias",
+                                            "fines_lost", "sizing_bias"}));
   EXPECT_GT(st.quick.resolution_scale, st.lab_quick.resolution_scale);  // the lab is finer than the loop's model
   EXPECT_NE(st.quick.seed_base, st.lab_quick.seed_base);
   const auto f = write("crushlab_loop_bad.yaml", "schema: 1\ncandidates:\n  velocity_bias: {lo: -0.1, hi: 0.1}\n  size_strength: {lo: 0, hi: 1}\n");

@@ -54,11 +54,14 @@ struct Gauge {
   }
 };
 
-double stress_of(const MaterialTestSpec& t, double force_n, double length_m) {
+double stress_of(const MaterialTestSpec& t, double force_n) {
   switch (t.kind) {
     case MaterialTestKind::Ucs: return force_n / (0.25 * std::numbers::pi * t.diameter_m * t.diameter_m);
     case MaterialTestKind::Brazilian: return 2.0 * force_n / (std::numbers::pi * t.diameter_m * t.length_m);  // ISRM 1978
-    case MaterialTestKind::Platen: return 2.8 * force_n / (std::numbers::pi * length_m * length_m);           // Hiramatsu & Oka 1966
+    case MaterialTestKind::Platen: {  // Hiramatsu & Oka 1966, d the sphere's diameter
+      const double d = t.material.particle.spec.diameter_m;
+      return 2.8 * force_n / (std::numbers::pi * d * d);
+    }
   }
   return 0.0;
 }
@@ -115,7 +118,7 @@ MaterialCurve load_specimen(const MaterialTestSpec& t, double speed_m_s, int thr
     c.axial_strain.push_back(axial);
     c.lateral_strain.push_back(lateral);
     c.force_n.push_back(force);
-    const double stress = stress_of(t, force, length);
+    const double stress = stress_of(t, force);
     c.stress_pa.push_back(stress);
     c.bonds_broken.push_back(sim.bonds_broken());
     if (stress > peak) { peak = stress; peak_at = c.t_s.size() - 1; }
