@@ -38,7 +38,7 @@ candidates:                  # one fitted parameter each; 0 is the base model
   size_strength: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 0.9, 1.2]}  # theta = 3 / m: strength ~ D^-theta
   rate_strength: {lo: 0.0, hi: 0.01, grid: [0.001, 0.003, 0.01]}  # theta = 1 / eps_dot_0 (s), n = 1
   bond_friction: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 1.2]}       # theta = tan(phi_b): tau_c = c + sigma tan(phi_b) under compression
-  interaction_range: {lo: 0.0, hi: 0.3, grid: [0.1, 0.2, 0.3]}  # theta: bonds up to (1.05 + theta) (r_a + r_b)
+  interaction_range: {lo: 0.0, hi: 0.5, grid: [0.1, 0.2, 0.35, 0.5]}  # theta: bonds up to (1.05 + theta) (r_a + r_b)
   comminution:   {lo: 0.0, hi: 0.02}                            # theta = 1 / e_c (kg/J), e_0 = 0, t10 = 0.3
   velocity_bias: {lo: -0.2, hi: 0.2}                            # b: measured = true (1 + b)
   fines_lost:    {lo: 0.0, hi: 1.0}                             # share of the fines lost in collection

@@ -22,7 +22,7 @@ TEST(Cli_Help, EveryCommandHasHelp) {
   EXPECT_EQ(run.code, 0);
   EXPECT_NE(run.output.find("--set"), std::string::npos);
   EXPECT_NE(run.output.find("--out"), std::string::npos);
-  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "effects", "loop", "synth-lab"}) {
+  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "effects", "loop", "synth-lab", "material-test"}) {
     const auto h = crushlab(std::string(cmd) + " --help");
     EXPECT_EQ(h.code, 0) << cmd;
     if (std::string(cmd) != "effects") {
@@ -87,6 +87,28 @@ TEST(Cli_Run, UnknownKeyIsRefusedAndNothingWritten) {
   EXPECT_NE(r.output.find("gravity_ms2"), std::string::npos) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The UCS test to a small strain: the run directory a user gets; and a zero platen speed refused in one line.
+TEST(Cli_MaterialTest, UcsWritesCurvePlotSummaryAndRefusesZeroSpeed) {
+  const auto out = fresh_dir("material_ucs");
+  const auto r = crushlab("material-test " + asset("material_tests/ucs.yaml") + " --out " + out.string() +
+                          " --set loading.max_strain=0.004 --set specimen.length_m=0.012 --no-check --quiet --threads 2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("complete ucs: peak"), std::string::npos) << r.output;
+  for (const char* f : {"stress_strain.csv", "stress_strain.gp", "summary.json", "run.status"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream st(out / "run.status");
+  std::string status;
+  st >> status;
+  EXPECT_EQ(status, "complete");
+  const auto again = crushlab("material-test " + asset("material_tests/ucs.yaml") + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(again.code, 2) << again.output;  // --out must be new or empty
+  const auto bad_out = fresh_dir("material_bad");
+  const auto bad = crushlab("material-test " + asset("material_tests/ucs.yaml") + " --out " + bad_out.string() + " --set loading.platen_speed_m_s=0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("loading.platen_speed_m_s"), std::string::npos) << bad.output;
+  EXPECT_EQ(std::count(bad.output.begin(), bad.output.end(), '\n'), 1) << "one line: " << bad.output;
+  EXPECT_FALSE(fs::exists(bad_out));
 }
 
 TEST(Cli_Run, MissingFileAndBadOverrideAreRefused) {

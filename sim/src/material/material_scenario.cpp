@@ -58,44 +58,17 @@ void bond_specimen(const MaterialTestSpec& t, Scenario& s, int first) {
   PairTopology pairs;
   build_pairs(x.data(), y.data(), z.data(), r.data(), n, 2.0 * (ps.contact_radius_factor - 1.0) * rmax + 1e-12, 1, pairs);
   core::Rng rng(t.seed, core::RngPurpose::Defects);
-  auto strength = [&](int c) { return s.bond_classes[c].normal_strength_pa; };
   for (size_t k = 0; k < pairs.size(); ++k) {
     const int a = pairs.first[k], b = pairs.second[k];
     const double dx = x[a] - x[b], dy = y[a] - y[b], dz = z[a] - z[b];
     if (std::sqrt(dx * dx + dy * dy + dz * dz) >= ps.contact_radius_factor * (r[a] + r[b])) continue;
     const size_t pick = static_cast<size_t>(rng.uniform() * static_cast<double>(t.classes.size()));
     int cls = t.classes[std::min(pick, t.classes.size() - 1)];
-    if (rng.uniform() < t.defect_fraction) {
-      std::vector<int> weaker;
-      for (int c : ps.defect_classes)
-        if (strength(c) < strength(cls)) weaker.push_back(c);
-      if (weaker.empty()) weaker.push_back(ps.crack_class);
-      cls = weaker[std::min(static_cast<size_t>(rng.uniform() * static_cast<double>(weaker.size())), weaker.size() - 1)];
-    }
+    if (rng.uniform() < t.defect_fraction) cls = defect_class(ps, s.bond_classes, cls, rng);
     s.bonds.push_back({first + a, first + b, cls, false});
   }
 }
 
-// The sub-sphere material: the bulk one with its density scaled by `scale`, paired like the bulk.
-int sub_material(Scenario& s, int bulk, double scale) {
-  Material sub = s.materials[bulk];
-  sub.name = sub.name + "_subsphere";
-  sub.density_kg_m3 *= scale;
-  const int idx = static_cast<int>(s.materials.size());
-  s.materials.push_back(sub);
-  const size_t npairs = s.pairs.size();
-  for (size_t k = 0; k < npairs; ++k) {
-    const PairSpec q = s.pairs[k];
-    const bool a = q.material_a == bulk, b = q.material_b == bulk;
-    if (a && b) {
-      s.pairs.push_back({idx, idx, q.props});
-      s.pairs.push_back({idx, bulk, q.props});
-    } else if (a || b) {
-      s.pairs.push_back({idx, a ? q.material_b : q.material_a, q.props});
-    }
-  }
-  return idx;
-}
 
 }  // namespace
 
@@ -132,7 +105,7 @@ Scenario material_test_scenario(const MaterialTestSpec& t, double speed_m_s) {
     std::vector<Eigen::Vector3d> x;
     std::vector<double> r;
     const double scale = specimen_spheres(t, x, r);
-    const int sub = sub_material(s, m.particle.bulk_material, scale);
+    const int sub = add_subsphere_material(s, m.particle.bulk_material, scale);
     for (size_t i = 0; i < x.size(); ++i) {
       SphereSpec sp;
       // The Brazilian disc lies with its axis along x: loaded across a diameter along z.

@@ -28,6 +28,14 @@ Eigen::Matrix3d random_rotation(core::Rng& rng) {
 
 }  // namespace
 
+int defect_class(const CohesiveParticleSpec& spec, const std::vector<BondClass>& classes, int own, core::Rng& rng) {
+  std::vector<int> weaker;
+  for (int c : spec.defect_classes)
+    if (classes[c].normal_strength_pa < classes[own].normal_strength_pa) weaker.push_back(c);
+  if (weaker.empty()) weaker.push_back(spec.crack_class);
+  return weaker[std::min(static_cast<size_t>(rng.uniform() * static_cast<double>(weaker.size())), weaker.size() - 1)];
+}
+
 CohesiveParticle build_cohesive_particle(const CohesiveParticleSpec& spec, const std::vector<BondClass>& classes,
                                          std::uint64_t seed) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -70,7 +78,6 @@ CohesiveParticle build_cohesive_particle(const CohesiveParticleSpec& spec, const
   for (int i = 0; i < n; ++i) { x[i] = p.x[i].x(); y[i] = p.x[i].y(); z[i] = p.x[i].z(); rmax = std::max(rmax, p.r[i]); }
   PairTopology t;
   build_pairs(x.data(), y.data(), z.data(), p.r.data(), n, 2.0 * (spec.contact_radius_factor - 1.0) * rmax + 1e-12, 1, t);
-  auto strength = [&](int c) { return classes[c].normal_strength_pa; };
   for (size_t k = 0; k < t.size(); ++k) {
     const int a = t.first[k], b = t.second[k];
     if ((p.x[a] - p.x[b]).norm() >= spec.contact_radius_factor * (p.r[a] + p.r[b])) continue;
@@ -82,11 +89,7 @@ CohesiveParticle build_cohesive_particle(const CohesiveParticleSpec& spec, const
     } else {
       bond.bond_class = spec.part_classes[p.part[a] % spec.part_classes.size()];
       if (defects.uniform() < spec.defect_fraction) {
-        std::vector<int> weaker;
-        for (int c : spec.defect_classes)
-          if (strength(c) < strength(bond.bond_class)) weaker.push_back(c);
-        if (weaker.empty()) weaker.push_back(spec.crack_class);
-        bond.bond_class = weaker[std::min(static_cast<size_t>(defects.uniform() * static_cast<double>(weaker.size())), weaker.size() - 1)];
+        bond.bond_class = defect_class(spec, classes, bond.bond_class, defects);
         bond.defect = true;
         ++p.defect_bonds;
       }

@@ -201,23 +201,7 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
   // sphere's; it interacts like the bulk material (same pair properties).
   const Material bulk = s.materials[info.bulk_material];  // a copy: materials grows below
   info.bulk_density_kg_m3 = bulk.density_kg_m3;
-  Material sub = bulk;
-  sub.name = bulk.name + "_subsphere";
-  sub.density_kg_m3 = bulk.density_kg_m3 * p.density_scale;
-  info.sub_material = static_cast<int>(s.materials.size());
-  s.materials.push_back(sub);
-  const size_t npairs = s.pairs.size();
-  for (size_t k = 0; k < npairs; ++k) {
-    PairSpec q = s.pairs[k];
-    const bool a = q.material_a == info.bulk_material, b = q.material_b == info.bulk_material;
-    if (!a && !b) continue;
-    if (a && b) {
-      s.pairs.push_back({info.sub_material, info.sub_material, q.props});
-      s.pairs.push_back({info.sub_material, info.bulk_material, q.props});
-    } else {
-      s.pairs.push_back({info.sub_material, a ? q.material_b : q.material_a, q.props});
-    }
-  }
+  info.sub_material = add_subsphere_material(s, info.bulk_material, p.density_scale);
   // Place the particle so that its lowest point along the direction is `gap` before the target.
   double front = 0.0;
   for (size_t i = 0; i < p.x.size(); ++i) front = std::max(front, p.x[i].dot(info.direction) + p.r[i]);
@@ -250,3 +234,27 @@ void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s
 }
 
 }  // namespace crushlab::sim::scenario_parts
+
+namespace crushlab::sim {
+
+int add_subsphere_material(Scenario& s, int bulk_material, double density_scale) {
+  Material sub = s.materials[bulk_material];
+  sub.name = sub.name + "_subsphere";
+  sub.density_kg_m3 *= density_scale;
+  const int idx = static_cast<int>(s.materials.size());
+  s.materials.push_back(sub);
+  const size_t npairs = s.pairs.size();
+  for (size_t k = 0; k < npairs; ++k) {
+    const PairSpec q = s.pairs[k];
+    const bool a = q.material_a == bulk_material, b = q.material_b == bulk_material;
+    if (a && b) {
+      s.pairs.push_back({idx, idx, q.props});
+      s.pairs.push_back({idx, bulk_material, q.props});
+    } else if (a || b) {
+      s.pairs.push_back({idx, a ? q.material_b : q.material_a, q.props});
+    }
+  }
+  return idx;
+}
+
+}  // namespace crushlab::sim

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "crushlab/core/random.hpp"
 #include "crushlab/sim/bond/parallel_bond.hpp"
 
 namespace crushlab::sim {
@@ -41,6 +42,10 @@ struct CohesiveParticle {
   double build_s = 0.0;             // wall time of the build
   int crack_bonds = 0, defect_bonds = 0;
 };
+
+// A defect's class for a bond of class `own`: one of spec.defect_classes weaker than it (by normal
+// strength), drawn with one number from `rng`; the crack class if none is weaker.
+int defect_class(const CohesiveParticleSpec& spec, const std::vector<BondClass>& classes, int own, core::Rng& rng);
 
 // Builds the particle; defects go to the weakest classes (ordered by their normal strength, Pa).
 CohesiveParticle build_cohesive_particle(const CohesiveParticleSpec& spec, const std::vector<BondClass>& classes,

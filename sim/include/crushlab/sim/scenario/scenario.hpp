@@ -145,6 +145,11 @@ struct Scenario {
   const PairProperties* pair(int a, int b) const;      // nullptr if absent
 };
 
+// The sub-sphere material of a bonded body (the cohesive particle, a material-test specimen): the bulk
+// material with its density x density_scale (so the body weighs what the solid would), interacting
+// like the bulk (its pair entries copied). Appended to s.materials; returns its index.
+int add_subsphere_material(Scenario& s, int bulk_material, double density_scale);
+
 // Loads and validates a scenario. `overrides` are "dotted.key=value" strings (value in YAML syntax),
 // applied before validation; `seed` replaces the file's seed. Throws InputError on any problem.
 // build = false validates without building the cohesive particle (fast; its spheres are then absent).
