@@ -91,3 +91,18 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   return 0;
 }
+
+// The UCS test of the default material (assets/material_tests/ucs.yaml: a 10 x 20 mm cylinder of
+// about 1,300 bonded sub-spheres to 70 % past its peak), one pass without the half-speed check.
+static void BM_MaterialTestUcs(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const MaterialTestSpec t = load_material_test(asset("material_tests/ucs.yaml"));
+  double peak = 0.0;
+  for (auto _ : state) {
+    const MaterialCurve c = load_specimen(t, t.platen_speed_m_s, threads);
+    peak = material_macro_values(t, c)["peak_stress_pa"].get<double>();
+    benchmark::DoNotOptimize(peak);
+  }
+  state.counters["ucs_mpa"] = peak * 1e-6;
+}
+BENCHMARK(BM_MaterialTestUcs)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
