@@ -144,13 +144,23 @@ Scenario material_test_scenario(const MaterialTestSpec& t, double speed_m_s) {
     const double dz = side == 0 ? lo.z() - t.gap_m - mhi.z() : hi.z() + t.gap_m - mlo.z();
     for (auto& v : w.mesh.vertices) v += Eigen::Vector3d(0.0, 0.0, dz) - centre_xy;
     w.mesh_file = t.platen_file.string();
-    w.velocity_m_s = Eigen::Vector3d(0.0, 0.0, side == 0 ? speed_m_s : -speed_m_s);
     w.velocity_ramp_s = t.ramp_s;
     s.walls.push_back(std::move(w));
   }
-  const double length = hi.z() - lo.z();
-  s.time.duration_s = t.max_strain * length / (2.0 * speed_m_s) + 0.5 * t.ramp_s + t.gap_m / speed_m_s;
   s.output.energy_samples = 1;
+  return with_platen_speed(s, t, speed_m_s);
+}
+
+Scenario with_platen_speed(const Scenario& set_up, const MaterialTestSpec& t, double speed_m_s) {
+  Scenario s = set_up;
+  s.walls[0].velocity_m_s = Eigen::Vector3d(0.0, 0.0, speed_m_s);   // bottom platen
+  s.walls[1].velocity_m_s = Eigen::Vector3d(0.0, 0.0, -speed_m_s);  // top platen
+  double lo = 1e300, hi = -1e300;
+  for (const auto& sp : s.spheres) {
+    lo = std::min(lo, sp.position_m.z() - sp.radius_m);
+    hi = std::max(hi, sp.position_m.z() + sp.radius_m);
+  }
+  s.time.duration_s = t.max_strain * (hi - lo) / (2.0 * speed_m_s) + 0.5 * t.ramp_s + t.gap_m / speed_m_s;
   return s;
 }
 

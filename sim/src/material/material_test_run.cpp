@@ -88,7 +88,11 @@ std::string curve_csv(const MaterialCurve& c) {
 
 MaterialCurve load_specimen(const MaterialTestSpec& t, double speed_m_s, int threads,
                             const std::function<bool(const MaterialTestProgress&)>& progress) {
-  const Scenario s = material_test_scenario(t, speed_m_s);
+  return load_specimen(t, material_test_scenario(t, speed_m_s), threads, progress);
+}
+
+MaterialCurve load_specimen(const MaterialTestSpec& t, const Scenario& s, int threads,
+                            const std::function<bool(const MaterialTestProgress&)>& progress) {
   const TimeStepReport ts = choose_time_step(s);
   Simulation sim(s, ts.step_s, threads);
   // Specimen length along the load: between the platens' faces at t = 0, less the two gaps.
@@ -129,7 +133,6 @@ MaterialCurve load_specimen(const MaterialTestSpec& t, double speed_m_s, int thr
     }
     if (dropped || strain >= t.max_strain) break;
   }
-  c.bonds = static_cast<long>(sim.bond_count());
   for (const BondBreak& b : sim.bond_breaks()) (b.mode == BondBreakMode::TensionBending ? c.broken_tension : c.broken_shear) += 1;
   return c;
 }
@@ -176,10 +179,10 @@ MaterialTestResult run_material_test(const MaterialTestSpec& t, const MaterialTe
   auto pass = [&](int p) {
     return [&opt, p](const MaterialTestProgress& q) { return !opt.progress || opt.progress({q.strain, q.fraction, p}); };
   };
-  res.curve = load_specimen(t, t.platen_speed_m_s, opt.threads, pass(1));
+  res.curve = load_specimen(t, s, opt.threads, pass(1));
   res.complete = res.curve.complete;
   if (res.complete && t.quasi_static_check) {
-    res.half_speed = load_specimen(t, 0.5 * t.platen_speed_m_s, opt.threads, pass(2));
+    res.half_speed = load_specimen(t, with_platen_speed(s, t, 0.5 * t.platen_speed_m_s), opt.threads, pass(2));
     res.complete = res.half_speed.complete;
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

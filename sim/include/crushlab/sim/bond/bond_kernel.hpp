@@ -41,8 +41,7 @@ void bond_kernel(BondSet& b, const BondStepInput& in, int k0, int k1) {
     const int c = b.cls[k];
     BondForceState& st = b.state[k];
     BondStresses stress;
-    const BondGeometry& g = b.per_bond_geometry ? b.bond_geometry[k] : b.geometry[c];
-    const BondBreakMode mode = Law::update(in.classes[c], g, q, st, hist + static_cast<size_t>(k) * b.history_stride, stress);
+    const BondBreakMode mode = Law::update(in.classes[c], b.geometry_of(k), q, st, hist + static_cast<size_t>(k) * b.history_stride, stress);
     if (mode != BondBreakMode::None) {
       b.intact[k] = 0;
       b.break_t[k] = in.t_s;

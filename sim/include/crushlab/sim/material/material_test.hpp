@@ -54,7 +54,7 @@ struct MaterialTestSpec {
   std::filesystem::path platen_file;  // a flat mesh, normal along z, placed centred on the axis
   double platen_scale = 1.0;
   int platen_material = -1;           // index into material.materials
-  int line_of_specimen = 0, line_of_loading = 0, line_of_platens = 0;
+  int line_of_specimen = 0, line_of_platens = 0;
 };
 
 // Reads and checks a test file: `overrides` apply to it, `material_overrides` to the scenario it
@@ -66,6 +66,8 @@ MaterialTestSpec load_material_test(const std::filesystem::path& file, const std
 // The test's scenario: specimen, platens (moving at `speed_m_s` each), no gravity. Refuses a
 // specimen without bonds and platens that do not cover it.
 Scenario material_test_scenario(const MaterialTestSpec& t, double speed_m_s);
+// The same set-up with the platens at another speed (each), the run's duration to max_strain with it.
+Scenario with_platen_speed(const Scenario& s, const MaterialTestSpec& t, double speed_m_s);
 
 struct MaterialTestProgress {
   double strain;     // platen strain reached
@@ -83,7 +85,7 @@ struct MaterialTestOptions {
 struct MaterialCurve {
   std::vector<double> t_s, platen_strain, axial_strain, lateral_strain, force_n, stress_pa;
   std::vector<long> bonds_broken;
-  long bonds = 0, broken_tension = 0, broken_shear = 0;  // at the end, by failure mode
+  long broken_tension = 0, broken_shear = 0;  // bonds broken by the end, by failure mode
   bool complete = true;
 };
 
@@ -99,6 +101,9 @@ MaterialTestResult run_material_test(const MaterialTestSpec& t, const MaterialTe
 
 // Loads one curve at a platen speed without writing anything (tests, calibration).
 MaterialCurve load_specimen(const MaterialTestSpec& t, double speed_m_s, int threads,
+                            const std::function<bool(const MaterialTestProgress&)>& progress = {});
+// ... of a set-up already built (material_test_scenario / with_platen_speed): the specimen is packed once.
+MaterialCurve load_specimen(const MaterialTestSpec& t, const Scenario& s, int threads,
                             const std::function<bool(const MaterialTestProgress&)>& progress = {});
 
 // The macro values of one curve: peak stress and strain, and for ucs E and nu (nlohmann::json object).
