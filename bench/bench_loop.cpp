@@ -73,7 +73,7 @@ void run_loop(benchmark::State& state, const fs::path& m, const fs::path& settin
     const fs::path out = kWork / "out";
     fs::remove_all(out);
     crushlab::loop::LoopOptions lo;
-    lo.measured = m;
+    lo.measured = {m};
     lo.out_dir = out;
     lo.model = kAssets + "/scenarios/impact.yaml";
     lo.settings = settings;

@@ -14,7 +14,7 @@ class LoopCommand final : public Command {
  public:
   explicit LoopCommand(CLI::App& app) {
     app_ = app.add_subcommand("loop", "Model against measurements: residuals, the candidate effect that explains them (or none, or unexplained), error before and after");
-    app_->add_option("--measured", measured_, "Measured data (schema 2, assets/measured/README.md)")->required();
+    app_->add_option("--measured", measured_, "Measured data (schema 2, assets/measured/README.md); repeat to read several files as one data set (impacts and rock tests)")->required();
     app_->add_option("--out", out_dir_, "Output directory (loop.json, report.md, residuals.csv, plots/*.png, cache/, runs/)")->required();
     app_->add_option("--model", model_, "The model's scenario (default assets/scenarios/impact.yaml)");
     app_->add_option("--settings", settings_, "Loop settings: modes, noise floors, decision rule, candidates (default assets/loop/loop.yaml)");
@@ -26,7 +26,7 @@ class LoopCommand final : public Command {
 
   int run(const Mpi& mpi) override {
     loop::LoopOptions lo;
-    lo.measured = measured_;
+    for (const auto& m : measured_) lo.measured.push_back(m);
     lo.out_dir = out_dir_;
     lo.model = !model_.empty() ? model_ : asset("scenarios/impact.yaml");
     lo.settings = !settings_.empty() ? settings_ : asset("loop/loop.yaml");
@@ -49,7 +49,8 @@ class LoopCommand final : public Command {
   }
 
  private:
-  std::string measured_, out_dir_, model_, settings_, cache_;
+  std::vector<std::string> measured_;
+  std::string out_dir_, model_, settings_, cache_;
   bool quick_ = false, quiet_ = false;
   int threads_ = 0;
 };

@@ -22,6 +22,7 @@ floors:            # added in quadrature to the standard errors: the model's res
   sand_ratio: 0.02           # mass fraction
   velocity_rel: 0.003        # relative
   mass_share: 0.03           # mass fraction
+  material_rel: 0.05         # material tests' macro values (UCS, E, nu, BTS, UCS/BTS), relative
 decision:
   alpha: 0.01                # significance of the chi2 tests (base residual; held-out residual)
   explained_share: 0.75      # or: the held-out chi2 removed for an effect to count as explaining
@@ -39,6 +40,7 @@ candidates:                  # one fitted parameter each; 0 is the base model
   rate_strength: {lo: 0.0, hi: 0.01, grid: [0.001, 0.003, 0.01]}  # theta = 1 / eps_dot_0 (s), n = 1
   bond_friction: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 1.2]}       # theta = tan(phi_b): tau_c = c + sigma tan(phi_b) under compression
   interaction_range: {lo: 0.0, hi: 0.5, grid: [0.1, 0.2, 0.35, 0.5]}  # theta: bonds up to (1.05 + theta) (r_a + r_b)
+  material_scale: {lo: 0.0, hi: 6.0, grid: [1, 2, 3, 4, 5, 6]}   # theta = log2 k: moduli, bond stiffness and strengths x k
   comminution:   {lo: 0.0, hi: 0.02}                            # theta = 1 / e_c (kg/J), e_0 = 0, t10 = 0.3
   velocity_bias: {lo: -0.2, hi: 0.2}                            # b: measured = true (1 + b)
   fines_lost:    {lo: 0.0, hi: 1.0}                             # share of the fines lost in collection

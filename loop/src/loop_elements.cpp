@@ -48,6 +48,11 @@ CondElems Loop::elements_of(const MeasuredCondition& c) const {
   scalar(kSandRatio, c.sand_ratio, st_.floor_sand_ratio, false);
   scalar(kVelocity, c.velocity_mps, st_.floor_velocity_rel, true);
   scalar(kMassShare, c.mass_share, st_.floor_mass_share, false);
+  scalar(kUcs, c.ucs_mpa, st_.floor_material_rel, true);
+  scalar(kYoung, c.young_gpa, st_.floor_material_rel, true);
+  scalar(kPoisson, c.poisson_ratio, st_.floor_material_rel, true);
+  scalar(kTensile, c.tensile_mpa, st_.floor_material_rel, true);
+  scalar(kStrengthRatio, c.strength_ratio, st_.floor_material_rel, true);
   return ce;
 }
 
@@ -72,7 +77,7 @@ nlohmann::json Loop::measure_resolution_floors() {
   std::array<double, kGroups> sum{};
   std::array<double, kGroups>& rel = resolution_floor_;
   std::array<int, kGroups> n{};
-  const auto relative = [](int g) { return g == kCrushingRatio || g == kVelocity; };
+  const auto relative = [](int g) { return relative_group(g); };
   for (int k : all_) {
     const std::vector<Shot> sa = shots("base", k, post), sb = shots(kReference, k, post);
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
@@ -123,7 +128,7 @@ void Loop::mark_informative() {
     }
     elems_[k].dof = n;
     if (n == 0)
-      throw InputError(data_.source_file, data_.conditions[k].line, fmt::format("conditions.{}", k),
+      throw InputError(data_.conditions[k].file, data_.conditions[k].line, fmt::format("conditions.{}", k),
                        fmt::format("expected at least one informative number in condition '{}': every measured number equals the model's in every repeat and every run, "
                                    "without scatter (nothing to compare)", data_.conditions[k].name));
   }

@@ -18,7 +18,10 @@ using namespace stats;
 using detail::Shot;
 
 // Runs (or reads from the cache) the model for candidate configurations, every condition and repeat.
-void Loop::simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds) {
+void Loop::simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& all_conds) {
+  std::vector<int> conds, material;
+  for (int k : all_conds) (condition(k).is_material() ? material : conds).push_back(k);
+  if (!material.empty()) simulate_material(configs, stage, material);
   std::vector<sim::RunJob> jobs;
   std::vector<std::tuple<std::string, int, int>> where;
   for (const auto& [name, theta] : configs) {
@@ -71,6 +74,7 @@ const MeasuredCondition& Loop::condition(int k) const {
 }
 
 std::vector<Shot> Loop::shots(const std::string& key, int k, const detail::PostParams& p) const {
+  if (condition(k).is_material()) return material_.at(key)[k];  // no post-run effect acts on a rock test
   std::vector<Shot> s;
   for (const auto& rec : records_.at(key)[k]) s.push_back(detail::observe(rec, condition(k).speed_m_s, condition(k), p));
   return s;
@@ -123,7 +127,7 @@ void Loop::measure_raw(MeasuredCondition& c) const {
   const std::string key = "conditions." + c.name;
   if (!c.frames.empty() && !c.velocity_mps) {
     const imaging::FlightVelocity v = imaging::measure_flight(c.frames, dir / "frames", opt_.sizing_file, opt_.threads);
-    if (!v.measured) throw InputError(data_.source_file, 0, key + ".frames", "expected frames a velocity can be measured from: " + v.reason);
+    if (!v.measured) throw InputError(c.file, c.line, key + ".frames", "expected frames a velocity can be measured from: " + v.reason);
     c.velocity_mps = Stat{v.velocity_mps, v.uncertainty_mps, 1};
   }
   if (c.tray_photo.empty()) return;  // load_measured made sure a psd with the lab sieve comes with a tray photo
@@ -133,7 +137,7 @@ void Loop::measure_raw(MeasuredCondition& c) const {
   for (size_t k = 0; k < series.size(); ++k)
     if (series[k] >= imaging::kLabSieveMm) coarse += c.retained_fraction[k].mean;
   if (coarse > 0.0 && det.particles.empty())
-    throw InputError(data_.source_file, 0, key + ".tray_photo", "expected fragments on the tray photo (the psd has a coarse fraction)");
+    throw InputError(c.file, c.line, key + ".tray_photo", "expected fragments on the tray photo (the psd has a coarse fraction)");
   const std::vector<double> split = imaging::split_weighed_mass(det.particles, std::vector<double>(series.begin(), series.end() - 1), coarse);
   for (size_t k = 0; k < series.size(); ++k)
     if (series[k] >= imaging::kLabSieveMm) c.retained_fraction[k] = {split[k], 0.0, c.retained_fraction[k].n};

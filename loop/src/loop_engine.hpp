@@ -2,6 +2,7 @@
 // The loop's engine (private to loop/src): its state and steps, defined over four files —
 //   model_loop.cpp     the run: selection, outcome, loop.json
 //   loop_engine.cpp    the model's runs (cached), its predictions with candidates, raw data measured
+//   loop_material.cpp  the material conditions' virtual rock tests (cached)
 //   loop_elements.cpp  the measured numbers, which are informative, the measured resolution floors
 //   loop_design.cpp    which shot next: where an unidentifiable candidate's signature is largest
 #include <array>
@@ -37,6 +38,8 @@ class Loop {
   // (indices into condition(); default the measured ones), every repeat.
   void simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds);
   const MeasuredCondition& condition(int k) const;  // measured, then the design grid's
+  // loop_material.cpp: the material conditions among `conds` (simulate() passes them on).
+  void simulate_material(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds);
   std::vector<detail::Shot> shots(const std::string& key, int k, const detail::PostParams& p) const;
   stats::Preds preds_of(const std::string& key, const detail::PostParams& p) const;
   stats::Preds preds(const std::vector<int>& set, const std::vector<double>& theta) const;
@@ -73,6 +76,7 @@ class Loop {
   std::vector<int> all_;
   std::vector<stats::CondElems> elems_;
   std::map<std::string, std::vector<std::vector<sim::BreakageRecord>>> records_;  // config -> [condition][repeat]
+  std::map<std::string, std::vector<std::vector<detail::Shot>>> material_;        // config -> [condition][repeat]: material conditions' tests
   int runs_done_ = 0;
 };
 

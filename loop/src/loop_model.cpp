@@ -57,7 +57,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
   s.lab_quick = lab_quick;
   s.lab_full = lab_full;
   if (const YAML::Node f = root["floors"]) {
-    r.keys(f, "floors", {"psd_abs", "psd_rel", "pieces", "crushing_ratio_rel", "sand_ratio", "velocity_rel", "mass_share"});
+    r.keys(f, "floors", {"psd_abs", "psd_rel", "pieces", "crushing_ratio_rel", "sand_ratio", "velocity_rel", "mass_share", "material_rel"});
     s.floor_psd_abs = r.number(f, "floors", "psd_abs", s.floor_psd_abs, nullptr, "");
     s.floor_psd_rel = r.number(f, "floors", "psd_rel", s.floor_psd_rel, nullptr, "");
     s.floor_pieces = r.number(f, "floors", "pieces", s.floor_pieces, nullptr, "");
@@ -65,7 +65,9 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     s.floor_sand_ratio = r.number(f, "floors", "sand_ratio", s.floor_sand_ratio, nullptr, "");
     s.floor_velocity_rel = r.number(f, "floors", "velocity_rel", s.floor_velocity_rel, nullptr, "");
     s.floor_mass_share = r.number(f, "floors", "mass_share", s.floor_mass_share, nullptr, "");
-    for (double v : {s.floor_psd_abs, s.floor_psd_rel, s.floor_pieces, s.floor_crushing_ratio_rel, s.floor_sand_ratio, s.floor_velocity_rel, s.floor_mass_share})
+    s.floor_material_rel = r.number(f, "floors", "material_rel", s.floor_material_rel, nullptr, "");
+    for (double v : {s.floor_psd_abs, s.floor_psd_rel, s.floor_pieces, s.floor_crushing_ratio_rel, s.floor_sand_ratio, s.floor_velocity_rel, s.floor_mass_share,
+                     s.floor_material_rel})
       if (!(v > 0.0)) r.fail(f, "floors", "expected every floor > 0 (a zero scatter must not make a residual infinite)");
   }
   if (const YAML::Node d = root["decision"]) {
@@ -116,6 +118,9 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     } else if (name == "interaction_range") {
       k = {name, "range_increase", "-", "bonds between sub-spheres closer than (contact_radius_factor + theta) (r_a + r_b)",
            "Scholtes & Donze 2013, J. Mech. Phys. Solids 61, 352", k.lo, k.hi, {}, true};
+    } else if (name == "material_scale") {
+      k = {name, "log2_factor", "-", "the particle's moduli, bond stiffness and bond strengths x 2^theta (a BPM calibrated to a rock's E and UCS)",
+           "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329, sec. 3.1", k.lo, k.hi, {}, true};
     } else if (name == "comminution") {
       k = {name, "inverse_energy_scale_kg_j", "kg/J", "crushed share 1 - exp(-theta e), e the specific wall-contact loading energy; t10 = 0.3",
            "Narayanan & Whiten 1988, Trans. IMM C 97, 115 (t10 model)", k.lo, k.hi, {}, false};
@@ -127,7 +132,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     } else if (name == "sizing_bias") {
       k = {name, "sizing_bias", "-", "optical sizes above 4.75 mm x (1 + theta)", "Maerz, Palangio & Franklin 1996 (WipFrag)", k.lo, k.hi, {}, false};
     } else {
-      r.fail(kv.first, path, "expected one of size_strength, rate_strength, bond_friction, interaction_range, comminution, velocity_bias, fines_lost, sizing_bias");
+      r.fail(kv.first, path, "expected one of size_strength, rate_strength, bond_friction, interaction_range, material_scale, comminution, velocity_bias, fines_lost, sizing_bias");
     }
     if (k.simulated) {
       if (k.lo != 0.0) r.fail(n, path + ".lo", "expected lo = 0 for a simulated effect (its grid runs above the base model)");
@@ -172,6 +177,7 @@ std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::
   if (name == "rate_strength") return {fmt::format("effects.rate_strength={{reference_rate_s: {:.17g}, exponent: 1}}", 1.0 / theta)};
   if (name == "bond_friction") return {fmt::format("effects.bond_friction={{friction_angle_deg: {:.17g}}}", std::atan(theta) * 180.0 / std::numbers::pi)};
   if (name == "interaction_range") return {fmt::format("effects.interaction_range={{increase: {:.17g}}}", theta)};
+  if (name == "material_scale") return {fmt::format("effects.material_scale={{factor: {:.17g}}}", std::exp2(theta))};
   return {};
 }
 

@@ -27,6 +27,8 @@ void apply_post(const std::string& name, double theta, PostParams& p);
 struct Shot {
   std::vector<double> psd;   // retained fraction per class of the condition's sieve series (pan last)
   double pieces = 0.0, crushing_ratio = 0.0, sand_ratio = 0.0, velocity_mps = 0.0, mass_share = 0.0;
+  // A material condition's repeat: the macro values of one specimen (per test) of the model's material.
+  double ucs_mpa = 0.0, young_gpa = 0.0, poisson_ratio = 0.0, tensile_mpa = 0.0, strength_ratio = 0.0;
 };
 
 // The series a condition is sieved on (its own, or the default), the pan last.

@@ -159,8 +159,10 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
   }
   md += "\n## Conditions\n\n| condition | D (mm) | v (m/s) | chi2 before | chi2 after | measured numbers |\n|---|---|---|---|---|---|\n";
   for (const auto& c : out["conditions"])
-    md += fmt::format("| {} | {:g} | {:g} | {:.2f} | {:.2f} | {} |\n", c["name"].get<std::string>(), 1e3 * c["diameter_m"].get<double>(), c["speed_m_s"].get<double>(),
-                      c["chi2_before"].get<double>(), c["chi2_after"].get<double>(), c["dof"].get<int>());
+    md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {} |\n", c["name"].get<std::string>(),
+                      c.contains("material_tests") ? "rock tests" : fmt::format("{:g}", 1e3 * c["diameter_m"].get<double>()),
+                      c.contains("material_tests") ? "-" : fmt::format("{:g}", c["speed_m_s"].get<double>()), c["chi2_before"].get<double>(), c["chi2_after"].get<double>(),
+                      c["dof"].get<int>());
   md += "\n";
   for (const auto& p : pngs) md += fmt::format("![{}]({})\n\n", p, p);
   md += "Every measured number with the model before and after and its z: `residuals.csv`.\n\n";

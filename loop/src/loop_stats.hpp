@@ -12,8 +12,11 @@ namespace crushlab::loop::stats {
 
 using detail::Shot;
 
-enum Group { kPsd, kPieces, kCrushingRatio, kSandRatio, kVelocity, kMassShare, kGroups };
-constexpr std::array<const char*, kGroups> kGroupName{"psd", "pieces", "crushing_ratio", "sand_ratio", "velocity", "mass_share"};
+enum Group { kPsd, kPieces, kCrushingRatio, kSandRatio, kVelocity, kMassShare, kUcs, kYoung, kPoisson, kTensile, kStrengthRatio, kGroups };
+constexpr std::array<const char*, kGroups> kGroupName{"psd", "pieces", "crushing_ratio", "sand_ratio", "velocity", "mass_share",
+                                                      "ucs_mpa", "young_gpa", "poisson_ratio", "tensile_mpa", "strength_ratio"};
+// Groups whose floors are relative to the measured value.
+constexpr bool relative_group(int g) { return g == kCrushingRatio || g == kVelocity || g >= kUcs; }
 
 // One measured number of a condition, with what the model's residual against it needs.
 struct Elem {
@@ -44,6 +47,11 @@ inline double value(const Shot& s, const Elem& e) {
     case kCrushingRatio: return s.crushing_ratio;
     case kSandRatio: return s.sand_ratio;
     case kVelocity: return s.velocity_mps;
+    case kUcs: return s.ucs_mpa;
+    case kYoung: return s.young_gpa;
+    case kPoisson: return s.poisson_ratio;
+    case kTensile: return s.tensile_mpa;
+    case kStrengthRatio: return s.strength_ratio;
     default: return s.mass_share;
   }
 }

@@ -12,6 +12,7 @@
 #include "crushlab/core/settings_reader.hpp"
 #include "crushlab/imaging/lab_chain.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
+#include "crushlab/sim/material/material_test.hpp"
 
 namespace crushlab::loop {
 
@@ -35,11 +36,18 @@ struct Ctx {
   double number(const YAML::Node& n, const std::string& key) const { return r.number(n, key, nullptr, ""); }
   std::vector<double> numbers(const YAML::Node& n, const std::string& key) const { return r.numbers(n, key, nullptr, ""); }
   void keys(const YAML::Node& m, const std::string& path, std::initializer_list<const char*> allowed) const { r.keys(m, path, allowed); }
-  // A scalar observable: a list of per-repeat values, or {mean, std, n}.
+  // A scalar observable: a list of per-repeat values, {mean, std, n}, or {range: [lo, hi]} — a
+  // stated range read as a uniform over it (mean (lo + hi) / 2, std (hi - lo) / sqrt(12), n = 1).
   Stat stat(const YAML::Node& n, const std::string& key, int repeats) const {
     if (n.IsSequence()) return Stat::of(numbers(n, key));
+    if (n.IsMap() && n["range"]) {
+      keys(n, key, {"range", "source"});
+      const std::vector<double> r = numbers(n["range"], key + ".range");
+      if (r.size() != 2 || !(r[1] > r[0])) fail(n["range"], key + ".range", "expected [lo, hi] with lo < hi");
+      return {0.5 * (r[0] + r[1]), (r[1] - r[0]) / std::sqrt(12.0), 1};
+    }
     if (n.IsMap()) {
-      keys(n, key, {"mean", "std", "n"});
+      keys(n, key, {"mean", "std", "n", "source"});
       Stat s;
       s.mean = number(n["mean"], key + ".mean");
       s.std = n["std"] ? number(n["std"], key + ".std") : 0.0;
@@ -62,6 +70,44 @@ void check_fractions(const Ctx& c, const YAML::Node& n, const std::string& key, 
   if (!(std::abs(sum - 1.0) <= 1e-3)) c.fail(n, key, fmt::format("expected mass fractions that sum to 1 within 1e-3 (sum {:.6g})", sum));
 }
 
+constexpr const char* kMaterialKeys[] = {"ucs_mpa", "young_gpa", "poisson_ratio", "tensile_mpa", "strength_ratio"};
+
+// A material condition: `material_tests: {ucs: FILE, brazilian: FILE}` (either or both, relative to
+// the measured file) and the rock's macro values, each needing the test that measures it.
+void read_material_condition(const Ctx& c, const YAML::Node& n, const std::string& path, const std::filesystem::path& file, MeasuredCondition& m) {
+  for (const char* k : {"diameter_m", "speed_m_s", "psd", "pieces", "crushing_ratio", "sand_ratio", "velocity_mps", "mass_share", "frames", "tray_photo"})
+    if (n[k]) c.fail(n[k], path + "." + k, "expected no impact observable in a material condition (material_tests)");
+  const YAML::Node t = n["material_tests"];
+  if (!t.IsMap() || t.size() == 0) c.fail(t, path + ".material_tests", "expected a map {ucs: FILE, brazilian: FILE} (either or both)");
+  c.keys(t, path + ".material_tests", {"ucs", "brazilian"});
+  for (const char* kind : {"ucs", "brazilian"}) {
+    if (!t[kind]) continue;
+    const std::string key = path + ".material_tests." + kind;
+    std::filesystem::path f(t[kind].as<std::string>());
+    if (f.is_relative()) f = std::filesystem::absolute(file.parent_path() / f).lexically_normal();
+    if (!std::filesystem::is_regular_file(f)) c.fail(t[kind], key, "expected an existing material-test file: " + f.string());
+    const sim::MaterialTestSpec spec = sim::load_material_test(f);
+    if (sim::material_test_name(spec.kind) != std::string(kind))
+      c.fail(t[kind], key, fmt::format("expected a {} test, {} is a {} test", kind, f.string(), sim::material_test_name(spec.kind)));
+    (std::string(kind) == "ucs" ? m.ucs_test : m.brazilian_test) = f;
+  }
+  auto value = [&](const char* k, std::optional<Stat>& out, bool needs_ucs, bool needs_bts) {
+    if (!n[k]) return;
+    if ((needs_ucs && m.ucs_test.empty()) || (needs_bts && m.brazilian_test.empty()))
+      c.fail(n[k], path + "." + k, fmt::format("expected material_tests.{} for {} (the test that measures it)", needs_ucs && m.ucs_test.empty() ? "ucs" : "brazilian", k));
+    out = c.stat(n[k], path + "." + k, 1);
+    if (!(out->mean > 0.0)) c.fail(n[k], path + "." + k, "expected a value > 0");
+  };
+  value("ucs_mpa", m.ucs_mpa, true, false);
+  value("young_gpa", m.young_gpa, true, false);
+  value("poisson_ratio", m.poisson_ratio, true, false);
+  value("tensile_mpa", m.tensile_mpa, false, true);
+  value("strength_ratio", m.strength_ratio, true, true);
+  if (m.poisson_ratio && !(m.poisson_ratio->mean < 0.5)) c.fail(n["poisson_ratio"], path + ".poisson_ratio", "expected a Poisson's ratio < 0.5");
+  if (!m.ucs_mpa && !m.young_gpa && !m.poisson_ratio && !m.tensile_mpa && !m.strength_ratio)
+    c.fail(n, path, "expected at least one macro value (ucs_mpa, young_gpa, poisson_ratio, tensile_mpa, strength_ratio)");
+}
+
 }  // namespace
 
 MeasuredData load_measured(const std::filesystem::path& file) {
@@ -80,13 +126,22 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     const YAML::Node n = conds[i];
     const std::string path = "conditions." + std::to_string(i);
     c.keys(n, path, {"name", "material", "diameter_m", "speed_m_s", "repeats", "psd", "pieces", "crushing_ratio", "sand_ratio",
-                     "velocity_mps", "mass_share", "frames", "tray_photo", "source"});
+                     "velocity_mps", "mass_share", "frames", "tray_photo", "source", "material_tests", "ucs_mpa", "young_gpa", "poisson_ratio",
+                     "tensile_mpa", "strength_ratio"});
     MeasuredCondition m;
     m.line = n.Mark().line + 1;
     if (!n["name"]) c.fail(n, path + ".name", "expected a name");
     m.name = n["name"].as<std::string>();
     if (!names.insert(m.name).second) c.fail(n["name"], path + ".name", "expected a unique name, '" + m.name + "' repeats");
     m.material = n["material"] ? n["material"].as<std::string>() : material;
+    m.file = file.string();
+    if (n["material_tests"]) {
+      read_material_condition(c, n, path, file, m);
+      d.conditions.push_back(std::move(m));
+      continue;
+    }
+    for (const char* k : kMaterialKeys)
+      if (n[k]) c.fail(n[k], path + "." + k, "expected material_tests with a rock's macro value (an impact condition has none)");
     if (!n["diameter_m"] || !n["speed_m_s"]) c.fail(n, path, "expected diameter_m and speed_m_s");
     m.diameter_m = c.number(n["diameter_m"], path + ".diameter_m");
     m.speed_m_s = c.number(n["speed_m_s"], path + ".speed_m_s");
@@ -171,6 +226,24 @@ MeasuredData load_measured(const std::filesystem::path& file) {
         m.tray_photo.empty())
       c.fail(n, path, "expected at least one observable (psd, pieces, crushing_ratio, sand_ratio, velocity_mps, frames, tray_photo)");
     d.conditions.push_back(std::move(m));
+  }
+  return d;
+}
+
+MeasuredData load_measured(const std::vector<std::filesystem::path>& files) {
+  if (files.empty()) throw std::invalid_argument("load_measured: no file");
+  MeasuredData d = load_measured(files.front());
+  std::set<std::string> names;
+  for (const auto& c : d.conditions) names.insert(c.name);
+  for (size_t i = 1; i < files.size(); ++i) {
+    const MeasuredData more = load_measured(files[i]);
+    for (const auto& c : more.conditions) {
+      if (!names.insert(c.name).second)
+        throw InputError(c.file, c.line, "name", fmt::format("expected condition names unique across the measured files, '{}' is also in {}", c.name, d.source_file));
+      d.conditions.push_back(c);
+    }
+    d.source_file += " + " + more.source_file;
+    d.name += " + " + more.name;
   }
   return d;
 }

@@ -247,8 +247,14 @@ nlohmann::json Loop::condition_json(int k, const Pred& before, const Pred& after
                    {"model_after", after.mean[i]}, {"model_after_sem", after.sem[i]}, {"z_before", zb[i] / std::sqrt(e.weight)},
                    {"z_after", za[i] / std::sqrt(e.weight)}, {"informative", e.informative}});
   }
-  return {{"name", c.name}, {"diameter_m", c.diameter_m}, {"speed_m_s", c.speed_m_s}, {"repeats_measured", c.repeats},
-          {"chi2_before", chi2_of(before, ce)}, {"chi2_after", chi2_of(after, ce)}, {"dof", ce.dof}, {"observables", obs}};
+  nlohmann::json j = {{"name", c.name}, {"diameter_m", c.diameter_m}, {"speed_m_s", c.speed_m_s}, {"repeats_measured", c.repeats},
+                      {"chi2_before", chi2_of(before, ce)}, {"chi2_after", chi2_of(after, ce)}, {"dof", ce.dof}, {"observables", obs}};
+  if (c.is_material()) {
+    j["material_tests"] = nlohmann::json::object();
+    if (!c.ucs_test.empty()) j["material_tests"]["ucs"] = c.ucs_test.string();
+    if (!c.brazilian_test.empty()) j["material_tests"]["brazilian"] = c.brazilian_test.string();
+  }
+  return j;
 }
 
 nlohmann::json run_loop(const LoopOptions& opt) {

@@ -74,6 +74,7 @@ Hidden draw(const std::string& effect, const std::optional<double>& given, Rng& 
   else if (effect == "rate_strength") h.value = rng.between(0.003, 0.008);
   else if (effect == "bond_friction") h.value = rng.between(0.4, 1.0);
   else if (effect == "interaction_range") h.value = rng.between(0.1, 0.25);
+  else if (effect == "material_scale") h.value = rng.between(1.5, 3.5);
   else if (effect == "comminution") h.value = rng.between(0.004, 0.012);
   else if (effect == "velocity_bias") h.value = rng.sign() * rng.between(0.05, 0.15);
   else if (effect == "fines_lost") h.value = rng.between(0.5, 0.9);
@@ -133,7 +134,7 @@ std::string list(const std::vector<double>& v) {
 }  // namespace
 
 std::vector<std::string> synth_effect_names() {
-  return {"size_strength", "rate_strength", "bond_friction", "interaction_range", "comminution", "velocity_bias", "fines_lost", "sizing_bias",
+  return {"size_strength", "rate_strength", "bond_friction", "interaction_range", "material_scale", "comminution", "velocity_bias", "fines_lost", "sizing_bias",
           "batch_strength", "bond_stiffness"};
 }
 

@@ -302,6 +302,51 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_NE(crushlab("synth-lab --effect moisture --out " + (dir / "s.yaml").string()).code, 0);
 }
 
+TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
+  // A material condition alone: the model's material in a small UCS cylinder (8 x 16 mm, resolution
+  // x1.2, 3 seeds), a new specimen per seed. Measured at the base model's own UCS and E the loop finds
+  // nothing to explain; with the UCS twice as high and E as it is, it names bond friction (which
+  // raises the compressive strength, the modulus unchanged) and the refit matches both numbers.
+  const auto dir = fresh_dir("loop_rock");
+  fs::create_directories(dir);
+  { std::ofstream(dir / "ucs.yaml") << "schema: 1\nname: ucs_small\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
+                                    << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: 0.06}\n"
+                                       "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n"; }
+  { std::ofstream(dir / "loop.yaml") << "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 3, seed_base: 1000}}\n"
+                                        "design: {diameters_m: [0.01], speeds_m_s: [20]}\n"
+                                        "candidates: {bond_friction: {lo: 0, hi: 1.2, grid: [0.6, 1.2]}, velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
+  auto loop = [&](const std::string& out, double ucs_mpa, double young_gpa) {
+    { std::ofstream(dir / "rock.yaml") << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n"
+                                       << "    ucs_mpa: {mean: " << ucs_mpa << ", std: " << 0.02 * ucs_mpa << ", n: 1}\n"
+                                       << "    young_gpa: {mean: " << young_gpa << ", std: " << 0.02 * young_gpa << ", n: 1}\n"; }
+    const auto r = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "loop.yaml").string() + " --out " + (dir / out).string() +
+                            " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
+    EXPECT_EQ(r.code, 0) << r.output;
+    return nlohmann::json::parse(std::ifstream(dir / out / "loop.json"));
+  };
+  auto model = [](const nlohmann::json& j, const char* obs, const char* when) {
+    for (const auto& o : j["conditions"][0]["observables"])
+      if (o["observable"] == obs) return o[when].get<double>();
+    return -1.0;
+  };
+  const auto probe = loop("probe", 1.0, 1.0);  // any values: the model's own come back in loop.json
+  const double ucs = model(probe, "ucs_mpa", "model_before"), e = model(probe, "young_gpa", "model_before");
+  ASSERT_GT(ucs, 0.5);
+  ASSERT_GT(e, 0.05);
+  EXPECT_EQ(probe["conditions"][0]["material_tests"]["ucs"], (dir / "ucs.yaml").string());
+  EXPECT_EQ(loop("own", ucs, e)["effect"], "none");
+  const auto stronger = loop("stronger", 2.0 * ucs, e);
+  EXPECT_EQ(stronger["effect"], "bond_friction") << stronger["reason"];
+  EXPECT_NEAR(model(stronger, "ucs_mpa", "model_after"), 2.0 * ucs, 0.08 * 2.0 * ucs);
+  EXPECT_NEAR(model(stronger, "young_gpa", "model_after"), e, 0.08 * e);
+  // Impact observables in a material condition are refused with their key.
+  { std::ofstream(dir / "bad.yaml") << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n    pieces: [2]\n"; }
+  const auto bad = crushlab("loop --measured " + (dir / "bad.yaml").string() + " --out " + (dir / "bad").string() + " --quick");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("bad.yaml:5"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("conditions.0.pieces"), std::string::npos) << bad.output;
+}
+
 TEST(Cli_Loop, RawFramesAndTrayPhotoAreMeasuredByImaging) {
   // A condition given as raw data: the loop measures the velocity on the flight frames and the PSD on
   // the tray photo (imaging/, with the camera files beside them) before it compares.

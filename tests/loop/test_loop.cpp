@@ -124,8 +124,8 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   const LoopSettings st = load_loop_settings(std::string(CRUSHLAB_ASSETS_DIR) + "/loop/loop.yaml");
   std::vector<std::string> names;
   for (const auto& c : st.candidates) names.push_back(c.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "bond_friction", "interaction_range", "comminution", "velocity_bias",
-                                            "fines_lost", "sizing_bias"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "bond_friction", "interaction_range", "material_scale", "comminution",
+                                            "velocity_bias", "fines_lost", "sizing_bias"}));
   EXPECT_GT(st.quick.resolution_scale, st.lab_quick.resolution_scale);  // the lab is finer than the loop's model
   EXPECT_NE(st.quick.seed_base, st.lab_quick.seed_base);
   const auto f = write("crushlab_loop_bad.yaml", "schema: 1\ncandidates:\n  velocity_bias: {lo: -0.1, hi: 0.1}\n  size_strength: {lo: 0, hi: 1}\n");
@@ -193,6 +193,49 @@ TEST(Loop_Measured, PaperObservationsLoadAsConditions) {
   EXPECT_DOUBLE_EQ(d.conditions[4].mass_share_lo_mm, 4.75);
   EXPECT_DOUBLE_EQ(d.conditions[4].mass_share_hi_mm, 13.2);
   EXPECT_NEAR(d.conditions[4].mass_share->sem(), 0.144, 1e-12);  // n = 1: one statement
+}
+
+TEST(Loop_Measured, MaterialConditionsLoadWithTheirTestsAndRanges) {
+  const std::string assets = CRUSHLAB_ASSETS_DIR;
+  const MeasuredData d = load_measured(std::vector<fs::path>{assets + "/measured/paper.yaml", assets + "/measured/limestone.yaml"});
+  ASSERT_EQ(d.conditions.size(), 9u);  // the paper's eight impacts, then the rock tests
+  const MeasuredCondition& m = d.conditions.back();
+  EXPECT_TRUE(m.is_material());
+  EXPECT_FALSE(d.conditions[0].is_material());
+  EXPECT_EQ(m.ucs_test.filename(), "ucs.yaml");
+  EXPECT_EQ(m.brazilian_test.filename(), "brazilian.yaml");
+  EXPECT_TRUE(m.file.find("limestone.yaml") != std::string::npos);
+  ASSERT_TRUE(m.ucs_mpa && m.strength_ratio && m.young_gpa && m.poisson_ratio);
+  EXPECT_DOUBLE_EQ(m.ucs_mpa->mean, 140.0);                    // a range [30, 250] as a uniform over it
+  EXPECT_NEAR(m.ucs_mpa->sem(), 220.0 / std::sqrt(12.0), 1e-12);
+  EXPECT_EQ(m.ucs_mpa->n, 1);
+  EXPECT_DOUBLE_EQ(m.strength_ratio->mean, 15.0);
+  EXPECT_NE(d.source_file.find(" + "), std::string::npos);
+  // The same file twice: its condition names repeat across the files.
+  EXPECT_THROW(load_measured(std::vector<fs::path>{assets + "/measured/limestone.yaml", assets + "/measured/limestone.yaml"}), InputError);
+
+  const std::string ucs = assets + "/material_tests/ucs.yaml", bts = assets + "/material_tests/brazilian.yaml";
+  struct Case {
+    std::string text, key;
+    int line;
+  };
+  const std::string head = "schema: 2\nconditions:\n  - name: rock\n";
+  for (const Case& c : {Case{head + "    material_tests: {ucs: " + ucs + "}\n    strength_ratio: {range: [10, 20]}\n", "conditions.0.strength_ratio", 5},  // needs a Brazilian test
+                        Case{head + "    material_tests: {ucs: " + bts + "}\n    ucs_mpa: 50\n", "conditions.0.material_tests.ucs", 4},             // a Brazilian file as ucs
+                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: {range: [250, 30]}\n", "conditions.0.ucs_mpa.range", 5},
+                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    diameter_m: 0.015\n    ucs_mpa: 50\n", "conditions.0.diameter_m", 5},
+                        Case{head + "    material_tests: {ucs: " + ucs + "}\n", "conditions.0", 3},                                                       // no macro value
+                        Case{head + "    material_tests: {ucs: /nonexistent/ucs.yaml}\n    ucs_mpa: 50\n", "conditions.0.material_tests.ucs", 4},
+                        Case{head + "    diameter_m: 0.015\n    speed_m_s: 20\n    ucs_mpa: 50\n", "conditions.0.ucs_mpa", 6}}) {                       // an impact with a rock value
+    const auto f = write("crushlab_measured_rock_bad.yaml", c.text);
+    try {
+      load_measured(f);
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
+      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ TEST(Sim_Effects, LibraryListsEveryEffectAndBadKeysAreRefused) {
     EXPECT_FALSE(e.source.empty()) << e.name;
     EXPECT_FALSE(e.parameters.empty()) << e.name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "comminution", "bond_friction", "interaction_range"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"size_strength", "rate_strength", "comminution", "bond_friction", "interaction_range", "material_scale"}));
   try {
     load_scenario(test::asset("scenarios/impact.yaml"), {"effects.rate_strength={reference_rate: 5}"}, std::nullopt, false);
     ADD_FAILURE() << "accepted";

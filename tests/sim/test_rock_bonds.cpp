@@ -9,6 +9,7 @@
 
 #include "crushlab/core/error.hpp"
 #include "crushlab/sim/bond/mohr_coulomb_bond.hpp"
+#include "crushlab/sim/material/material_test.hpp"
 #include "test_util.hpp"
 
 using namespace crushlab::sim;
@@ -130,5 +131,41 @@ TEST(Sim_RockEffects, InteractionRangeBondsNearNeighboursThatDoNotTouch) {
     ADD_FAILURE() << "accepted";
   } catch (const crushlab::InputError& e) {
     EXPECT_EQ(e.key(), "effects.interaction_range.increase");
+  }
+}
+
+// material_scale k multiplies the particle's moduli and every bond's stiffness and strengths: with
+// time scaled too (the platen speed x sqrt(k), its ramp / sqrt(k): the same loading in units of the
+// material's wave transit time) a UCS test of the scaled material — the same 6 x 12 mm cylinder,
+// packing and classes — gives E and UCS x k and the same Poisson's ratio (dynamic similarity;
+// Potyondy & Cundall 2004, sec. 3.1: the macro modulus follows the micro moduli, the strengths the
+// bond strengths). At the same platen speed the scaled test is slower in those units (this small
+// cylinder's peak moves by 6 % when the base test's speed halves).
+TEST(Sim_RockEffects, MaterialScaleMultipliesModulusAndStrengthByK) {
+  const double k = 4.0;
+  const auto base = load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {}, std::nullopt, false);
+  const auto s = load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"effects.material_scale.factor=4"}, std::nullopt, false);
+  const int m = s.particle.bulk_material;
+  EXPECT_DOUBLE_EQ(s.materials[m].shear_modulus_pa, k * base.materials[m].shear_modulus_pa);
+  EXPECT_DOUBLE_EQ(s.materials[m].poisson_ratio, base.materials[m].poisson_ratio);
+  for (size_t c = 0; c < s.bond_classes.size(); ++c) {
+    EXPECT_DOUBLE_EQ(s.bond_classes[c].normal_strength_pa, k * base.bond_classes[c].normal_strength_pa);
+    EXPECT_DOUBLE_EQ(s.bond_classes[c].shear_stiffness_n_m3, k * base.bond_classes[c].shear_stiffness_n_m3);
+  }
+  auto macro = [&](const std::vector<std::string>& material, double speed_m_s, double ramp_s) {
+    const std::vector<std::string> small{"specimen.diameter_m=0.006", "specimen.length_m=0.012", "loading.quasi_static_check=false",
+                                         "loading.platen_speed_m_s=" + std::to_string(speed_m_s), "loading.ramp_s=" + std::to_string(ramp_s)};
+    const MaterialTestSpec t = load_material_test(crushlab::test::asset("material_tests/ucs.yaml"), small, material);
+    return material_macro_values(t, load_specimen(t, t.platen_speed_m_s, 2));
+  };
+  const nlohmann::json a = macro({}, 0.05, 2e-4), b = macro({"effects.material_scale.factor=4"}, 0.05 * std::sqrt(k), 2e-4 / std::sqrt(k));
+  EXPECT_NEAR(b["young_modulus_pa"].get<double>() / a["young_modulus_pa"].get<double>(), k, 0.01 * k);
+  EXPECT_NEAR(b["ucs_pa"].get<double>() / a["ucs_pa"].get<double>(), k, 0.01 * k);
+  EXPECT_NEAR(b["poisson_ratio"].get<double>(), a["poisson_ratio"].get<double>(), 0.01);
+  try {
+    load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"effects.material_scale.factor=0"}, std::nullopt, false);
+    ADD_FAILURE() << "accepted";
+  } catch (const crushlab::InputError& e) {
+    EXPECT_EQ(e.key(), "effects.material_scale.factor");
   }
 }

@@ -27,6 +27,10 @@ const std::vector<EffectInfo>& effect_library() {
        "the cohesive particle bonds pairs closer than (contact_radius_factor + increase) (r_a + r_b): near neighbours that do not touch",
        "Scholtes & Donze 2013, J. Mech. Phys. Solids 61, 352 (JCFpm's interaction range)",
        {{"increase", "-", "added to contact_radius_factor (result <= 2)", 0.1}}},
+      {"material_scale", "sim (materials and bond classes at load)",
+       "the cohesive particle's bulk moduli (E, G) and every bond class's stiffness per area and strengths x k: macro E and UCS x k, strains and UCS/BTS kept",
+       "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329 (sec. 3.1, 4: calibrating a BPM's micro moduli and strengths to a rock's E and UCS)",
+       {{"factor", "-", "k, in [0.01, 1000]", 1.0}}},
   };
   return lib;
 }

@@ -62,6 +62,7 @@ void read_specimen(const core::SettingsReader& r, const YAML::Node& root, Materi
 
 void read_loading(const core::SettingsReader& r, const YAML::Node& root, MaterialTestSpec& t) {
   YAML::Node n = r.child(root, "", "loading", true);
+  t.line_of_loading = line_of(n);
   r.keys(n, "loading", {"platen_speed_m_s", "ramp_s", "gap_m", "stop_below_peak", "max_strain", "samples", "quasi_static_check"});
   t.platen_speed_m_s = r.number(n, "loading", "platen_speed_m_s", std::nullopt, [](double v) { return v > 0.0 && v <= 10.0; },
                                 "in (0, 10] (m/s, each platen towards the other)");

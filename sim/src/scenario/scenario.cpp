@@ -321,12 +321,37 @@ void check_coincident(const Reader& r, const YAML::Node& root, const Scenario& s
   }
 }
 
+// material_scale (effects.hpp): the particle's bulk and sub-sphere moduli, every bond class's stiffness
+// per area and strengths x k (Potyondy & Cundall 2004, sec. 3.1).
+void scale_particle_material(Scenario& s, double k) {
+  std::vector<int> mats{s.particle.bulk_material};
+  if (s.particle.sub_material != s.particle.bulk_material && s.particle.sub_material > 0) mats.push_back(s.particle.sub_material);
+  for (int m : mats) {
+    s.materials[m].young_modulus_pa *= k;
+    s.materials[m].shear_modulus_pa *= k;
+  }
+  for (auto& c : s.bond_classes) {
+    c.normal_stiffness_n_m3 *= k;
+    c.shear_stiffness_n_m3 *= k;
+    c.normal_strength_pa *= k;
+    c.shear_strength_pa *= k;
+  }
+}
+
 // Candidate effects (effects.hpp): a sub-map turns an effect on.
 void read_effects(const Reader& r, const YAML::Node& root, Scenario& s) {
   YAML::Node e = root["effects"];
   if (!e.IsDefined() || e.IsNull()) return;
   r.require_map(e, "effects");
-  r.keys(e, "effects", {"size_strength", "rate_strength", "comminution", "bond_friction", "interaction_range"});
+  r.keys(e, "effects", {"size_strength", "rate_strength", "comminution", "bond_friction", "interaction_range", "material_scale"});
+  if (YAML::Node n = e["material_scale"]; n.IsDefined() && !n.IsNull()) {
+    r.keys(n, "effects.material_scale", {"factor"});
+    auto& x = s.effects.material_scale;
+    x.on = true;
+    x.factor = r.number(n, "effects.material_scale", "factor", 1.0, [](double v) { return v >= 0.01 && v <= 1000.0; }, "in [0.01, 1000]");
+    if (!s.particle.present) r.fail(n, "effects.material_scale", "expected a cohesive_particle (its material is what is scaled)");
+    scale_particle_material(s, x.factor);
+  }
   if (YAML::Node n = e["bond_friction"]; n.IsDefined() && !n.IsNull()) {
     r.keys(n, "effects.bond_friction", {"friction_angle_deg"});
     auto& x = s.effects.bond_friction;

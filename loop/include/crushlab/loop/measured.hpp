@@ -2,7 +2,9 @@
 // Measured data for the model-measurement loop (format in assets/measured/README.md): per condition —
 // material, feed size, impact velocity, repeats — any of: mass retained per sieve class (per repeat, or
 // mean with its standard deviation), pieces, crushing ratio, sand-forming ratio, measured velocity, and
-// optionally flight frames or a tray photo for imaging/ to measure.
+// optionally flight frames or a tray photo for imaging/ to measure. A material condition instead names
+// virtual rock tests (sim/material/material_test.hpp) and the macro values measured on the rock: UCS,
+// Young's modulus, Poisson's ratio, Brazilian tensile strength, their ratio.
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -22,6 +24,7 @@ struct Stat {
 struct MeasuredCondition {
   std::string name;
   std::string material;
+  std::string file;                      // the measured-data file it comes from
   int line = 0;                          // where the condition starts in its file (1-based)
   double diameter_m = 0.0, speed_m_s = 0.0;
   int repeats = 1;
@@ -31,14 +34,22 @@ struct MeasuredCondition {
   std::optional<Stat> mass_share;        // mass share of the sieve classes inside mass_share_range_mm
   double mass_share_lo_mm = 0.0, mass_share_hi_mm = 0.0;
   std::filesystem::path frames, tray_photo;  // optional raw data (absolute)
+  // A material condition (no diameter, speed or impact observables): the test files the model's
+  // material is run in (absolute; at most one ucs and one brazilian) and the rock's macro values.
+  std::filesystem::path ucs_test, brazilian_test;
+  std::optional<Stat> ucs_mpa, young_gpa, poisson_ratio, tensile_mpa, strength_ratio;  // strength_ratio = UCS / BTS
+  bool is_material() const { return !ucs_test.empty() || !brazilian_test.empty(); }
 };
 
 struct MeasuredData {
-  std::string source_file, name;
+  std::string source_file, name;         // several files: their names joined with " + "
   std::vector<MeasuredCondition> conditions;
 };
 
 // Throws InputError with file, line and key on any problem.
 MeasuredData load_measured(const std::filesystem::path& file);
+// Several files read as one data set (an impact lab's report and a rock-test report, say): the
+// conditions in order, names unique across the files.
+MeasuredData load_measured(const std::vector<std::filesystem::path>& files);
 
 }  // namespace crushlab::loop

@@ -4,7 +4,9 @@
 //   1. Residuals. The model runs at every measured condition, R repeats with recorded seeds (the same
 //      seeds for every candidate: common random numbers). For every measured number (each sieve class
 //      a piece of the feed can be retained on — the classes the model's sub-sphere diameters fall in
-//      merged into one, a single sub-sphere's size being the model's resolution —, pieces, crushing ratio, sand ratio, velocity, mass share)
+//      merged into one, a single sub-sphere's size being the model's resolution —, pieces, crushing ratio, sand ratio, velocity, mass share;
+//      for a material condition the macro values of the model's material in virtual rock tests, every
+//      repeat a new specimen: UCS, E, nu, BTS, UCS/BTS)
 //        z = (model mean - measured mean) / sqrt(sem_model^2 + sem_data^2 + floor^2)
 //      (sem from the repeat scatter of each side; floor the larger of the settings file's minimum — the
 //      scale's precision; for a sieve class abs + rel x measured share — and the measured resolution
@@ -64,6 +66,7 @@ struct LoopSettings {
   ModeSettings lab_quick{1.3, 4, 500000}, lab_full{0.85, 5, 500000};  // synth-lab: finer, other seeds
   double floor_psd_abs = 0.003, floor_psd_rel = 0.05, floor_pieces = 0.5, floor_crushing_ratio_rel = 0.05, floor_sand_ratio = 0.01, floor_velocity_rel = 0.003,
          floor_mass_share = 0.02;
+  double floor_material_rel = 0.05;   // material tests' macro values (UCS, E, nu, BTS, UCS/BTS), relative
   double alpha = 0.01;                // significance level of the chi2 tests
   double explained_share = 0.75;      // held-out chi2 removed for an effect to count as explaining
   double min_improvement = 8.6;       // held-out chi2 drop that counts (6.63, chi2_1 at 1 %, + 2 per parameter)
@@ -85,7 +88,8 @@ LoopSettings load_loop_settings(const std::filesystem::path& file);
 std::vector<std::string> resolution_overrides(const std::filesystem::path& scenario, double scale);
 
 struct LoopOptions {
-  std::filesystem::path measured, out_dir, model, settings;  // model scenario, loop settings (assets/loop/loop.yaml): required
+  std::vector<std::filesystem::path> measured;  // measured-data files, read as one data set: required
+  std::filesystem::path out_dir, model, settings;  // model scenario, loop settings (assets/loop/loop.yaml): required
   std::filesystem::path cache_dir;    // default out_dir / cache
   std::filesystem::path sizing_file;  // imaging/'s sizing parameters, for conditions given as frames or a tray photo
   bool quick = false;

@@ -23,6 +23,14 @@
 //   interaction_range  Bonds between near neighbours that do not touch (Scholtes & Donze 2013, JCFpm's
 //                  interaction range): the cohesive particle bonds pairs closer than
 //                  (contact_radius_factor + increase) (r_a + r_b), raising the coordination number.
+//   material_scale  The particle's material calibrated by one factor k: the bulk material's moduli
+//                  (Hertz-Mindlin contacts between sub-spheres and with walls) and every bond class's
+//                  stiffness per area and strengths times k. A bonded-particle material's macro modulus
+//                  scales with its contact and bond moduli and its macro strengths with its bond
+//                  strengths at fixed ratios (Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41,
+//                  1329, sec. 3.1 and 4: the calibration of a BPM to a rock's E and UCS); strains, the
+//                  UCS/BTS ratio and Poisson's ratio stay. An impact at speed v then loads the stronger,
+//                  stiffer material as the base one at about v / sqrt(k) (the same rho v^2 / sigma_c).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -58,12 +66,18 @@ struct InteractionRangeEffect {
   double increase = 0.1;                 // added to the cohesive particle's contact_radius_factor
 };
 
+struct MaterialScaleEffect {
+  bool on = false;
+  double factor = 1.0;                   // k: moduli, bond stiffness and bond strengths x k
+};
+
 struct EffectsSpec {
   SizeStrengthEffect size_strength;
   RateStrengthEffect rate_strength;
   ComminutionEffect comminution;
   BondFrictionEffect bond_friction;
   InteractionRangeEffect interaction_range;
+  MaterialScaleEffect material_scale;
 };
 
 // Share of a sub-sphere's mass turned into fines at a specific loading energy (J/kg); 0 when off.

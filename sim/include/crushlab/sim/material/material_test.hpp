@@ -54,7 +54,7 @@ struct MaterialTestSpec {
   std::filesystem::path platen_file;  // a flat mesh, normal along z, placed centred on the axis
   double platen_scale = 1.0;
   int platen_material = -1;           // index into material.materials
-  int line_of_specimen = 0, line_of_platens = 0;
+  int line_of_specimen = 0, line_of_loading = 0, line_of_platens = 0;
 };
 
 // Reads and checks a test file: `overrides` apply to it, `material_overrides` to the scenario it

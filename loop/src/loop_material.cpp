@@ -1,0 +1,114 @@
+// The loop's material conditions (loop_engine.hpp): the model's material — at the mode's resolution,
+// with the candidate's overrides — in the virtual rock tests a condition names
+// (sim/material/material_test.hpp), a new specimen every repeat (seed_base + r, the impacts' seeds),
+// at the test file's platen speed without its half-speed check; each result cached by the resolved
+// test and material, as the impacts are by their scenario.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "crushlab/core/atomic_write.hpp"
+#include "crushlab/core/error.hpp"
+#include "crushlab/sim/campaign/campaign.hpp"
+#include "crushlab/sim/material/material_test.hpp"
+#include "loop_engine.hpp"
+
+namespace crushlab::loop {
+
+namespace fs = std::filesystem;
+using detail::Shot;
+
+namespace {
+
+std::string file_text(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The macro values of one test of the model's material: {"ucs_mpa", "young_gpa", "poisson_ratio"} or
+// {"tensile_mpa"}; read from the cache when this test, material and seed were run before.
+nlohmann::json material_values(const fs::path& test, const fs::path& model, const std::vector<std::string>& material_overrides, std::uint64_t seed,
+                               const fs::path& cache_dir, int threads, const std::function<bool(double)>& progress) {
+  const sim::MaterialTestSpec spec =
+      sim::load_material_test(test, {"material_from=" + fs::absolute(model).string(), "loading.quasi_static_check=false"}, material_overrides, seed);
+  std::string what = file_text(test) + "\n# material\n" + spec.material.resolved_yaml + fmt::format("\n# seed {}\n", seed);
+  for (const auto& o : material_overrides) what += o + "\n";
+  const fs::path cached = cache_dir / ("material_" + sim::scenario_key(what) + ".json");
+  if (fs::exists(cached)) return nlohmann::json::parse(file_text(cached));
+  const sim::MaterialCurve curve = sim::load_specimen(spec, spec.platen_speed_m_s, threads, [&](const sim::MaterialTestProgress& q) { return !progress || progress(q.fraction); });
+  if (!curve.complete) throw std::runtime_error(fmt::format("loop: material test {} (seed {}) was interrupted; run the loop again to go on", test.string(), seed));
+  const nlohmann::json m = sim::material_macro_values(spec, curve);
+  if (m["peak_is_last_row"].get<bool>())  // a peak at the strain limit is a lower bound, not a strength
+    throw InputError(test.string(), spec.line_of_loading, "loading.max_strain",
+                     fmt::format("expected a strain limit past the peak: the curve still rises at {:g} (seed {}, material overrides: {})", spec.max_strain, seed,
+                                 fmt::join(material_overrides, " ")));
+  nlohmann::json v;
+  if (spec.kind == sim::MaterialTestKind::Ucs) {
+    if (m["young_modulus_pa"].is_null())
+      throw std::runtime_error(fmt::format("loop: material test {} (seed {}): no modulus ({})", test.string(), seed, m.value("note", "")));
+    v = {{"ucs_mpa", 1e-6 * m["ucs_pa"].get<double>()}, {"young_gpa", 1e-9 * m["young_modulus_pa"].get<double>()}, {"poisson_ratio", m["poisson_ratio"].get<double>()}};
+  } else {
+    v = {{"tensile_mpa", 1e-6 * m["tensile_strength_pa"].get<double>()}};
+  }
+  fs::create_directories(cache_dir);
+  write_file_atomic(cached, v.dump(1) + "\n");
+  return v;
+}
+
+}  // namespace
+
+void Loop::simulate_material(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds) {
+  const int n_all = static_cast<int>(data_.conditions.size() + design_.size());
+  struct Todo {
+    std::string key, name;
+    double theta;
+    int k, r;
+  };
+  std::vector<Todo> todo;
+  for (const auto& [name, theta] : configs) {
+    const std::string key = config_key(name, theta);
+    auto& recs = records_[key];
+    if (recs.empty()) recs.resize(n_all);
+    auto& shots = material_[key];
+    if (shots.empty()) shots.resize(n_all);
+    for (int k : conds)
+      if (shots[k].empty())
+        for (int r = 0; r < mode_.repeats; ++r) todo.push_back({key, name, theta, k, r});
+  }
+  int done = 0;
+  const std::string what = stage + " (material tests)";
+  const int total = static_cast<int>(todo.size());
+  for (const auto& [key, name, theta, k, r] : todo) {
+    const MeasuredCondition& c = condition(k);
+    std::vector<std::string> o = name == kReference ? reference_ : resolution_;
+    for (const auto& x : detail::candidate_overrides(st_, name, theta)) o.push_back(x);
+    auto last = std::chrono::steady_clock::now();
+    auto progress = [&](double) {  // during a test: at most once a second (false: stop)
+      const auto now = std::chrono::steady_clock::now();
+      if (!opt_.progress || now - last < std::chrono::seconds(1)) return true;
+      last = now;
+      return opt_.progress(what, done, total);
+    };
+    Shot s;
+    const std::uint64_t seed = mode_.seed_base + r;
+    if (!c.ucs_test.empty()) {
+      const nlohmann::json v = material_values(c.ucs_test, model_, o, seed, cache_, opt_.threads, progress);
+      s.ucs_mpa = v["ucs_mpa"], s.young_gpa = v["young_gpa"], s.poisson_ratio = v["poisson_ratio"];
+    }
+    if (!c.brazilian_test.empty()) s.tensile_mpa = material_values(c.brazilian_test, model_, o, seed, cache_, opt_.threads, progress)["tensile_mpa"];
+    if (s.tensile_mpa > 0.0) s.strength_ratio = s.ucs_mpa / s.tensile_mpa;
+    auto& shots = material_[key][k];
+    if (shots.empty()) shots.resize(mode_.repeats);
+    shots[r] = s;
+    ++done;
+    if (opt_.progress && !opt_.progress(what, done, total))
+      throw std::runtime_error("loop: interrupted during the material tests (the completed ones are in the cache, " + cache_.string() + "; run the loop again to go on)");
+  }
+  runs_done_ += total;
+}
+
+}  // namespace crushlab::loop
