@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The paper's particle as a material (issue 14): UCS, Brazilian tensile strength, their ratio, E and nu
 # of the impact scenario's bonded material at the default resolution, x0.75 and x1.5, with R_B as
-# printed (0.6 mm) and R_B proportional to r, and with each failure-physics option on.
+# printed (0.6 mm) and R_B proportional to r, with each failure-physics option on, and calibrated by
+# material_scale at the loop's fitted factor.
 # Usage: bash scripts/material_table.sh [BUILD_DIR] [OUT_DIR]   -> OUT_DIR/material_table.md, .json
 set -euo pipefail
 build="${1:-build}"; out="${2:-material_table}"
@@ -25,6 +26,7 @@ rows=(
   "g140|(b) interaction range 1.4 (r_a + r_b)|--material-set cohesive_particle.contact_radius_factor=1.4|"
   "l100|(c) R_B = 1.0 min(r_a, r_b)|$(each disc_radius_m=null) $(each radius_multiplier=1.0)|"
   "l070|(c) R_B = 0.7 min(r_a, r_b)|$(each disc_radius_m=null) $(each radius_multiplier=0.7)|"
+  "ms603|material_scale k = 6.03 (the loop's fit, paper + limestone, quick)|--material-set effects.material_scale.factor=6.03|"
 )
 for row in "${rows[@]}"; do
   IFS='|' read -r id label sets check <<<"$row"
@@ -54,7 +56,7 @@ for rid, label, _, check in rows:
                 "poisson_ratio": nu, "spheres": u["specimen"]["spheres"], "coordination": u["specimen"]["coordination"],
                 "bts_peak_is_last_row": b["macro"]["peak_is_last_row"], "ucs_wall_s": u["performance"]["wall_s"]})
     md.append("| %s | %d | %.2f | %.2f | %.2f%s | %.1f | %.2f | %.3f | %s |" % (label, u["specimen"]["spheres"], u["specimen"]["coordination"], ucs, bts,
-              " (no drop by 5 %)" if b["macro"]["peak_is_last_row"] else "", ucs / bts, e / 1e9, nu, qs))
+              " (no drop by max_strain)" if b["macro"]["peak_is_last_row"] else "", ucs / bts, e / 1e9, nu, qs))
 md.append("| limestone (tabulated ranges, README) | | | 30–250 | UCS / (10–20) | 10–20 | 10–80 | 0.2–0.3 | |")
 open(f"{out}/material_table.md", "w").write("\n".join(md) + "\n")
 json.dump(res, open(f"{out}/material_table.json", "w"), indent=1)

@@ -81,8 +81,8 @@ set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/s
 crushlab_identify_test(Loop_Identify.AnswersUnexplainedForAnEffectOutsideTheLibrary 1800 FIXTURES_REQUIRED identify_caches)
 # The two cases that render and size new shots use both cores each: one at a time.
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/interaction_range_0_2 1800 FIXTURES_REQUIRED identify_caches)
-crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_3 1800 FIXTURES_REQUIRED identify_caches)
+crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_1_5 1800 FIXTURES_REQUIRED identify_caches)
 set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75 Loop_Identify.AnswersUnexplainedForAnEffectOutsideTheLibrary
              HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/interaction_range_0_2
-             HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_3
+             HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_1_5
              PROPERTY RESOURCE_LOCK identify_shots)

@@ -28,7 +28,7 @@ decision:
   explained_share: 0.75      # or: the held-out chi2 removed for an effect to count as explaining
   min_improvement: 8.6       # held-out chi2 drop that counts: 6.63 (chi2_1 at 1 %) + 2 per parameter
   penalty_per_parameter: 2.0 # AIC (Akaike 1974)
-  fit_leading: 4             # candidates fitted per step, by the share of the residual their signature explains
+  fit_leading: 5             # candidates fitted per step, by the share of the residual their signature explains (5 of 9)
   max_effects: 3             # effects adopted at most (forward stepwise selection)
 fines_below_mm: 2.36         # fines_lost acts on the mass passing this sieve (single sub-spheres pass it)
 reference_diameter_m: 0.015  # size_strength: D_ref, where the bond strengths hold as given
@@ -40,7 +40,7 @@ candidates:                  # one fitted parameter each; 0 is the base model
   rate_strength: {lo: 0.0, hi: 0.01, grid: [0.001, 0.003, 0.01]}  # theta = 1 / eps_dot_0 (s), n = 1
   bond_friction: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 1.2]}       # theta = tan(phi_b): tau_c = c + sigma tan(phi_b) under compression
   interaction_range: {lo: 0.0, hi: 0.5, grid: [0.1, 0.2, 0.35, 0.5]}  # theta: bonds up to (1.05 + theta) (r_a + r_b)
-  material_scale: {lo: 0.0, hi: 6.0, grid: [1, 2, 3, 4, 5, 6]}   # theta = log2 k: moduli, bond stiffness and strengths x k
+  material_scale: {lo: 0.0, hi: 6.0, grid: [0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 5, 6]}  # theta = log2 k: moduli, bond stiffness and strengths x k
   comminution:   {lo: 0.0, hi: 0.02}                            # theta = 1 / e_c (kg/J), e_0 = 0, t10 = 0.3
   velocity_bias: {lo: -0.2, hi: 0.2}                            # b: measured = true (1 + b)
   fines_lost:    {lo: 0.0, hi: 1.0}                             # share of the fines lost in collection

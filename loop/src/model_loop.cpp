@@ -178,7 +178,8 @@ nlohmann::json Loop::header_json() const {
   out["repeats"] = mode_.repeats;
   out["seeds"] = nlohmann::json::array();
   for (int r = 0; r < mode_.repeats; ++r) out["seeds"].push_back(mode_.seed_base + r);
-  out["error_definition"] = "sqrt(chi2 / N): chi2 sums z^2 over the measured numbers (sieve classes a piece of the feed can be retained on, pieces, ratios, velocity, mass share, per condition), "
+  out["error_definition"] = "sqrt(chi2 / N): chi2 sums z^2 over the measured numbers (sieve classes a piece of the feed can be retained on, pieces, ratios, velocity, mass share, per condition; "
+                            "a material condition's macro values of the model's material in virtual rock tests), "
                             "z = (model - measured) / sqrt(sem_model^2 + sem_data^2 + floor^2); N counts the informative ones (numbers equal on both sides without scatter in every "
                             "repeat and in every model run are not degrees of freedom)";
   return out;

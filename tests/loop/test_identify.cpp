@@ -189,7 +189,7 @@ TEST_P(Loop_IdentifyOne, NamesTheHiddenEffectAndFitsIt) {
 // lab's numbers by less than their noise (the loop answers none, p = 0.84-0.91; README).
 INSTANTIATE_TEST_SUITE_P(HiddenEffects, Loop_IdentifyOne,
                          ::testing::Values("fines_lost", "comminution", "size_strength=0.75", "velocity_bias+fines_lost", "size_strength=0.75+comminution",
-                                           "interaction_range=0.2", "material_scale=3"),
+                                           "interaction_range=0.2", "material_scale=1.5"),
                          [](const ::testing::TestParamInfo<const char*>& p) { return dir_name(p.param).substr(9); });
 
 TEST(Loop_Identify, AnswersUnexplainedForAnEffectOutsideTheLibrary) {
