@@ -26,7 +26,7 @@ rows=(
   "g140|(b) interaction range 1.4 (r_a + r_b)|--material-set cohesive_particle.contact_radius_factor=1.4|"
   "l100|(c) R_B = 1.0 min(r_a, r_b)|$(each disc_radius_m=null) $(each radius_multiplier=1.0)|"
   "l070|(c) R_B = 0.7 min(r_a, r_b)|$(each disc_radius_m=null) $(each radius_multiplier=0.7)|"
-  "ms603|material_scale k = 6.03 (the loop's fit, paper + limestone, quick)|--material-set effects.material_scale.factor=6.03|"
+  "ms691|material_scale k = 6.91 (the loop's fit, paper + limestone, quick)|--material-set effects.material_scale.factor=6.91|"
 )
 for row in "${rows[@]}"; do
   IFS='|' read -r id label sets check <<<"$row"

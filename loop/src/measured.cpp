@@ -237,9 +237,10 @@ MeasuredData load_measured(const std::vector<std::filesystem::path>& files) {
   for (const auto& c : d.conditions) names.insert(c.name);
   for (size_t i = 1; i < files.size(); ++i) {
     const MeasuredData more = load_measured(files[i]);
-    for (const auto& c : more.conditions) {
+    for (size_t j = 0; j < more.conditions.size(); ++j) {
+      const MeasuredCondition& c = more.conditions[j];
       if (!names.insert(c.name).second)
-        throw InputError(c.file, c.line, "name", fmt::format("expected condition names unique across the measured files, '{}' is also in {}", c.name, d.source_file));
+        throw InputError(c.file, c.line, fmt::format("conditions.{}.name", j), fmt::format("expected condition names unique across the measured files, '{}' is also in {}", c.name, d.source_file));
       d.conditions.push_back(c);
     }
     d.source_file += " + " + more.source_file;
