@@ -72,7 +72,7 @@ class Loop {
   std::vector<MeasuredCondition> design_;  // the design grid's conditions (no measurements)
   std::vector<std::string> resolution_, reference_;
   double sub_diameter_min_mm_ = 0.0, sub_diameter_max_mm_ = 0.0;  // the model's sub-spheres at its resolution
-  std::array<double, stats::kGroups> resolution_floor_{};  // measured (relative for crushing ratio and velocity)
+  std::array<double, stats::kGroups> resolution_floor_{};  // measured (relative for stats::relative_group)
   std::vector<int> all_;
   std::vector<stats::CondElems> elems_;
   std::map<std::string, std::vector<std::vector<sim::BreakageRecord>>> records_;  // config -> [condition][repeat]

@@ -22,6 +22,8 @@ using detail::Shot;
 
 namespace {
 
+constexpr const char* kMaterialCacheVersion = "material_values 1 (peak to the stop rule; E, nu over 30-70 % of the peak)";
+
 std::string file_text(const fs::path& f) {
   std::ifstream in(f, std::ios::binary);
   std::ostringstream s;
@@ -35,7 +37,10 @@ nlohmann::json material_values(const fs::path& test, const fs::path& model, cons
                                const fs::path& cache_dir, int threads, const std::function<bool(double)>& progress) {
   const sim::MaterialTestSpec spec =
       sim::load_material_test(test, {"material_from=" + fs::absolute(model).string(), "loading.quasi_static_check=false"}, material_overrides, seed);
-  std::string what = file_text(test) + "\n# material\n" + spec.material.resolved_yaml + fmt::format("\n# seed {}\n", seed);
+  // What the result depends on: the test file, its platen mesh (by path and content), the resolved
+  // material, the seed and the overrides; kMaterialCacheVersion changes with the macro-value rules.
+  std::string what = fmt::format("# {}\n", kMaterialCacheVersion) + file_text(test) + "\n# platen " + spec.platen_file.string() + "\n" +
+                     file_text(spec.platen_file) + "\n# material\n" + spec.material.resolved_yaml + fmt::format("\n# seed {}\n", seed);
   for (const auto& o : material_overrides) what += o + "\n";
   const fs::path cached = cache_dir / ("material_" + sim::scenario_key(what) + ".json");
   if (fs::exists(cached)) return nlohmann::json::parse(file_text(cached));

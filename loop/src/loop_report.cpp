@@ -93,8 +93,9 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
   std::string csv = "condition,diameter_m,speed_m_s,observable,sieve_mm,measured,measured_sem,model_before,model_before_sem,model_after,model_after_sem,z_before,z_after,informative\n";
   for (const auto& c : out["conditions"])
     for (const auto& o : c["observables"])
-      csv += fmt::format("{},{:g},{:g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4f},{:.4f},{}\n", c["name"].get<std::string>(), c["diameter_m"].get<double>(),
-                         c["speed_m_s"].get<double>(), o["observable"].get<std::string>(), o["class"].is_null() ? "" : fmt::format("{:g}", o["class"].get<double>()),
+      csv += fmt::format("{},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4f},{:.4f},{}\n", c["name"].get<std::string>(),
+                         c.contains("material_tests") ? "" : fmt::format("{:g}", c["diameter_m"].get<double>()),
+                         c.contains("material_tests") ? "" : fmt::format("{:g}", c["speed_m_s"].get<double>()), o["observable"].get<std::string>(), o["class"].is_null() ? "" : fmt::format("{:g}", o["class"].get<double>()),
                          o["measured"].get<double>(), o["measured_sem"].get<double>(), o["model_before"].get<double>(), o["model_before_sem"].get<double>(),
                          o["model_after"].get<double>(), o["model_after_sem"].get<double>(), o["z_before"].get<double>(), o["z_after"].get<double>(), o["informative"].get<bool>() ? 1 : 0);
   write_file_atomic(opt_.out_dir / "residuals.csv", csv);

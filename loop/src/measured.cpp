@@ -75,15 +75,15 @@ constexpr const char* kMaterialKeys[] = {"ucs_mpa", "young_gpa", "poisson_ratio"
 // A material condition: `material_tests: {ucs: FILE, brazilian: FILE}` (either or both, relative to
 // the measured file) and the rock's macro values, each needing the test that measures it.
 void read_material_condition(const Ctx& c, const YAML::Node& n, const std::string& path, const std::filesystem::path& file, MeasuredCondition& m) {
-  for (const char* k : {"diameter_m", "speed_m_s", "psd", "pieces", "crushing_ratio", "sand_ratio", "velocity_mps", "mass_share", "frames", "tray_photo"})
-    if (n[k]) c.fail(n[k], path + "." + k, "expected no impact observable in a material condition (material_tests)");
+  for (const char* k : {"diameter_m", "speed_m_s", "repeats", "psd", "pieces", "crushing_ratio", "sand_ratio", "velocity_mps", "mass_share", "frames", "tray_photo"})
+    if (n[k]) c.fail(n[k], path + "." + k, "expected no impact key in a material condition (material_tests; its repeats are each value's n)");
   const YAML::Node t = n["material_tests"];
   if (!t.IsMap() || t.size() == 0) c.fail(t, path + ".material_tests", "expected a map {ucs: FILE, brazilian: FILE} (either or both)");
   c.keys(t, path + ".material_tests", {"ucs", "brazilian"});
   for (const char* kind : {"ucs", "brazilian"}) {
     if (!t[kind]) continue;
     const std::string key = path + ".material_tests." + kind;
-    std::filesystem::path f(t[kind].as<std::string>());
+    std::filesystem::path f(c.r.text(t, path + ".material_tests", kind, std::nullopt));
     if (f.is_relative()) f = std::filesystem::absolute(file.parent_path() / f).lexically_normal();
     if (!std::filesystem::is_regular_file(f)) c.fail(t[kind], key, "expected an existing material-test file: " + f.string());
     const sim::MaterialTestSpec spec = sim::load_material_test(f);
@@ -96,14 +96,18 @@ void read_material_condition(const Ctx& c, const YAML::Node& n, const std::strin
     if ((needs_ucs && m.ucs_test.empty()) || (needs_bts && m.brazilian_test.empty()))
       c.fail(n[k], path + "." + k, fmt::format("expected material_tests.{} for {} (the test that measures it)", needs_ucs && m.ucs_test.empty() ? "ucs" : "brazilian", k));
     out = c.stat(n[k], path + "." + k, 1);
-    if (!(out->mean > 0.0)) c.fail(n[k], path + "." + k, "expected a value > 0");
+    const double lo = n[k].IsMap() && n[k]["range"] ? n[k]["range"][0].as<double>() : out->mean;  // a range: its lower end
+    if (!(out->mean > 0.0 && lo > 0.0)) c.fail(n[k], path + "." + k, "expected values > 0");
   };
   value("ucs_mpa", m.ucs_mpa, true, false);
   value("young_gpa", m.young_gpa, true, false);
   value("poisson_ratio", m.poisson_ratio, true, false);
   value("tensile_mpa", m.tensile_mpa, false, true);
   value("strength_ratio", m.strength_ratio, true, true);
-  if (m.poisson_ratio && !(m.poisson_ratio->mean < 0.5)) c.fail(n["poisson_ratio"], path + ".poisson_ratio", "expected a Poisson's ratio < 0.5");
+  if (m.poisson_ratio && !(m.poisson_ratio->mean + std::sqrt(3.0) * m.poisson_ratio->std < 0.5))  // a range's upper end, or mean + sqrt(3) std
+    c.fail(n["poisson_ratio"], path + ".poisson_ratio", "expected a Poisson's ratio below 0.5");
+  if (m.ucs_mpa && m.tensile_mpa && m.strength_ratio)  // two quantities, not three degrees of freedom
+    c.fail(n["strength_ratio"], path + ".strength_ratio", "expected at most two of ucs_mpa, tensile_mpa and strength_ratio (the third follows from them)");
   if (!m.ucs_mpa && !m.young_gpa && !m.poisson_ratio && !m.tensile_mpa && !m.strength_ratio)
     c.fail(n, path, "expected at least one macro value (ucs_mpa, young_gpa, poisson_ratio, tensile_mpa, strength_ratio)");
 }

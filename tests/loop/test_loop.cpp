@@ -226,7 +226,12 @@ TEST(Loop_Measured, MaterialConditionsLoadWithTheirTestsAndRanges) {
                         Case{head + "    material_tests: {ucs: " + ucs + "}\n    diameter_m: 0.015\n    ucs_mpa: 50\n", "conditions.0.diameter_m", 5},
                         Case{head + "    material_tests: {ucs: " + ucs + "}\n", "conditions.0", 3},                                                       // no macro value
                         Case{head + "    material_tests: {ucs: /nonexistent/ucs.yaml}\n    ucs_mpa: 50\n", "conditions.0.material_tests.ucs", 4},
-                        Case{head + "    diameter_m: 0.015\n    speed_m_s: 20\n    ucs_mpa: 50\n", "conditions.0.ucs_mpa", 6}}) {                       // an impact with a rock value
+                        Case{head + "    diameter_m: 0.015\n    speed_m_s: 20\n    ucs_mpa: 50\n", "conditions.0.ucs_mpa", 6},                          // an impact with a rock value
+                        Case{head + "    repeats: 3\n    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: 50\n", "conditions.0.repeats", 4},
+                        Case{head + "    material_tests: {ucs: " + ucs + ", brazilian: " + bts + "}\n    ucs_mpa: 50\n    tensile_mpa: 5\n    strength_ratio: 10\n",
+                             "conditions.0.strength_ratio", 7},                                                                                       // three for two
+                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    poisson_ratio: {range: [0.3, 0.7]}\n", "conditions.0.poisson_ratio", 5},
+                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: {range: [-20, 40]}\n", "conditions.0.ucs_mpa", 5}}) {
     const auto f = write("crushlab_measured_rock_bad.yaml", c.text);
     try {
       load_measured(f);

@@ -152,6 +152,16 @@ TEST(Sim_RockEffects, MaterialScaleMultipliesModulusAndStrengthByK) {
     EXPECT_DOUBLE_EQ(s.bond_classes[c].normal_strength_pa, k * base.bond_classes[c].normal_strength_pa);
     EXPECT_DOUBLE_EQ(s.bond_classes[c].shear_stiffness_n_m3, k * base.bond_classes[c].shear_stiffness_n_m3);
   }
+  {  // built: the sub-spheres' material scaled, the plate's steel not
+    const auto b0 = load_scenario(crushlab::test::asset("scenarios/impact.yaml"));
+    const auto b4 = load_scenario(crushlab::test::asset("scenarios/impact.yaml"), {"effects.material_scale.factor=4"});
+    const int sub = b4.particle.sub_material;
+    ASSERT_NE(sub, b4.particle.bulk_material);
+    EXPECT_DOUBLE_EQ(b4.materials[sub].young_modulus_pa, k * b0.materials[sub].young_modulus_pa);
+    EXPECT_DOUBLE_EQ(b4.materials[sub].density_kg_m3, b0.materials[sub].density_kg_m3);
+    for (size_t i = 0; i < b4.materials.size(); ++i)
+      if (b4.materials[i].name == "steel") EXPECT_DOUBLE_EQ(b4.materials[i].shear_modulus_pa, b0.materials[i].shear_modulus_pa);
+  }
   auto macro = [&](const std::vector<std::string>& material, double speed_m_s, double ramp_s) {
     const std::vector<std::string> small{"specimen.diameter_m=0.006", "specimen.length_m=0.012", "loading.quasi_static_check=false",
                                          "loading.platen_speed_m_s=" + std::to_string(speed_m_s), "loading.ramp_s=" + std::to_string(ramp_s)};
