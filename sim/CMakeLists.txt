@@ -29,6 +29,7 @@ add_library(crushlab_sim
   src/campaign/plots.cpp
   src/campaign/compare.cpp
   src/scenario/scenario.cpp
+  src/scenario/scenario_effects.cpp
   src/scenario/particle_bonds.cpp
 )
 target_include_directories(crushlab_sim PUBLIC include)

@@ -1,7 +1,7 @@
 #pragma once
 // The scenario reader's parts, private to sim/src/scenario: scenario.cpp reads the file's frame
 // (materials, pairs, time, spheres, walls, probes, output); particle_bonds.cpp the bond classes,
-// bonds and the cohesive particle with its impact.
+// bonds and the cohesive particle with its impact; scenario_effects.cpp the candidate effects.
 #include <yaml-cpp/yaml.h>
 
 #include <string>
@@ -23,5 +23,7 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s);
 void read_bonds(const Reader& r, const YAML::Node& root, Scenario& s);
 // build = false validates without building the particle.
 void read_cohesive_particle(const Reader& r, const YAML::Node& root, Scenario& s, bool build);
+// Candidate effects (scenario_effects.cpp): a sub-map turns an effect on.
+void read_effects(const Reader& r, const YAML::Node& root, Scenario& s);
 
 }  // namespace crushlab::sim::scenario_parts
