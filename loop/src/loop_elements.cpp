@@ -77,7 +77,6 @@ nlohmann::json Loop::measure_resolution_floors() {
   std::array<double, kGroups> sum{};
   std::array<double, kGroups>& rel = resolution_floor_;
   std::array<int, kGroups> n{};
-  const auto relative = [](int g) { return relative_group(g); };
   for (int k : all_) {
     const std::vector<Shot> sa = shots("base", k, post), sb = shots(kReference, k, post);
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
@@ -88,7 +87,7 @@ nlohmann::json Loop::measure_resolution_floors() {
       for (size_t r = 0; r < sa.size(); ++r) dr.push_back(value(sa[r], e) - value(sb[r], e));
       const Stat st = Stat::of(dr);
       const double d = st.mean, var = st.sem() * st.sem();
-      const double scale = relative(e.group) ? std::max(std::abs(e.data_mean), 1e-12) : 1.0;
+      const double scale = relative_group(e.group) ? std::max(std::abs(e.data_mean), 1e-12) : 1.0;
       sum[e.group] += (d * d - var) / (scale * scale);
       ++n[e.group];
     }
@@ -97,10 +96,10 @@ nlohmann::json Loop::measure_resolution_floors() {
   for (int g = 0; g < kGroups; ++g) {
     if (n[g] == 0) continue;
     rel[g] = std::sqrt(std::max(0.0, sum[g] / n[g]));
-    groups[kGroupName[g]] = {{"floor", rel[g]}, {"relative", relative(g)}, {"numbers", n[g]}};
+    groups[kGroupName[g]] = {{"floor", rel[g]}, {"relative", relative_group(g)}, {"numbers", n[g]}};
   }
   for (int k : all_)
-    for (Elem& e : elems_[k].elems) e.floor = std::max(e.floor, relative(e.group) ? rel[e.group] * std::abs(e.data_mean) : rel[e.group]);
+    for (Elem& e : elems_[k].elems) e.floor = std::max(e.floor, relative_group(e.group) ? rel[e.group] * std::abs(e.data_mean) : rel[e.group]);
   out["measured"] = true;
   out["groups"] = groups;
   out["definition"] = "floor^2 = mean over the group's informative numbers of (d^2 - sem_d^2), at least 0; d = base model at resolution_scale minus at reference_scale, "

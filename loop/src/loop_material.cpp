@@ -6,8 +6,6 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/error.hpp"
@@ -24,13 +22,6 @@ namespace {
 
 constexpr const char* kMaterialCacheVersion = "material_values 1 (peak to the stop rule; E, nu over 30-70 % of the peak)";
 
-std::string file_text(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The macro values of one test of the model's material: {"ucs_mpa", "young_gpa", "poisson_ratio"} or
 // {"tensile_mpa"}; read from the cache when this test, material and seed were run before.
 nlohmann::json material_values(const fs::path& test, const fs::path& model, const std::vector<std::string>& material_overrides, std::uint64_t seed,
@@ -39,11 +30,11 @@ nlohmann::json material_values(const fs::path& test, const fs::path& model, cons
       sim::load_material_test(test, {"material_from=" + fs::absolute(model).string(), "loading.quasi_static_check=false"}, material_overrides, seed);
   // What the result depends on: the test file, its platen mesh (by path and content), the resolved
   // material, the seed and the overrides; kMaterialCacheVersion changes with the macro-value rules.
-  std::string what = fmt::format("# {}\n", kMaterialCacheVersion) + file_text(test) + "\n# platen " + spec.platen_file.string() + "\n" +
-                     file_text(spec.platen_file) + "\n# material\n" + spec.material.resolved_yaml + fmt::format("\n# seed {}\n", seed);
+  std::string what = fmt::format("# {}\n", kMaterialCacheVersion) + detail::file_text(test) + "\n# platen " + spec.platen_file.string() + "\n" +
+                     detail::file_text(spec.platen_file) + "\n# material\n" + spec.material.resolved_yaml + fmt::format("\n# seed {}\n", seed);
   for (const auto& o : material_overrides) what += o + "\n";
   const fs::path cached = cache_dir / ("material_" + sim::scenario_key(what) + ".json");
-  if (fs::exists(cached)) return nlohmann::json::parse(file_text(cached));
+  if (fs::exists(cached)) return nlohmann::json::parse(detail::file_text(cached));
   const sim::MaterialCurve curve = sim::load_specimen(spec, spec.platen_speed_m_s, threads, [&](const sim::MaterialTestProgress& q) { return !progress || progress(q.fraction); });
   if (!curve.complete) throw std::runtime_error(fmt::format("loop: material test {} (seed {}) was interrupted; run the loop again to go on", test.string(), seed));
   const nlohmann::json m = sim::material_macro_values(spec, curve);

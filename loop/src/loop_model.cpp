@@ -4,6 +4,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <limits>
 #include <set>
@@ -203,6 +205,11 @@ PostParams candidate_post(const LoopSettings& st, const std::string& name, doubl
   p.measurement.optical_above_mm = kOpticalAboveMm;
   apply_post(name, theta, p);
   return p;
+}
+
+std::string file_text(const std::filesystem::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 std::vector<double> sieve_series(const MeasuredCondition& c) {

@@ -1,6 +1,7 @@
 #pragma once
 // Internal to loop/: what the loop and synth-lab share — the settings, the candidates' scenario
 // overrides and post-run parameters, and the observables of one shot.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct Shot {
   // A material condition's repeat: the macro values of one specimen (per test) of the model's material.
   double ucs_mpa = 0.0, young_gpa = 0.0, poisson_ratio = 0.0, tensile_mpa = 0.0, strength_ratio = 0.0;
 };
+
+// A file's bytes ("" when it cannot be read): what the loop's and synth-lab's cache keys hash.
+std::string file_text(const std::filesystem::path& f);
 
 // The series a condition is sieved on (its own, or the default), the pan last.
 std::vector<double> sieve_series(const MeasuredCondition& c);

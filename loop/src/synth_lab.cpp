@@ -169,11 +169,6 @@ LabShot from_json(const nlohmann::json& j) {
   return s;
 }
 
-std::string file_text(const fs::path& f) {
-  std::ifstream in(f);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 // Renders and measures a simulated shot: its flight frames (velocity) and, when it left fragments
 // retained on the lab sieve, its tray photo.
 LabShot measure_shot(const fs::path& run, const nlohmann::json& sum, const SynthOptions& opt) {
@@ -214,13 +209,13 @@ std::vector<LabShot> lab_shots(const std::vector<sim::RunJob>& jobs, const fs::p
   std::vector<fs::path> cached(jobs.size());
   std::vector<sim::RunJob> todo;
   std::vector<size_t> where;
-  const std::string rigs = file_text(opt.flight_camera) + file_text(opt.tray_camera) + file_text(opt.sizing_file);
+  const std::string rigs = detail::file_text(opt.flight_camera) + detail::file_text(opt.tray_camera) + detail::file_text(opt.sizing_file);
   for (size_t i = 0; i < jobs.size(); ++i) {
     if (!opt.cache_dir.empty()) {
       const sim::Scenario s = sim::load_scenario(jobs[i].scenario, jobs[i].overrides, jobs[i].seed);
       cached[i] = opt.cache_dir / ("lab_" + sim::scenario_key(s.resolved_yaml + "\n# synth-lab shot\n" + rigs) + ".json");
       if (fs::is_regular_file(cached[i])) {
-        shots[i] = from_json(nlohmann::json::parse(file_text(cached[i])));
+        shots[i] = from_json(nlohmann::json::parse(detail::file_text(cached[i])));
         continue;
       }
     }
