@@ -3,7 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d
 add_library(crushlab_imaging
   src/camera_model.cpp
   src/calibration.cpp
-  src/sizing.cpp src/imagej_outline.cpp src/polarity.cpp src/overlay.cpp
+  src/sizing.cpp src/imagej_outline.cpp src/polarity.cpp src/split_touching.cpp src/overlay.cpp
   src/velocity.cpp
   src/size_command.cpp
   src/compare.cpp

@@ -57,7 +57,7 @@ target_compile_definitions(crushlab_render_tests PRIVATE CRUSHLAB_ASSETS_DIR="${
 gtest_discover_tests(crushlab_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
 # Imaging against closed form and real photos (OpenCV's chessboards, scikit-image's coins).
-add_executable(crushlab_imaging_tests imaging/test_imaging.cpp)
+add_executable(crushlab_imaging_tests imaging/test_imaging.cpp imaging/test_split_touching.cpp)
 target_link_libraries(crushlab_imaging_tests PRIVATE crushlab_imaging crushlab_warnings GTest::gtest_main ${OpenCV_LIBS})
 target_compile_definitions(crushlab_imaging_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_TIMEOUT 60)

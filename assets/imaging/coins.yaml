@@ -9,4 +9,3 @@ open_radius_px: 1
 close_radius_px: 3
 min_area_px: 100
 split_touching: 1
-split_level: 0.5

@@ -11,9 +11,14 @@ background_radius_px: 0    # > 0: uneven light removed first by a top-hat with a
 open_radius_px: 1          # morphological opening against noise specks (0 = none)
 close_radius_px: 0         # morphological closing before hole filling: mends broken outlines (0 = none)
 min_area_px: 6             # smaller blobs are noise, not fragments
-split_touching: 1          # watershed split of touching fragments
-split_level: 0.4           # markers where the distance transform exceeds this share of the blob's peak
-split_dynamic_px: 0.0      # > 0: markers are the h-maxima of the distance transform with this dynamic (px) instead
+fill_holes: auto           # auto: holes filled but those showing the background (>= min_area_px, mean under half the
+                           # threshold: gaps ringed by touching fragments) | all (ImageJ's "include holes") | none
+split_touching: 1          # watershed split of touching fragments, on the distance transform of each blob
+split_method: merge        # merge: h-maxima markers, then regions whose pass is nearly as wide as the narrower merged
+                           # dynamic: h-maxima markers, no merging | level: markers above split_level x the blob's peak
+split_dynamic_px: 1.0      # merge, dynamic: markers are the distance transform's domes rising at least this (px) above their pass
+split_merge_ratio: 0.7     # merge: two regions are one object while pass width / narrower region's width > this
+split_level: 0.4           # level: markers where the distance transform exceeds this share of the blob's peak
 # sieve_mm: [26.5, 19.0, ...]  apertures (mm, largest first) of psd.csv; absent: the paper's series 26.5 ... 0.075 mm
 # Shape model (our choice, not measured here): a fragment rests on its largest face, so the view shows
 # a x b (b = Feret min); its thickness is c = thickness_ratio x b (crushed rock: c/b about 0.6-0.8).

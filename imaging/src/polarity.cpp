@@ -32,15 +32,26 @@ bool objects_dark(const cv::Mat& grey8, std::string& how) {
   return dark;
 }
 
-std::string background_warning(const std::vector<Particle>& particles, cv::Size image) {
-  const Particle* largest = nullptr;
-  for (const auto& q : particles)
-    if (!largest || q.area_px > largest->area_px) largest = &q;
-  const double share = largest ? largest->area_px / static_cast<double>(image.area()) : 0.0;
-  if (!largest || !largest->touches_edge || share <= 0.5) return "";
-  return fmt::format("particle {} touches the border and covers {:.0f} % of the image: the background may have been taken for an object "
-                     "(check polarity in the sizing file, or give a background frame)",
-                     largest->id, 100.0 * share);
+std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int count) {
+  int largest = 0;
+  for (int id = 1; id <= count; ++id)
+    if (largest == 0 || stats.at<int>(id, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = id;
+  if (largest == 0) return "";
+  const cv::Rect box(stats.at<int>(largest, cv::CC_STAT_LEFT), stats.at<int>(largest, cv::CC_STAT_TOP),
+                     stats.at<int>(largest, cv::CC_STAT_WIDTH), stats.at<int>(largest, cv::CC_STAT_HEIGHT));
+  const bool touches = box.x == 0 || box.y == 0 || box.br().x == blobs.cols || box.br().y == blobs.rows;
+  if (!touches) return "";
+  // Its convex hull, not its area: a background taken for an object keeps the real objects as holes.
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(cv::Mat(blobs(box) == largest), outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, box.tl());
+  std::vector<cv::Point> all, hull;
+  for (const auto& c : outline) all.insert(all.end(), c.begin(), c.end());
+  cv::convexHull(all, hull);
+  const double share = cv::contourArea(hull) / static_cast<double>(blobs.total());
+  if (share <= 0.5) return "";
+  return fmt::format("an object touches the border and its convex hull spans {:.0f} % of the image: the background may have been "
+                     "taken for an object (check polarity in the sizing file, or give a background frame)",
+                     std::min(100.0, 100.0 * share));
 }
 
 }  // namespace crushlab::imaging

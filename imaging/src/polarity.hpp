@@ -5,7 +5,8 @@
 // above it the background is bright and the objects are dark, else the objects are bright. A photo
 // whose objects fill the border (touching gravel) has no background there: set polarity by hand.
 // And the warning a demanding user wants when the background itself was taken for an object: the
-// largest object touches the border and covers most (> 50 %) of the image.
+// largest blob of the threshold (before touching objects are split) touches the border and its convex
+// hull spans most (> 50 %) of the image.
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -17,7 +18,8 @@ namespace crushlab::imaging {
 // true: objects darker than the background; `how` says why, for size.json.
 bool objects_dark(const cv::Mat& grey8, std::string& how);
 
-// Empty, or the warning that the largest particle looks like the background.
-std::string background_warning(const std::vector<Particle>& particles, cv::Size image);
+// Empty, or the warning that the largest blob looks like the background: `blobs` the connected
+// components of the threshold (CV_32S, 1..count) and `stats` theirs (cv::connectedComponentsWithStats).
+std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int count);
 
 }  // namespace crushlab::imaging

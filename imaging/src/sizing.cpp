@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <array>
-#include <queue>
 #include <cmath>
 #include <numbers>
 
@@ -15,18 +14,42 @@
 #include "crushlab/core/sieve_series.hpp"
 #include "imagej_outline.hpp"
 #include "polarity.hpp"
+#include "split_touching.hpp"
 
 namespace crushlab::imaging {
 
 namespace {
 
 // Holes inside objects (pixels not reachable from the border through background) become object.
-void fill_holes(cv::Mat& mask) {
+// Fills the holes of `mask` (what the outside cannot reach). `auto` leaves open a hole that shows the
+// background — at least min_area_px and its mean level in the object-bright image g8 under half the
+// threshold — as between fragments that touch all round it; a hole of an object (a dark speck, a shaded
+// face) lies just under the threshold instead. `all` fills every hole, as ImageJ's "include holes".
+void fill_holes(cv::Mat& mask, const cv::Mat& g8, const std::string& rule, double level_dn, int min_area_px) {
+  if (rule == "none") return;
   cv::Mat flood;
   cv::copyMakeBorder(mask, flood, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
   cv::floodFill(flood, cv::Point(0, 0), 255);
-  cv::Mat holes = ~flood(cv::Rect(1, 1, mask.cols, mask.rows));
-  mask |= holes;
+  const cv::Mat holes = ~flood(cv::Rect(1, 1, mask.cols, mask.rows));
+  if (rule == "all") {
+    mask |= holes;
+    return;
+  }
+  cv::Mat ids;
+  const int n = cv::connectedComponents(holes, ids, 4, CV_32S);
+  std::vector<double> sum(n, 0.0), area(n, 0.0);
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x) {
+      const int h = ids.at<int>(y, x);
+      if (h <= 0) continue;
+      sum[h] += g8.at<unsigned char>(y, x);
+      area[h] += 1.0;
+    }
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x) {
+      const int h = ids.at<int>(y, x);
+      if (h > 0 && !(area[h] >= min_area_px && sum[h] / area[h] < 0.5 * level_dn)) mask.at<unsigned char>(y, x) = 255;
+    }
 }
 
 double cross(const cv::Point2d& o, const cv::Point2d& a, const cv::Point2d& b) {
@@ -59,119 +82,6 @@ void feret(const std::vector<cv::Point2d>& hull, double& fmax, double& fmin, dou
   if (angle_deg < 0.0) angle_deg += 180.0;
 }
 
-// Splits touching objects: markers where the distance transform exceeds `level` of each component's
-// peak (or the h-maxima); a component with two or more markers is flooded from them (priority flood on the inverted
-// distance). Boundary pixels become background.
-// One blob's split: its regions (1..n inside the blob, box-local), or n < 2 when it stays whole.
-struct Split {
-  int n = 0;
-  cv::Rect box;
-  cv::Mat markers;
-};
-
-// Markers of the h-maxima transform (Soille 2003, sec. 6.3.4): the domes of the distance map that rise
-// at least h above the saddle to any higher dome, by reconstruction by dilation of d - h under d.
-cv::Mat h_maxima(const cv::Mat& d, const cv::Mat& inside, double h) {
-  cv::Mat rec = cv::max(d - h, 0.0), prev;
-  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
-  for (int it = 0; it < 10000; ++it) {
-    prev = rec;
-    cv::Mat grown;
-    cv::dilate(rec, grown, k);
-    rec = cv::min(grown, d);
-    if (cv::norm(rec, prev, cv::NORM_INF) == 0.0) break;
-  }
-  cv::Mat tops = (d - rec >= h - 1e-4) & inside;
-  return tops;
-}
-
-Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, double level, double dynamic_px, int min_area) {
-  Split out;
-  if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * min_area) return out;
-  const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
-                     stats.at<int>(id, cv::CC_STAT_HEIGHT));
-  const cv::Mat c = labels(box) == id;
-  cv::Mat d, padded;  // distance to the blob's outside, with a one-pixel frame so the box edge counts as outside
-  cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
-  cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  d = d(cv::Rect(1, 1, c.cols, c.rows));
-  double peak = 0.0;
-  cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
-  if (peak < 2.0) return out;
-  cv::Mat seeds = dynamic_px > 0.0 ? h_maxima(d, c, dynamic_px) : cv::Mat((d > level * peak) & c);
-  cv::Mat seed_labels;
-  const int n = cv::connectedComponents(seeds, seed_labels, 8, CV_32S) - 1;
-  if (n < 2) return out;
-  // Flood the relief -d from the markers, lowest first (priority-flood watershed, Meyer 1991; Beucher &
-  // Meyer 1993). cv::watershed floods by colour differences between neighbours, not by a relief, so on a
-  // distance map it grows markers by plain distance and lets a large fragment swallow a small one.
-  cv::Mat markers = seed_labels.clone();
-  struct Item {
-    float depth;
-    long order;
-    int y, x;
-    bool operator<(const Item& o) const { return depth != o.depth ? depth < o.depth : order > o.order; }  // max-heap on d
-  };
-  std::priority_queue<Item> queue;
-  long order = 0;
-  const int nb[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
-  auto push_neighbours = [&](int y, int x) {
-    for (const auto& step : nb) {
-      const int yy = y + step[0], xx = x + step[1];
-      if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols || !c.at<unsigned char>(yy, xx) || markers.at<int>(yy, xx) != 0) continue;
-      markers.at<int>(yy, xx) = -1;  // queued
-      queue.push({d.at<float>(yy, xx), order++, yy, xx});
-    }
-  };
-  for (int y = 0; y < c.rows; ++y)
-    for (int x = 0; x < c.cols; ++x)
-      if (markers.at<int>(y, x) > 0) push_neighbours(y, x);
-  while (!queue.empty()) {
-    const Item it = queue.top();
-    queue.pop();
-    int label = 0;  // the first labelled neighbour, in a fixed order
-    for (const auto& step : nb) {
-      const int yy = it.y + step[0], xx = it.x + step[1];
-      if (yy < 0 || xx < 0 || yy >= c.rows || xx >= c.cols) continue;
-      const int m = markers.at<int>(yy, xx);
-      if (m > 0) {
-        label = m;
-        break;
-      }
-    }
-    markers.at<int>(it.y, it.x) = label;
-    push_neighbours(it.y, it.x);
-  }
-  out.n = n;
-  out.box = box;
-  out.markers = markers;
-  return out;
-}
-
-// Splits touching objects: markers where the distance transform exceeds `level` of each component's
-// peak (or the h-maxima); a component with two or more markers is flooded from them (priority flood on the inverted
-// distance). Blobs are split in parallel, then numbered in order (the same for any thread count).
-void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, double level, double dynamic_px, int min_area) {
-  std::vector<Split> parts(static_cast<size_t>(count) + 1);
-  cv::parallel_for_(cv::Range(1, count + 1), [&](const cv::Range& r) {
-    for (int id = r.start; id < r.end; ++id) parts[id] = split_one(labels, stats, id, level, dynamic_px, min_area);
-  });
-  int next = count + 1;
-  for (int id = 1; id <= count; ++id) {
-    const Split& sp = parts[id];
-    if (sp.n < 2) continue;
-    cv::Mat r = labels(sp.box);
-    for (int y = 0; y < r.rows; ++y)
-      for (int x = 0; x < r.cols; ++x) {
-        if (r.at<int>(y, x) != id) continue;
-        const int m = sp.markers.at<int>(y, x);
-        r.at<int>(y, x) = m >= 1 && m <= sp.n ? (m == 1 ? id : next + m - 2) : 0;
-      }
-    next += sp.n - 1;
-  }
-  count = next - 1;
-}
-
 }  // namespace
 
 SizingParams load_sizing_params(const std::filesystem::path& file) {
@@ -180,10 +90,11 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
                                          {{"threshold", StorageKind::Text}, {"fixed_threshold", StorageKind::Number},
                                           {"adaptive_block_px", StorageKind::Integer}, {"adaptive_offset", StorageKind::Number},
                                           {"polarity", StorageKind::Text}, {"dark_objects", StorageKind::Flag},
-                                          {"split_touching", StorageKind::Flag},
+                                          {"split_touching", StorageKind::Flag}, {"fill_holes", StorageKind::Text},
                                           {"open_radius_px", StorageKind::Integer}, {"close_radius_px", StorageKind::Integer},
                                           {"background_radius_px", StorageKind::Integer}, {"min_area_px", StorageKind::Integer},
-                                          {"split_level", StorageKind::Number}, {"split_dynamic_px", StorageKind::Number},
+                                          {"split_method", StorageKind::Text}, {"split_level", StorageKind::Number},
+                                          {"split_dynamic_px", StorageKind::Number}, {"split_merge_ratio", StorageKind::Number},
                                           {"thickness_ratio", StorageKind::Number}, {"density_kg_m3", StorageKind::Number},
                                           {"sieve_mm", StorageKind::Numbers}});
   SizingParams p;
@@ -210,6 +121,9 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("min_area_px", p.min_area_px);
   get("split_level", p.split_level);
   get("split_dynamic_px", p.split_dynamic_px);
+  get("split_merge_ratio", p.split_merge_ratio);
+  p.split_method = core::storage_text(file, "split_method", p.split_method);
+  p.fill_holes = core::storage_text(file, "fill_holes", p.fill_holes);
   get("thickness_ratio", p.thickness_ratio);
   get("density_kg_m3", p.density_kg_m3);
   get("sieve_mm", p.sieve_mm);
@@ -225,7 +139,12 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   for (size_t k = 0; k < p.sieve_mm.size(); ++k)
     if (!(p.sieve_mm[k] > 0.0) || (k > 0 && !(p.sieve_mm[k] < p.sieve_mm[k - 1])))
       throw InputError(file.string(), line("sieve_mm"), "sieve_mm", "expected apertures > 0 (mm), largest first, each once");
-  if (!(p.split_dynamic_px >= 0.0)) throw InputError(file.string(), core::line_of_key(file, "split_dynamic_px"), "split_dynamic_px", "expected a number >= 0 (px)");
+  if (p.split_method != "merge" && p.split_method != "dynamic" && p.split_method != "level")
+    throw InputError(file.string(), line("split_method"), "split_method", "expected merge, dynamic or level, got '" + p.split_method + "'");
+  if (p.fill_holes != "auto" && p.fill_holes != "all" && p.fill_holes != "none")
+    throw InputError(file.string(), line("fill_holes"), "fill_holes", "expected auto, all or none, got '" + p.fill_holes + "'");
+  if (!(p.split_dynamic_px > 0.0 && p.split_dynamic_px <= 1000.0)) throw InputError(file.string(), line("split_dynamic_px"), "split_dynamic_px", "expected a number in (0, 1000] (px)");
+  if (!(p.split_merge_ratio > 0.0 && p.split_merge_ratio <= 1.0)) throw InputError(file.string(), line("split_merge_ratio"), "split_merge_ratio", "expected a number in (0, 1]");
   if (!(p.split_level > 0.0 && p.split_level < 1.0)) throw InputError(file.string(), core::line_of_key(file, "split_level"), "split_level", "expected a number in (0, 1)");
   if (!(p.thickness_ratio > 0.0 && p.thickness_ratio <= 1.0)) throw InputError(file.string(), core::line_of_key(file, "thickness_ratio"), "thickness_ratio", "expected a number in (0, 1]");
   if (!(p.density_kg_m3 > 0.0)) throw InputError(file.string(), 0, "density_kg_m3", "expected a density > 0");
@@ -336,10 +255,13 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * p.close_radius_px + 1, 2 * p.close_radius_px + 1));
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
   }
-  fill_holes(mask);
+  // The level a hole is compared with: the global threshold, or Otsu's for the local (adaptive) one.
+  const double hole_level_dn = res.threshold_dn >= 0.0 ? res.threshold_dn : cv::threshold(g8, cv::Mat(), 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  fill_holes(mask, g8, p.fill_holes, hole_level_dn, p.min_area_px);
   cv::Mat labels, stats, centroids;
   int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
-  if (p.split_touching) split_touching(labels, count, stats, p.split_level, p.split_dynamic_px, p.min_area_px);
+  res.warning = background_warning(labels, stats, count);
+  if (p.split_touching) split_touching(labels, count, stats, {p.split_method, p.split_level, p.split_dynamic_px, p.split_merge_ratio, p.min_area_px});
 
   // Pixels per label, in one pass.
   std::vector<double> n(count + 1, 0.0), sx(count + 1, 0.0), sy(count + 1, 0.0), sxx(count + 1, 0.0), syy(count + 1, 0.0),
@@ -429,7 +351,6 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     res.labels(out[j].bbox).setTo(out[j].id, labels(out[j].bbox) == kept[j]);
   }
   res.particles = std::move(out);
-  res.warning = background_warning(res.particles, image.size());
   return res;
 }
 

@@ -89,13 +89,16 @@ TEST(Imaging_Sizing, WatershedSplitsTouchingDiscsOnly) {
 
 TEST(Imaging_Sizing, HMaximaMarkersSplitASmallFragmentOffALargeOne) {
   // A 12 px disc touching a 40 px one: the share-of-peak markers (0.4 x 40 = 16 px) miss the small
-  // disc; h-maxima markers (dynamic 2 px) find both.
+  // disc; h-maxima markers (dynamic 2 px, then merging: the 6 px-wide pass is half the small disc's
+  // width, under 0.7) find both.
   cv::Mat img = cv::Mat::zeros(200, 260, CV_8UC1);
   cv::circle(img, cv::Point(90, 100), 40, cv::Scalar(255), cv::FILLED);
   cv::circle(img, cv::Point(90 + 40 + 12 - 3, 100), 12, cv::Scalar(255), cv::FILLED);
   SizingParams p = plain();
   p.split_touching = true;
+  p.split_method = "level";
   EXPECT_EQ(size_particles(img, {}, PlaneScale::uniform(0.1), p).particles.size(), 1u);
+  p.split_method = "merge";
   p.split_dynamic_px = 2.0;
   const SizingResult r = size_particles(img, {}, PlaneScale::uniform(0.1), p);
   ASSERT_EQ(r.particles.size(), 2u);

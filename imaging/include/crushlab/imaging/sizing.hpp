@@ -9,7 +9,8 @@
 // 2 - sqrt 2 per cut corner: imagej_outline.hpp), Major/Minor/Angle (the ellipse of the pixels' second
 // moments scaled to the particle's area), Feret, FeretAngle, MinFeret (calipers over the convex hull
 // of the pixel squares), Circ. 4 pi A / P^2, AR Major/Minor, Round 4 A / (pi Major^2), Solidity
-// A / hull; plus the equivalent circle diameter. Holes are filled first (ImageJ's "include holes").
+// A / hull; plus the equivalent circle diameter. Holes are filled first (ImageJ's "include holes"),
+// but for those that show the background (fill_holes: auto).
 // Sieve size and mass follow from a shape model: a fragment
 // rests on its largest face, so the view shows its a x b outline with b = Feret min; its thickness is
 // c = thickness_ratio x b; sieve size sqrt((b^2 + c^2) / 2) as in sim/ (fragments.hpp); volume of the
@@ -36,11 +37,15 @@ struct SizingParams {
   int open_radius_px = 1;           // morphological opening (0 = none)
   int close_radius_px = 0;          // morphological closing before hole filling: mends broken outlines (0 = none)
   int min_area_px = 6;              // smaller blobs are noise: not fragments
-  bool split_touching = true;       // watershed
-  double split_level = 0.4;         // markers: distance transform above this share of the component's peak
-  double split_dynamic_px = 0.0;    // > 0: markers are instead the h-maxima of the distance transform with
-                                    // this dynamic (px): domes standing that high above their saddles,
-                                    // so a small fragment touching a large one gets its own marker
+  std::string fill_holes = "auto";  // auto: holes filled but those showing the background (>= min_area_px, mean
+                                    // under half the threshold: gaps ringed by touching fragments) | all | none
+  bool split_touching = true;       // split touching objects (imaging/src/split_touching.hpp)
+  std::string split_method = "merge";  // merge | dynamic | level: the markers of the distance-map watershed
+  double split_level = 0.4;         // level: markers where the distance map exceeds this share of the blob's peak
+  double split_dynamic_px = 1.0;    // dynamic, merge: markers are the h-maxima of the distance map with this
+                                    // dynamic (px): domes standing that high above their saddles
+  double split_merge_ratio = 0.7;   // merge: adjacent regions are one object while the pass between them
+                                    // (saddle of the distance map) exceeds this share of the lower peak
   double thickness_ratio = 0.7;     // c / b of resting fragments (our choice: crushed-rock flakiness ~0.6-0.8)
   double density_kg_m3 = 2650.0;    // limestone (paper Table 1)
   std::vector<double> sieve_mm;     // empty: the paper's series (core/sieve_series.hpp)

@@ -1,0 +1,202 @@
+#include "split_touching.hpp"
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <vector>
+
+namespace crushlab::imaging {
+
+namespace {
+
+// One blob's split: its regions (1..n inside the blob, box-local), or n < 2 when it stays whole.
+struct Split {
+  int n = 0;
+  cv::Rect box;
+  cv::Mat regions;
+};
+
+constexpr int kNeighbours[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+
+// Markers of the h-maxima transform (Soille 2003, sec. 6.3.4): the domes of the distance map that rise
+// at least h above the saddle to any higher dome, by reconstruction by dilation of d - h under d.
+cv::Mat h_maxima(const cv::Mat& d, const cv::Mat& inside, double h) {
+  cv::Mat rec = cv::max(d - h, 0.0), prev;
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  for (int it = 0; it < 10000; ++it) {
+    prev = rec;
+    cv::Mat grown;
+    cv::dilate(rec, grown, k);
+    rec = cv::min(grown, d);
+    if (cv::norm(rec, prev, cv::NORM_INF) == 0.0) break;
+  }
+  cv::Mat tops = (d - rec >= h - 1e-4) & inside;
+  return tops;
+}
+
+// Floods the relief -d inside `c` from the labelled markers, highest d first (priority-flood watershed,
+// Meyer 1991; Beucher & Meyer 1993). Every pixel of `c` gets the label of its first labelled neighbour in a
+// fixed order, so there are no watershed lines. cv::watershed floods by colour differences between
+// neighbours, not by a relief: on a distance map it grows markers by plain distance and lets a large
+// fragment swallow a small one.
+void flood(cv::Mat& markers, const cv::Mat& d, const cv::Mat& c) {
+  struct Item {
+    float depth;
+    long order;
+    int y, x;
+    bool operator<(const Item& o) const { return depth != o.depth ? depth < o.depth : order > o.order; }  // max-heap on d
+  };
+  std::priority_queue<Item> queue;
+  long order = 0;
+  auto inside = [&](int y, int x) { return y >= 0 && x >= 0 && y < c.rows && x < c.cols; };
+  auto push_neighbours = [&](int y, int x) {
+    for (const auto& step : kNeighbours) {
+      const int yy = y + step[0], xx = x + step[1];
+      if (!inside(yy, xx) || !c.at<unsigned char>(yy, xx) || markers.at<int>(yy, xx) != 0) continue;
+      markers.at<int>(yy, xx) = -1;  // queued
+      queue.push({d.at<float>(yy, xx), order++, yy, xx});
+    }
+  };
+  for (int y = 0; y < c.rows; ++y)
+    for (int x = 0; x < c.cols; ++x)
+      if (markers.at<int>(y, x) > 0) push_neighbours(y, x);
+  while (!queue.empty()) {
+    const Item it = queue.top();
+    queue.pop();
+    int label = 0;
+    for (const auto& step : kNeighbours) {
+      const int yy = it.y + step[0], xx = it.x + step[1];
+      if (inside(yy, xx) && markers.at<int>(yy, xx) > 0) {
+        label = markers.at<int>(yy, xx);
+        break;
+      }
+    }
+    markers.at<int>(it.y, it.x) = label;
+    push_neighbours(it.y, it.x);
+  }
+}
+
+// Merges adjacent regions 1..n of `regions` while the most open pass between two of them is nearly as
+// wide as the narrower one: saddle / min(peak_i, peak_j) > ratio (see split_touching.hpp). Returns the
+// number of regions left, relabelled 1..m in order of their smallest old label.
+int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
+  std::vector<float> peak(n + 1, 0.0F);
+  std::vector<std::map<int, float>> pass(n + 1);  // pass[i][j]: the saddle between regions i and j
+  for (int y = 0; y < regions.rows; ++y)
+    for (int x = 0; x < regions.cols; ++x) {
+      const int a = regions.at<int>(y, x);
+      if (a <= 0) continue;
+      const float da = d.at<float>(y, x);
+      peak[a] = std::max(peak[a], da);
+      for (int k = 1; k < 4; k += 2) {  // right and down: each pair once
+        const int yy = y + (k == 1 ? 1 : 0), xx = x + (k == 3 ? 1 : 0);
+        if (yy >= regions.rows || xx >= regions.cols) continue;
+        const int b = regions.at<int>(yy, xx);
+        if (b <= 0 || b == a) continue;
+        const float s = std::min(da, d.at<float>(yy, xx));
+        float& ab = pass[a][b];
+        ab = std::max(ab, s);
+        pass[b][a] = ab;
+      }
+    }
+  std::vector<int> root(n + 1);
+  std::iota(root.begin(), root.end(), 0);
+  for (;;) {
+    int best_a = 0, best_b = 0;
+    double best = ratio;
+    for (int a = 1; a <= n; ++a) {
+      if (root[a] != a) continue;
+      for (const auto& [b, s] : pass[a]) {
+        if (b < a) continue;  // each pair once, lowest label first: ties go to the first pair in order
+        const double r = s / std::min(peak[a], peak[b]);
+        if (r > best) {
+          best = r;
+          best_a = a;
+          best_b = b;
+        }
+      }
+    }
+    if (best_a == 0) break;
+    // Fold best_b into best_a: its passes to others become best_a's (the higher saddle of the two).
+    root[best_b] = best_a;
+    peak[best_a] = std::max(peak[best_a], peak[best_b]);
+    for (const auto& [k, s] : pass[best_b]) {
+      pass[k].erase(best_b);
+      if (k == best_a) continue;
+      float& ak = pass[best_a][k];
+      ak = std::max(ak, s);
+      pass[k][best_a] = ak;
+    }
+    pass[best_b].clear();
+    pass[best_a].erase(best_b);
+  }
+  std::vector<int> final_label(n + 1, 0);
+  int m = 0;
+  for (int a = 1; a <= n; ++a) {
+    int r = a;
+    while (root[r] != r) r = root[r];
+    if (final_label[r] == 0) final_label[r] = ++m;
+    final_label[a] = final_label[r];
+  }
+  for (int y = 0; y < regions.rows; ++y)
+    for (int x = 0; x < regions.cols; ++x) {
+      int& v = regions.at<int>(y, x);
+      if (v > 0) v = final_label[v];
+    }
+  return m;
+}
+
+Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, const SplitParams& p) {
+  Split out;
+  if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * p.min_area_px) return out;
+  const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
+                     stats.at<int>(id, cv::CC_STAT_HEIGHT));
+  const cv::Mat c = labels(box) == id;
+  cv::Mat d, padded;  // distance to the blob's outside, with a one-pixel frame so the box edge counts as outside
+  cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  d = d(cv::Rect(1, 1, c.cols, c.rows));
+  double peak = 0.0;
+  cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
+  if (peak < 2.0) return out;
+  const cv::Mat seeds = p.method == "level" ? cv::Mat((d > p.level * peak) & c) : h_maxima(d, c, p.dynamic_px);
+  cv::Mat regions;
+  int n = cv::connectedComponents(seeds, regions, 8, CV_32S) - 1;
+  if (n < 2) return out;
+  flood(regions, d, c);
+  if (p.method == "merge") n = merge_regions(regions, d, n, p.merge_ratio);
+  if (n < 2) return out;
+  out.n = n;
+  out.box = box;
+  out.regions = regions;
+  return out;
+}
+
+}  // namespace
+
+void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, const SplitParams& p) {
+  std::vector<Split> parts(static_cast<size_t>(count) + 1);
+  cv::parallel_for_(cv::Range(1, count + 1), [&](const cv::Range& r) {
+    for (int id = r.start; id < r.end; ++id) parts[id] = split_one(labels, stats, id, p);
+  });
+  int next = count + 1;
+  for (int id = 1; id <= count; ++id) {
+    const Split& sp = parts[id];
+    if (sp.n < 2) continue;
+    cv::Mat r = labels(sp.box);
+    for (int y = 0; y < r.rows; ++y)
+      for (int x = 0; x < r.cols; ++x) {
+        if (r.at<int>(y, x) != id) continue;
+        const int m = sp.regions.at<int>(y, x);
+        r.at<int>(y, x) = m >= 1 && m <= sp.n ? (m == 1 ? id : next + m - 2) : 0;
+      }
+    next += sp.n - 1;
+  }
+  count = next - 1;
+}
+
+}  // namespace crushlab::imaging
