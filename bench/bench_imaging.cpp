@@ -18,6 +18,7 @@ namespace {
 const std::filesystem::path& footage() {
   static const std::filesystem::path dir = [] {
     const auto d = std::filesystem::temp_directory_path() / "crushlab_bench_imaging";
+    std::filesystem::remove_all(d);  // the bench's own scratch folder: made afresh on every run
     const std::string a = CRUSHLAB_ASSETS_DIR;
     sim::RunOptions o;
     o.out_dir = d / "run";
@@ -50,15 +51,29 @@ static void BM_SizeFrame(benchmark::State& state) {
   const cv::Mat img = read(dir / (tray ? "tray.png" : "frame_0004.png")), bg = read(dir / "background.png");
   const imaging::CameraModel cam = imaging::CameraModel::load(dir / "camera.yaml");
   const imaging::PlaneScale scale = imaging::PlaneScale::facing_camera(cam, {0, 0, 0});
-  const imaging::SizingParams p = imaging::load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml");
+  imaging::SizingParams p = imaging::load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml");
+  if (state.range(2) != 0) {  // the rule before issue 17: share-of-peak markers, every hole filled
+    p.split_method = "level";
+    p.fill_holes = "all";
+  }
   size_t n = 0;
   for (auto _ : state) n = imaging::size_particles(img, bg, scale, p).particles.size();
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["fragments"] = static_cast<double>(n);
   cv::setNumThreads(-1);
 }
-// Flight frame (one particle) and the tray photo (1,151 fragments), 1 and 2 threads.
-BENCHMARK(BM_SizeFrame)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+// Flight frame (one particle) and the tray photo (1,116 fragments), 1 and 2 threads; the tray also
+// with the splitting rule before issue 17 (third argument 1), for the before/after ratio in one run.
+BENCHMARK(BM_SizeFrame)
+    ->Args({1, 0, 0})
+    ->Args({2, 0, 0})
+    ->Args({1, 0, 1})
+    ->Args({1, 1, 0})
+    ->Args({2, 1, 0})
+    ->Args({1, 1, 1})
+    ->Args({2, 1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 static void BM_VelocityFromFootage(benchmark::State& state) {
   cv::setNumThreads(static_cast<int>(state.range(0)));

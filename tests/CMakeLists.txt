@@ -96,3 +96,7 @@ set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/s
              HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/interaction_range_0_2
              HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_1_5
              PROPERTY RESOURCE_LOCK identify_shots)
+
+# The tiles of the manual gravel count (imaging/gravel_count/README.md): a tool, not a test.
+add_executable(crushlab_count_tiles imaging/gravel_count/make_tiles.cpp)
+target_link_libraries(crushlab_count_tiles PRIVATE crushlab_warnings ${OpenCV_LIBS})

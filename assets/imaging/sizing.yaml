@@ -13,11 +13,13 @@ close_radius_px: 0         # morphological closing before hole filling: mends br
 min_area_px: 6             # smaller blobs are noise, not fragments
 fill_holes: auto           # auto: holes filled but those showing the background (>= min_area_px, mean under half the
                            # threshold: gaps ringed by touching fragments) | all (ImageJ's "include holes") | none
+seam_radius_px: 0          # > 0: dark seams between stones pressed together cut (after hole filling) where the black
+seam_depth_dn: 20.0        # top-hat (closing with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
 split_touching: 1          # watershed split of touching fragments, on the distance transform of each blob
-split_method: merge        # merge: h-maxima markers, then regions whose pass is nearly as wide as the narrower merged
+split_method: merge        # merge: h-maxima markers, then regions merged whose pass is wider than split_merge_ratio of the narrower
                            # dynamic: h-maxima markers, no merging | level: markers above split_level x the blob's peak
 split_dynamic_px: 1.0      # merge, dynamic: markers are the distance transform's domes rising at least this (px) above their pass
-split_merge_ratio: 0.7     # merge: two regions are one object while pass width / narrower region's width > this
+split_merge_ratio: 0.65    # merge: two regions are one object while pass width / narrower region's width > this
 split_level: 0.4           # level: markers where the distance transform exceeds this share of the blob's peak
 # sieve_mm: [26.5, 19.0, ...]  apertures (mm, largest first) of psd.csv; absent: the paper's series 26.5 ... 0.075 mm
 # Shape model (our choice, not measured here): a fragment rests on its largest face, so the view shows

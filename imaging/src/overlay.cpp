@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "crushlab/imaging/sizing.hpp"
 
@@ -40,7 +41,14 @@ cv::Mat draw_overlay(const cv::Mat& image, const SizingResult& r) {
   // Text about 1.4 % of the long side (at least 10 px high), white with a dark edge.
   const double font = std::max(0.35, side_px / 2200.0);
   const int thick = std::max(1, static_cast<int>(std::lround(font * 1.5)));
-  for (const auto& q : r.particles) {
+  // An id is written where it fits its particle (wider than 1.5 x the particle's box or taller than it:
+  // left out) and clears the ids already written, largest particles first; the label image holds every id.
+  std::vector<size_t> order(r.particles.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return r.particles[a].area_px > r.particles[b].area_px; });
+  cv::Mat taken = cv::Mat::zeros(out.size(), CV_8U);
+  for (const size_t k : order) {
+    const Particle& q = r.particles[k];
     int base = 0;
     std::string label = std::to_string(q.id) + cv::format(" %.1f mm", q.sieve_mm);  // the sieve size where it fits inside
     cv::Size t = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, font, thick, &base);
@@ -48,7 +56,11 @@ cv::Mat draw_overlay(const cv::Mat& image, const SizingResult& r) {
       label = std::to_string(q.id);
       t = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, font, thick, &base);
     }
+    if (t.width > 1.5 * q.bbox.width || t.height > q.bbox.height) continue;
     const cv::Point at(static_cast<int>(q.centroid_px.x) - t.width / 2, static_cast<int>(q.centroid_px.y) + t.height / 2);
+    const cv::Rect box = cv::Rect(at.x - 1, at.y - t.height - 1, t.width + 2, t.height + base + 2) & cv::Rect(0, 0, out.cols, out.rows);
+    if (box.empty() || cv::countNonZero(taken(box)) > 0) continue;
+    taken(box).setTo(255);
     cv::putText(out, label, at, cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 0, 0), thick + 2, cv::LINE_AA);
     cv::putText(out, label, at, cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(255, 255, 255), thick, cv::LINE_AA);
   }

@@ -26,9 +26,14 @@ bool objects_dark(const cv::Mat& grey8, std::string& how) {
     }
   }
   const double share = total ? static_cast<double>(above) / static_cast<double>(total) : 0.0;
-  const bool dark = share > 0.5;
-  how = fmt::format("{} objects: {:.0f} % of the border band ({} px) lies above Otsu's level {:.0f}, so the background is {}",
-                    dark ? "dark" : "bright", 100.0 * share, band_px, level, dark ? "bright" : "dark");
+  // A bright ground (a light table, white paper) shows nearly all along the border: objects cut by the
+  // border cover a minority of it. Between a quarter and three quarters the objects fill the border, as
+  // a pile of stones does, and lit from above they are brighter than the shadowed gaps between them.
+  const bool dark = share > 0.75;
+  const bool filled = share > 0.25 && !dark;
+  how = fmt::format("{} objects: {:.0f} % of the border band ({} px) lies above Otsu's level {:.0f}, so {}", dark ? "dark" : "bright",
+                    100.0 * share, band_px, level,
+                    dark ? "the background is bright" : filled ? "objects fill the border, bright on shadowed gaps (set polarity if not)" : "the background is dark");
   return dark;
 }
 

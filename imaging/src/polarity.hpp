@@ -1,9 +1,11 @@
 #pragma once
 // Which way round the objects are, when there is no background frame to subtract (sizing.hpp,
 // polarity: auto): the background is what the image's border shows. Otsu's level splits the grey
-// levels in two; when most of a band along the border (1 % of the short side, at least 2 px) lies
-// above it the background is bright and the objects are dark, else the objects are bright. A photo
-// whose objects fill the border (touching gravel) has no background there: set polarity by hand.
+// levels in two; when more than three quarters of a band along the border (1 % of the short side, at
+// least 2 px) lie above it the background is bright and the objects are dark, else the objects are
+// bright. Between a quarter and three quarters the objects fill the border (a pile of touching stones):
+// lit from above, they are brighter than the shadowed gaps between them — which `how` says; a pile on
+// a light table (dark stones, bright gaps) needs polarity set by hand.
 // And the warning a demanding user wants when the background itself was taken for an object: the
 // largest blob of the threshold (before touching objects are split) touches the border and its convex
 // hull spans most (> 50 %) of the image.

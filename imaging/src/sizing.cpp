@@ -91,6 +91,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
                                           {"adaptive_block_px", StorageKind::Integer}, {"adaptive_offset", StorageKind::Number},
                                           {"polarity", StorageKind::Text}, {"dark_objects", StorageKind::Flag},
                                           {"split_touching", StorageKind::Flag}, {"fill_holes", StorageKind::Text},
+                                          {"seam_radius_px", StorageKind::Integer}, {"seam_depth_dn", StorageKind::Number},
                                           {"open_radius_px", StorageKind::Integer}, {"close_radius_px", StorageKind::Integer},
                                           {"background_radius_px", StorageKind::Integer}, {"min_area_px", StorageKind::Integer},
                                           {"split_method", StorageKind::Text}, {"split_level", StorageKind::Number},
@@ -119,6 +120,8 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("close_radius_px", p.close_radius_px);
   get("background_radius_px", p.background_radius_px);
   get("min_area_px", p.min_area_px);
+  get("seam_radius_px", p.seam_radius_px);
+  get("seam_depth_dn", p.seam_depth_dn);
   get("split_level", p.split_level);
   get("split_dynamic_px", p.split_dynamic_px);
   get("split_merge_ratio", p.split_merge_ratio);
@@ -132,8 +135,10 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   if (p.adaptive_block_px < 3 || p.adaptive_block_px % 2 == 0) throw InputError(file.string(), core::line_of_key(file, "adaptive_block_px"), "adaptive_block_px", "expected an odd number >= 3");
   const auto line = [&](const char* key) { return core::line_of_key(file, key); };
   if (p.adaptive_block_px > 4001) throw InputError(file.string(), line("adaptive_block_px"), "adaptive_block_px", "expected an odd number in [3, 4001]");
-  for (const auto& [key, v] : {std::pair<const char*, int>{"background_radius_px", p.background_radius_px}, {"open_radius_px", p.open_radius_px}, {"close_radius_px", p.close_radius_px}})
+  for (const auto& [key, v] : {std::pair<const char*, int>{"background_radius_px", p.background_radius_px}, {"open_radius_px", p.open_radius_px},
+                               {"close_radius_px", p.close_radius_px}, {"seam_radius_px", p.seam_radius_px}})
     if (v < 0 || v > 1000) throw InputError(file.string(), line(key), key, "expected a radius in [0, 1000] (px)");
+  if (!(p.seam_depth_dn > 0.0 && p.seam_depth_dn <= 255.0)) throw InputError(file.string(), line("seam_depth_dn"), "seam_depth_dn", "expected a depth in (0, 255] (DN, 8-bit)");
   if (p.min_area_px < 1) throw InputError(file.string(), line("min_area_px"), "min_area_px", "expected min_area_px >= 1");
   if (!(p.fixed_threshold >= 0.0 && p.fixed_threshold <= 255.0)) throw InputError(file.string(), line("fixed_threshold"), "fixed_threshold", "expected a level in [0, 255] (DN, 8-bit)");
   for (size_t k = 0; k < p.sieve_mm.size(); ++k)
@@ -155,8 +160,9 @@ namespace {
 
 // Why the (object-bright) difference image holds no object, or empty: uniform (a range of at most
 // 1 DN), or — for Otsu — two classes closer than 3.5 pooled standard deviations with no pixel
-// 6 standard deviations above the median, which is what Gaussian noise alone gives (a split at the
-// mean puts the halves 2.65 sigma apart) and no image with an object does.
+// 6 standard deviations above the median and classes closer than 3.5 sigma of the pixel noise seen
+// between neighbours, which is what Gaussian noise alone gives (a split at the mean puts the halves
+// 2.65 pooled sigma, 1.6 sigma apart) and no image with an object does.
 std::string no_contrast(const cv::Mat& g8, const SizingParams& p, double otsu_dn) {
   double lo = 0.0, hi = 0.0;
   cv::minMaxLoc(g8, &lo, &hi);
@@ -181,9 +187,22 @@ std::string no_contrast(const cv::Mat& g8, const SizingParams& p, double otsu_dn
     if (median < 0.0 && all >= 0.5 * total) median = k;
   }
   const double pooled = std::sqrt((v[0] + v[1]) / total), sigma = std::sqrt(var / total);
-  if (m[1] - m[0] < 3.5 * pooled && hi - median < 6.0 * sigma)
-    return fmt::format("no contrast above the noise (Otsu's classes {:.2f} DN apart, {:.1f} noise sigma; brightest pixel {:.1f} sigma above the median)",
-                       m[1] - m[0], (m[1] - m[0]) / std::max(pooled, 1e-12), (hi - median) / std::max(sigma, 1e-12));
+  // The pixel noise from neighbours' differences: for white noise E|g(x+1) - g(x)| = 2 sigma / sqrt(pi),
+  // while a photo of objects with a broad, one-humped histogram (touching gravel) is smooth between
+  // neighbours and its classes stand many noise sigmas apart.
+  double sum_abs = 0.0, pairs = 0.0;
+  for (int y = 0; y + 1 < g8.rows; ++y)
+    for (int x = 0; x + 1 < g8.cols; ++x) {
+      const int c = g8.at<uchar>(y, x);
+      sum_abs += std::abs(g8.at<uchar>(y, x + 1) - c) + std::abs(g8.at<uchar>(y + 1, x) - c);
+      pairs += 2.0;
+    }
+  const double pixel_sigma = pairs > 0.0 ? std::sqrt(std::numbers::pi) / 2.0 * sum_abs / pairs : 0.0;
+  if (m[1] - m[0] < 3.5 * pooled && hi - median < 6.0 * sigma && m[1] - m[0] < 3.5 * pixel_sigma)
+    return fmt::format("no contrast above the noise (Otsu's classes {:.2f} DN apart, {:.1f} noise sigma of the histogram, {:.1f} of neighbouring "
+                       "pixels; brightest pixel {:.1f} sigma above the median)",
+                       m[1] - m[0], (m[1] - m[0]) / std::max(pooled, 1e-12), (m[1] - m[0]) / std::max(pixel_sigma, 1e-12),
+                       (hi - median) / std::max(sigma, 1e-12));
   return "";
 }
 
@@ -256,8 +275,16 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
   }
   // The level a hole is compared with: the global threshold, or Otsu's for the local (adaptive) one.
-  const double hole_level_dn = res.threshold_dn >= 0.0 ? res.threshold_dn : cv::threshold(g8, cv::Mat(), 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  cv::Mat otsu_mask;
+  const double hole_level_dn = res.threshold_dn >= 0.0 ? res.threshold_dn : cv::threshold(g8, otsu_mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   fill_holes(mask, g8, p.fill_holes, hole_level_dn, p.min_area_px);
+  if (p.seam_radius_px > 0) {  // dark seams between touching objects: the black top-hat's thin valleys,
+    // cut after the holes are filled (a seam closed at both ends is no hole to fill)
+    cv::Mat valleys;
+    const int d = 2 * p.seam_radius_px + 1;
+    cv::morphologyEx(g8, valleys, cv::MORPH_BLACKHAT, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d)));
+    mask.setTo(0, valleys > p.seam_depth_dn);
+  }
   cv::Mat labels, stats, centroids;
   int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
   res.warning = background_warning(labels, stats, count);

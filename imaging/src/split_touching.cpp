@@ -22,19 +22,50 @@ struct Split {
 
 constexpr int kNeighbours[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
 
-// Markers of the h-maxima transform (Soille 2003, sec. 6.3.4): the domes of the distance map that rise
-// at least h above the saddle to any higher dome, by reconstruction by dilation of d - h under d.
-cv::Mat h_maxima(const cv::Mat& d, const cv::Mat& inside, double h) {
-  cv::Mat rec = cv::max(d - h, 0.0), prev;
-  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
-  for (int it = 0; it < 10000; ++it) {
-    prev = rec;
-    cv::Mat grown;
-    cv::dilate(rec, grown, k);
-    rec = cv::min(grown, d);
-    if (cv::norm(rec, prev, cv::NORM_INF) == 0.0) break;
+// Reconstruction by dilation of `marker` under `mask` (both CV_32F, marker <= mask), in place:
+// raster and anti-raster scans over the 8-neighbourhood until nothing changes (Vincent 1993, sec. 4.2)
+// — a few scans where repeated 3 x 3 dilations need one per pixel of the blob's radius.
+void reconstruct(cv::Mat& rec, const cv::Mat& mask) {
+  const int rows = rec.rows, cols = rec.cols;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int pass = 0; pass < 2; ++pass) {
+      const int y0 = pass == 0 ? 0 : rows - 1, dy = pass == 0 ? 1 : -1;
+      const int x0 = pass == 0 ? 0 : cols - 1, dx = pass == 0 ? 1 : -1;
+      for (int y = y0; y >= 0 && y < rows; y += dy) {
+        float* r = rec.ptr<float>(y);
+        const float* prev = y - dy >= 0 && y - dy < rows ? rec.ptr<float>(y - dy) : nullptr;
+        const float* top = mask.ptr<float>(y);
+        for (int x = x0; x >= 0 && x < cols; x += dx) {
+          float v = r[x];
+          if (x - dx >= 0 && x - dx < cols) v = std::max(v, r[x - dx]);  // the neighbours already scanned
+          if (prev) {
+            v = std::max(v, prev[x]);
+            if (x - 1 >= 0) v = std::max(v, prev[x - 1]);
+            if (x + 1 < cols) v = std::max(v, prev[x + 1]);
+          }
+          v = std::min(v, top[x]);
+          if (v != r[x]) {
+            r[x] = v;
+            changed = true;
+          }
+        }
+      }
+    }
   }
-  cv::Mat tops = (d - rec >= h - 1e-4) & inside;
+}
+
+// Markers of the h-maxima transform (Soille 2003, sec. 6.3.4): the regional maxima of the
+// reconstruction of d - h under d — one per dome rising at least h above its pass to any higher dome
+// (two domes of one height joined by a pass less than h below them share one plateau: one marker).
+// A regional maximum of rec is where rec stands above the reconstruction of rec - eps under rec.
+cv::Mat h_maxima(const cv::Mat& d, const cv::Mat& inside, double h) {
+  cv::Mat rec = cv::max(d - h, 0.0);
+  reconstruct(rec, d);
+  constexpr float kEps = 1e-3F;  // below any step of the distance map that matters, above float rounding at 1,000 px
+  cv::Mat lowered = cv::max(rec - kEps, 0.0);
+  reconstruct(lowered, rec);
+  cv::Mat tops = (rec - lowered > 0.5F * kEps) & inside;
   return tops;
 }
 

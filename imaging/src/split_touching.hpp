@@ -8,7 +8,7 @@
 //   dynamic markers are the h-maxima of d (Soille 2003, sec. 6.3.4): domes rising `dynamic_px` above
 //           the saddle to any higher dome (an absolute height: lobes of one large piece become pieces);
 //   merge   (default) the h-maxima of a small dynamic over-split the blob, then adjacent regions are
-//           merged while the pass between them is nearly as wide as the narrower one: the saddle s_ij
+//           merged while the pass between them is wide against the narrower one: the saddle s_ij
 //           (the highest d on their shared boundary) against the lower of the two peaks,
 //           s_ij / min(p_i, p_j) > merge_ratio, most open pass first. A neck of two touching convex
 //           pieces is narrow against each piece's inscribed radius; the waist of one lobed piece is not.
@@ -24,7 +24,7 @@ struct SplitParams {
   std::string method = "merge";  // level | dynamic | merge
   double level = 0.4;            // level: share of the blob's peak
   double dynamic_px = 1.0;       // dynamic, merge: h of the h-maxima (px)
-  double merge_ratio = 0.7;      // merge: saddle / lower peak above which two regions are one object
+  double merge_ratio = 0.65;     // merge: saddle / lower peak above which two regions are one object
   int min_area_px = 6;           // blobs under 4x this are left whole
 };
 

@@ -109,7 +109,7 @@ std::vector<Kind> kinds() {
          imaging::CameraModel::load(f);
          render::load_camera_rig(f);
        }},
-      {"sizing settings", {"imaging/sizing.yaml", "imaging/coins.yaml"}, "fuzz_sizing.yaml", TextKind::Yaml,
+      {"sizing settings", {"imaging/sizing.yaml", "imaging/coins.yaml", "imaging/gravel.yaml"}, "fuzz_sizing.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { imaging::load_sizing_params(f); }},
       {"loop settings", {"loop/loop.yaml"}, "fuzz_loop.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { loop::load_loop_settings(f); }},

@@ -89,8 +89,8 @@ TEST(Imaging_Sizing, WatershedSplitsTouchingDiscsOnly) {
 
 TEST(Imaging_Sizing, HMaximaMarkersSplitASmallFragmentOffALargeOne) {
   // A 12 px disc touching a 40 px one: the share-of-peak markers (0.4 x 40 = 16 px) miss the small
-  // disc; h-maxima markers (dynamic 2 px, then merging: the 6 px-wide pass is half the small disc's
-  // width, under 0.7) find both.
+  // disc; h-maxima markers (dynamic 2 px) find both. (Merging then keeps them apart only below
+  // split_merge_ratio 0.67: the neck of this 3 px overlap is that wide against the small disc.)
   cv::Mat img = cv::Mat::zeros(200, 260, CV_8UC1);
   cv::circle(img, cv::Point(90, 100), 40, cv::Scalar(255), cv::FILLED);
   cv::circle(img, cv::Point(90 + 40 + 12 - 3, 100), 12, cv::Scalar(255), cv::FILLED);
@@ -98,7 +98,7 @@ TEST(Imaging_Sizing, HMaximaMarkersSplitASmallFragmentOffALargeOne) {
   p.split_touching = true;
   p.split_method = "level";
   EXPECT_EQ(size_particles(img, {}, PlaneScale::uniform(0.1), p).particles.size(), 1u);
-  p.split_method = "merge";
+  p.split_method = "dynamic";
   p.split_dynamic_px = 2.0;
   const SizingResult r = size_particles(img, {}, PlaneScale::uniform(0.1), p);
   ASSERT_EQ(r.particles.size(), 2u);
@@ -355,13 +355,14 @@ TEST(Imaging_ImageJ, ResultsMatchAnalyzeParticles) {
 }
 
 // Polarity without settings on real photos (scikit-image's data, Debian python3-skimage): the coins and
-// the Hubble deep field are bright on dark, the horse silhouette dark on white. Forcing the wrong
-// polarity on the horse takes its white background for one object: the warning says so.
+// the Hubble deep field are bright on dark, the horse silhouette dark on white, the gravel (stones filling
+// the border) bright on shadowed gaps. Forcing the wrong polarity on the horse takes its white
+// background for one object: the warning says so.
 TEST(Imaging_Polarity, AutoIsRightOnRealPhotosAndTheWrongOneIsFlagged) {
   const fs::path data = kCoins.parent_path();
   SizingParams p;  // defaults: polarity auto, Otsu
   p.min_area_px = 50;
-  for (const auto& [file, dark] : std::vector<std::pair<std::string, bool>>{{"coins.png", false}, {"hubble_deep_field.jpg", false}, {"horse.png", true}}) {
+  for (const auto& [file, dark] : std::vector<std::pair<std::string, bool>>{{"coins.png", false}, {"hubble_deep_field.jpg", false}, {"horse.png", true}, {"gravel.png", false}}) {
     const cv::Mat img = cv::imread((data / file).string(), cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(img.empty()) << file;
     const SizingResult r = size_particles(img, {}, PlaneScale::uniform(0.1), p);

@@ -4,7 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "crushlab/imaging.hpp"
@@ -35,9 +41,14 @@ cv::Mat two_discs(int r, int gap) {
 }  // namespace
 
 TEST(Imaging_SplitTouching, WideWaistedPeanutStaysOnePiece) {
-  // r = 30 px, centres 36 px apart: waist half-width 24 px, pass/peak = 0.8 > 0.7: one lobed piece.
+  // r = 30 px, centres 36 px apart: waist half-width 24 px, pass/peak = 0.8 > 0.65: one lobed piece.
   const cv::Mat img = two_discs(30, 36);
-  EXPECT_GE(count(img, splitting("dynamic")), 2u);  // the markers alone cut it at the waist (or more)
+  EXPECT_EQ(count(img, splitting("dynamic")), 2u);  // the markers alone cut it at the waist: each dome
+  SizingParams deep = splitting("dynamic");         // rises 30 - 24 = 6 px above the pass
+  deep.split_dynamic_px = 4.5;
+  EXPECT_EQ(count(img, deep), 2u);
+  deep.split_dynamic_px = 7.5;  // more than the domes' dynamic (about 6 px on the pixel grid): one piece
+  EXPECT_EQ(count(img, deep), 1u);
   EXPECT_EQ(count(img, splitting("merge")), 1u);
   SizingParams strict = splitting("merge");
   strict.split_merge_ratio = 0.85;  // a stricter rule than the waist: cut again
@@ -45,7 +56,7 @@ TEST(Imaging_SplitTouching, WideWaistedPeanutStaysOnePiece) {
 }
 
 TEST(Imaging_SplitTouching, NarrowWaistIsCutIntoTwoDiscsOfTheirOwnSize) {
-  // r = 30 px, centres 54 px apart: waist half-width 13 px, pass/peak = 0.44 < 0.7: two pieces.
+  // r = 30 px, centres 54 px apart: waist half-width 13 px, pass/peak = 0.44 < 0.65: two pieces.
   const cv::Mat img = two_discs(30, 54);
   const SizingResult r = size_particles(img, {}, PlaneScale::uniform(0.1), splitting("merge"));
   ASSERT_EQ(r.particles.size(), 2u);
@@ -94,9 +105,74 @@ TEST(Imaging_SplitTouching, GapRingedByTouchingPiecesStaysBackground) {
   EXPECT_EQ(kept.particles.size(), 8u);
   EXPECT_EQ(kept.labels.at<int>(120, 120), 0);   // the gap
   EXPECT_GT(kept.labels.at<int>(120, 168), 0);   // the speck: filled
+  SizingParams local = p;  // the local threshold: holes compared with Otsu's level
+  local.threshold = "adaptive";
+  local.adaptive_block_px = 101;
+  EXPECT_EQ(size_particles(img, {}, PlaneScale::uniform(0.1), local).labels.at<int>(120, 120), 0);
   p.fill_holes = "all";
   const SizingResult filled = size_particles(img, {}, PlaneScale::uniform(0.1), p);
   EXPECT_GT(filled.labels.at<int>(120, 120), 0);
   p.fill_holes = "none";
   EXPECT_EQ(size_particles(img, {}, PlaneScale::uniform(0.1), p).labels.at<int>(120, 168), 0);
+}
+
+TEST(Imaging_SplitTouching, DarkSeamSeparatesPiecesPressedEdgeToEdge) {
+  // Two bright squares side by side with a 1 px seam darker than their faces but above Otsu's level:
+  // the mask is one rectangle without a waist, which no distance-map split cuts; the black top-hat
+  // (seam_radius_px 2: valleys narrower than 5 px) finds the seam 200 - 140 = 60 DN deep.
+  cv::Mat img = cv::Mat::zeros(120, 200, CV_8UC1);
+  img(cv::Rect(40, 30, 121, 60)).setTo(200);
+  img(cv::Rect(100, 30, 1, 60)).setTo(140);
+  SizingParams p = splitting("merge");
+  EXPECT_EQ(count(img, p), 1u);
+  p.seam_radius_px = 2;
+  p.seam_depth_dn = 30.0;
+  const SizingResult r = size_particles(img, {}, PlaneScale::uniform(0.1), p);
+  ASSERT_EQ(r.particles.size(), 2u);
+  for (const auto& q : r.particles) EXPECT_NEAR(q.area_px, 60.0 * 60.0, 2.0 * 60.0);  // each square, less its seam
+  p.seam_depth_dn = 80.0;  // deeper than the seam: no cut
+  EXPECT_EQ(count(img, p), 1u);
+}
+
+// A real photo of touching stones (scikit-image's gravel.png, Debian python3-skimage) against the
+// manual count shipped with the tests (tests/imaging/gravel_count/README.md): the number of objects
+// within 10 % of the counters' mean, per 128 px tile within 12 % rms, and no object larger than three
+// stones of the mean area per counted stone.
+TEST(Imaging_Gravel, CountAgreesWithTheManualCount) {
+  const std::filesystem::path photo = "/usr/lib/python3/dist-packages/skimage/data/gravel.png";
+  const std::filesystem::path counts = std::filesystem::path(CRUSHLAB_TESTS_DIR) / "imaging/gravel_count";
+  std::map<std::pair<int, int>, double> manual;
+  int counters = 0;
+  for (const auto& e : std::filesystem::directory_iterator(counts)) {
+    if (e.path().filename().string().rfind("counter_", 0) != 0) continue;
+    std::ifstream in(e.path());
+    std::string line;
+    std::getline(in, line);
+    ASSERT_EQ(line, "tile_row,tile_col,stones,uncertain") << e.path();
+    int r = 0, c = 0, stones = 0, unsure = 0;
+    char comma = 0;
+    while (in >> r >> comma >> c >> comma >> stones >> comma >> unsure) manual[{r, c}] += stones;
+    ++counters;
+  }
+  ASSERT_GE(counters, 2);
+  ASSERT_EQ(manual.size(), 16u);
+  double total = 0.0;
+  for (auto& [tile, n] : manual) total += (n /= counters);
+  const cv::Mat img = cv::imread(photo.string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty()) << photo;
+  const SizingResult r = size_particles(img, {}, PlaneScale::uniform(0.1), load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/gravel.yaml"));
+  std::map<std::pair<int, int>, double> found;
+  double largest_px = 0.0;
+  for (const auto& q : r.particles) {
+    found[{static_cast<int>(q.centroid_px.y) / 128, static_cast<int>(q.centroid_px.x) / 128}] += 1.0;
+    largest_px = std::max(largest_px, q.area_px);
+  }
+  double sq = 0.0;
+  for (const auto& [tile, n] : manual) sq += std::pow((found[tile] - n) / n, 2);
+  const double rms = std::sqrt(sq / 16.0), per_stone_px = img.total() / total;
+  std::printf("[gravel] %zu objects, manual %.0f (%+.1f %%); tiles %.1f %% rms; largest %.0f px = %.2f stones of %.0f px\n", r.particles.size(), total,
+              100.0 * (r.particles.size() - total) / total, 100.0 * rms, largest_px, largest_px / per_stone_px, per_stone_px);
+  EXPECT_NEAR(static_cast<double>(r.particles.size()), total, 0.10 * total);
+  EXPECT_LT(rms, 0.12);
+  EXPECT_LT(largest_px, 3.0 * per_stone_px);
 }

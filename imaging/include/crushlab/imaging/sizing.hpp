@@ -37,6 +37,8 @@ struct SizingParams {
   int open_radius_px = 1;           // morphological opening (0 = none)
   int close_radius_px = 0;          // morphological closing before hole filling: mends broken outlines (0 = none)
   int min_area_px = 6;              // smaller blobs are noise: not fragments
+  int seam_radius_px = 0;           // > 0: dark seams cut from the mask first: pixels whose black top-hat (closing
+  double seam_depth_dn = 20.0;      // with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
   std::string fill_holes = "auto";  // auto: holes filled but those showing the background (>= min_area_px, mean
                                     // under half the threshold: gaps ringed by touching fragments) | all | none
   bool split_touching = true;       // split touching objects (imaging/src/split_touching.hpp)
@@ -44,7 +46,7 @@ struct SizingParams {
   double split_level = 0.4;         // level: markers where the distance map exceeds this share of the blob's peak
   double split_dynamic_px = 1.0;    // dynamic, merge: markers are the h-maxima of the distance map with this
                                     // dynamic (px): domes standing that high above their saddles
-  double split_merge_ratio = 0.7;   // merge: adjacent regions are one object while the pass between them
+  double split_merge_ratio = 0.65;  // merge: adjacent regions are one object while the pass between them
                                     // (saddle of the distance map) exceeds this share of the lower peak
   double thickness_ratio = 0.7;     // c / b of resting fragments (our choice: crushed-rock flakiness ~0.6-0.8)
   double density_kg_m3 = 2650.0;    // limestone (paper Table 1)
@@ -92,7 +94,8 @@ double psd_agreement(const std::vector<double>& w1, const std::vector<double>& w
 
 // The detections drawn on the image (8-bit colour, overlay.cpp): each particle filled half-transparent
 // in its own colour (hues by id, the golden angle apart) and outlined, its id (and sieve size where it
-// is large enough) written at a size read at 100 % on the image, dark-edged on any background.
+// is large enough) written at a size read at 100 % on the image, dark-edged on any background, where it
+// fits the particle and clears the ids already written (largest particles first).
 cv::Mat draw_overlay(const cv::Mat& image, const SizingResult& r);
 // The same at most `long_side_px` on its long side (INTER_AREA), for large photos.
 cv::Mat overlay_preview(const cv::Mat& overlay, int long_side_px = 1600);
