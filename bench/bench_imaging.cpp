@@ -2,6 +2,7 @@
 // morphology, components, watershed, descriptors) on 1024 x 1024 frames of the default impact, and of
 // the velocity measurement over its free-flight footage; OpenCV on 1 or 2 threads.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <opencv2/core/utility.hpp>
@@ -16,9 +17,18 @@ using namespace crushlab;
 namespace {
 // The default impact, its flight footage (free flight to contact) and its tray photo, made once.
 const std::filesystem::path& footage() {
+  // The bench's own scratch folder, one per process (two benches at once do not meet), removed at exit.
+  struct Scratch {
+    std::filesystem::path dir;
+    ~Scratch() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  };
+  static const Scratch scratch{std::filesystem::temp_directory_path() / ("crushlab_bench_imaging_" + std::to_string(::getpid()))};
   static const std::filesystem::path dir = [] {
-    const auto d = std::filesystem::temp_directory_path() / "crushlab_bench_imaging";
-    std::filesystem::remove_all(d);  // the bench's own scratch folder: made afresh on every run
+    const auto& d = scratch.dir;
+    std::filesystem::remove_all(d);
     const std::string a = CRUSHLAB_ASSETS_DIR;
     sim::RunOptions o;
     o.out_dir = d / "run";

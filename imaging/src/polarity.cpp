@@ -7,7 +7,7 @@
 
 namespace crushlab::imaging {
 
-bool objects_dark(const cv::Mat& grey8, std::string& how) {
+bool objects_dark(const cv::Mat& grey8, std::string& how, bool* border_filled) {
   CV_Assert(grey8.type() == CV_8U);
   cv::Mat unused;
   const double level = cv::threshold(grey8, unused, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
@@ -27,13 +27,15 @@ bool objects_dark(const cv::Mat& grey8, std::string& how) {
   }
   const double share = total ? static_cast<double>(above) / static_cast<double>(total) : 0.0;
   // A bright ground (a light table, white paper) shows nearly all along the border: objects cut by the
-  // border cover a minority of it. Between a quarter and three quarters the objects fill the border, as
-  // a pile of stones does, and lit from above they are brighter than the shadowed gaps between them.
+  // border cover a minority of it. Over half but under three quarters bright, the objects fill the
+  // border, as a pile of stones does, and lit from above they are brighter than the shadowed gaps
+  // between them: bright objects, where the majority would say dark — a guess, flagged.
   const bool dark = share > 0.75;
-  const bool filled = share > 0.25 && !dark;
+  const bool guess = share > 0.5 && !dark;
+  if (border_filled) *border_filled = guess;
   how = fmt::format("{} objects: {:.0f} % of the border band ({} px) lies above Otsu's level {:.0f}, so {}", dark ? "dark" : "bright",
                     100.0 * share, band_px, level,
-                    dark ? "the background is bright" : filled ? "objects fill the border, bright on shadowed gaps (set polarity if not)" : "the background is dark");
+                    dark ? "the background is bright" : guess ? "objects fill the border, bright on shadowed gaps (set polarity if not)" : "the background is dark");
   return dark;
 }
 

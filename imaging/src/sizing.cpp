@@ -20,11 +20,11 @@ namespace crushlab::imaging {
 
 namespace {
 
-// Holes inside objects (pixels not reachable from the border through background) become object.
-// Fills the holes of `mask` (what the outside cannot reach). `auto` leaves open a hole that shows the
-// background — at least min_area_px and its mean level in the object-bright image g8 under half the
-// threshold — as between fragments that touch all round it; a hole of an object (a dark speck, a shaded
-// face) lies just under the threshold instead. `all` fills every hole, as ImageJ's "include holes".
+// Fills the holes of `mask` (background the outside cannot reach, 4-connected as the dual of 8-connected
+// objects). `auto` leaves open a hole that shows the background — at least min_area_px and its mean
+// level in the object-bright image g8 under half the threshold — as between fragments that touch all
+// round it; a hole of an object (a dark speck, a shaded face) lies just under the threshold instead.
+// `all` fills every hole, as ImageJ's "include holes".
 void fill_holes(cv::Mat& mask, const cv::Mat& g8, const std::string& rule, double level_dn, int min_area_px) {
   if (rule == "none") return;
   cv::Mat flood;
@@ -48,7 +48,9 @@ void fill_holes(cv::Mat& mask, const cv::Mat& g8, const std::string& rule, doubl
   for (int y = 0; y < ids.rows; ++y)
     for (int x = 0; x < ids.cols; ++x) {
       const int h = ids.at<int>(y, x);
-      if (h > 0 && !(area[h] >= min_area_px && sum[h] / area[h] < 0.5 * level_dn)) mask.at<unsigned char>(y, x) = 255;
+      if (h <= 0) continue;
+      const bool keep_open = area[h] >= min_area_px && sum[h] / area[h] < 0.5 * level_dn;
+      if (!keep_open) mask.at<unsigned char>(y, x) = 255;
     }
 }
 
@@ -139,7 +141,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
                                {"close_radius_px", p.close_radius_px}, {"seam_radius_px", p.seam_radius_px}})
     if (v < 0 || v > 1000) throw InputError(file.string(), line(key), key, "expected a radius in [0, 1000] (px)");
   if (!(p.seam_depth_dn > 0.0 && p.seam_depth_dn <= 255.0)) throw InputError(file.string(), line("seam_depth_dn"), "seam_depth_dn", "expected a depth in (0, 255] (DN, 8-bit)");
-  if (p.min_area_px < 1) throw InputError(file.string(), line("min_area_px"), "min_area_px", "expected min_area_px >= 1");
+  if (p.min_area_px < 1 || p.min_area_px > 100000000) throw InputError(file.string(), line("min_area_px"), "min_area_px", "expected an area in [1, 1e8] (px)");
   if (!(p.fixed_threshold >= 0.0 && p.fixed_threshold <= 255.0)) throw InputError(file.string(), line("fixed_threshold"), "fixed_threshold", "expected a level in [0, 255] (DN, 8-bit)");
   for (size_t k = 0; k < p.sieve_mm.size(); ++k)
     if (!(p.sieve_mm[k] > 0.0) || (k > 0 && !(p.sieve_mm[k] < p.sieve_mm[k - 1])))
@@ -207,12 +209,12 @@ std::string no_contrast(const cv::Mat& g8, const SizingParams& p, double otsu_dn
 }
 
 // Objects darker than the background? As the parameters say, or (auto) from the border.
-bool dark_objects(const cv::Mat& grey8, const SizingParams& p, std::string& how) {
+bool dark_objects(const cv::Mat& grey8, const SizingParams& p, std::string& how, bool& guessed) {
   if (p.polarity != "auto") {
     how = p.polarity + " objects (set in the sizing file)";
     return p.polarity == "dark";
   }
-  return objects_dark(grey8, how);
+  return objects_dark(grey8, how, &guessed);
 }
 
 }  // namespace
@@ -222,6 +224,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   if (!background.empty() && background.size() != image.size()) throw std::invalid_argument("size_particles: background and image differ in size");
   cv::Mat g;
   SizingResult res;
+  bool polarity_guessed = false;  // auto, and the objects fill the border
   if (image.depth() == CV_8U && (background.empty() || background.depth() == CV_8U)) {  // 8-bit: no float copies
     auto grey8 = [](const cv::Mat& m) {
       cv::Mat out = m;
@@ -231,7 +234,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     };
     const cv::Mat gi = grey8(image);  // may share the caller's pixels: never written
     if (!background.empty()) cv::absdiff(gi, grey8(background), g);
-    else if (dark_objects(gi, p, res.polarity)) g = 255 - gi;
+    else if (dark_objects(gi, p, res.polarity, polarity_guessed)) g = 255 - gi;
     else g = gi;
   } else {
     g = grey_dn(image);
@@ -240,7 +243,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     } else {
       cv::Mat g8;
       g.convertTo(g8, CV_8U);
-      if (dark_objects(g8, p, res.polarity)) g = 255.0 - g;
+      if (dark_objects(g8, p, res.polarity, polarity_guessed)) g = 255.0 - g;
     }
   }
   if (!background.empty()) res.polarity = "difference to the background frame";
@@ -278,8 +281,11 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   cv::Mat otsu_mask;
   const double hole_level_dn = res.threshold_dn >= 0.0 ? res.threshold_dn : cv::threshold(g8, otsu_mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   fill_holes(mask, g8, p.fill_holes, hole_level_dn, p.min_area_px);
-  if (p.seam_radius_px > 0) {  // dark seams between touching objects: the black top-hat's thin valleys,
-    // cut after the holes are filled (a seam closed at both ends is no hole to fill)
+  if (p.seam_radius_px > 0) {  // dark seams between touching objects: the black top-hat's thin valleys
+    // (Serra 1982; Soille 2003, ch. 4), cut after the holes are filled: the black top-hat leaves a
+    // seam's end pixel on the outline, so a cut seam is often enclosed and would be filled again. The
+    // dark specks it cuts inside an object stay open (a few pixels of area; refilling the holes under
+    // min_area_px undid short seams too: gravel 889 -> 691 objects).
     cv::Mat valleys;
     const int d = 2 * p.seam_radius_px + 1;
     cv::morphologyEx(g8, valleys, cv::MORPH_BLACKHAT, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d)));
@@ -288,6 +294,9 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   cv::Mat labels, stats, centroids;
   int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
   res.warning = background_warning(labels, stats, count);
+  if (polarity_guessed && res.no_object.empty())
+    res.warning += std::string(res.warning.empty() ? "" : "; ") +
+                   "the objects fill the image border, so polarity auto took them as brighter than their gaps (set polarity in the sizing file if not)";
   if (p.split_touching) split_touching(labels, count, stats, {p.split_method, p.split_level, p.split_dynamic_px, p.split_merge_ratio, p.min_area_px});
 
   // Pixels per label, in one pass.

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <numeric>
 #include <queue>
@@ -20,7 +21,9 @@ struct Split {
   cv::Mat regions;
 };
 
-constexpr int kNeighbours[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+// The 8-neighbourhood, edge neighbours first: blobs are 8-connected components, so the flood must reach
+// a pixel joined to its blob by a corner only.
+constexpr int kNeighbours[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {-1, 1}, {1, -1}, {1, 1}};
 
 // Reconstruction by dilation of `marker` under `mask` (both CV_32F, marker <= mask), in place:
 // raster and anti-raster scans over the 8-neighbourhood until nothing changes (Vincent 1993, sec. 4.2)
@@ -62,10 +65,12 @@ void reconstruct(cv::Mat& rec, const cv::Mat& mask) {
 cv::Mat h_maxima(const cv::Mat& d, const cv::Mat& inside, double h) {
   cv::Mat rec = cv::max(d - h, 0.0);
   reconstruct(rec, d);
-  constexpr float kEps = 1e-3F;  // below any step of the distance map that matters, above float rounding at 1,000 px
-  cv::Mat lowered = cv::max(rec - kEps, 0.0);
+  // Smaller than the steps that make a dome (a flat-topped dome's false tops join its true one in the
+  // 8-connected labelling of the markers), larger than float rounding of distances up to 1,000 px.
+  constexpr float kEps_px = 1e-3F;
+  cv::Mat lowered = cv::max(rec - kEps_px, 0.0);
   reconstruct(lowered, rec);
-  cv::Mat tops = (rec - lowered > 0.5F * kEps) & inside;
+  cv::Mat tops = (rec - lowered > 0.5F * kEps_px) & inside;
   return tops;
 }
 
@@ -123,9 +128,11 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
       if (a <= 0) continue;
       const float da = d.at<float>(y, x);
       peak[a] = std::max(peak[a], da);
-      for (int k = 1; k < 4; k += 2) {  // right and down: each pair once
-        const int yy = y + (k == 1 ? 1 : 0), xx = x + (k == 3 ? 1 : 0);
-        if (yy >= regions.rows || xx >= regions.cols) continue;
+      // Edge neighbours only (right and down: each pair once): a pair across a corner has a pixel on each
+      // side of the watershed line near the ridge and overstates the pass (merged gravel: 984 px blobs).
+      for (const auto& step : {std::array<int, 2>{0, 1}, {1, 0}}) {
+        const int yy = y + step[0], xx = x + step[1];
+        if (yy >= regions.rows || xx < 0 || xx >= regions.cols) continue;
         const int b = regions.at<int>(yy, xx);
         if (b <= 0 || b == a) continue;
         const float s = std::min(da, d.at<float>(yy, xx));
@@ -183,7 +190,7 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
 
 Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, const SplitParams& p) {
   Split out;
-  if (stats.at<int>(id, cv::CC_STAT_AREA) < 4 * p.min_area_px) return out;
+  if (stats.at<int>(id, cv::CC_STAT_AREA) < 4LL * p.min_area_px) return out;
   const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
                      stats.at<int>(id, cv::CC_STAT_HEIGHT));
   const cv::Mat c = labels(box) == id;
@@ -191,10 +198,10 @@ Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, const Split
   cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
   cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   d = d(cv::Rect(1, 1, c.cols, c.rows));
-  double peak = 0.0;
-  cv::minMaxLoc(d, nullptr, &peak, nullptr, nullptr, c);
-  if (peak < 2.0) return out;
-  const cv::Mat seeds = p.method == "level" ? cv::Mat((d > p.level * peak) & c) : h_maxima(d, c, p.dynamic_px);
+  double peak_px = 0.0;
+  cv::minMaxLoc(d, nullptr, &peak_px, nullptr, nullptr, c);
+  if (peak_px < 2.0) return out;
+  const cv::Mat seeds = p.method == "level" ? cv::Mat((d > p.level * peak_px) & c) : h_maxima(d, c, p.dynamic_px);
   cv::Mat regions;
   int n = cv::connectedComponents(seeds, regions, 8, CV_32S) - 1;
   if (n < 2) return out;

@@ -369,7 +369,10 @@ TEST(Imaging_Polarity, AutoIsRightOnRealPhotosAndTheWrongOneIsFlagged) {
     std::printf("[polarity] %-22s %s; %zu objects%s%s\n", file.c_str(), r.polarity.c_str(), r.particles.size(), r.warning.empty() ? "" : "; ",
                 r.warning.c_str());
     EXPECT_EQ(r.polarity.rfind(dark ? "dark objects" : "bright objects", 0), 0u) << file << ": " << r.polarity;
-    EXPECT_TRUE(r.warning.empty()) << file << ": " << r.warning;
+    if (file == "gravel.png")  // the guess is said
+      EXPECT_NE(r.warning.find("fill the image border"), std::string::npos) << r.warning;
+    else
+      EXPECT_TRUE(r.warning.empty()) << file << ": " << r.warning;
     EXPECT_GE(r.particles.size(), 1u) << file;
   }
   SizingParams wrong = p;
@@ -377,4 +380,15 @@ TEST(Imaging_Polarity, AutoIsRightOnRealPhotosAndTheWrongOneIsFlagged) {
   const SizingResult w = size_particles(cv::imread((data / "horse.png").string(), cv::IMREAD_GRAYSCALE), {}, PlaneScale::uniform(0.1), wrong);
   std::printf("[polarity] horse.png forced bright: %s\n", w.warning.c_str());
   EXPECT_FALSE(w.warning.empty()) << "the white background taken for an object must be flagged";
+  // Dark discs on white covering 30 % of the border: the lit-pile guess (bright objects) is wrong
+  // here, and said so.
+  cv::Mat half(200, 200, CV_8UC1, cv::Scalar(230));
+  for (int k = 0; k < 2; ++k) {
+    const int at = 15 + 100 * k;
+    for (const cv::Point c : {cv::Point(at, 0), cv::Point(at, 199), cv::Point(0, at + 50), cv::Point(199, at + 50)})
+      cv::circle(half, c, 15, cv::Scalar(30), cv::FILLED);
+  }
+  const SizingResult h = size_particles(half, {}, PlaneScale::uniform(0.1), p);
+  std::printf("[polarity] dark discs on the border: %s; %s\n", h.polarity.c_str(), h.warning.c_str());
+  EXPECT_NE(h.warning.find("fill the image border"), std::string::npos) << h.polarity;
 }

@@ -3,6 +3,8 @@
 // between them is the waist's half-width), chains and rings of touching discs.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "crushlab/core/error.hpp"
 #include "crushlab/imaging.hpp"
 
 using namespace crushlab;
@@ -69,9 +72,9 @@ TEST(Imaging_SplitTouching, ChainOfTouchingDiscsIsCountedOneByOne) {
   cv::Mat img = cv::Mat::zeros(80, 240, CV_8UC1);
   for (int i = 0; i < 6; ++i) cv::circle(img, cv::Point(40 + 27 * i, 40), 15, cv::Scalar(255), cv::FILLED);
   EXPECT_EQ(count(img, splitting("merge")), 6u);
-  SizingParams never = splitting("merge");
-  never.split_merge_ratio = 0.4;  // merging everything whose pass is wider than 0.4 of a disc: one chain
-  EXPECT_EQ(count(img, never), 1u);
+  SizingParams always = splitting("merge");
+  always.split_merge_ratio = 0.4;  // merging every pass wider than 0.4 of a disc: one chain
+  EXPECT_EQ(count(img, always), 1u);
 }
 
 TEST(Imaging_SplitTouching, IsDeterministicAcrossThreadCounts) {
@@ -151,7 +154,13 @@ TEST(Imaging_Gravel, CountAgreesWithTheManualCount) {
     ASSERT_EQ(line, "tile_row,tile_col,stones,uncertain") << e.path();
     int r = 0, c = 0, stones = 0, unsure = 0;
     char comma = 0;
-    while (in >> r >> comma >> c >> comma >> stones >> comma >> unsure) manual[{r, c}] += stones;
+    int rows = 0;
+    while (in >> r >> comma >> c >> comma >> stones >> comma >> unsure) {
+      manual[{r, c}] += stones;
+      ++rows;
+    }
+    ASSERT_TRUE(in.eof()) << e.path() << ": a line after row " << rows << " is not tile_row,tile_col,stones,uncertain";
+    ASSERT_EQ(rows, 16) << e.path();
     ++counters;
   }
   ASSERT_GE(counters, 2);
@@ -175,4 +184,27 @@ TEST(Imaging_Gravel, CountAgreesWithTheManualCount) {
   EXPECT_NEAR(static_cast<double>(r.particles.size()), total, 0.10 * total);
   EXPECT_LT(rms, 0.12);
   EXPECT_LT(largest_px, 3.0 * per_stone_px);
+}
+
+TEST(Imaging_SplitTouching, OutOfRangeSplitAndSeamSettingsAreRefusedWithTheirLine) {
+  const auto f = std::filesystem::temp_directory_path() / ("crushlab_split_" + std::to_string(::getpid()) + ".yaml");
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{{"split_method", "watershed"},
+                                                                                   {"split_merge_ratio", "0"},
+                                                                                   {"split_merge_ratio", "1.5"},
+                                                                                   {"split_dynamic_px", "0"},
+                                                                                   {"fill_holes", "some"},
+                                                                                   {"seam_radius_px", "-1"},
+                                                                                   {"seam_depth_dn", "0"},
+                                                                                   {"seam_depth_dn", "300"},
+                                                                                   {"min_area_px", "200000000"}}) {
+    std::ofstream(f) << "%YAML:1.0\n---\nthreshold: otsu\n" << key << ": " << value << "\n";
+    try {
+      load_sizing_params(f);
+      ADD_FAILURE() << key << ": " << value << " was taken";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_EQ(e.line(), 4) << e.what();
+    }
+  }
+  std::filesystem::remove(f);
 }

@@ -75,7 +75,8 @@ struct SizingResult {
   double threshold_dn = 0.0;        // the threshold used (on the difference image)
   std::string no_object;            // non-empty: why the image holds no object (uniform, no contrast above the noise)
   std::string polarity;             // how the objects were told from the background (and why, for auto)
-  std::string warning;              // non-empty: the largest object looks like the background
+  std::string warning;              // non-empty: the largest blob looks like the background, or polarity auto
+                                    // had to guess (the objects fill the border); "; " between the two
 };
 
 // image: 8- or 16-bit, grey or colour; background: the same scene without fragments, or empty.
