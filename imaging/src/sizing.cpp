@@ -35,23 +35,17 @@ void fill_holes(cv::Mat& mask, const cv::Mat& g8, const std::string& rule, doubl
     mask |= holes;
     return;
   }
-  cv::Mat ids;
-  const int n = cv::connectedComponents(holes, ids, 4, CV_32S);
-  std::vector<double> sum(n, 0.0), area(n, 0.0);
-  for (int y = 0; y < ids.rows; ++y)
-    for (int x = 0; x < ids.cols; ++x) {
-      const int h = ids.at<int>(y, x);
-      if (h <= 0) continue;
-      sum[h] += g8.at<unsigned char>(y, x);
-      area[h] += 1.0;
-    }
-  for (int y = 0; y < ids.rows; ++y)
-    for (int x = 0; x < ids.cols; ++x) {
-      const int h = ids.at<int>(y, x);
-      if (h <= 0) continue;
-      const bool keep_open = area[h] >= min_area_px && sum[h] / area[h] < 0.5 * level_dn;
-      if (!keep_open) mask.at<unsigned char>(y, x) = 255;
-    }
+  if (cv::countNonZero(holes) == 0) return;
+  cv::Mat ids, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(holes, ids, stats, centroids, 4, CV_32S);
+  for (int h = 1; h < n; ++h) {  // each hole within its own box
+    const cv::Rect box(stats.at<int>(h, cv::CC_STAT_LEFT), stats.at<int>(h, cv::CC_STAT_TOP), stats.at<int>(h, cv::CC_STAT_WIDTH),
+                       stats.at<int>(h, cv::CC_STAT_HEIGHT));
+    const cv::Mat inside = ids(box) == h;
+    const int area_px = stats.at<int>(h, cv::CC_STAT_AREA);
+    const bool keep_open = area_px >= min_area_px && cv::mean(g8(box), inside)[0] < 0.5 * level_dn;
+    if (!keep_open) mask(box).setTo(255, inside);
+  }
 }
 
 double cross(const cv::Point2d& o, const cv::Point2d& a, const cv::Point2d& b) {
@@ -192,14 +186,14 @@ std::string no_contrast(const cv::Mat& g8, const SizingParams& p, double otsu_dn
   // The pixel noise from neighbours' differences: for white noise E|g(x+1) - g(x)| = 2 sigma / sqrt(pi),
   // while a photo of objects with a broad, one-humped histogram (touching gravel) is smooth between
   // neighbours and its classes stand many noise sigmas apart.
-  double sum_abs = 0.0, pairs = 0.0;
-  for (int y = 0; y + 1 < g8.rows; ++y)
-    for (int x = 0; x + 1 < g8.cols; ++x) {
-      const int c = g8.at<uchar>(y, x);
-      sum_abs += std::abs(g8.at<uchar>(y, x + 1) - c) + std::abs(g8.at<uchar>(y + 1, x) - c);
-      pairs += 2.0;
-    }
-  const double pixel_sigma = pairs > 0.0 ? std::sqrt(std::numbers::pi) / 2.0 * sum_abs / pairs : 0.0;
+  long long sum_abs = 0;
+  for (int y = 0; y + 1 < g8.rows; ++y) {
+    const uchar* row = g8.ptr<uchar>(y);
+    const uchar* below = g8.ptr<uchar>(y + 1);
+    for (int x = 0; x + 1 < g8.cols; ++x) sum_abs += std::abs(row[x + 1] - row[x]) + std::abs(below[x] - row[x]);
+  }
+  const double pairs = 2.0 * (g8.rows - 1.0) * (g8.cols - 1.0);
+  const double pixel_sigma = pairs > 0.0 ? std::sqrt(std::numbers::pi) / 2.0 * static_cast<double>(sum_abs) / pairs : 0.0;
   if (m[1] - m[0] < 3.5 * pooled && hi - median < 6.0 * sigma && m[1] - m[0] < 3.5 * pixel_sigma)
     return fmt::format("no contrast above the noise (Otsu's classes {:.2f} DN apart, {:.1f} noise sigma of the histogram, {:.1f} of neighbouring "
                        "pixels; brightest pixel {:.1f} sigma above the median)",

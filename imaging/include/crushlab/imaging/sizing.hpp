@@ -1,8 +1,9 @@
 #pragma once
 // Fragment sizing, as a video size-detection system does: background subtraction against a reference
 // frame (or the image itself when there is none), a threshold (Otsu 1979, adaptive or fixed),
-// morphological opening and hole filling, connected components, a watershed split of touching
-// fragments (Beucher & Meyer 1993; markers from the distance transform), then per fragment the
+// morphological opening and hole filling (holes that show the background kept), optional cuts along
+// dark seams, connected components, a watershed split of touching fragments (Beucher & Meyer 1993;
+// markers from the distance transform, split_touching.hpp), then per fragment the
 // descriptors ImageJ's Analyze Particles reports, defined as ImageJ 1.53 defines them (Ferreira &
 // Rasband, ImageJ User Guide, "Set Measurements"; checked against ImageJ's own tables on five shapes,
 // tests/imaging/imagej/): Area (pixel count), Perim. (the traced outline along pixel edges less
@@ -37,7 +38,7 @@ struct SizingParams {
   int open_radius_px = 1;           // morphological opening (0 = none)
   int close_radius_px = 0;          // morphological closing before hole filling: mends broken outlines (0 = none)
   int min_area_px = 6;              // smaller blobs are noise: not fragments
-  int seam_radius_px = 0;           // > 0: dark seams cut from the mask first: pixels whose black top-hat (closing
+  int seam_radius_px = 0;           // > 0: dark seams cut from the mask after hole filling: pixels whose black top-hat (closing
   double seam_depth_dn = 20.0;      // with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
   std::string fill_holes = "auto";  // auto: holes filled but those showing the background (>= min_area_px, mean
                                     // under half the threshold: gaps ringed by touching fragments) | all | none
