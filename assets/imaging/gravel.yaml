@@ -2,8 +2,8 @@
 ---
 # Sizing parameters for a real photo of touching stones: scikit-image's gravel.png (512 x 512 px, grey
 # angular gravel filling the frame, lit from above: bright faces, shadowed gaps). Objects fill the border,
-# so polarity is given. The local threshold keeps the darker, shaded stones; the seams between stones
-# pressed together are cut where the black top-hat (closing with a 7 px disc minus the image) exceeds
+# so polarity is given (auto guesses the same, with a warning). The local threshold keeps the darker, shaded stones; the seams between stones
+# pressed together are cut where the black top-hat (closing with a disc of radius 3 px, minus the image) exceeds
 # 30 DN; pieces under 40 px are slivers of stones seen in the gaps. Checked against a manual count
 # (tests/imaging/gravel_count/README.md): 889 found, 925 counted.
 polarity: bright

@@ -12,7 +12,7 @@ open_radius_px: 1          # morphological opening against noise specks (0 = non
 close_radius_px: 0         # morphological closing before hole filling: mends broken outlines (0 = none)
 min_area_px: 6             # smaller blobs are noise, not fragments
 fill_holes: auto           # auto: holes filled but those showing the background (>= min_area_px, mean under half the
-                           # threshold: gaps ringed by touching fragments) | all (ImageJ's "include holes") | none
+                           # threshold, Otsu's for adaptive: gaps ringed by touching fragments) | all (ImageJ's "include holes") | none
 seam_radius_px: 0          # > 0: dark seams between stones pressed together cut (after hole filling) where the black
 seam_depth_dn: 20.0        # top-hat (closing with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
 split_touching: 1          # watershed split of touching fragments, on the distance transform of each blob

@@ -89,8 +89,8 @@ TEST(Imaging_Sizing, WatershedSplitsTouchingDiscsOnly) {
 
 TEST(Imaging_Sizing, HMaximaMarkersSplitASmallFragmentOffALargeOne) {
   // A 12 px disc touching a 40 px one: the share-of-peak markers (0.4 x 40 = 16 px) miss the small
-  // disc; h-maxima markers (dynamic 2 px) find both. (Merging then keeps them apart only below
-  // split_merge_ratio 0.67: the neck of this 3 px overlap is that wide against the small disc.)
+  // disc; h-maxima markers (dynamic 2 px) find both. (Merging then keeps them apart only with
+  // split_merge_ratio above 0.67: the neck of this 3 px overlap is that wide against the small disc.)
   cv::Mat img = cv::Mat::zeros(200, 260, CV_8UC1);
   cv::circle(img, cv::Point(90, 100), 40, cv::Scalar(255), cv::FILLED);
   cv::circle(img, cv::Point(90 + 40 + 12 - 3, 100), 12, cv::Scalar(255), cv::FILLED);

@@ -41,7 +41,7 @@ struct SizingParams {
   int seam_radius_px = 0;           // > 0: dark seams cut from the mask after hole filling: pixels whose black top-hat (closing
   double seam_depth_dn = 20.0;      // with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
   std::string fill_holes = "auto";  // auto: holes filled but those showing the background (>= min_area_px, mean
-                                    // under half the threshold: gaps ringed by touching fragments) | all | none
+                                    // under half the threshold, Otsu's for adaptive: gaps ringed by touching fragments) | all | none
   bool split_touching = true;       // split touching objects (imaging/src/split_touching.hpp)
   std::string split_method = "merge";  // merge | dynamic | level: the markers of the distance-map watershed
   double split_level = 0.4;         // level: markers where the distance map exceeds this share of the blob's peak
