@@ -183,9 +183,11 @@ std::string no_contrast(const cv::Mat& g8, const SizingParams& p, double otsu_dn
     if (median < 0.0 && all >= 0.5 * total) median = k;
   }
   const double pooled = std::sqrt((v[0] + v[1]) / total), sigma = std::sqrt(var / total);
-  // The pixel noise from neighbours' differences: for white noise E|g(x+1) - g(x)| = 2 sigma / sqrt(pi),
-  // while a photo of objects with a broad, one-humped histogram (touching gravel) is smooth between
-  // neighbours and its classes stand many noise sigmas apart.
+  if (!(m[1] - m[0] < 3.5 * pooled && hi - median < 6.0 * sigma)) return "";  // contrast by the histogram alone
+  // The pixel noise from neighbours' differences (a full-frame pass, so only where the histogram says
+  // noise): for white noise E|g(x+1) - g(x)| = 2 sigma / sqrt(pi), while a photo of objects with a broad,
+  // one-humped histogram (touching gravel) is smooth between neighbours and its classes stand many
+  // noise sigmas apart.
   long long sum_abs = 0;
   for (int y = 0; y + 1 < g8.rows; ++y) {
     const uchar* row = g8.ptr<uchar>(y);
@@ -194,7 +196,7 @@ std::string no_contrast(const cv::Mat& g8, const SizingParams& p, double otsu_dn
   }
   const double pairs = 2.0 * (g8.rows - 1.0) * (g8.cols - 1.0);
   const double pixel_sigma = pairs > 0.0 ? std::sqrt(std::numbers::pi) / 2.0 * static_cast<double>(sum_abs) / pairs : 0.0;
-  if (m[1] - m[0] < 3.5 * pooled && hi - median < 6.0 * sigma && m[1] - m[0] < 3.5 * pixel_sigma)
+  if (m[1] - m[0] < 3.5 * pixel_sigma)
     return fmt::format("no contrast above the noise (Otsu's classes {:.2f} DN apart, {:.1f} noise sigma of the histogram, {:.1f} of neighbouring "
                        "pixels; brightest pixel {:.1f} sigma above the median)",
                        m[1] - m[0], (m[1] - m[0]) / std::max(pooled, 1e-12), (m[1] - m[0]) / std::max(pixel_sigma, 1e-12),
