@@ -1,4 +1,5 @@
 #include "polarity.hpp"
+#include "component_box.hpp"
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -44,8 +45,7 @@ std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int c
   for (int id = 1; id <= count; ++id)
     if (largest == 0 || stats.at<int>(id, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = id;
   if (largest == 0) return "";
-  const cv::Rect box(stats.at<int>(largest, cv::CC_STAT_LEFT), stats.at<int>(largest, cv::CC_STAT_TOP),
-                     stats.at<int>(largest, cv::CC_STAT_WIDTH), stats.at<int>(largest, cv::CC_STAT_HEIGHT));
+  const cv::Rect box = component_box(stats, largest);
   const bool touches = box.x == 0 || box.y == 0 || box.br().x == blobs.cols || box.br().y == blobs.rows;
   if (!touches) return "";
   // Its convex hull, not its area: a background taken for an object keeps the real objects as holes.

@@ -15,6 +15,7 @@
 #include "imagej_outline.hpp"
 #include "polarity.hpp"
 #include "split_touching.hpp"
+#include "component_box.hpp"
 
 namespace crushlab::imaging {
 
@@ -39,8 +40,7 @@ void fill_holes(cv::Mat& mask, const cv::Mat& g8, const std::string& rule, doubl
   cv::Mat ids, stats, centroids;
   const int n = cv::connectedComponentsWithStats(holes, ids, stats, centroids, 4, CV_32S);
   for (int h = 1; h < n; ++h) {  // each hole within its own box
-    const cv::Rect box(stats.at<int>(h, cv::CC_STAT_LEFT), stats.at<int>(h, cv::CC_STAT_TOP), stats.at<int>(h, cv::CC_STAT_WIDTH),
-                       stats.at<int>(h, cv::CC_STAT_HEIGHT));
+    const cv::Rect box = component_box(stats, h);
     const cv::Mat inside = ids(box) == h;
     const int area_px = stats.at<int>(h, cv::CC_STAT_AREA);
     const bool keep_open = area_px >= min_area_px && cv::mean(g8(box), inside)[0] < 0.5 * level_dn;

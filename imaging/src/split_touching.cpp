@@ -1,4 +1,5 @@
 #include "split_touching.hpp"
+#include "component_box.hpp"
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -191,8 +192,7 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
 Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, const SplitParams& p) {
   Split out;
   if (stats.at<int>(id, cv::CC_STAT_AREA) < 4LL * p.min_area_px) return out;
-  const cv::Rect box(stats.at<int>(id, cv::CC_STAT_LEFT), stats.at<int>(id, cv::CC_STAT_TOP), stats.at<int>(id, cv::CC_STAT_WIDTH),
-                     stats.at<int>(id, cv::CC_STAT_HEIGHT));
+  const cv::Rect box = component_box(stats, id);
   const cv::Mat c = labels(box) == id;
   cv::Mat d, padded;  // distance to the blob's outside, with a one-pixel frame so the box edge counts as outside
   cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);

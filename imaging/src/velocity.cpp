@@ -1,4 +1,5 @@
 #include "crushlab/imaging/velocity.hpp"
+#include "component_box.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -43,8 +44,7 @@ Blob find_blob(const cv::Mat& frame, const cv::Mat& bg, const VelocityParams& p)
       best = l;
   Blob b;
   if (best == 0) return b;
-  const cv::Rect box(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP), stats.at<int>(best, cv::CC_STAT_WIDTH),
-                     stats.at<int>(best, cv::CC_STAT_HEIGHT));
+  const cv::Rect box = component_box(stats, best);
   // The blob's area centroid: lighting and vignetting shift an intensity-weighted one as the body
   // crosses the image (measured: +0.56 % on the default footage); motion blur is symmetric either way.
   double w = 0.0, sx = 0.0, sy = 0.0;
