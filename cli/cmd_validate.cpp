@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "crushlab/core/error.hpp"
 #include "crushlab/loop/validate_sizing.hpp"
 
 namespace crushlab::cli {
@@ -18,7 +19,10 @@ class ValidateCommand final : public Command {
     app_->add_option("--out", out_dir_, "Output directory (validation.json, report.md, matches.csv, flight/, tray/, *_size/)")->required();
     app_->add_flag("--force", force_, "Replace an earlier crushlab output in --out (a folder crushlab did not write is refused)");
     app_->add_option("--look", vo_.look, "photo or dem")->check(CLI::IsMember({"dem", "photo"}))->capture_default_str();
-    app_->add_flag("--touching", vo_.touching, "Lay the tray's fragments touching (tests the watershed split)");
+    app_->add_option("--layout", vo_.layout, "The tray scored in full: rows (apart), touching (rows, footprints touch: tests the split) or scattered (poured)")
+        ->check(CLI::IsMember({"rows", "touching", "scattered"}))->capture_default_str();
+    app_->add_flag("--touching", touching_, "The same as --layout touching");
+    app_->add_flag("--no-scattered", no_scattered_, "Skip the second, scattered tray's scores (recall, precision, sizes of a poured pile)");
     app_->add_flag("--sweep", sweep_, "Repeat over a grid of exposure, noise and resolution (assets/imaging/sweep.yaml): sweep.csv, sweep.png");
     app_->add_option("--sweep-file", sweep_file_, "The sweep's grid (FileStorage YAML: exposure_s, read_noise_e, resolution_px)");
     app_->add_option("--sizing", sizing_file_, "Sizing parameters (default assets/imaging/sizing.yaml)");
@@ -30,6 +34,9 @@ class ValidateCommand final : public Command {
     vo.run_dir = run_;
     vo.out_dir = out_dir_;
     vo.replace_outputs = force_;
+    if (touching_ && vo.layout != "rows" && vo.layout != "touching") throw InputError("--touching", 0, "", "expected it without --layout " + vo.layout);
+    if (touching_) vo.layout = "touching";
+    vo.score_scattered = !no_scattered_;
     vo.flight_camera = asset("cameras/highspeed.yaml");
     vo.tray_camera = asset("cameras/tray.yaml");
     vo.sizing_file = !sizing_file_.empty() ? sizing_file_ : asset("imaging/sizing.yaml");
@@ -40,20 +47,25 @@ class ValidateCommand final : public Command {
       std::fprintf(stderr, "crushlab: sizing sweep of %zu cases; wrote %s (sweep.csv, sweep.png, sweep.json)\n", res["rows"].size(), out_dir_.c_str());
       return 0;
   }
-  const auto v = loop::validate_sizing(vo);
-  std::fprintf(stderr,
-               "crushlab: validation: velocity rel. error %.2e, recall %.3f, precision %.3f, median size error %.3f, psd_agreement %.4f (image only %.4f); "
-               "wrote %s (validation.json, report.md)\n",
-               v["velocity_rel_error"].get<double>(), v["count_recall"].get<double>(), v["count_precision"].get<double>(),
-               v["median_size_rel_error"].get<double>(), v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>(), out_dir_.c_str());
-  return 0;
+    const auto v = loop::validate_sizing(vo);
+    std::fprintf(stderr,
+                 "crushlab: validation (%s tray): velocity rel. error %.2e, recall %.3f, precision %.3f, median size error %.3f, psd_agreement %.4f "
+                 "(image only %.4f)\n",
+                 vo.layout.c_str(), v["velocity_rel_error"].get<double>(), v["count_recall"].get<double>(), v["count_precision"].get<double>(),
+                 v["median_size_rel_error"].get<double>(), v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>());
+    if (v.contains("scattered"))
+      std::fprintf(stderr, "crushlab: scattered tray: recall %.3f, precision %.3f, median size error %.3f, psd_agreement_image_only %.4f\n",
+                   v["scattered"]["count_recall"].get<double>(), v["scattered"]["count_precision"].get<double>(),
+                   v["scattered"]["median_size_rel_error"].get<double>(), v["scattered"]["psd_agreement_image_only"].get<double>());
+    std::fprintf(stderr, "crushlab: wrote %s (validation.json, report.md)\n", out_dir_.c_str());
+    return 0;
   }
 
  private:
   bool force_ = false;
   loop::ValidateOptions vo_;
   std::string run_, out_dir_, sweep_file_, sizing_file_;
-  bool sweep_ = false;
+  bool sweep_ = false, touching_ = false, no_scattered_ = false;
   int threads_ = 0;
 };
 

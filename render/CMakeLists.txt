@@ -18,6 +18,8 @@ add_library(crushlab_render
   src/rock_cells.cpp
   src/scenery.cpp
   src/rigid_settle.cpp
+  src/pile_settle.cpp
+  src/tray_layout.cpp
 )
 # voro++ (Debian voro++-dev) ships no CMake or pkg-config file.
 find_path(VOROPP_INCLUDE_DIR voro++/voro++.hh REQUIRED)

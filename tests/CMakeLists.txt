@@ -9,6 +9,7 @@ add_executable(crushlab_unit_tests
   sim/test_mesh.cpp
   sim/test_neighbor_list.cpp
   render/test_rigid_settle.cpp
+  render/test_pile_settle.cpp
   core/test_core.cpp
 )
 target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_render crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt)

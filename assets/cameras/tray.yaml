@@ -6,8 +6,10 @@
 # image's top towards +y. fit_view: 1 raises the camera above the layout's centre until the layout
 # (plus fit_margin on each side) fills the image, and camera.yaml in the output holds the pose used,
 # so the scale at the tray (mm per pixel, also in tray.json) follows from it. fit_view: 0 keeps eye_m.
-# tray_gap_m: space between neighbouring footprints (0 with --touching); tray_friction: Coulomb
-# coefficient of the settle. Light: a broad lamp from above (lamp_direction, to the lamp) and a high
+# tray_gap_m: space between neighbouring footprints (0 with --layout touching); tray_friction: Coulomb
+# coefficient of the settle, fragment on tray. --layout scattered pours the fragments onto a disc and
+# settles them together as rigid bodies: pour_coverage is their footprints' area over the disc's, in
+# (0, 1]; fragment_friction the Coulomb coefficient fragment on fragment. Light: a broad lamp from above (lamp_direction, to the lamp) and a high
 # ambient share, so shadows stay soft.
 image_width: 1024
 image_height: 1024
@@ -20,6 +22,8 @@ fit_view: 1
 fit_margin: 0.04
 tray_gap_m: 1.0e-3
 tray_friction: 0.6
+fragment_friction: 0.6
+pour_coverage: 0.5
 tray_albedo: [ 0.05, 0.06, 0.08 ]
 background: [ 0.05, 0.06, 0.08 ]
 distortion_coefficients: [ 0.0, 0.0, 0.0, 0.0, 0.0 ]

@@ -20,6 +20,8 @@ split_method: merge        # merge: h-maxima markers, then regions merged whose 
                            # dynamic: h-maxima markers, no merging | level: markers above split_level x the blob's peak
 split_dynamic_px: 1.0      # merge, dynamic: markers are the distance transform's domes rising at least this (px) above their pass
 split_merge_ratio: 0.65    # merge: two regions are one object while pass width / narrower region's width > this
+split_edge_ratio: 1.5      # merge: but never across a boundary whose mean gradient exceeds this x the blob's median
+                           # gradient (pieces meeting on an edge, in two shades); 0 = off (the rule before it)
 split_level: 0.4           # level: markers where the distance transform exceeds this share of the blob's peak
 # sieve_mm: [26.5, 19.0, ...]  apertures (mm, largest first) of psd.csv; absent: the paper's series 26.5 ... 0.075 mm
 # Shape model (our choice, not measured here): a fragment rests on its largest face, so the view shows

@@ -92,6 +92,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
                                           {"background_radius_px", StorageKind::Integer}, {"min_area_px", StorageKind::Integer},
                                           {"split_method", StorageKind::Text}, {"split_level", StorageKind::Number},
                                           {"split_dynamic_px", StorageKind::Number}, {"split_merge_ratio", StorageKind::Number},
+                                          {"split_edge_ratio", StorageKind::Number},
                                           {"thickness_ratio", StorageKind::Number}, {"density_kg_m3", StorageKind::Number},
                                           {"sieve_mm", StorageKind::Numbers}});
   SizingParams p;
@@ -121,6 +122,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("split_level", p.split_level);
   get("split_dynamic_px", p.split_dynamic_px);
   get("split_merge_ratio", p.split_merge_ratio);
+  get("split_edge_ratio", p.split_edge_ratio);
   p.split_method = core::storage_text(file, "split_method", p.split_method);
   p.fill_holes = core::storage_text(file, "fill_holes", p.fill_holes);
   get("thickness_ratio", p.thickness_ratio);
@@ -146,6 +148,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
     throw InputError(file.string(), line("fill_holes"), "fill_holes", "expected auto, all or none, got '" + p.fill_holes + "'");
   if (!(p.split_dynamic_px > 0.0 && p.split_dynamic_px <= 1000.0)) throw InputError(file.string(), line("split_dynamic_px"), "split_dynamic_px", "expected a number in (0, 1000] (px)");
   if (!(p.split_merge_ratio > 0.0 && p.split_merge_ratio <= 1.0)) throw InputError(file.string(), line("split_merge_ratio"), "split_merge_ratio", "expected a number in (0, 1]");
+  if (!(p.split_edge_ratio >= 0.0 && p.split_edge_ratio <= 1000.0)) throw InputError(file.string(), line("split_edge_ratio"), "split_edge_ratio", "expected a number in [0, 1000] (0 = off)");
   if (!(p.split_level > 0.0 && p.split_level < 1.0)) throw InputError(file.string(), core::line_of_key(file, "split_level"), "split_level", "expected a number in (0, 1)");
   if (!(p.thickness_ratio > 0.0 && p.thickness_ratio <= 1.0)) throw InputError(file.string(), core::line_of_key(file, "thickness_ratio"), "thickness_ratio", "expected a number in (0, 1]");
   if (!(p.density_kg_m3 > 0.0)) throw InputError(file.string(), 0, "density_kg_m3", "expected a density > 0");
@@ -293,7 +296,8 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   if (polarity_guessed && res.no_object.empty())
     res.warning += std::string(res.warning.empty() ? "" : "; ") +
                    "the objects fill the image border, so polarity auto took them as brighter than their gaps (set polarity in the sizing file if not)";
-  if (p.split_touching) split_touching(labels, count, stats, {p.split_method, p.split_level, p.split_dynamic_px, p.split_merge_ratio, p.min_area_px});
+  if (p.split_touching)
+    split_touching(labels, count, stats, {p.split_method, p.split_level, p.split_dynamic_px, p.split_merge_ratio, p.split_edge_ratio, p.min_area_px}, g8);
 
   // Pixels per label, in one pass.
   std::vector<double> n(count + 1, 0.0), sx(count + 1, 0.0), sy(count + 1, 0.0), sxx(count + 1, 0.0), syy(count + 1, 0.0),

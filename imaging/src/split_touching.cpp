@@ -117,12 +117,17 @@ void flood(cv::Mat& markers, const cv::Mat& d, const cv::Mat& c) {
   }
 }
 
+constexpr float kEdgeClear_px = 2.0F;  // boundary pixels nearer the outline than this are not weighed for edges
+
 // Merges adjacent regions 1..n of `regions` while the most open pass between two of them is nearly as
-// wide as the narrower one: saddle / min(peak_i, peak_j) > ratio (see split_touching.hpp). Returns the
-// number of regions left, relabelled 1..m in order of their smallest old label.
-int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
+// wide as the narrower one: saddle / min(peak_i, peak_j) > ratio (see split_touching.hpp), unless the
+// mean gradient on their shared boundary exceeds edge_limit (with `grad` given and edge_limit > 0).
+// Returns the number of regions left, relabelled 1..m in order of their smallest old label.
+int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio, const cv::Mat& grad, double edge_limit) {
   std::vector<float> peak(n + 1, 0.0F);
   std::vector<std::map<int, float>> pass(n + 1);  // pass[i][j]: the saddle between regions i and j
+  std::vector<std::map<int, std::array<double, 2>>> edge(n + 1);  // edge[i][j]: sum and count of the gradient on their boundary
+  const bool edges = !grad.empty() && edge_limit > 0.0;
   for (int y = 0; y < regions.rows; ++y)
     for (int x = 0; x < regions.cols; ++x) {
       const int a = regions.at<int>(y, x);
@@ -140,6 +145,11 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
         float& ab = pass[a][b];
         ab = std::max(ab, s);
         pass[b][a] = ab;
+        if (edges && s > kEdgeClear_px) {  // off the blob's outline, whose own step the Sobel window sees
+          auto& e = edge[std::min(a, b)][std::max(a, b)];
+          e[0] += 0.5 * (grad.at<float>(y, x) + grad.at<float>(yy, xx));
+          e[1] += 1.0;
+        }
       }
     }
   std::vector<int> root(n + 1);
@@ -152,6 +162,10 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
       for (const auto& [b, s] : pass[a]) {
         if (b < a) continue;  // each pair once, lowest label first: ties go to the first pair in order
         const double r = s / std::min(peak[a], peak[b]);
+        if (edges) {  // a line of strong gradient between them: two pieces, one lying against the other
+          const auto& e = edge[a][b];
+          if (e[1] > 0.0 && e[0] / e[1] > edge_limit) continue;
+        }
         if (r > best) {
           best = r;
           best_a = a;
@@ -165,6 +179,12 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
     peak[best_a] = std::max(peak[best_a], peak[best_b]);
     for (const auto& [k, s] : pass[best_b]) {
       pass[k].erase(best_b);
+      if (edges && k != best_a) {  // best_b's boundary with k becomes part of best_a's
+        const auto& eb = edge[std::min(best_b, k)][std::max(best_b, k)];
+        auto& ea = edge[std::min(best_a, k)][std::max(best_a, k)];
+        ea[0] += eb[0];
+        ea[1] += eb[1];
+      }
       if (k == best_a) continue;
       float& ak = pass[best_a][k];
       ak = std::max(ak, s);
@@ -189,7 +209,7 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio) {
   return m;
 }
 
-Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, const SplitParams& p) {
+Split split_one(const cv::Mat& labels, const cv::Mat& grey, const cv::Mat& stats, int id, const SplitParams& p) {
   Split out;
   if (stats.at<int>(id, cv::CC_STAT_AREA) < 4LL * p.min_area_px) return out;
   const cv::Rect box = component_box(stats, id);
@@ -206,7 +226,24 @@ Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, const Split
   int n = cv::connectedComponents(seeds, regions, 8, CV_32S) - 1;
   if (n < 2) return out;
   flood(regions, d, c);
-  if (p.method == "merge") n = merge_regions(regions, d, n, p.merge_ratio);
+  if (p.method == "merge") {
+    cv::Mat grad;  // gradient magnitude (Sobel) of the grey image over the blob, and its median there
+    double limit = 0.0;
+    if (p.edge_ratio > 0.0 && !grey.empty()) {
+      cv::Mat g, gx, gy;
+      grey(box).convertTo(g, CV_32F);
+      cv::Sobel(g, gx, CV_32F, 1, 0, 3, 0.125, 0.0, cv::BORDER_REPLICATE);  // 1/8: DN per pixel
+      cv::Sobel(g, gy, CV_32F, 0, 1, 3, 0.125, 0.0, cv::BORDER_REPLICATE);
+      cv::magnitude(gx, gy, grad);
+      std::vector<float> inside;
+      for (int y = 0; y < c.rows; ++y)
+        for (int x = 0; x < c.cols; ++x)
+          if (c.at<std::uint8_t>(y, x)) inside.push_back(grad.at<float>(y, x));
+      std::nth_element(inside.begin(), inside.begin() + static_cast<long>(inside.size() / 2), inside.end());
+      limit = p.edge_ratio * std::max(inside[inside.size() / 2], 1.0F);  // at least 1 DN/px: a flat blob has no texture to compare with
+    }
+    n = merge_regions(regions, d, n, p.merge_ratio, grad, limit);
+  }
   if (n < 2) return out;
   out.n = n;
   out.box = box;
@@ -216,10 +253,10 @@ Split split_one(const cv::Mat& labels, const cv::Mat& stats, int id, const Split
 
 }  // namespace
 
-void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, const SplitParams& p) {
+void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, const SplitParams& p, const cv::Mat& grey) {
   std::vector<Split> parts(static_cast<size_t>(count) + 1);
   cv::parallel_for_(cv::Range(1, count + 1), [&](const cv::Range& r) {
-    for (int id = r.start; id < r.end; ++id) parts[id] = split_one(labels, stats, id, p);
+    for (int id = r.start; id < r.end; ++id) parts[id] = split_one(labels, grey, stats, id, p);
   });
   int next = count + 1;
   for (int id = 1; id <= count; ++id) {

@@ -14,6 +14,12 @@
 //           pieces is narrow against each piece's inscribed radius; the waist of one lobed piece is not.
 //           This is the contrast ("dynamics") criterion of hierarchical watersheds (Najman & Schmitt
 //           1996) made relative to the region's size, so one setting serves 1-px and 100-px pieces.
+//           With edge_ratio > 0 and the grey image given, two regions are not merged where their shared
+//           boundary is an edge: its mean gradient magnitude (Sobel, on boundary pixels more than 2 px
+//           inside the blob) above edge_ratio x the blob's median gradient — boundary saliency (Najman &
+//           Schmitt 1996): two pieces meeting in different shades show a line, a waist inside one piece
+//           shows only its texture. The distance map's watershed line runs through the waist, so a piece
+//           lying on another, whose outline is an arc away from the waist, is seldom seen this way.
 #include <opencv2/core.hpp>
 
 #include <string>
@@ -25,11 +31,13 @@ struct SplitParams {
   double level = 0.4;            // level: share of the blob's peak
   double dynamic_px = 1.0;       // dynamic, merge: h of the h-maxima (px)
   double merge_ratio = 0.65;     // merge: saddle / lower peak above which two regions are one object
+  double edge_ratio = 1.5;       // merge: > 0: no merge across a boundary whose mean gradient exceeds this x the blob's median
   int min_area_px = 6;           // blobs under 4x this are left whole
 };
 
 // Splits the labelled blobs 1..count of `labels` (CV_32S, 0 = background) in place; new pieces get
 // the labels count+1.., numbered in blob order (the same for any thread count). `count` is updated.
-void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, const SplitParams& p);
+// `grey`: the image the mask was thresholded from (CV_8U, same size), for edge_ratio; may be empty.
+void split_touching(cv::Mat& labels, int& count, const cv::Mat& stats, const SplitParams& p, const cv::Mat& grey = cv::Mat());
 
 }  // namespace crushlab::imaging

@@ -84,6 +84,55 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// One tray photo rendered, sized and matched against its truth mask (IoU >= 0.5).
+struct TrayScore {
+  nlohmann::json truth;
+  imaging::SizingResult det;
+  std::vector<imaging::Particle> truth_particles;
+  double feed_kg = 0.0;
+  size_t in_view = 0, matched = 0;
+  std::vector<double> size_err, mass_err;
+};
+
+TrayScore score_tray(const render::RenderRunOptions& to, const fs::path& size_dir, const fs::path& matches_csv, const ValidateOptions& opt) {
+  render::render_run(to);
+  TrayScore ts;
+  ts.truth = read_json(to.out_dir / "tray.json");
+  std::map<int, const nlohmann::json*> by_id;
+  for (const auto& f : ts.truth["fragments"]) {
+    ts.feed_kg += f["mass_kg"].get<double>();
+    by_id[f["id"].get<int>()] = &f;
+    imaging::Particle q;
+    q.sieve_mm = 1e3 * f["sieve_size_m"].get<double>();
+    q.mass_kg = f["mass_kg"].get<double>();
+    ts.truth_particles.push_back(q);
+  }
+  ts.det = imaging::size_tray_photo(to.out_dir / "tray.png", size_dir, opt.sizing_file, opt.threads, ts.feed_kg);
+  const cv::Mat truth_mask = cv::imread((to.out_dir / "tray_mask.png").string(), cv::IMREAD_UNCHANGED);
+  if (truth_mask.type() != CV_16UC1 || truth_mask.size() != ts.det.labels.size())
+    throw std::runtime_error("validate-sizing: the truth mask is not a 16-bit image of the photo's size");
+  std::map<int, long> det_area, truth_area;
+  const std::vector<Match> matches = match_by_iou(ts.det.labels, truth_mask, det_area, truth_area);
+  std::string mcsv = "detection,truth_id,iou,sieve_measured_mm,sieve_true_mm,mass_measured_kg,mass_true_kg\n";
+  for (const auto& m : matches) {
+    const imaging::Particle& q = ts.det.particles[m.det - 1];
+    const nlohmann::json& f = *by_id.at(m.truth);
+    const double st = 1e3 * f["sieve_size_m"].get<double>(), mt = f["mass_kg"].get<double>();
+    ts.size_err.push_back(std::abs(q.sieve_mm - st) / st);
+    ts.mass_err.push_back(std::abs(q.mass_kg - mt) / mt);
+    mcsv += fmt::format("{},{},{:.4f},{:.5g},{:.5g},{:.5g},{:.5g}\n", m.det, m.truth, m.iou, q.sieve_mm, st, q.mass_kg, mt);
+  }
+  write_file_atomic(matches_csv, mcsv);
+  ts.in_view = truth_area.size();
+  ts.matched = matches.size();
+  return ts;
+}
+
+double recall(const TrayScore& t) { return t.in_view > 0 ? static_cast<double>(t.matched) / static_cast<double>(t.in_view) : 0.0; }
+double precision(const TrayScore& t) {
+  return t.det.particles.empty() ? 0.0 : static_cast<double>(t.matched) / static_cast<double>(t.det.particles.size());
+}
+
 }  // namespace
 
 nlohmann::json validate_sizing(const ValidateOptions& opt) {
@@ -128,38 +177,34 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
   to.rig = adjusted(opt.tray_camera, opt, false);
   to.scene = "tray";
   to.look = opt.look;
-  to.touching = opt.touching;
+  to.layout = opt.layout;
   to.threads = opt.threads;
-  render::render_run(to);
-  const nlohmann::json truth = read_json(to.out_dir / "tray.json");
-  double feed_kg = 0.0;
-  std::map<int, const nlohmann::json*> by_id;
-  std::vector<imaging::Particle> truth_particles;
-  for (const auto& f : truth["fragments"]) {
-    feed_kg += f["mass_kg"].get<double>();
-    by_id[f["id"].get<int>()] = &f;
-    imaging::Particle q;
-    q.sieve_mm = 1e3 * f["sieve_size_m"].get<double>();
-    q.mass_kg = f["mass_kg"].get<double>();
-    truth_particles.push_back(q);
+  const TrayScore tray = score_tray(to, opt.out_dir / "tray_size", opt.out_dir / "matches.csv", opt);
+  const nlohmann::json& truth = tray.truth;
+  const imaging::SizingResult& det = tray.det;
+  const std::vector<imaging::Particle>& truth_particles = tray.truth_particles;
+  const double feed_kg = tray.feed_kg;
+  // The second layout: the same fragments poured onto a tray and settled as a pile, scored alone.
+  nlohmann::json scattered_json;
+  if (opt.score_scattered && opt.layout != "scattered") {
+    render::RenderRunOptions so = to;
+    so.out_dir = opt.out_dir / "tray_scattered";
+    so.layout = "scattered";
+    const TrayScore sc = score_tray(so, opt.out_dir / "tray_scattered_size", opt.out_dir / "matches_scattered.csv", opt);
+    int leaning = 0;
+    for (const auto& f : sc.truth["fragments"]) leaning += f["settle"].value("fragments_touching", 0) > 0 ? 1 : 0;
+    const imaging::Psd st = imaging::particle_psd(sc.truth_particles, sp.sieve_mm);
+    const imaging::Psd si = imaging::particle_psd(sc.det.particles, sp.sieve_mm, sc.feed_kg);
+    std::vector<double> iw = si.retained_fraction, tw = st.retained_fraction;
+    iw.push_back(si.total_kg > 0.0 ? si.undetected_kg / si.total_kg : 0.0);
+    tw.push_back(0.0);
+    scattered_json = {{"count_recall", recall(sc)}, {"count_precision", precision(sc)}, {"fragments_true", sc.in_view},
+                      {"fragments_detected", sc.det.particles.size()}, {"fragments_matched", sc.matched},
+                      {"fragments_touching_another", leaning}, {"median_size_rel_error", median(sc.size_err)},
+                      {"median_mass_rel_error", median(sc.mass_err)}, {"psd_agreement_image_only", imaging::psd_agreement(iw, tw)},
+                      {"pile", sc.truth["pile"]},
+                      {"files", {{"tray", "tray_scattered/"}, {"tray_size", "tray_scattered_size/"}, {"matches", "matches_scattered.csv"}}}};
   }
-  const imaging::SizingResult det = imaging::size_tray_photo(to.out_dir / "tray.png", opt.out_dir / "tray_size", opt.sizing_file, opt.threads, feed_kg);
-  const cv::Mat truth_mask = cv::imread((to.out_dir / "tray_mask.png").string(), cv::IMREAD_UNCHANGED);
-  if (truth_mask.type() != CV_16UC1 || truth_mask.size() != det.labels.size())
-    throw std::runtime_error("validate-sizing: the truth mask is not a 16-bit image of the photo's size");
-  std::map<int, long> det_area, truth_area;
-  const std::vector<Match> matches = match_by_iou(det.labels, truth_mask, det_area, truth_area);
-  std::vector<double> size_err, mass_err;
-  std::string mcsv = "detection,truth_id,iou,sieve_measured_mm,sieve_true_mm,mass_measured_kg,mass_true_kg\n";
-  for (const auto& m : matches) {
-    const imaging::Particle& q = det.particles[m.det - 1];
-    const nlohmann::json& f = *by_id.at(m.truth);
-    const double st = 1e3 * f["sieve_size_m"].get<double>(), mt = f["mass_kg"].get<double>();
-    size_err.push_back(std::abs(q.sieve_mm - st) / st);
-    mass_err.push_back(std::abs(q.mass_kg - mt) / mt);
-    mcsv += fmt::format("{},{},{:.4f},{:.5g},{:.5g},{:.5g},{:.5g}\n", m.det, m.truth, m.iou, q.sieve_mm, st, q.mass_kg, mt);
-  }
-  write_file_atomic(opt.out_dir / "matches.csv", mcsv);
 
   // PSDs on the sieve series: truth (DEM) and the photo alone (undetected mass as its own class).
   const imaging::Psd pt = imaging::particle_psd(truth_particles, sp.sieve_mm);
@@ -192,7 +237,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
   std::vector<double> image_w = pi.retained_fraction, truth_w = pt.retained_fraction;
   image_w.push_back(pi.total_kg > 0.0 ? pi.undetected_kg / pi.total_kg : 0.0);  // undetected as its own class
   truth_w.push_back(0.0);
-  const size_t in_view = truth_area.size();
+  const size_t in_view = tray.in_view;
   nlohmann::json out = {
       {"schema", 1},
       {"run", opt.run_dir.string()},
@@ -202,13 +247,14 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"velocity_uncertainty_mps", vel.uncertainty_mps},
       {"velocity_true_mps", v_true},
       {"velocity_frames", vel.track.size()},
-      {"count_recall", in_view > 0 ? static_cast<double>(matches.size()) / static_cast<double>(in_view) : 0.0},
-      {"count_precision", det.particles.empty() ? 0.0 : static_cast<double>(matches.size()) / static_cast<double>(det.particles.size())},
+      {"layout", opt.layout},
+      {"count_recall", recall(tray)},
+      {"count_precision", precision(tray)},
       {"fragments_true", in_view},
       {"fragments_detected", det.particles.size()},
-      {"fragments_matched", matches.size()},
-      {"median_size_rel_error", median(size_err)},
-      {"median_mass_rel_error", median(mass_err)},
+      {"fragments_matched", tray.matched},
+      {"median_size_rel_error", median(tray.size_err)},
+      {"median_mass_rel_error", median(tray.mass_err)},
       {"psd_agreement", imaging::psd_agreement(lab, pt.retained_fraction)},
       {"psd_agreement_image_only", imaging::psd_agreement(image_w, truth_w)},
       {"psd_note", coarse_kg <= 0.0 ? "no fragment is retained on the 4.75 mm sieve: psd_agreement then compares sieve-weighed fines with themselves; "
@@ -222,18 +268,29 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"mm_per_px_tray", truth["mm_per_px_at_tray"]},
       {"files", {{"flight", "flight/"}, {"flight_size", "flight_size/"}, {"tray", "tray/"}, {"tray_size", "tray_size/"},
                  {"tray_coarse", coarse_kg > 0.0 ? "tray_coarse/" : ""}, {"matches", "matches.csv"}}}};
+  if (!scattered_json.is_null()) out["scattered"] = scattered_json;
   write_json_atomic(opt.out_dir / "validation.json", out);
   std::string md = fmt::format(
-      "# Sizing validation of {}\n\n| measure | value |\n|---|---|\n"
+      "# Sizing validation of {} ({} tray)\n\n| measure | value |\n|---|---|\n"
       "| velocity (measured, true) | {:.4f} ± {:.4f} m/s, {:.4f} m/s (rel. error {:.2e}, {} frames) |\n"
       "| fragments (true in view, detected, matched IoU >= 0.5) | {}, {}, {} |\n| count recall, precision | {:.3f}, {:.3f} |\n"
       "| median sieve-size rel. error (matched) | {:.3f} |\n| median mass rel. error (matched) | {:.3f} |\n"
       "| psd_agreement (coarse fraction from its photo, sieves below 4.75 mm) | {:.4f} |\n| psd_agreement_image_only | {:.4f} |\n\n{}\n\n"
       "Overlays: `flight_size/overlay_NNNN.png`, `tray_size/overlay_0000.png`.\n",
-      opt.run_dir.string(), v_meas, out["velocity_uncertainty_mps"].get<double>(), v_true, out["velocity_rel_error"].get<double>(),
-      out["velocity_frames"].get<size_t>(), in_view, det.particles.size(), matches.size(), out["count_recall"].get<double>(),
+      opt.run_dir.string(), opt.layout, v_meas, out["velocity_uncertainty_mps"].get<double>(), v_true, out["velocity_rel_error"].get<double>(),
+      out["velocity_frames"].get<size_t>(), in_view, det.particles.size(), tray.matched, out["count_recall"].get<double>(),
       out["count_precision"].get<double>(), out["median_size_rel_error"].get<double>(), out["median_mass_rel_error"].get<double>(),
       out["psd_agreement"].get<double>(), out["psd_agreement_image_only"].get<double>(), out["psd_note"].get<std::string>());
+  if (!scattered_json.is_null())
+    md += fmt::format(
+        "\n## The same fragments poured and settled as a pile (`tray_scattered/`)\n\n| measure | value |\n|---|---|\n"
+        "| fragments (true in view, detected, matched IoU >= 0.5 against the visible part) | {}, {}, {} |\n"
+        "| fragments touching another at rest | {} |\n| count recall, precision | {:.3f}, {:.3f} |\n"
+        "| median sieve-size rel. error (matched) | {:.3f} |\n| psd_agreement_image_only | {:.4f} |\n",
+        scattered_json["fragments_true"].get<size_t>(), scattered_json["fragments_detected"].get<size_t>(),
+        scattered_json["fragments_matched"].get<size_t>(), scattered_json["fragments_touching_another"].get<int>(),
+        scattered_json["count_recall"].get<double>(), scattered_json["count_precision"].get<double>(),
+        scattered_json["median_size_rel_error"].get<double>(), scattered_json["psd_agreement_image_only"].get<double>());
   write_file_atomic(opt.out_dir / "report.md", md);
   return out;
 }
@@ -266,6 +323,7 @@ nlohmann::json sweep_sizing(const ValidateOptions& base, const SweepGrid& grid) 
         o.read_noise_e = n;
         o.resolution_px = r;
         o.replace_outputs = true;  // the sweep owns cases/
+        o.score_scattered = false;  // the sweep varies the camera; one layout is enough
         nlohmann::json v;
         try {
           v = validate_sizing(o);

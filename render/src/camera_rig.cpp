@@ -24,7 +24,8 @@ core::StorageKeys rig_keys() {
   using core::StorageKind;
   core::StorageKeys k = core::camera_file_keys();
   for (const char* n : {"fps", "exposure_s", "full_well_e", "read_noise_e", "vignetting", "focal_length_m", "pixel_pitch_m", "lamp_intensity",
-                        "ambient", "rock_variation", "scenery_scale", "fit_margin", "tray_gap_m", "tray_friction"})
+                        "ambient", "rock_variation", "scenery_scale", "fit_margin", "tray_gap_m", "tray_friction",
+                        "fragment_friction", "pour_coverage"})
     k.push_back({n, StorageKind::Number});
   for (const char* n : {"blur_samples", "bits", "noise_seed"}) k.push_back({n, StorageKind::Integer});
   for (const char* n : {"noise", "monochrome", "fit_view"}) k.push_back({n, StorageKind::Flag});
@@ -109,10 +110,14 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
   num("fit_margin", rig.fit_margin);
   num("tray_gap_m", rig.tray_gap_m);
   num("tray_friction", rig.tray_friction);
+  num("fragment_friction", rig.fragment_friction);
+  num("pour_coverage", rig.pour_coverage);
   if (!fs["tray_albedo"].empty()) rig.tray_albedo = vec3(fs["tray_albedo"], {0, 0, 0}).cast<float>();
   if (!(rig.fit_margin >= 0.0 && rig.fit_margin < 1.0)) throw InputError(file.string(), 0, "fit_margin", "expected a number in [0, 1)");
   if (!(rig.tray_gap_m >= 0.0)) throw InputError(file.string(), 0, "tray_gap_m", "expected a number >= 0 (m)");
   if (!(rig.tray_friction >= 0.0)) throw InputError(file.string(), 0, "tray_friction", "expected a number >= 0");
+  if (!(rig.fragment_friction >= 0.0)) throw InputError(file.string(), 0, "fragment_friction", "expected a number >= 0");
+  if (!(rig.pour_coverage > 0.0 && rig.pour_coverage <= 1.0)) throw InputError(file.string(), 0, "pour_coverage", "expected a number in (0, 1]");
   if (rig.sensor.bits != 8 && rig.sensor.bits != 10 && rig.sensor.bits != 12)
     throw InputError(file.string(), 0, "bits", "expected 8, 10 or 12");
   if (rig.blur_samples < 1) throw InputError(file.string(), 0, "blur_samples", "expected an integer >= 1");

@@ -16,6 +16,8 @@ nlohmann::json render_run(const RenderRunOptions& opt) {
   if (!s.particle.present) throw InputError(scenario_file.string(), 0, "cohesive_particle", "expected a run of the impact experiment");
   if (opt.look != "dem" && opt.look != "photo") throw InputError("--look", 0, "", "expected dem or photo, got '" + opt.look + "'");
   if (opt.scene != "flight" && opt.scene != "tray") throw InputError("--scene", 0, "", "expected flight or tray, got '" + opt.scene + "'");
+  if (opt.layout != "rows" && opt.layout != "touching" && opt.layout != "scattered")
+    throw InputError("--layout", 0, "", "expected rows, touching or scattered, got '" + opt.layout + "'");
   if (!opt.export_meshes.empty()) {
     mesh_extension(opt.export_meshes);  // refuses an unknown format
     if (opt.look != "photo") throw InputError("--export-meshes", 0, "", "expected --look photo (meshes are the photo look's rock pieces)");

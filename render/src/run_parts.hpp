@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "crushlab/render/pile_settle.hpp"
 #include "crushlab/render/render_run.hpp"
 #include "crushlab/render/rock_cells.hpp"
 #include "crushlab/render/scene_renderer.hpp"
@@ -54,6 +55,31 @@ SphereInstances dem_instances(const sim::Scenario& s, const Rock& rock, const st
 
 void write_meshes(const Rock& rock, const RockPose& pose, const std::vector<sim::Fragment>& frags,
                   const std::filesystem::path& file, const std::string& format);
+
+// A fragment on the tray: world = rot * body + shift; outline: its surface points in the world.
+struct TrayPlacement {
+  Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> outline;
+  bool settled = false;      // its settle (alone, or on the pile) came to rest
+  double settle_s = 0.0;
+  long settle_steps = 0;
+  int contacts = 0;          // hull points on the tray at rest
+  int bodies_touching = -1;  // scattered: other fragments it touches at rest (-1: rows, not computed)
+};
+
+// The placement of a body (frame: `turn` applied to the rock's body frame) at a settle's pose.
+TrayPlacement placed_at(const Eigen::Quaterniond& orientation, const Eigen::Vector3d& com_world, const Eigen::Vector3d& com_body,
+                        const Eigen::Matrix3d& turn, const std::vector<Eigen::Vector3d>& outline);
+
+// tray_layout.cpp: rows of rest poses (shelves, tallest first, gap apart, or slid until the convex
+// footprints touch), moved in place; or a pour of the bodies settled together (pile_settle.hpp),
+// each starting from its rest pose turned about the vertical. Returns the pile's summary.
+void layout_rows(std::vector<TrayPlacement>& placed, double gap, bool touching);
+nlohmann::json layout_scattered(std::vector<TrayPlacement>& placed, const std::vector<PileBody>& bodies,
+                                const std::vector<Eigen::Quaterniond>& rest, const std::vector<Eigen::Matrix3d>& turn,
+                                const std::vector<std::vector<Eigen::Vector3d>>& outline, const SettleParams& sp,
+                                double friction_between, double coverage, std::uint64_t seed);
 
 // The two scenes (flight_scene.cpp, tray_scene.cpp).
 nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s, const CameraRig& rig);

@@ -1,4 +1,5 @@
-// The tray scene: the run's fragments settled as rigid bodies on a tray, laid out in rows, top-down camera.
+// The tray scene: the run's fragments settled as rigid bodies on a tray, laid out in rows or poured
+// and settled together (tray_layout.cpp), under a top-down camera.
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -21,18 +22,9 @@ namespace crushlab::render::run_parts {
 
 namespace {
 
-// Footprint of points on the tray (top view), as a convex polygon in mm.
-std::vector<cv::Point2f> footprint(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector2d& shift) {
-  std::vector<cv::Point2f> p, hull;
-  for (const auto& q : pts) p.emplace_back(static_cast<float>(1e3 * (q.x() + shift.x())), static_cast<float>(1e3 * (q.y() + shift.y())));
-  cv::convexHull(p, hull);
-  return hull;
-}
-
-bool overlaps(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
-  std::vector<cv::Point2f> inter;
-  return cv::intersectConvexConvex(a, b, inter, true) > 0.0f;
-}
+constexpr double kPileMaxTime_s = 3.0;                   // the pour's settle, simulated time at most
+constexpr double kPileLocalDamping = 0.7;                // PFC's default local damping for static equilibrium: piles stop rocking
+constexpr std::uint64_t kPourSeedSalt = 0x706f75725f747279;  // "pour_try": the pour's stream apart from the run's
 
 }  // namespace
 
@@ -93,6 +85,13 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   std::vector<Eigen::Matrix3d> turn(frags.size(), Eigen::Matrix3d::Identity());
   const std::vector<std::vector<int>> cells_of = members(rock, frags);
   std::vector<RigidBody> bodies;
+  std::vector<PileBody> pile_bodies;  // scattered: the bodies with their spheres, inflated to fill the fragment
+  double inflate = 1.0;
+  if (rock.photo) {  // the cells fill the ball: spheres scaled to the ball's volume
+    double v = 0.0;
+    for (int i = 0; i < rock.count; ++i) v += std::pow(s.spheres[rock.first + i].radius_m, 3);
+    inflate = std::clamp(std::cbrt(std::pow(0.5 * s.particle.spec.diameter_m, 3) / v), 1.0, 1.5);
+  }
   for (int g : kept) {
     turn[g] = fragment_rotation(rock.body, now, cells_of[g]);
     std::vector<Eigen::Vector3d> c, pts;
@@ -111,6 +110,11 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
     unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
     for (const auto& q : unique) pts.push_back(turn[g] * q);
     b.points_m = extreme_points(pts);
+    if (opt.layout == "scattered") {
+      PileBody pb{b, c, r};
+      for (double& x : pb.sphere_radius_m) x *= inflate;
+      pile_bodies.push_back(std::move(pb));
+    }
     bodies.push_back(std::move(b));
   }
   SettleParams sp;
@@ -120,62 +124,44 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   const std::vector<SettleResult> rest = settle_on_plane(bodies, sp, opt.threads);
   phase_s["settle"] = lap();
 
-  // Rest poses, then the layout: shelves of footprints, tallest first, gap_m apart (or touching).
-  struct Placed {
-    Eigen::Matrix3d rot;
-    Eigen::Vector3d shift;  // world = rot * body + shift
-    std::vector<Eigen::Vector3d> outline;  // world points at rest, before the layout's move
-  };
-  std::vector<Placed> placed(kept.size());
-  const double gap = opt.touching ? 0.0 : rig.tray_gap_m;
-  double area = 0.0;
-  std::vector<cv::Rect2d> box(kept.size());
+  // Rest poses, then the layout: rows of them (apart or touching), or poured and settled together.
+  std::vector<TrayPlacement> placed(kept.size());
+  std::vector<Eigen::Matrix3d> turn_kept(kept.size());
   for (size_t j = 0; j < kept.size(); ++j) {
-    const int g = kept[j];
-    const Eigen::Matrix3d q = rest[j].orientation.toRotationMatrix();
-    placed[j].rot = q * turn[g];
-    placed[j].shift = rest[j].centre_of_mass_m - q * bodies[j].centre_of_mass_m;
-    for (const auto& p : outline[g]) placed[j].outline.push_back(placed[j].rot * p + placed[j].shift);
-    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-    for (const auto& p : placed[j].outline) {
+    turn_kept[j] = turn[kept[j]];
+    placed[j] = placed_at(rest[j].orientation, rest[j].centre_of_mass_m, bodies[j].centre_of_mass_m, turn_kept[j], outline[kept[j]]);
+    placed[j].contacts = rest[j].contacts;
+    placed[j].settled = rest[j].settled;
+    placed[j].settle_s = rest[j].time_s;
+    placed[j].settle_steps = rest[j].steps;
+  }
+  nlohmann::json pile;
+  if (opt.layout == "scattered") {
+    std::vector<Eigen::Quaterniond> rest_q;
+    std::vector<std::vector<Eigen::Vector3d>> outline_kept;
+    for (size_t j = 0; j < kept.size(); ++j) {
+      rest_q.push_back(rest[j].orientation);
+      outline_kept.push_back(outline[kept[j]]);
+    }
+    SettleParams pp = sp;
+    pp.max_time_s = kPileMaxTime_s;
+    pp.local_damping = kPileLocalDamping;
+    pile = layout_scattered(placed, pile_bodies, rest_q, turn_kept, outline_kept, pp, rig.fragment_friction, rig.pour_coverage,
+                            s.seed ^ kPourSeedSalt);
+  } else {
+    layout_rows(placed, opt.layout == "touching" ? 0.0 : rig.tray_gap_m, opt.layout == "touching");
+  }
+  phase_s["layout"] = lap();
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& pl : placed)
+    for (const auto& p : pl.outline) {
       x0 = std::min(x0, p.x());
       y0 = std::min(y0, p.y());
       x1 = std::max(x1, p.x());
       y1 = std::max(y1, p.y());
     }
-    box[j] = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
-    area += (box[j].width + gap) * (box[j].height + gap);
-  }
-  const double row_width = (opt.touching ? 0.85 : 1.15) * std::sqrt(area);  // about square (sliding shortens touching rows)
-  std::vector<size_t> order(kept.size());
-  for (size_t j = 0; j < order.size(); ++j) order[j] = j;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return box[a].height > box[b].height; });
-  double x = 0.0, y = 0.0, row_h = 0.0, width = 0.0;
-  std::vector<cv::Point2f> prev_hull;
-  for (size_t j : order) {
-    if (x > 0.0 && x + box[j].width > row_width) {
-      y += row_h + gap;
-      x = row_h = 0.0;
-      prev_hull.clear();
-    }
-    Eigen::Vector2d move(x - box[j].x, -y - (box[j].y + box[j].height));  // rows downwards from the top of the image
-    if (opt.touching && !prev_hull.empty()) {  // slide left until the convex footprints touch
-      double lo = 0.0, hi = box[j].width;
-      for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (overlaps(prev_hull, footprint(placed[j].outline, move - Eigen::Vector2d(mid, 0.0))) ? hi : lo) = mid;
-      }
-      move.x() -= lo;
-    }
-    placed[j].shift.head<2>() += move;
-    for (auto& p : placed[j].outline) p.head<2>() += move;
-    prev_hull = footprint(placed[j].outline, Eigen::Vector2d::Zero());
-    x = move.x() + box[j].x + box[j].width + gap;  // right edge of the bounding box, then the gap
-    row_h = std::max(row_h, box[j].height);
-    width = std::max(width, x - gap);
-  }
-  const double height = y + row_h;
-  const Eigen::Vector3d centre(0.5 * width, -0.5 * height, 0.0);
+  const double width = x1 - x0, height = y1 - y0;
+  const Eigen::Vector3d centre(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0);
 
   // The top-down camera over the layout.
   if (rig.fit_view) {
@@ -187,7 +173,6 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
     cam.far_m = std::max(cam.far_m, 2.0 * distance);
     rig.camera = cam;
   }
-  phase_s["layout"] = lap();
   auto ctx = make_osmesa_context(opt.threads);
   SceneRenderer renderer(*ctx, rig.sensor.bits > 8);
   {
@@ -260,11 +245,12 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   int settled = 0;
   for (size_t j = 0; j < kept.size(); ++j) {
     const sim::Fragment& fr = frags[kept[j]];
-    const Eigen::Vector3d centroid = placed[j].rot * (turn[kept[j]].transpose() * bodies[j].centre_of_mass_m) + placed[j].shift;
+    const Eigen::Vector3d centroid = placed[j].rot * (turn_kept[j].transpose() * bodies[j].centre_of_mass_m) + placed[j].shift;
     nlohmann::json t = fragment_truth(fr, centroid, area_px[fr.id]);
     t["touching"] = touches[fr.id] != 0;
-    t["settle"] = {{"settled", rest[j].settled}, {"time_s", rest[j].time_s}, {"steps", rest[j].steps}, {"contacts", rest[j].contacts}};
-    settled += rest[j].settled ? 1 : 0;
+    t["settle"] = {{"settled", placed[j].settled}, {"time_s", placed[j].settle_s}, {"steps", placed[j].settle_steps}, {"contacts", placed[j].contacts}};
+    if (placed[j].bodies_touching >= 0) t["settle"]["fragments_touching"] = placed[j].bodies_touching;
+    settled += placed[j].settled ? 1 : 0;
     list.push_back(t);
   }
   const double tray_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_tray).count();
@@ -273,7 +259,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
                                 {"frame", "tray.png"}, {"background", "background.png"}, {"mask", "tray_mask.png"}, {"depth", "tray_depth.tiff"},
                                 {"depth_unit", "m along the camera axis, 0 = nothing"},
                                 {"mm_per_px_at_tray", 1e3 * distance / rig.camera.fx_px},
-                                {"touching_requested", opt.touching}, {"min_sieve_mm", opt.min_sieve_mm},
+                                {"layout", opt.layout}, {"touching_requested", opt.layout == "touching"}, {"pile", pile}, {"min_sieve_mm", opt.min_sieve_mm},
                                 {"fragments_on_tray", kept.size()}, {"fragments_settled", settled},
                                 {"layout_m", {width, height}}, {"fragments", list}};
   write_json_atomic(opt.out_dir / "tray.json", truth);

@@ -100,6 +100,21 @@ TEST(Cli_Render, TrayPhotoSettlesEveryFragmentApart) {
   size_t touching = 0;
   for (const auto& f : t["fragments"]) touching += f["touching"].get<bool>() ? 1 : 0;
   EXPECT_GT(touching, n / 2);
+  // --layout scattered pours them: all settle, most in view, some touching others.
+  const auto pour = fresh_dir("tray_pour");
+  ASSERT_EQ(crushlab("render " + broken_run().string() + " --out " + pour.string() + " --scene tray --layout scattered").code, 0);
+  const auto pj = nlohmann::json::parse(std::ifstream(pour / "tray.json"));
+  EXPECT_EQ(pj["layout"], "scattered");
+  EXPECT_TRUE(pj["pile"]["settled"].get<bool>());
+  EXPECT_EQ(pj["fragments"].size(), n);
+  size_t in_view = 0, leaning = 0;
+  for (const auto& f : pj["fragments"]) {
+    in_view += f["projected_area_px"].get<long>() > 0 ? 1 : 0;
+    leaning += f["settle"]["fragments_touching"].get<int>() > 0 ? 1 : 0;
+  }
+  EXPECT_GT(in_view, 9 * n / 10);
+  EXPECT_GT(leaning, 0u);
+  EXPECT_NE(crushlab("render " + broken_run().string() + " --out " + pour.string() + " --force --scene tray --layout heap").code, 0);
   const auto sieved = fresh_dir("tray_sieved");
   ASSERT_EQ(crushlab("render " + broken_run().string() + " --out " + sieved.string() + " --scene tray --look dem --min-sieve-mm 1.5").code, 0);
   const auto sv = nlohmann::json::parse(std::ifstream(sieved / "tray.json"));
@@ -144,6 +159,16 @@ TEST(Cli_Imaging, ValidateSizingMeetsItsTargetsOnABrokenImpact) {
   EXPECT_GT(v["psd_agreement_image_only"].get<double>(), 0.5);
   const auto vel = nlohmann::json::parse(std::ifstream(out / "flight_size" / "velocity.json"));
   EXPECT_TRUE(vel.contains("velocity_mps") && vel.contains("uncertainty_mps"));
+  // The second layout, poured: scored on the visible parts.
+  ASSERT_TRUE(v.contains("scattered"));
+  const auto& sc = v["scattered"];
+  std::printf("scattered tray: recall %.3f, precision %.3f, median size error %.3f (%d of %d fragments touching another)\n",
+              sc["count_recall"].get<double>(), sc["count_precision"].get<double>(), sc["median_size_rel_error"].get<double>(),
+              sc["fragments_touching_another"].get<int>(), sc["fragments_true"].get<int>());
+  EXPECT_GE(sc["count_recall"].get<double>(), 0.5);
+  EXPECT_GE(sc["count_precision"].get<double>(), 0.5);
+  EXPECT_TRUE(fs::exists(out / "matches_scattered.csv"));
+  EXPECT_TRUE(fs::exists(out / "tray_scattered_size" / "overlay_0000.png"));
 }
 
 TEST(Cli_Imaging, SweepCalibrateSizeAndCompare) {

@@ -67,6 +67,37 @@ TEST(Imaging_SplitTouching, NarrowWaistIsCutIntoTwoDiscsOfTheirOwnSize) {
   for (const auto& q : r.particles) EXPECT_NEAR(q.area_mm2 / 0.01, half_union_px2, 0.02 * half_union_px2);
 }
 
+TEST(Imaging_SplitTouching, PiecesOfTwoShadesAreKeptApartAtTheirWaist) {
+  // The wide-waisted peanut of the test above (pass/peak 0.8: merged as one lobed piece), but its halves
+  // in two shades, 150 and 210 DN, meeting on the mirror line through the waist: two pieces pressed
+  // together, one lit more than the other. With textured faces (noise, sigma 8 DN) the 60 DN step is
+  // far above the blob's median gradient: split_edge_ratio keeps them apart; one shade stays one piece.
+  cv::Mat two = cv::Mat::zeros(160, 196, CV_8UC1), one = two.clone();
+  cv::circle(one, cv::Point(80, 80), 30, cv::Scalar(180), cv::FILLED);
+  cv::circle(one, cv::Point(116, 80), 30, cv::Scalar(180), cv::FILLED);
+  two.setTo(150, one > 0);
+  two(cv::Rect(98, 0, 98, 160)).setTo(210, one(cv::Rect(98, 0, 98, 160)) > 0);
+  cv::Mat noise(two.size(), CV_16SC1);
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 8);
+  for (cv::Mat* img : {&two, &one}) {
+    const cv::Mat m = *img > 0;
+    cv::Mat t;
+    img->convertTo(t, CV_16S);
+    t += noise;
+    t.convertTo(*img, CV_8U);
+    img->setTo(0, ~m);
+  }
+  SizingParams p = splitting("merge");
+  p.split_edge_ratio = 0.0;
+  EXPECT_EQ(count(two, p), 1u);  // without the edge rule: one, as the shape alone says
+  p.split_edge_ratio = 1.5;
+  EXPECT_EQ(count(two, p), 2u);
+  EXPECT_EQ(count(one, p), 1u);
+  p.split_edge_ratio = 12.0;  // the step is about 60 / 2 = 30 DN/px on the line against a median near 4
+  EXPECT_EQ(count(two, p), 1u);
+}
+
 TEST(Imaging_SplitTouching, ChainOfTouchingDiscsIsCountedOneByOne) {
   // Six discs of radius 15 px, 27 px apart: waists 6.5 px half-wide (pass/peak 0.44).
   cv::Mat img = cv::Mat::zeros(80, 240, CV_8UC1);
@@ -192,6 +223,7 @@ TEST(Imaging_SplitTouching, OutOfRangeSplitAndSeamSettingsAreRefusedWithTheirLin
                                                                                    {"split_merge_ratio", "0"},
                                                                                    {"split_merge_ratio", "1.5"},
                                                                                    {"split_dynamic_px", "0"},
+                                                                                   {"split_edge_ratio", "-1"},
                                                                                    {"fill_holes", "some"},
                                                                                    {"seam_radius_px", "-1"},
                                                                                    {"seam_depth_dn", "0"},

@@ -49,6 +49,8 @@ struct SizingParams {
                                     // dynamic (px): domes standing that high above their saddles
   double split_merge_ratio = 0.65;  // merge: adjacent regions are one object while the pass between them
                                     // (saddle of the distance map) exceeds this share of the lower peak
+  double split_edge_ratio = 1.5;    // merge: > 0: never across a boundary whose mean gradient is above this
+                                    // x the blob's median gradient (pieces meeting on an edge); 0 = off
   double thickness_ratio = 0.7;     // c / b of resting fragments (our choice: crushed-rock flakiness ~0.6-0.8)
   double density_kg_m3 = 2650.0;    // limestone (paper Table 1)
   std::vector<double> sieve_mm;     // empty: the paper's series (core/sieve_series.hpp)

@@ -10,6 +10,8 @@
 //                        classes >= 4.75 mm from the tray photo and the finer ones weighed from the
 //                        truth, as the lab sieves them
 //   psd_agreement_image_only  the same with every class from the photo (undetected mass counted)
+//   scattered            recall, precision, size errors and the photo-only PSD of a second tray of the
+//                        same fragments poured and settled as a pile (truth: each fragment's visible part)
 // The sweep repeats this over a grid of exposure blur, sensor noise and resolution and writes a table
 // and a plot of where the algorithm breaks down.
 #include <filesystem>
@@ -27,7 +29,8 @@ struct ValidateOptions {
   bool replace_outputs = false;
   std::filesystem::path flight_camera, tray_camera, sizing_file;  // rig files and sizing parameters
   std::string look = "photo";
-  bool touching = false;
+  std::string layout = "rows";  // the tray scored in full: rows | touching | scattered (render_run.hpp)
+  bool score_scattered = true;   // also a scattered tray of the same fragments: recall, precision, sizes ("scattered")
   int threads = 1;
   // Overrides of the rigs (sweep): < 0 keeps the file's value.
   double exposure_s = -1.0, read_noise_e = -1.0;

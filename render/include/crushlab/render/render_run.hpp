@@ -5,7 +5,7 @@
 // contact with the plate (gap / speed after the start); negative times show the free flight.
 // Two scenes: flight (the high-speed camera's side view, frames at the camera times) and tray (the
 // collected fragments at the run's end, each settled as a rigid body on a flat tray, laid out apart
-// under a top-down camera). Two looks: dem (the sub-spheres, coloured by type as in the paper's
+// under a top-down camera, or poured and settled together as a pile). Two looks: dem (the sub-spheres, coloured by type as in the paper's
 // Figure 3) and photo (rock pieces: each fragment the union of its sub-spheres' Voronoi cells).
 #include <filesystem>
 #include <limits>
@@ -38,6 +38,8 @@ struct CameraRig {
   double tray_gap_m = 1e-3; // between neighbouring fragments' footprints
   Eigen::Vector3f tray_albedo = Eigen::Vector3f(0.05f, 0.06f, 0.08f);
   double tray_friction = 0.6;
+  double fragment_friction = 0.6;  // scattered layout: Coulomb coefficient, fragment on fragment
+  double pour_coverage = 0.5;      // scattered layout: footprint areas / the area of the disc they are poured on
 };
 CameraRig load_camera_rig(const std::filesystem::path& file);
 
@@ -53,7 +55,7 @@ struct RenderRunOptions {
   int threads = 1;
   std::string scene = "flight";      // flight | tray
   std::string look = "photo";        // photo | dem
-  bool touching = false;             // tray: neighbours' footprints (convex hulls) touch
+  std::string layout = "rows";       // tray: rows (apart), touching (rows, neighbours' footprints touch) or scattered (poured, settled together)
   double min_sieve_mm = 0.0;         // tray: only fragments retained on this sieve (the lab sieves first)
   std::string export_meshes;         // "", obj, ply or gltf: fragment meshes per frame (photo look)
   std::optional<CameraRig> rig;      // instead of camera_file (sweeps change a loaded rig)
