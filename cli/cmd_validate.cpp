@@ -16,12 +16,12 @@ class ValidateCommand final : public Command {
   explicit ValidateCommand(CLI::App& app) {
     app_ = app.add_subcommand("validate-sizing", "Render a run's flight footage and tray photo, measure them with imaging/, score against the exact truth");
     app_->add_option("run_dir", run_, "A run directory written by 'crushlab run'")->required();
-    app_->add_option("--out", out_dir_, "Output directory (validation.json, report.md, matches.csv, flight/, tray/, *_size/)")->required();
+    app_->add_option("--out", out_dir_, "Output directory (validation.json, report.md, matches.csv, matches_scattered.csv, flight/, tray/, tray_scattered/, *_size/)")->required();
     app_->add_flag("--force", force_, "Replace an earlier crushlab output in --out (a folder crushlab did not write is refused)");
     app_->add_option("--look", vo_.look, "photo or dem")->check(CLI::IsMember({"dem", "photo"}))->capture_default_str();
     app_->add_option("--layout", vo_.layout, "The tray scored in full: rows (apart), touching (rows, footprints touch: tests the split) or scattered (poured)")
         ->check(CLI::IsMember({"rows", "touching", "scattered"}))->capture_default_str();
-    app_->add_flag("--touching", touching_, "The same as --layout touching");
+    app_->add_flag("--touching", touching_, "The same as --layout touching (with --layout rows too)");
     app_->add_flag("--no-scattered", no_scattered_, "Skip the second, scattered tray's scores (recall, precision, sizes of a poured pile)");
     app_->add_flag("--sweep", sweep_, "Repeat over a grid of exposure, noise and resolution (assets/imaging/sweep.yaml): sweep.csv, sweep.png");
     app_->add_option("--sweep-file", sweep_file_, "The sweep's grid (FileStorage YAML: exposure_s, read_noise_e, resolution_px)");
@@ -46,7 +46,7 @@ class ValidateCommand final : public Command {
       const auto res = loop::sweep_sizing(vo, grid);
       std::fprintf(stderr, "crushlab: sizing sweep of %zu cases; wrote %s (sweep.csv, sweep.png, sweep.json)\n", res["rows"].size(), out_dir_.c_str());
       return 0;
-  }
+    }
     const auto v = loop::validate_sizing(vo);
     std::fprintf(stderr,
                  "crushlab: validation (%s tray): velocity rel. error %.2e, recall %.3f, precision %.3f, median size error %.3f, psd_agreement %.4f "

@@ -209,16 +209,19 @@ int merge_regions(cv::Mat& regions, const cv::Mat& d, int n, double ratio, const
   return m;
 }
 
-// A blob without holes whose outline fills its convex hull to kConvexSolidity: the distance map of a
-// convex set is concave, so it has one dome and every marker rule leaves the blob whole — the
-// reconstruction and flood are skipped (a flying ball, a single cell). Small blobs' staircase outlines
-// stay under the bar and take the full path.
+// A blob without holes whose outline fills its convex hull to kConvexSolidity is left whole by the merge
+// rule without its reconstruction and flood (a flying ball, a single cell): the distance map of a
+// convex set is concave (one dome), and a nearly convex blob's domes, if several, are joined by passes
+// near their peaks (two discs 0.9 r apart: solidity 0.987, pass 0.89 of the peak), far above
+// merge_ratio. What the skip gives up: the edge test could keep such a heavily overlapping pair in two
+// shades apart (on the rendered trays no count changed). Small blobs' staircase outlines stay under the
+// bar and take the full path; `dynamic` and `level` never skip.
 constexpr double kConvexSolidity = 0.985;
 
 bool convex(const cv::Mat& c) {
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(c.clone(), contours, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
-  if (contours.size() != 1) return false;  // holes, or pieces joined by a corner only
+  if (contours.size() != 1) return false;  // a hole
   std::vector<cv::Point> hull;
   cv::convexHull(contours[0], hull);
   const double hull_area = cv::contourArea(hull);
@@ -230,7 +233,7 @@ Split split_one(const cv::Mat& labels, const cv::Mat& grey, const cv::Mat& stats
   if (stats.at<int>(id, cv::CC_STAT_AREA) < 4LL * p.min_area_px) return out;
   const cv::Rect box = component_box(stats, id);
   const cv::Mat c = labels(box) == id;
-  if (convex(c)) return out;
+  if (p.method == "merge" && convex(c)) return out;
   cv::Mat d, padded;  // distance to the blob's outside, with a one-pixel frame so the box edge counts as outside
   cv::copyMakeBorder(c, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
   cv::distanceTransform(padded, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);

@@ -18,8 +18,11 @@
 //           boundary is an edge: its mean gradient magnitude (Sobel, on boundary pixels more than 2 px
 //           inside the blob) above edge_ratio x the blob's median gradient — boundary saliency (Najman &
 //           Schmitt 1996): two pieces meeting in different shades show a line, a waist inside one piece
-//           shows only its texture. The distance map's watershed line runs through the waist, so a piece
-//           lying on another, whose outline is an arc away from the waist, is seldom seen this way.
+//           shows only its texture. When two regions merge, their boundaries with a third are pooled
+//           (sums and counts), so the test then weighs the union's whole boundary with it. The
+//           distance map's watershed line runs through the waist, so a piece lying on another, whose
+//           outline is an arc away from the waist, is seldom seen this way. Nearly convex blobs
+//           (solidity >= 0.985) are left whole by `merge` without being flooded (split_touching.cpp).
 #include <opencv2/core.hpp>
 
 #include <string>

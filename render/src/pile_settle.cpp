@@ -46,6 +46,7 @@ PileSpheres::PileSpheres(double cell_m) : cell_m_(cell_m) {
 }
 
 void PileSpheres::add(const PileBody& body, const PilePose& pose, int id) {
+  if (!pose.centre_of_mass_m.allFinite() || !pose.orientation.coeffs().allFinite()) throw std::invalid_argument("PileSpheres: a pose that is not finite");
   const Eigen::Matrix3d rot = pose.orientation.toRotationMatrix();
   for (size_t s = 0; s < body.sphere_centre_m.size(); ++s) {
     const Eigen::Vector3d c = pose.centre_of_mass_m + rot * (body.sphere_centre_m[s] - body.body.centre_of_mass_m);
@@ -60,6 +61,7 @@ void PileSpheres::add(const PileBody& body, const PilePose& pose, int id) {
 }
 
 void PileSpheres::near(const Eigen::Vector2d& xy, double reach_m, std::vector<int>& out) const {
+  if (!xy.allFinite() || !std::isfinite(reach_m)) throw std::invalid_argument("PileSpheres: a query that is not finite");
   const long long x0 = static_cast<long long>(std::floor((xy.x() - reach_m) / cell_m_)), x1 = static_cast<long long>(std::floor((xy.x() + reach_m) / cell_m_));
   const long long y0 = static_cast<long long>(std::floor((xy.y() - reach_m) / cell_m_)), y1 = static_cast<long long>(std::floor((xy.y() + reach_m) / cell_m_));
   const size_t first = out.size();
@@ -77,6 +79,7 @@ PileSettle settle_on_pile(const PileBody& body, const PilePose& start, const Pil
   const RigidBody& b = body.body;
   if (b.points_m.empty() || !(b.mass_kg > 0.0) || body.sphere_centre_m.size() != body.sphere_radius_m.size())
     throw std::invalid_argument("settle_on_pile: a body needs mass, hull points and one radius per sphere");
+  if (!(friction_between >= 0.0) || !(p.friction >= 0.0)) throw std::invalid_argument("settle_on_pile: friction must be >= 0");
   std::vector<Eigen::Vector3d> hull, arm;  // from the centre of mass, body frame
   double reach = 0.0;
   for (const auto& q : b.points_m) {

@@ -177,7 +177,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
   SceneRenderer renderer(*ctx, rig.sensor.bits > 8);
   {
     const double e = 4.0 * std::max({width, height, 0.05});
-    const float z = -1e-6f;  // a micrometre below the resting points: no depth fight
+    const float z = -1e-6f;  // a micrometre below the rows' resting points (no depth fight); a poured fragment's sink, a few um, hides under it
     const Eigen::Vector3f a((centre.x() - e), (centre.y() - e), z), b((centre.x() + e), (centre.y() - e), z),
         c((centre.x() + e), (centre.y() + e), z), d((centre.x() - e), (centre.y() + e), z);
     renderer.add_mesh({a, b, c, a, c, d}, rig.tray_albedo);

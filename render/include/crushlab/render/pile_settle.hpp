@@ -3,14 +3,14 @@
 // and Yade) on the tray and on those poured before it: sequential deposition (Visscher & Bolsterli
 // 1972) with DEM contacts (Cundall & Strack 1979). Against the tray each body's hull points push as in
 // settle_on_plane (rigid_settle.hpp); against the bodies already at rest, its spheres (the fragment's
-// sub-spheres, inflated to fill its volume) push on theirs, which stay put. Each contact: a linear
+// sub-spheres; the tray scene inflates them to fill the rock cells in the photo look) push on theirs, which stay put. Each contact: a linear
 // spring–dashpot normal force and a tangential spring capped by Coulomb friction (Cundall & Strack
 // 1979, eqs. 6–8), so a body can lean on another and stay. Bodies at rest are not moved by later ones
 // (a pour onto a pile: the pile does not rearrange) — the simplification of sequential deposition.
 //
 // Properties (SettleParams plus):
-//   friction_between   -   Coulomb coefficient, body on body (default 0.6)
-//   coverage           -   the bodies' footprint areas over the area of the disc they are poured on
+//   friction_between   -   Coulomb coefficient, body on body (>= 0; the tray rig's fragment_friction, 0.6)
+//   coverage           -   the bodies' footprint areas over the area of the disc they are poured on, (0, 1]
 // Stiffness, damping and time step per body as in settle_on_plane: the body's static sink under its
 // own weight is size / stiffness_factor, against the tray and against the pile alike. Failure: none
 // (rigid). Rest: on the tray or the pile, every hull point slower than rest_speed_m_s for rest_time_s;
@@ -39,7 +39,7 @@ class PileSpheres {
  public:
   explicit PileSpheres(double cell_m);  // cell_m: at least the largest sphere diameter
   void add(const PileBody& body, const PilePose& pose, int id);
-  // Spheres whose column lies within reach_m of (x, y), in the order they were added.
+  // Spheres whose centre lies within reach_m of (x, y) in the tray's plane, in the order they were added.
   void near(const Eigen::Vector2d& xy, double reach_m, std::vector<int>& out) const;
   std::vector<Eigen::Vector3d> centre_m;
   std::vector<double> radius_m;
@@ -53,7 +53,7 @@ class PileSpheres {
 };
 
 struct PileSettle {
-  SettleResult rest;       // the pose at rest (not shifted), its tray contact points
+  SettleResult rest;       // the pose at rest (not shifted onto z = 0: it sinks by its static sink), its tray contact points
   std::vector<int> touching;  // ids of the pile's bodies it rests against
 };
 
