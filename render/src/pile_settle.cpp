@@ -107,6 +107,8 @@ PileSettle settle_on_pile(const PileBody& body, const PilePose& start, const Pil
   Eigen::Vector3d x_built = x;
   Eigen::Quaterniond q_built = q;
   std::vector<int> near;
+  // Candidates come in (s, t) order: spheres in turn, the pile's neighbours of each sorted (near()).
+  const auto before = [](const Candidate& lhs, const Candidate& rhs) { return lhs.s != rhs.s ? lhs.s < rhs.s : lhs.t < rhs.t; };
   auto build = [&]() {
     std::vector<Candidate> next;
     for (size_t s = 0; s < arm.size(); ++s) {
@@ -117,8 +119,8 @@ PileSettle settle_on_pile(const PileBody& body, const PilePose& start, const Pil
         const double r = body.sphere_radius_m[s] + pile.radius_m[t] + skin;
         if ((pile.centre_m[t] - ps).squaredNorm() >= r * r) continue;
         Candidate cd{static_cast<int>(s), t, Eigen::Vector3d::Zero()};
-        for (const auto& old : cand)  // a contact that goes on keeps its stretch
-          if (old.s == cd.s && old.t == cd.t) cd.shear = old.shear;
+        const auto old = std::lower_bound(cand.begin(), cand.end(), cd, before);  // a contact that goes on keeps its stretch
+        if (old != cand.end() && old->s == cd.s && old->t == cd.t) cd.shear = old->shear;
         next.push_back(cd);
       }
     }

@@ -76,6 +76,7 @@ TrayPlacement placed_at(const Eigen::Quaterniond& orientation, const Eigen::Vect
 // footprints touch), moved in place; or a pour of the bodies settled together (pile_settle.hpp),
 // each starting from its rest pose turned about the vertical. Returns the pile's summary.
 void layout_rows(std::vector<TrayPlacement>& placed, double gap, bool touching);
+cv::Rect2d layout_extent(const std::vector<TrayPlacement>& placed);  // the outlines' box on the tray (m)
 nlohmann::json layout_scattered(std::vector<TrayPlacement>& placed, const std::vector<PileBody>& bodies,
                                 const std::vector<Eigen::Quaterniond>& rest, const std::vector<Eigen::Matrix3d>& turn,
                                 const std::vector<std::vector<Eigen::Vector3d>>& outline, const SettleParams& sp,

@@ -23,18 +23,21 @@ bool overlaps(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>&
   return cv::intersectConvexConvex(a, b, inter, true) > 0.0f;
 }
 
-cv::Rect2d box_of(const std::vector<Eigen::Vector3d>& pts) {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& p : pts) {
-    x0 = std::min(x0, p.x());
-    y0 = std::min(y0, p.y());
-    x1 = std::max(x1, p.x());
-    y1 = std::max(y1, p.y());
-  }
-  return {x0, y0, x1 - x0, y1 - y0};
-}
+cv::Rect2d box_of(const std::vector<Eigen::Vector3d>& pts) { return layout_extent({TrayPlacement{.outline = pts}}); }
 
 }  // namespace
+
+cv::Rect2d layout_extent(const std::vector<TrayPlacement>& placed) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& pl : placed)
+    for (const auto& p : pl.outline) {
+      x0 = std::min(x0, p.x());
+      y0 = std::min(y0, p.y());
+      x1 = std::max(x1, p.x());
+      y1 = std::max(y1, p.y());
+    }
+  return {x0, y0, x1 - x0, y1 - y0};
+}
 
 TrayPlacement placed_at(const Eigen::Quaterniond& orientation, const Eigen::Vector3d& com_world, const Eigen::Vector3d& com_body,
                         const Eigen::Matrix3d& turn, const std::vector<Eigen::Vector3d>& outline) {

@@ -152,16 +152,9 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
     layout_rows(placed, opt.layout == "touching" ? 0.0 : rig.tray_gap_m, opt.layout == "touching");
   }
   phase_s["layout"] = lap();
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& pl : placed)
-    for (const auto& p : pl.outline) {
-      x0 = std::min(x0, p.x());
-      y0 = std::min(y0, p.y());
-      x1 = std::max(x1, p.x());
-      y1 = std::max(y1, p.y());
-    }
-  const double width = x1 - x0, height = y1 - y0;
-  const Eigen::Vector3d centre(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0);
+  const cv::Rect2d layout_box = layout_extent(placed);
+  const double width = layout_box.width, height = layout_box.height;
+  const Eigen::Vector3d centre(layout_box.x + 0.5 * width, layout_box.y + 0.5 * height, 0.0);
 
   // The top-down camera over the layout.
   if (rig.fit_view) {
