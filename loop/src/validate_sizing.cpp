@@ -128,6 +128,14 @@ TrayScore score_tray(const render::RenderRunOptions& to, const fs::path& size_di
   return ts;
 }
 
+// psd_agreement_image_only: the photo's PSD (mass it did not detect as a class of its own) against the truth's.
+double image_only_agreement(const imaging::Psd& truth, const imaging::Psd& image) {
+  std::vector<double> image_w = image.retained_fraction, truth_w = truth.retained_fraction;
+  image_w.push_back(image.total_kg > 0.0 ? image.undetected_kg / image.total_kg : 0.0);
+  truth_w.push_back(0.0);
+  return imaging::psd_agreement(image_w, truth_w);
+}
+
 double recall(const TrayScore& t) { return t.in_view > 0 ? static_cast<double>(t.matched) / static_cast<double>(t.in_view) : 0.0; }
 double precision(const TrayScore& t) {
   return t.det.particles.empty() ? 0.0 : static_cast<double>(t.matched) / static_cast<double>(t.det.particles.size());
@@ -195,13 +203,10 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
     for (const auto& f : sc.truth["fragments"]) leaning += f["settle"].value("fragments_touching", 0) > 0 ? 1 : 0;
     const imaging::Psd st = imaging::particle_psd(sc.truth_particles, sp.sieve_mm);
     const imaging::Psd si = imaging::particle_psd(sc.det.particles, sp.sieve_mm, sc.feed_kg);
-    std::vector<double> iw = si.retained_fraction, tw = st.retained_fraction;
-    iw.push_back(si.total_kg > 0.0 ? si.undetected_kg / si.total_kg : 0.0);
-    tw.push_back(0.0);
     scattered_json = {{"count_recall", recall(sc)}, {"count_precision", precision(sc)}, {"fragments_true", sc.in_view},
                       {"fragments_detected", sc.det.particles.size()}, {"fragments_matched", sc.matched},
                       {"fragments_touching_another", leaning}, {"median_size_rel_error", median(sc.size_err)},
-                      {"median_mass_rel_error", median(sc.mass_err)}, {"psd_agreement_image_only", imaging::psd_agreement(iw, tw)},
+                      {"median_mass_rel_error", median(sc.mass_err)}, {"psd_agreement_image_only", image_only_agreement(st, si)},
                       {"pile", sc.truth["pile"]},
                       {"files", {{"tray", "tray_scattered/"}, {"tray_size", "tray_scattered_size/"}, {"matches", "matches_scattered.csv"}}}};
   }
@@ -234,9 +239,6 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
   double lab_total = 0.0;
   for (double w : lab) lab_total += w;
   for (double& w : lab) w = lab_total > 0.0 ? w / lab_total : 0.0;
-  std::vector<double> image_w = pi.retained_fraction, truth_w = pt.retained_fraction;
-  image_w.push_back(pi.total_kg > 0.0 ? pi.undetected_kg / pi.total_kg : 0.0);  // undetected as its own class
-  truth_w.push_back(0.0);
   const size_t in_view = tray.in_view;
   nlohmann::json out = {
       {"schema", 1},
@@ -256,7 +258,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"median_size_rel_error", median(tray.size_err)},
       {"median_mass_rel_error", median(tray.mass_err)},
       {"psd_agreement", imaging::psd_agreement(lab, pt.retained_fraction)},
-      {"psd_agreement_image_only", imaging::psd_agreement(image_w, truth_w)},
+      {"psd_agreement_image_only", image_only_agreement(pt, pi)},
       {"psd_note", coarse_kg <= 0.0 ? "no fragment is retained on the 4.75 mm sieve: psd_agreement then compares sieve-weighed fines with themselves; "
                                       "psd_agreement_image_only is the photo's own score"
                                     : "the coarse fraction (retained on 4.75 mm) weighed and photographed on its own tray, split over its classes by the photo; "
