@@ -50,9 +50,10 @@ class ValidateCommand final : public Command {
     const auto v = loop::validate_sizing(vo);
     std::fprintf(stderr,
                  "crushlab: validation (%s tray): velocity rel. error %.2e, recall %.3f, precision %.3f, median size error %.3f, psd_agreement %.4f "
-                 "(image only %.4f)\n",
+                 "(image only %.4f; photo mass %.3f of the feed, its classes' shares %.4f)\n",
                  vo.layout.c_str(), v["velocity_rel_error"].get<double>(), v["count_recall"].get<double>(), v["count_precision"].get<double>(),
-                 v["median_size_rel_error"].get<double>(), v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>());
+                 v["median_size_rel_error"].get<double>(), v["psd_agreement"].get<double>(), v["psd_agreement_image_only"].get<double>(),
+                 v["photo_mass_fraction"].get<double>(), v["psd_agreement_image_relative"].get<double>());
     if (v.contains("scattered"))
       std::fprintf(stderr, "crushlab: scattered tray: recall %.3f, precision %.3f, median size error %.3f, psd_agreement_image_only %.4f\n",
                    v["scattered"]["count_recall"].get<double>(), v["scattered"]["count_precision"].get<double>(),

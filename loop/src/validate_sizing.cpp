@@ -136,6 +136,15 @@ double image_only_agreement(const imaging::Psd& truth, const imaging::Psd& image
   return imaging::psd_agreement(image_w, truth_w);
 }
 
+// psd_agreement_image_relative: the photo's classes as shares of the mass it estimated, against the
+// truth — how well it shapes the PSD, whatever the bias of its total (photo_mass_fraction).
+double image_relative_agreement(const imaging::Psd& truth, const imaging::Psd& image) {
+  if (!(image.detected_kg > 0.0)) return 0.0;
+  std::vector<double> w = image.retained_kg;
+  for (double& x : w) x /= image.detected_kg;
+  return imaging::psd_agreement(w, truth.retained_fraction);
+}
+
 double recall(const TrayScore& t) { return t.in_view > 0 ? static_cast<double>(t.matched) / static_cast<double>(t.in_view) : 0.0; }
 double precision(const TrayScore& t) {
   return t.det.particles.empty() ? 0.0 : static_cast<double>(t.matched) / static_cast<double>(t.det.particles.size());
@@ -207,6 +216,8 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
                       {"fragments_detected", sc.det.particles.size()}, {"fragments_matched", sc.matched},
                       {"fragments_touching_another", leaning}, {"median_size_rel_error", median(sc.size_err)},
                       {"median_mass_rel_error", median(sc.mass_err)}, {"psd_agreement_image_only", image_only_agreement(st, si)},
+                      {"photo_mass_fraction", sc.feed_kg > 0.0 ? si.detected_kg / sc.feed_kg : 0.0},
+                      {"psd_agreement_image_relative", image_relative_agreement(st, si)},
                       {"pile", sc.truth["pile"]},
                       {"files", {{"tray", "tray_scattered/"}, {"tray_size", "tray_scattered_size/"}, {"matches", "matches_scattered.csv"}}}};
   }
@@ -259,6 +270,8 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"median_mass_rel_error", median(tray.mass_err)},
       {"psd_agreement", imaging::psd_agreement(lab, pt.retained_fraction)},
       {"psd_agreement_image_only", image_only_agreement(pt, pi)},
+      {"photo_mass_fraction", feed_kg > 0.0 ? pi.detected_kg / feed_kg : 0.0},
+      {"psd_agreement_image_relative", image_relative_agreement(pt, pi)},
       {"psd_note", coarse_kg <= 0.0 ? "no fragment is retained on the 4.75 mm sieve: psd_agreement then compares sieve-weighed fines with themselves; "
                                       "psd_agreement_image_only is the photo's own score"
                                     : "the coarse fraction (retained on 4.75 mm) weighed and photographed on its own tray, split over its classes by the photo; "
@@ -277,22 +290,26 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       "| velocity (measured, true) | {:.4f} ± {:.4f} m/s, {:.4f} m/s (rel. error {:.2e}, {} frames) |\n"
       "| fragments (true in view, detected, matched IoU >= 0.5) | {}, {}, {} |\n| count recall, precision | {:.3f}, {:.3f} |\n"
       "| median sieve-size rel. error (matched) | {:.3f} |\n| median mass rel. error (matched) | {:.3f} |\n"
-      "| psd_agreement (coarse fraction from its photo, sieves below 4.75 mm) | {:.4f} |\n| psd_agreement_image_only | {:.4f} |\n\n{}\n\n"
+      "| psd_agreement (coarse fraction from its photo, sieves below 4.75 mm) | {:.4f} |\n| psd_agreement_image_only | {:.4f} |\n"
+      "| photo mass / weighed feed | {:.3f} |\n| psd_agreement_image_relative (classes as shares of the photo's mass) | {:.4f} |\n\n{}\n\n"
       "Overlays: `flight_size/overlay_NNNN.png`, `tray_size/overlay_0000.png`.\n",
       opt.run_dir.string(), opt.layout, v_meas, out["velocity_uncertainty_mps"].get<double>(), v_true, out["velocity_rel_error"].get<double>(),
       out["velocity_frames"].get<size_t>(), in_view, det.particles.size(), tray.matched, out["count_recall"].get<double>(),
       out["count_precision"].get<double>(), out["median_size_rel_error"].get<double>(), out["median_mass_rel_error"].get<double>(),
-      out["psd_agreement"].get<double>(), out["psd_agreement_image_only"].get<double>(), out["psd_note"].get<std::string>());
+      out["psd_agreement"].get<double>(), out["psd_agreement_image_only"].get<double>(), out["photo_mass_fraction"].get<double>(),
+      out["psd_agreement_image_relative"].get<double>(), out["psd_note"].get<std::string>());
   if (!scattered_json.is_null())
     md += fmt::format(
         "\n## The same fragments poured and settled as a pile (`tray_scattered/`)\n\n| measure | value |\n|---|---|\n"
         "| fragments (true in view, detected, matched IoU >= 0.5 against the visible part) | {}, {}, {} |\n"
         "| fragments touching another at rest | {} |\n| count recall, precision | {:.3f}, {:.3f} |\n"
-        "| median sieve-size rel. error (matched) | {:.3f} |\n| psd_agreement_image_only | {:.4f} |\n",
+        "| median sieve-size rel. error (matched) | {:.3f} |\n| psd_agreement_image_only | {:.4f} |\n"
+        "| photo mass / weighed feed | {:.3f} |\n| psd_agreement_image_relative | {:.4f} |\n",
         scattered_json["fragments_true"].get<size_t>(), scattered_json["fragments_detected"].get<size_t>(),
         scattered_json["fragments_matched"].get<size_t>(), scattered_json["fragments_touching_another"].get<int>(),
         scattered_json["count_recall"].get<double>(), scattered_json["count_precision"].get<double>(),
-        scattered_json["median_size_rel_error"].get<double>(), scattered_json["psd_agreement_image_only"].get<double>());
+        scattered_json["median_size_rel_error"].get<double>(), scattered_json["psd_agreement_image_only"].get<double>(),
+        scattered_json["photo_mass_fraction"].get<double>(), scattered_json["psd_agreement_image_relative"].get<double>());
   write_file_atomic(opt.out_dir / "report.md", md);
   return out;
 }

@@ -157,6 +157,16 @@ TEST(Cli_Imaging, ValidateSizingMeetsItsTargetsOnABrokenImpact) {
   EXPECT_LE(v["median_size_rel_error"].get<double>(), 0.15);
   EXPECT_GE(v["psd_agreement"].get<double>(), 0.95);
   EXPECT_GT(v["psd_agreement_image_only"].get<double>(), 0.5);
+  // The diagnostics of the photo-only PSD, from the PSD block: its estimated mass as a share of the
+  // feed (the undetected class is the rest), and its classes as shares of that mass against the truth.
+  const auto& psd = v["psd"];
+  const double undetected = psd["image_undetected"].get<double>(), mass_fraction = v["photo_mass_fraction"].get<double>();
+  EXPECT_GT(mass_fraction, 0.0);
+  if (mass_fraction <= 1.0) EXPECT_NEAR(mass_fraction, 1.0 - undetected, 1e-9);
+  double d = 0.0;
+  for (size_t k = 0; k < psd["truth"].size(); ++k)
+    d += std::abs(psd["image"][k].get<double>() / (1.0 - undetected) - psd["truth"][k].get<double>());
+  EXPECT_NEAR(v["psd_agreement_image_relative"].get<double>(), 1.0 - 0.5 * d, 1e-9);
   const auto vel = nlohmann::json::parse(std::ifstream(out / "flight_size" / "velocity.json"));
   EXPECT_TRUE(vel.contains("velocity_mps") && vel.contains("uncertainty_mps"));
   // The second layout, poured: scored on the visible parts.

@@ -10,6 +10,10 @@
 //                        classes >= 4.75 mm from the tray photo and the finer ones weighed from the
 //                        truth, as the lab sieves them
 //   psd_agreement_image_only  the same with every class from the photo (undetected mass counted)
+//   photo_mass_fraction  the photo's mass estimate (shape model) over the weighed feed: below 1 where
+//                        pieces are missed or the shape model makes them too light
+//   psd_agreement_image_relative  the photo's classes as shares of its own estimated mass against the
+//                        truth: the PSD's shape alone, a diagnostic (the photo's total bias set aside)
 //   scattered            recall, precision, size errors and the photo-only PSD of a second tray of the
 //                        same fragments poured and settled as a pile (truth: each fragment's visible part)
 // The sweep repeats this over a grid of exposure blur, sensor noise and resolution and writes a table
