@@ -10,7 +10,10 @@ bash "$root/scripts/build.sh" "$root/build" Release
 (cd "$root/build" && ctest --output-on-failure -j"$(nproc)")
 echo "crushlab: Release test log in $root/build/Testing/Temporary/LastTest.log"
 if [ "${1:-}" != "--no-sanitize" ]; then
-  bash "$root/scripts/build.sh" "$root/build-asan" Debug -DCRUSHLAB_SANITIZE=ON
+  # Only what the stage runs (the command line and the unit, fuzzing and end-to-end test programs):
+  # the verification, render, imaging, loop and identify programs and the benchmarks are not run here.
+  CRUSHLAB_TARGETS="crushlab crushlab_unit_tests crushlab_fuzz_tests crushlab_e2e_tests" \
+    bash "$root/scripts/build.sh" "$root/build-asan" Debug -DCRUSHLAB_SANITIZE=ON
   # Unit tests and the fuzzing suite, then the command line end to end on its input handling (the
   # executable itself built with the sanitizers).
   (cd "$root/build-asan" && export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 &&
