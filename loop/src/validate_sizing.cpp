@@ -145,6 +145,13 @@ double image_relative_agreement(const imaging::Psd& truth, const imaging::Psd& i
   return imaging::psd_agreement(w, truth.retained_fraction);
 }
 
+// The photo-only PSD's scores of one tray (validate_sizing.hpp), for validation.json.
+nlohmann::json photo_psd_scores(const imaging::Psd& truth, const imaging::Psd& image, double feed_kg) {
+  return {{"psd_agreement_image_only", image_only_agreement(truth, image)},
+          {"photo_mass_fraction", feed_kg > 0.0 ? image.detected_kg / feed_kg : 0.0},
+          {"psd_agreement_image_relative", image_relative_agreement(truth, image)}};
+}
+
 double recall(const TrayScore& t) { return t.in_view > 0 ? static_cast<double>(t.matched) / static_cast<double>(t.in_view) : 0.0; }
 double precision(const TrayScore& t) {
   return t.det.particles.empty() ? 0.0 : static_cast<double>(t.matched) / static_cast<double>(t.det.particles.size());
@@ -215,11 +222,10 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
     scattered_json = {{"count_recall", recall(sc)}, {"count_precision", precision(sc)}, {"fragments_true", sc.in_view},
                       {"fragments_detected", sc.det.particles.size()}, {"fragments_matched", sc.matched},
                       {"fragments_touching_another", leaning}, {"median_size_rel_error", median(sc.size_err)},
-                      {"median_mass_rel_error", median(sc.mass_err)}, {"psd_agreement_image_only", image_only_agreement(st, si)},
-                      {"photo_mass_fraction", sc.feed_kg > 0.0 ? si.detected_kg / sc.feed_kg : 0.0},
-                      {"psd_agreement_image_relative", image_relative_agreement(st, si)},
+                      {"median_mass_rel_error", median(sc.mass_err)},
                       {"pile", sc.truth["pile"]},
                       {"files", {{"tray", "tray_scattered/"}, {"tray_size", "tray_scattered_size/"}, {"matches", "matches_scattered.csv"}}}};
+    scattered_json.update(photo_psd_scores(st, si, sc.feed_kg));
   }
 
   // PSDs on the sieve series: truth (DEM) and the photo alone (undetected mass as its own class).
@@ -269,9 +275,6 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"median_size_rel_error", median(tray.size_err)},
       {"median_mass_rel_error", median(tray.mass_err)},
       {"psd_agreement", imaging::psd_agreement(lab, pt.retained_fraction)},
-      {"psd_agreement_image_only", image_only_agreement(pt, pi)},
-      {"photo_mass_fraction", feed_kg > 0.0 ? pi.detected_kg / feed_kg : 0.0},
-      {"psd_agreement_image_relative", image_relative_agreement(pt, pi)},
       {"psd_note", coarse_kg <= 0.0 ? "no fragment is retained on the 4.75 mm sieve: psd_agreement then compares sieve-weighed fines with themselves; "
                                       "psd_agreement_image_only is the photo's own score"
                                     : "the coarse fraction (retained on 4.75 mm) weighed and photographed on its own tray, split over its classes by the photo; "
@@ -283,6 +286,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"mm_per_px_tray", truth["mm_per_px_at_tray"]},
       {"files", {{"flight", "flight/"}, {"flight_size", "flight_size/"}, {"tray", "tray/"}, {"tray_size", "tray_size/"},
                  {"tray_coarse", coarse_kg > 0.0 ? "tray_coarse/" : ""}, {"matches", "matches.csv"}}}};
+  out.update(photo_psd_scores(pt, pi, feed_kg));
   if (!scattered_json.is_null()) out["scattered"] = scattered_json;
   write_json_atomic(opt.out_dir / "validation.json", out);
   std::string md = fmt::format(
