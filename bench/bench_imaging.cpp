@@ -1,34 +1,23 @@
 // Sizing benchmarks: frames per second of the sizing pipeline (background subtraction, threshold,
 // morphology, components, watershed, descriptors) on 1024 x 1024 frames of the default impact, and of
 // the velocity measurement over its free-flight footage; OpenCV on 1 or 2 threads.
-#include <benchmark/benchmark.h>
-#include <unistd.h>
-
 #include <filesystem>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench_common.hpp"
 #include "crushlab/imaging.hpp"
 #include "crushlab/render.hpp"
 #include "crushlab/sim.hpp"
 
-using namespace crushlab;
+namespace crushlab::bench {
 
 namespace {
-// The default impact, its flight footage (free flight to contact) and its tray photo, made once.
-const std::filesystem::path& footage() {
-  // The bench's own scratch folder, one per process (two benches at once do not meet), removed at exit.
-  struct Scratch {
-    std::filesystem::path dir;
-    ~Scratch() {
-      std::error_code ec;
-      std::filesystem::remove_all(dir, ec);
-    }
-  };
-  static const Scratch scratch{std::filesystem::temp_directory_path() / ("crushlab_bench_imaging_" + std::to_string(::getpid()))};
-  static const std::filesystem::path dir = [] {
-    const auto& d = scratch.dir;
-    std::filesystem::remove_all(d);
+// The default impact, its flight footage (free flight to contact) and its tray photo, made once in
+// the bench's scratch folder.
+const std::filesystem::path& footage(const Context& ctx) {
+  static const std::filesystem::path dir = [&] {
+    const std::filesystem::path d = ctx.scratch->fresh("imaging");
     const std::string a = CRUSHLAB_ASSETS_DIR;
     sim::RunOptions o;
     o.out_dir = d / "run";
@@ -52,12 +41,11 @@ const std::filesystem::path& footage() {
   return dir;
 }
 cv::Mat read(const std::filesystem::path& p) { return cv::imread(p.string(), cv::IMREAD_UNCHANGED); }
-}  // namespace
 
-static void BM_SizeFrame(benchmark::State& state) {
+void size_frame(benchmark::State& state, const Context& ctx) {
   cv::setNumThreads(static_cast<int>(state.range(0)));
   const bool tray = state.range(1) != 0;
-  const auto dir = footage() / (tray ? "tray" : "flight");
+  const auto dir = footage(ctx) / (tray ? "tray" : "flight");
   const cv::Mat img = read(dir / (tray ? "tray.png" : "frame_0004.png")), bg = read(dir / "background.png");
   const imaging::CameraModel cam = imaging::CameraModel::load(dir / "camera.yaml");
   const imaging::PlaneScale scale = imaging::PlaneScale::facing_camera(cam, {0, 0, 0});
@@ -74,20 +62,10 @@ static void BM_SizeFrame(benchmark::State& state) {
 }
 // Flight frame (one particle) and the tray photo (1,116 fragments), 1 and 2 threads; the tray also
 // with the splitting rule before issue 17 (third argument 1), for the before/after ratio in one run.
-BENCHMARK(BM_SizeFrame)
-    ->Args({1, 0, 0})
-    ->Args({2, 0, 0})
-    ->Args({1, 0, 1})
-    ->Args({1, 1, 0})
-    ->Args({2, 1, 0})
-    ->Args({1, 1, 1})
-    ->Args({2, 1, 1})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
 
-static void BM_VelocityFromFootage(benchmark::State& state) {
+void velocity_from_footage(benchmark::State& state, const Context& ctx) {
   cv::setNumThreads(static_cast<int>(state.range(0)));
-  const auto dir = footage() / "flight";
+  const auto dir = footage(ctx) / "flight";
   std::vector<cv::Mat> frames;
   std::vector<double> t;
   for (int k = 0; k < 6; ++k) {
@@ -100,4 +78,12 @@ static void BM_VelocityFromFootage(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(6.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   cv::setNumThreads(-1);
 }
-BENCHMARK(BM_VelocityFromFootage)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+}  // namespace
+
+void register_imaging(const Context& ctx) {
+  add(ctx, "BM_SizeFrame", size_frame, {{1, 0, 0}, {2, 0, 0}, {1, 0, 1}, {1, 1, 0}, {2, 1, 0}, {1, 1, 1}, {2, 1, 1}})
+      ->Unit(benchmark::kMillisecond)->UseRealTime();
+  add(ctx, "BM_VelocityFromFootage", velocity_from_footage, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+}  // namespace crushlab::bench

@@ -1,26 +1,36 @@
 // The model-measurement loop's wall time (`crushlab loop --quick`), each iteration from an empty run
 // cache, and how it grows with the number of measured conditions and of candidate effects. The
-// measured data are made once by synth-lab (quick, a hidden velocity bias) in the build tree.
-#include <benchmark/benchmark.h>
+// measured data are made once per process by synth-lab (quick, a hidden velocity bias) in the
+// bench's scratch folder.
 #include <fmt/format.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "bench_common.hpp"
 #include "crushlab/loop.hpp"
 
 namespace fs = std::filesystem;
+namespace crushlab::bench {
+
 namespace {
 
 const std::string kAssets = CRUSHLAB_ASSETS_DIR;
-const fs::path kWork = fs::temp_directory_path() / "crushlab_bench_loop";
 
-const fs::path& measured() {
-  static const fs::path m = [] {
-    fs::create_directories(kWork);
-    const fs::path f = kWork / "measured.yaml";
-    if (!fs::exists(f)) {
+const fs::path& work(const Context& ctx) {
+  static const fs::path w = [&] {
+    const fs::path d = ctx.scratch->fresh("loop");
+    fs::create_directories(d);
+    return d;
+  }();
+  return w;
+}
+
+const fs::path& measured(const Context& ctx) {
+  static const fs::path m = [&] {
+    const fs::path f = work(ctx) / "measured.yaml";
+    {
       crushlab::loop::SynthOptions so;
       so.effect = "velocity_bias";
       so.seed = 7;
@@ -40,20 +50,20 @@ const fs::path& measured() {
 }
 
 // The first n conditions of the measured file.
-fs::path first_conditions(int n) {
-  std::ifstream in(measured());
+fs::path first_conditions(const Context& ctx, int n) {
+  std::ifstream in(measured(ctx));
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
   size_t pos = text.find("  - name:");
   for (int k = 0; k < n && pos != std::string::npos; ++k) pos = text.find("  - name:", pos + 1);
-  const fs::path f = kWork / fmt::format("measured_{}.yaml", n);
+  const fs::path f = work(ctx) / fmt::format("measured_{}.yaml", n);
   std::ofstream(f) << text.substr(0, pos);
   return f;
 }
 
 // The settings with only the first n candidates (the simulated ones first).
-fs::path first_candidates(int n) {
+fs::path first_candidates(const Context& ctx, int n) {
   std::ifstream in(kAssets + "/loop/loop.yaml");
   std::string line, out;
   bool in_candidates = false;
@@ -63,15 +73,14 @@ fs::path first_candidates(int n) {
     else if (in_candidates && line.rfind("  ", 0) == 0 && ++kept > n) continue;
     out += line + "\n";
   }
-  const fs::path f = kWork / fmt::format("loop_{}.yaml", n);
+  const fs::path f = work(ctx) / fmt::format("loop_{}.yaml", n);
   std::ofstream(f) << out;
   return f;
 }
 
-void run_loop(benchmark::State& state, const fs::path& m, const fs::path& settings) {
+void run_loop(benchmark::State& state, const Context& ctx, const fs::path& m, const fs::path& settings) {
   for (auto _ : state) {
-    const fs::path out = kWork / "out";
-    fs::remove_all(out);
+    const fs::path out = ctx.scratch->fresh("loop_out");
     crushlab::loop::LoopOptions lo;
     lo.measured = {m};
     lo.out_dir = out;
@@ -84,15 +93,20 @@ void run_loop(benchmark::State& state, const fs::path& m, const fs::path& settin
   }
 }
 
-void BM_LoopQuick_Conditions(benchmark::State& state) {
-  const fs::path m = first_conditions(static_cast<int>(state.range(0)));
-  run_loop(state, m, kAssets + "/loop/loop.yaml");
+void loop_quick_conditions(benchmark::State& state, const Context& ctx) {
+  const fs::path m = first_conditions(ctx, static_cast<int>(state.range(0)));
+  run_loop(state, ctx, m, kAssets + "/loop/loop.yaml");
 }
-BENCHMARK(BM_LoopQuick_Conditions)->Arg(1)->Arg(2)->Arg(4)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
-void BM_LoopQuick_Candidates(benchmark::State& state) {
-  run_loop(state, measured(), first_candidates(static_cast<int>(state.range(0))));
+void loop_quick_candidates(benchmark::State& state, const Context& ctx) {
+  run_loop(state, ctx, measured(ctx), first_candidates(ctx, static_cast<int>(state.range(0))));
 }
-BENCHMARK(BM_LoopQuick_Candidates)->Arg(1)->Arg(2)->Arg(6)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
+
+void register_loop(const Context& ctx) {
+  add(ctx, "BM_LoopQuick_Conditions", loop_quick_conditions, {{1}, {2}, {4}})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+  add(ctx, "BM_LoopQuick_Candidates", loop_quick_candidates, {{1}, {2}, {6}})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+}
+
+}  // namespace crushlab::bench

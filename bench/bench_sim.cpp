@@ -1,29 +1,28 @@
-// Benchmarks of the DEM core. Speed is measured here, never asserted in tests.
-//   ./build/crushlab_bench                       all
-//   ./build/crushlab_bench --benchmark_filter=Impact
-// Counter particle_steps_per_s = N x steps / wall time of the time loop (the peers' definition).
-#include <benchmark/benchmark.h>
-#include <malloc.h>
-
-#include <filesystem>
+// Benchmarks of the DEM core. Counter particle_steps_per_s = N x steps / wall time of the time loop
+// (the peers' definition). --smoke: each once, at its first argument set and its smallest size.
 #include <fmt/format.h>
+
 #include <string>
 
+#include "bench_common.hpp"
 #include "crushlab/sim.hpp"
 
 using namespace crushlab::sim;
 
+namespace crushlab::bench {
+
 namespace {
+
 std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
-}  // namespace
 
 // The peers' throughput case: 1,500 unbonded limestone spheres (r 0.5-0.6 mm, 15 mm ball) at 40 m/s
 // onto the steel plate, dt = 1e-7 s, 5,000 steps (LIGGGHTS 3.8: 9.5 M particle-steps/s on 1 core).
-static void BM_UnbondedBallImpact(benchmark::State& state) {
+// Argument: threads. Smoke: 50 steps.
+void unbonded_ball_impact(benchmark::State& state, const Context& ctx) {
   const int threads = static_cast<int>(state.range(0));
+  const long steps = ctx.smoke ? 50 : 5000;
   const Scenario s = load_scenario(asset("scenarios/default.yaml"));
   const double dt = choose_time_step(s).step_s;
-  const long steps = 5000;
   for (auto _ : state) {
     state.PauseTiming();
     Simulation sim(s, dt, threads);
@@ -32,13 +31,12 @@ static void BM_UnbondedBallImpact(benchmark::State& state) {
     benchmark::DoNotOptimize(sim.state().x.data());
   }
   state.counters["particle_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(s.spheres.size()) * steps * state.iterations(), benchmark::Counter::kIsRate);
+      static_cast<double>(s.spheres.size()) * static_cast<double>(steps) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_UnbondedBallImpact)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // Pair-list construction alone (linked cells + skin) for the same ball.
-static void BM_BuildPairs(benchmark::State& state) {
+void build_pairs_of_ball(benchmark::State& state, const Context&) {
   const Scenario s = load_scenario(asset("scenarios/default.yaml"));
   std::vector<double> x, y, z, r;
   for (const auto& sp : s.spheres) {
@@ -48,17 +46,18 @@ static void BM_BuildPairs(benchmark::State& state) {
   for (auto _ : state) build_pairs(x.data(), y.data(), z.data(), r.data(), static_cast<int>(x.size()), 2e-4, 1, t);
   state.counters["pairs"] = static_cast<double>(t.size());
 }
-BENCHMARK(BM_BuildPairs)->Unit(benchmark::kMicrosecond);
 
 // The default cohesive impact (assets/scenarios/impact.yaml: 15 mm, ~1,500 bonded sub-spheres,
 // 40 m/s) from t = 0 to settled fragmentation, outputs included; the packing is timed apart.
-static void BM_CohesiveImpactToSettled(benchmark::State& state) {
+// Argument: threads. Each run writes to a new folder. Smoke: the first 20 us.
+void cohesive_impact_to_settled(benchmark::State& state, const Context& ctx) {
   const int threads = static_cast<int>(state.range(0));
-  const Scenario s = load_scenario(asset("scenarios/impact.yaml"));
+  const Scenario s = load_scenario(asset("scenarios/impact.yaml"), ctx.smoke ? std::vector<std::string>{"time.duration_s=2e-5"}
+                                                                             : std::vector<std::string>{});
   double steps = 0.0, wall = 0.0;
   for (auto _ : state) {
     RunOptions ro;
-    ro.out_dir = std::filesystem::temp_directory_path() / "crushlab_bench_impact";
+    ro.out_dir = ctx.scratch->fresh("impact");
     ro.threads = threads;
     ro.light = true;
     const RunResult r = run_scenario(s, ro);
@@ -69,10 +68,9 @@ static void BM_CohesiveImpactToSettled(benchmark::State& state) {
   state.counters["steps"] = steps / static_cast<double>(state.iterations());
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_CohesiveImpactToSettled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 // Building (packing + bonding) a cohesive particle of D mm at the default resolution.
-static void BM_BuildCohesiveParticle(benchmark::State& state) {
+void build_cohesive_particle(benchmark::State& state, const Context&) {
   const std::string d = fmt::format("cohesive_particle.diameter_m={}", static_cast<double>(state.range(0)) * 1e-3);
   for (auto _ : state) {
     const Scenario s = load_scenario(asset("scenarios/impact.yaml"), {d});
@@ -81,22 +79,14 @@ static void BM_BuildCohesiveParticle(benchmark::State& state) {
     state.counters["solid_fraction"] = s.particle.solid_fraction;
   }
 }
-BENCHMARK(BM_BuildCohesiveParticle)->Arg(10)->Arg(15)->Arg(22)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-int main(int argc, char** argv) {
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);  // as the crushlab executable does (cli/main.cpp)
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
 
 // The UCS test of the default material (assets/material_tests/ucs.yaml: a 10 x 20 mm cylinder of
 // about 1,300 bonded sub-spheres to 70 % past its peak), one pass without the half-speed check.
-static void BM_MaterialTestUcs(benchmark::State& state) {
+// Argument: threads. Smoke: a 5 x 10 mm specimen to 0.5 % strain.
+void material_test_ucs(benchmark::State& state, const Context& ctx) {
   const int threads = static_cast<int>(state.range(0));
-  const MaterialTestSpec t = load_material_test(asset("material_tests/ucs.yaml"));
+  const std::vector<std::string> smaller{"specimen.diameter_m=0.005", "specimen.length_m=0.01", "loading.max_strain=0.005"};
+  const MaterialTestSpec t = load_material_test(asset("material_tests/ucs.yaml"), ctx.smoke ? smaller : std::vector<std::string>{});
   double peak = 0.0;
   for (auto _ : state) {
     const MaterialCurve c = load_specimen(t, t.platen_speed_m_s, threads);
@@ -105,4 +95,15 @@ static void BM_MaterialTestUcs(benchmark::State& state) {
   }
   state.counters["ucs_mpa"] = peak * 1e-6;
 }
-BENCHMARK(BM_MaterialTestUcs)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+
+void register_sim(const Context& ctx) {
+  add(ctx, "BM_UnbondedBallImpact", unbonded_ball_impact, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+  add(ctx, "BM_BuildPairs", build_pairs_of_ball, {})->Unit(benchmark::kMicrosecond);
+  add(ctx, "BM_CohesiveImpactToSettled", cohesive_impact_to_settled, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+  add(ctx, "BM_BuildCohesiveParticle", build_cohesive_particle, {{10}, {15}, {22}})->Unit(benchmark::kMillisecond)->UseRealTime();
+  add(ctx, "BM_MaterialTestUcs", material_test_ucs, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+}
+
+}  // namespace crushlab::bench

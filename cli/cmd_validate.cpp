@@ -5,7 +5,7 @@
 
 #include "command.hpp"
 #include "crushlab/core/error.hpp"
-#include "crushlab/loop/validate_sizing.hpp"
+#include "crushlab/lab/validate_sizing.hpp"
 
 namespace crushlab::cli {
 
@@ -30,7 +30,7 @@ class ValidateCommand final : public Command {
   }
 
   int run(const Mpi&) override {
-    loop::ValidateOptions vo = vo_;
+    lab::ValidateOptions vo = vo_;
     vo.run_dir = run_;
     vo.out_dir = out_dir_;
     vo.replace_outputs = force_;
@@ -42,12 +42,12 @@ class ValidateCommand final : public Command {
     vo.sizing_file = !sizing_file_.empty() ? sizing_file_ : asset("imaging/sizing.yaml");
     vo.threads = threads_or_default(threads_);
     if (sweep_) {
-      const auto grid = loop::load_sweep_grid(!sweep_file_.empty() ? sweep_file_ : asset("imaging/sweep.yaml"));
-      const auto res = loop::sweep_sizing(vo, grid);
+      const auto grid = lab::load_sweep_grid(!sweep_file_.empty() ? sweep_file_ : asset("imaging/sweep.yaml"));
+      const auto res = lab::sweep_sizing(vo, grid);
       std::fprintf(stderr, "crushlab: sizing sweep of %zu cases; wrote %s (sweep.csv, sweep.png, sweep.json)\n", res["rows"].size(), out_dir_.c_str());
       return 0;
     }
-    const auto v = loop::validate_sizing(vo);
+    const auto v = lab::validate_sizing(vo);
     std::fprintf(stderr,
                  "crushlab: validation (%s tray): velocity rel. error %.2e, recall %.3f, precision %.3f, median size error %.3f, psd_agreement %.4f "
                  "(image only %.4f; photo mass %.3f of the feed, its classes' shares %.4f)\n",
@@ -64,7 +64,7 @@ class ValidateCommand final : public Command {
 
  private:
   bool force_ = false;
-  loop::ValidateOptions vo_;
+  lab::ValidateOptions vo_;
   std::string run_, out_dir_, sweep_file_, sizing_file_;
   bool sweep_ = false, touching_ = false, no_scattered_ = false;
   int threads_ = 0;

@@ -7,7 +7,7 @@ add_library(crushlab_imaging
   src/velocity.cpp
   src/size_command.cpp
   src/compare.cpp
-  src/lab_chain.cpp
+  src/lab_chain.cpp src/lab_psd.cpp
 )
 target_include_directories(crushlab_imaging PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(crushlab_imaging

@@ -57,7 +57,7 @@ for rid, label, _, check in rows:
                 "bts_peak_is_last_row": b["macro"]["peak_is_last_row"], "ucs_wall_s": u["performance"]["wall_s"]})
     md.append("| %s | %d | %.2f | %.2f | %.2f%s | %.1f | %.2f | %.3f | %s |" % (label, u["specimen"]["spheres"], u["specimen"]["coordination"], ucs, bts,
               " (no drop by max_strain)" if b["macro"]["peak_is_last_row"] else "", ucs / bts, e / 1e9, nu, qs))
-md.append("| limestone (tabulated ranges, README) | | | 30–250 | UCS / (10–20) | 10–20 | 10–80 | 0.2–0.3 | |")
+md.append("| limestone (tabulated ranges, docs/material_tests.md) | | | 30–250 | UCS / (10–20) | 10–20 | 10–80 | 0.2–0.3 | |")
 open(f"{out}/material_table.md", "w").write("\n".join(md) + "\n")
 json.dump(res, open(f"{out}/material_table.json", "w"), indent=1)
 print("\n".join(md))

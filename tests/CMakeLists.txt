@@ -22,13 +22,14 @@ add_executable(crushlab_verification_tests
   sim/test_chung_ooi.cpp
   sim/test_time_step.cpp
   sim/test_golden.cpp
-  sim/test_bonds.cpp
-  sim/test_bond_modes.cpp
+  sim/test_parallel_bond.cpp
   sim/test_cohesive_particle.cpp
   sim/test_effects.cpp
   sim/test_law_registries.cpp
   sim/test_material_test.cpp
   sim/test_rock_bonds.cpp
+  sim/test_rolling_friction_cdt.cpp
+  sim/test_wall_contacts.cpp
 )
 target_link_libraries(crushlab_verification_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main fmt::fmt)
 target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
@@ -58,7 +59,7 @@ target_compile_definitions(crushlab_render_tests PRIVATE CRUSHLAB_ASSETS_DIR="${
 gtest_discover_tests(crushlab_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
 # Imaging against closed form and real photos (OpenCV's chessboards, scikit-image's coins).
-add_executable(crushlab_imaging_tests imaging/test_imaging.cpp imaging/test_split_touching.cpp)
+add_executable(crushlab_imaging_tests imaging/test_imaging.cpp imaging/test_split_touching.cpp imaging/test_lab_psd.cpp)
 target_link_libraries(crushlab_imaging_tests PRIVATE crushlab_imaging crushlab_warnings GTest::gtest_main ${OpenCV_LIBS})
 target_compile_definitions(crushlab_imaging_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_TIMEOUT 60)
@@ -101,3 +102,10 @@ set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/s
 # The tiles of the manual gravel count (imaging/gravel_count/README.md): a tool, not a test.
 add_executable(crushlab_count_tiles imaging/gravel_count/make_tiles.cpp)
 target_link_libraries(crushlab_count_tiles PRIVATE crushlab_warnings ${OpenCV_LIBS})
+
+# Every benchmark once at its smallest size (bench/bench_common.hpp): fails when a benchmark breaks.
+# Speed is not checked. Two runs in a row must both pass (bench/peers/run.sh reruns on one machine).
+if(TARGET crushlab_bench)
+  add_test(NAME Bench_Smoke COMMAND crushlab_bench --smoke)
+  set_tests_properties(Bench_Smoke PROPERTIES LABELS bench TIMEOUT 1200 RESOURCE_LOCK identify_shots)
+endif()

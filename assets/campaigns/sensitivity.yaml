@@ -1,4 +1,4 @@
-# Sensitivity of the faithful model to the choices the paper leaves open (README table).
+# Sensitivity of the faithful model to the choices the paper leaves open (docs/model_and_campaign.md, "What moves it: the open choices' effect").
 # 15 mm at 40 m/s unless named; each condition changes one thing from assets/scenarios/impact.yaml.
 schema: 1
 name: sensitivity

@@ -1,5 +1,5 @@
 # Settings of the model-measurement loop (`crushlab loop`, `crushlab synth-lab`); SI units unless a key
-# says otherwise. Documented in loop/include/crushlab/loop/model_loop.hpp and the README's loop section.
+# says otherwise. Documented in loop/include/crushlab/loop/model_loop.hpp and docs/loop.md.
 schema: 1
 modes:
   # resolution_scale s: sub-sphere and bond-disc radii x s, bond stiffness per area x 1/s (bulk

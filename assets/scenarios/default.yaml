@@ -1,4 +1,4 @@
-# The default scenario (README's main job, and the benchmark case): 1,500 unbonded limestone
+# The default scenario (README's main job; the benchmark case: docs/performance.md, "Unbonded throughput (the peers' case)"): 1,500 unbonded limestone
 # spheres (r = 0.5-0.6 mm) filling a 15 mm ball, moving at 40 m/s onto the steel impact plate.
 # Materials and contacts: the paper's Tables 1 and 2. Same case as LIGGGHTS' throughput run in
 # ../shared/peers (there against a plane, here against the plate mesh).

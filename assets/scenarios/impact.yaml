@@ -2,7 +2,7 @@
 # Defaults: D = 15 mm at 40 m/s. Change them with
 #   --set cohesive_particle.diameter_m=0.022 --set impact.speed_m_s=45
 # Materials: Table 1; contacts: Table 2; bond classes: Table 3. Values marked "our choice" are not in
-# the paper (see the README's table of open choices and their effect).
+# the paper (see docs/model_and_campaign.md, "Open choices" and "What moves it: the open choices' effect").
 schema: 1
 name: impact
 seed: 1

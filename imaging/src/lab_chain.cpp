@@ -50,14 +50,4 @@ SizingResult size_tray_photo(const fs::path& photo, const fs::path& out_dir, con
   return det;
 }
 
-std::vector<double> split_weighed_mass(const std::vector<Particle>& photo, const std::vector<double>& apertures, double weighed_kg,
-                                       double lab_sieve_mm) {
-  std::vector<Particle> retained = photo;
-  for (auto& q : retained) q.sieve_mm = std::max(q.sieve_mm, std::nextafter(lab_sieve_mm, 1e300));
-  const Psd psd = particle_psd(retained, apertures);
-  std::vector<double> kg(psd.retained_kg.size(), 0.0);
-  for (size_t k = 0; k < kg.size(); ++k) kg[k] = psd.detected_kg > 0.0 ? weighed_kg * psd.retained_kg[k] / psd.detected_kg : 0.0;
-  return kg;
-}
-
 }  // namespace crushlab::imaging

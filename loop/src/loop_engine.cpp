@@ -135,13 +135,16 @@ void Loop::measure_raw(MeasuredCondition& c) const {
   const std::vector<double> series = detail::sieve_series(c);
   const imaging::SizingResult det = imaging::size_tray_photo(c.tray_photo, dir / "tray", opt_.sizing_file, opt_.threads);
   double coarse = 0.0;
-  for (size_t k = 0; k < series.size(); ++k)
-    if (series[k] >= imaging::kLabSieveMm) coarse += c.retained_fraction[k].mean;
+  std::vector<double> sieved;
+  for (size_t k = 0; k < series.size(); ++k) {
+    if (imaging::coarse_class(series[k])) coarse += c.retained_fraction[k].mean;
+    sieved.push_back(c.retained_fraction[k].mean);
+  }
   if (coarse > 0.0 && det.particles.empty())
     throw InputError(c.file, c.line, key + ".tray_photo", "expected fragments on the tray photo (the psd has a coarse fraction)");
-  const std::vector<double> split = imaging::split_weighed_mass(det.particles, std::vector<double>(series.begin(), series.end() - 1), coarse);
+  const std::vector<double> lab = imaging::lab_psd_kg(std::vector<double>(series.begin(), series.end() - 1), sieved, coarse, det.particles);
   for (size_t k = 0; k < series.size(); ++k)
-    if (series[k] >= imaging::kLabSieveMm) c.retained_fraction[k] = {split[k], 0.0, c.retained_fraction[k].n};
+    if (imaging::coarse_class(series[k])) c.retained_fraction[k] = {lab[k], 0.0, c.retained_fraction[k].n};
 }
 
 }  // namespace crushlab::loop

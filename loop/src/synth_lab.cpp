@@ -190,7 +190,7 @@ LabShot measure_shot(const fs::path& run, const nlohmann::json& sum, const Synth
   out.velocity_mps = fv.velocity_mps;
   const sim::BreakageRecord rec = sim::breakage_record_from_json(out.breakage_record);
   bool coarse = false;
-  for (const auto& f : rec.fragments) coarse = coarse || 1e3 * f.sieve_size_m > kLabSieveMm;
+  for (const auto& f : rec.fragments) coarse = coarse || imaging::retained_on_lab_sieve(1e3 * f.sieve_size_m);
   if (!coarse) return out;
   render::RenderRunOptions to;
   to.run_dir = run;
@@ -336,7 +336,7 @@ nlohmann::json synth_lab(const SynthOptions& opt) {
       sim::comminute(rec, post.comminution, frags, fines);
       double coarse_kg = 0.0;
       for (const auto& f : frags)
-        if (1e3 * f.sieve_size_m > kLabSieveMm) coarse_kg += f.mass_kg;
+        if (imaging::retained_on_lab_sieve(1e3 * f.sieve_size_m)) coarse_kg += f.mass_kg;
         else if (f.mass_kg > 0.0) fine_pieces.push_back(f);
       const sim::SieveAnalysis sieved = sim::sieve_analysis(fine_pieces, fines, rec.feed_diameter_m, kLabSieveMm, series);
       std::vector<double> kg = sieved.retained_mass_kg;
@@ -346,17 +346,12 @@ nlohmann::json synth_lab(const SynthOptions& opt) {
         std::vector<imaging::Particle> det = ls.photo;
         for (auto& q : det) {
           q.sieve_mm *= 1.0 + post.measurement.sizing_bias;  // the (hidden) image-sizing bias
-          if (q.sieve_mm > kLabSieveMm) ++n_pieces;
+          if (imaging::retained_on_lab_sieve(q.sieve_mm)) ++n_pieces;
         }
         const double weighed = coarse_kg + kScalePrecisionKg * rng.normal();
-        const std::vector<double> split = imaging::split_weighed_mass(det, apertures, weighed);
-        for (size_t j = 0; j < kg.size(); ++j) kg[j] += split[j];
+        kg = imaging::lab_psd_kg(apertures, kg, weighed, det);
       }
-      double total = 0.0;
-      for (double w : kg) total += w;
-      std::vector<double> w(kg.size(), 0.0);
-      for (size_t j = 0; j < kg.size(); ++j) w[j] = total > 0.0 ? kg[j] / total : 0.0;
-      w = lose_fines(series, w, post.measurement);
+      std::vector<double> w = lose_fines(series, imaging::mass_shares(kg), post.measurement);
       detail::Shot sh;
       detail::ratios(series, w, rec.feed_diameter_m, sh);
       psd.push_back(w);

@@ -186,7 +186,7 @@ TEST_P(Loop_IdentifyOne, NamesTheHiddenEffectAndFitsIt) {
 // A size effect at theta 0.75 (Weibull m = 4), two measurement effects at once, a size effect with
 // comminution, a measurement effect alone, comminution alone, an interaction range (bonds up to
 // 1.25 (r_a + r_b)) and a material 2.83 times stiffer and stronger (material_scale, theta = log2 k = 1.5). Bond friction is not here: hidden at tan(phi_b) = 0.8 or 1.2 it moves the quick
-// lab's numbers by less than their noise (the loop answers none, p = 0.84-0.91; README).
+// lab's numbers by less than their noise (the loop answers none, p = 0.84-0.91; docs/loop.md, "Identification").
 INSTANTIATE_TEST_SUITE_P(HiddenEffects, Loop_IdentifyOne,
                          ::testing::Values("fines_lost", "comminution", "size_strength=0.75", "velocity_bias+fines_lost", "size_strength=0.75+comminution",
                                            "interaction_range=0.2", "material_scale=1.5"),

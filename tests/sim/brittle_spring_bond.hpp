@@ -30,10 +30,15 @@ class BrittleSpringBond {
     s.mt = {0.0, 0.0, 0.0};
     out.sigma_pa = -s.fn / g.area_m2;
     out.tau_pa = 0.0;
-    return history[0] > c.properties[0] ? sim::BondBreakMode::TensionBending : sim::BondBreakMode::None;
+    return history[0] > c.properties[sim::property_index(kProperties, "break_stretch_m")] ? sim::BondBreakMode::TensionBending
+                                                                                         : sim::BondBreakMode::None;
   }
   static double energy(const sim::BondClass& c, const sim::BondGeometry& g, const sim::BondForceState&, const double* history) {
     return 0.5 * c.normal_stiffness_n_m3 * g.area_m2 * history[0] * history[0];
+  }
+  // Only the normal spring: k_n = S_n A (the time step asks; no shear, bending or twist).
+  static sim::BondStiffness stiffness(const sim::BondClass& c, const sim::BondGeometry& g) {
+    return {c.normal_stiffness_n_m3 * g.area_m2, 0.0, 0.0, 0.0};
   }
 };
 

@@ -26,7 +26,7 @@ TEST(Sim_CohesiveParticle, PackingIsDenseReproducibleAndContained) {
               p.sphere_count, p.solid_fraction, p.max_overlap_rel, p.coordination, p.build_s);
   EXPECT_GT(p.sphere_count, 1300);
   EXPECT_LT(p.sphere_count, 1700);
-  EXPECT_GE(p.solid_fraction, 0.59);  // the container wall limits a random packing at D/d ~ 14 (README)
+  EXPECT_GE(p.solid_fraction, 0.59);  // the container wall limits a random packing at D/d ~ 14 (docs/performance.md, "What bounds them")
   EXPECT_LE(p.max_overlap_rel, a.particle.spec.overlap_tolerance + 1e-12);
   ASSERT_EQ(a.spheres.size(), b.spheres.size());
   for (size_t i = 0; i < a.spheres.size(); ++i) EXPECT_EQ(a.spheres[i].position_m, b.spheres[i].position_m);
@@ -50,9 +50,15 @@ TEST(Sim_CohesiveParticle, MassEqualsTheSolidSphere) {
   }
   const double solid = 2650.0 * std::numbers::pi / 6.0 * std::pow(0.015, 3);
   EXPECT_NEAR(mass, solid, 1e-12 * solid);
-  EXPECT_NEAR(p.mass_kg, solid, 1e-12 * solid);
-  // e0 = 1/2 rho v^2 (paper eq. 12) then holds: kinetic energy / ball volume.
-  const double e0 = 0.5 * mass * 40.0 * 40.0 / (std::numbers::pi / 6.0 * std::pow(0.015, 3));
+  // e0 = 1/2 rho v^2 (paper eq. 12): the sub-spheres' own kinetic energy (each with the velocity the
+  // scenario gave it, spins included) over the ball's volume.
+  double kinetic = 0.0;
+  for (int i = 0; i < p.sphere_count; ++i) {
+    const auto& sp = s.spheres[p.first_sphere + i];
+    const double m = s.materials[sp.material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius_m, 3);
+    kinetic += 0.5 * m * sp.velocity_m_s.squaredNorm() + 0.5 * 0.4 * m * sp.radius_m * sp.radius_m * sp.angular_velocity_rad_s.squaredNorm();
+  }
+  const double e0 = kinetic / (std::numbers::pi / 6.0 * std::pow(0.015, 3));
   EXPECT_NEAR(e0, 0.5 * 2650.0 * 1600.0, 1e-9 * e0);
 }
 

@@ -7,7 +7,6 @@
 #include <numbers>
 
 #include "crushlab/sim/contact/hertz_mindlin.hpp"
-#include "crushlab/sim/contact/rolling_friction_cdt.hpp"
 
 using namespace crushlab::sim;
 
@@ -42,7 +41,14 @@ TEST(Sim_HertzMindlin, EffectiveModuli) {
   // E* = 1 / ((1 - 0.25^2) / 1e9 + (1 - 0.3^2) / 2e11), G* = 1 / ((2 - 0.25) / 4e8 + (2 - 0.3) / 7.6923e10).
   EXPECT_NEAR(c.e_star_pa, 1.0615147815933e9, 1e-9 * 1.0615147815933e9);
   EXPECT_NEAR(c.g_star_pa, 2.2742261945373e8, 1e-9 * 2.2742261945373e8);
-  EXPECT_DOUBLE_EQ(c.damping, clipped_damping_coefficient(0.5));
+  // The damping for e = 0.5 against Thornton, Cummins & Cleary 2013's published polynomial fit of the
+  // clipped Hertz oscillator (the one ClippedDampingMatchesThornton2013 uses: gamma = c/2 = 0.23302 at
+  // e = 0.5), not against the solver coefficients() calls.
+  const double h[10] = {-6.918798, -16.41105, 146.8049, -796.4559, 2928.711, -7206.864, 11494.29, -11342.18, 6276.757, -1489.915};
+  double alpha = 0.0;
+  for (int k = 9; k >= 0; --k) alpha = 0.5 * (h[k] + alpha);
+  const double gamma = std::sqrt(1.0 / (1.0 - 1.5 * 1.5 * std::exp(alpha)) - 1.0);
+  EXPECT_NEAR(c.damping / 2.0, gamma, 0.005 * gamma);
   EXPECT_DOUBLE_EQ(HertzMindlin::coefficients(a, b, {1.0, 0.3, 0.1}).damping, 0.0);
 }
 
@@ -135,9 +141,4 @@ TEST(Sim_HertzMindlin, HistoryIsRotatedIntoTangentPlane) {
   HertzMindlin::evaluate(c, kin(1e-3, 1e-6, 1e-6, n, u, 1e-8), xi, r);
   EXPECT_NEAR(xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2], 0.0, 1e-24);
   EXPECT_NEAR(std::sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]), 1e-9, 1e-22);
-}
-
-TEST(Sim_RollingFrictionCDT, Magnitude) {
-  EXPECT_DOUBLE_EQ(RollingFrictionCDT::magnitude(0.1, 10.0, 0.002), 0.1 * 10.0 * 0.002);
-  EXPECT_DOUBLE_EQ(RollingFrictionCDT::magnitude(0.1, -1.0, 0.002), 0.0);  // no torque without compression
 }

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <fmt/format.h>
+
 #include "brittle_spring_bond.hpp"
 #include "linear_spring_contact.hpp"
 #include "test_util.hpp"
@@ -104,4 +106,41 @@ TEST(Sim_ContactLawRegistry, TestOnlyLinearSpringGivesItsClosedFormContactTime) 
   const double hertz = run_to_end(load_scenario(crushlab::test::asset("verification/hertz_sphere_plane.yaml"), {"time.duration_s=4e-3"}))
                            .probes().at(0).summary.contact_duration_s;
   EXPECT_GT(std::abs(hertz / t_theory - 1.0), 0.1) << "the law, not Hertz-Mindlin, must have acted";
+}
+
+// The engine asks the law for its time scales (contact_law.hpp: time_scales): a law stiffer than
+// Hertz gets a shorter step, resolving its own closed-form contact time, and a fixed step that Hertz
+// would allow is refused for it. Before the laws owned their stiffness the step was Hertz's whatever
+// the law, and the stiff spring ran at 20x its own resolution.
+TEST(Sim_ContactLawRegistry, StiffLawGetsAStepBelowHertzsFromItsOwnTimeScales) {
+  ContactLawRegistry laws = builtin_contact_laws();
+  laws.add<crushlab::test::StiffSpringContact>();  // the one registry line
+  const std::string file = crushlab::test::asset("verification/hertz_sphere_plane.yaml");
+  const std::vector<std::string> set{"pairs.0.law=stiff_spring", "pairs.1.law=stiff_spring", "time.duration_s=2e-4"};
+  const Scenario hertz = load_scenario(file, {"time.duration_s=2e-4"});
+  const Scenario stiff = load_scenario(file, set, std::nullopt, true, {.contact = &laws});
+  const TimeStepReport th = choose_time_step(hertz), ts = choose_time_step(stiff);
+  const double m = stiff.materials[0].density_kg_m3 * sphere_volume(stiff.spheres[0].radius_m);
+  const double k = HertzMindlin::coefficients(stiff.materials[0], stiff.materials[1], stiff.pairs[0].props).e_star_pa * 1.0;
+  // The rigid plane's mass makes m* a hair under m; the step resolves pi sqrt(m*/k) with steps_per_contact steps.
+  const double t_contact = std::numbers::pi * std::sqrt(m / k);
+  std::printf("[stiff spring] step %.4e s (Hertz %.4e s), contact time %.4e s (pi sqrt(m/k) %.4e)\n", ts.step_s, th.step_s,
+              ts.contact_time_s, t_contact);
+  EXPECT_LT(ts.step_s, 0.1 * th.step_s);
+  EXPECT_NEAR(ts.contact_time_s, t_contact, 1e-6 * t_contact);
+  EXPECT_NEAR(ts.step_s, t_contact / stiff.time.steps_per_contact, 1e-6 * ts.step_s);
+  EXPECT_NEAR(ts.stability_bound_s, 2.0 * std::sqrt(m / k), 1e-6 * ts.stability_bound_s);
+  // A fixed step between the two laws' stability bounds: accepted for Hertz, refused for the stiff law.
+  ASSERT_LT(ts.stability_bound_s, 0.5 * th.stability_bound_s);
+  const std::string fixed = fmt::format("time.step_s={:.6g}", 0.5 * (ts.stability_bound_s + th.stability_bound_s));
+  EXPECT_NO_THROW(choose_time_step(load_scenario(file, {"time.duration_s=2e-4", fixed})));
+  std::vector<std::string> stiff_fixed = set;
+  stiff_fixed.push_back(fixed);
+  EXPECT_THROW(choose_time_step(load_scenario(file, stiff_fixed, std::nullopt, true, {.contact = &laws})), crushlab::InputError);
+  // Run with its own step: the closed-form contact and an elastic rebound.
+  const Simulation sim = run_to_end(stiff);
+  const ProbeSummary& p = sim.probes().at(0).summary;
+  ASSERT_TRUE(p.rebounded);
+  EXPECT_NEAR(p.contact_duration_s, t_contact, 0.01 * t_contact);
+  EXPECT_NEAR(p.rebound_velocity[2], 0.2, 0.002);
 }

@@ -87,9 +87,9 @@ TEST(Sim_RadiusMultiplier, DiscFollowsTheSmallerSphere) {
   auto s = load_scenario(crushlab::test::asset("verification/bond_break.yaml"), set);
   s.spheres[0].fixed = s.spheres[1].fixed = false;
   const double ma = crushlab::test::sphere_mass(s.materials[0], 1e-3), mb = crushlab::test::sphere_mass(s.materials[0], 5e-4);
-  const double w2 = bonded_pair_omega2(bc, BondGeometry::of_radius(rb), ma, 0.4 * ma * 1e-6, 1e-3 + 0.5e-6, mb, 0.4 * mb * 2.5e-7, 5e-4 + 0.5e-6);
+  const double w2 = bonded_pair_omega2(ParallelBond::stiffness(bc, BondGeometry::of_radius(rb)), ma, 0.4 * ma * 1e-6, 1e-3 + 0.5e-6, mb, 0.4 * mb * 2.5e-7, 5e-4 + 0.5e-6);
   EXPECT_NEAR(bond_time_step_bound(s), 2.0 / std::sqrt(w2), 1e-9 * 2.0 / std::sqrt(w2));
-  EXPECT_GT(bond_time_step_bound(s), 1.2 * 2.0 / std::sqrt(bonded_pair_omega2(bc, BondGeometry::of_radius(6e-4), ma, 0.4 * ma * 1e-6,
+  EXPECT_GT(bond_time_step_bound(s), 1.2 * 2.0 / std::sqrt(bonded_pair_omega2(ParallelBond::stiffness(bc, BondGeometry::of_radius(6e-4)), ma, 0.4 * ma * 1e-6,
                                                                                1e-3 + 0.5e-6, mb, 0.4 * mb * 2.5e-7, 5e-4 + 0.5e-6)));
   // Exactly one of the two ways to give the disc.
   EXPECT_THROW(load_scenario(crushlab::test::asset("verification/bond_break.yaml"), {kClass + "radius_multiplier=0.8"}), crushlab::InputError);

@@ -1,5 +1,8 @@
 #pragma once
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -19,6 +22,18 @@ inline HertzTheory hertz(double es, double r_eff, double m_eff, double v) {
   const double dmax = sim::hertz_max_overlap(es, r_eff, m_eff, v);
   return {sim::hertz_contact_time(es, r_eff, m_eff, v), dmax, 4.0 / 3.0 * es * std::sqrt(r_eff) * std::pow(dmax, 1.5)};
 }
+
+// The probe summary of one impact against Hertz theory, within tol (relative), printed for quoting.
+inline void expect_hertz(const sim::ProbeSummary& p, const HertzTheory& th, double tol, const char* what) {
+  std::printf("[%s] t_c %.7e s (theory %.7e, %+.2e)  d_max %.7e m (%.7e, %+.2e)  F_max %.7e N (%.7e, %+.2e)\n", what,
+              p.contact_duration_s, th.tc, p.contact_duration_s / th.tc - 1, p.max_overlap_m, th.dmax,
+              p.max_overlap_m / th.dmax - 1, p.max_normal_force_n, th.fmax, p.max_normal_force_n / th.fmax - 1);
+  EXPECT_EQ(p.contacts, 1);
+  EXPECT_NEAR(p.contact_duration_s, th.tc, tol * th.tc) << what;
+  EXPECT_NEAR(p.max_overlap_m, th.dmax, tol * th.dmax) << what;
+  EXPECT_NEAR(p.max_normal_force_n, th.fmax, tol * th.fmax) << what;
+}
+
 
 inline std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
 

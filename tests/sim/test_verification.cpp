@@ -16,26 +16,12 @@ using crushlab::test::hertz;
 using crushlab::test::HertzTheory;
 using crushlab::test::sphere_mass;
 
-namespace {
-
-void expect_hertz(const ProbeSummary& p, const HertzTheory& th, double tol, const char* what) {
-  std::printf("[%s] t_c %.7e s (theory %.7e, %+.2e)  d_max %.7e m (%.7e, %+.2e)  F_max %.7e N (%.7e, %+.2e)\n", what,
-              p.contact_duration_s, th.tc, p.contact_duration_s / th.tc - 1, p.max_overlap_m, th.dmax,
-              p.max_overlap_m / th.dmax - 1, p.max_normal_force_n, th.fmax, p.max_normal_force_n / th.fmax - 1);
-  EXPECT_EQ(p.contacts, 1);
-  EXPECT_NEAR(p.contact_duration_s, th.tc, tol * th.tc) << what;
-  EXPECT_NEAR(p.max_overlap_m, th.dmax, tol * th.dmax) << what;
-  EXPECT_NEAR(p.max_normal_force_n, th.fmax, tol * th.fmax) << what;
-}
-
-}  // namespace
-
 TEST(Sim_HertzNormal, SphereOnRigidPlane) {
   const auto f = run_scenario_file("verification/hertz_sphere_plane.yaml");
   const auto& s = f.scenario;
   const double r = s.spheres[0].radius_m, v = -s.spheres[0].velocity_m_s.z();
   const auto th = hertz(e_star(s.materials[0], s.materials[1]), r, sphere_mass(s.materials[0], r), v);
-  expect_hertz(f.sim->probes()[0].summary, th, 0.005, "sphere-plane");
+  crushlab::test::expect_hertz(f.sim->probes()[0].summary, th, 0.005, "sphere-plane");
   EXPECT_NEAR(f.sim->probes()[0].summary.rebound_velocity[2], v, 1e-4 * v);  // elastic
 }
 
@@ -45,7 +31,7 @@ TEST(Sim_HertzNormal, SphereOnSphere) {
   const double r = s.spheres[0].radius_m, v = s.spheres[0].velocity_m_s.x() - s.spheres[1].velocity_m_s.x();
   const double m = sphere_mass(s.materials[0], r);
   const auto th = hertz(e_star(s.materials[0], s.materials[0]), r / 2, m / 2, v);
-  expect_hertz(f.sim->probes()[0].summary, th, 0.005, "sphere-sphere");
+  crushlab::test::expect_hertz(f.sim->probes()[0].summary, th, 0.005, "sphere-sphere");
 }
 
 class Sim_Restitution : public ::testing::TestWithParam<double> {};
@@ -107,25 +93,6 @@ TEST(Sim_ObliqueImpact, SmoothTransitionToSticking) {
   for (size_t k = 1; k < spin.size(); ++k) EXPECT_GE(spin[k], spin[k - 1] - 1e-3) << "spin must grow towards sliding";
 }
 
-TEST(Sim_RollingFriction, DecelerationMatchesTorque) {
-  const auto f = run_scenario_file("verification/rolling_friction.yaml");
-  const auto& s = f.scenario;
-  const double mu_r = s.pairs[0].props.rolling_friction, g = 9.81;
-  // Least-squares slope of v_x(t) over the rolling phase.
-  double st = 0, sv = 0, stt = 0, stv = 0;
-  int n = 0;
-  for (const auto& smp : f.sim->probes()[0].samples) {
-    if (smp.t_s < 0.1 || smp.t_s > 0.95) continue;
-    st += smp.t_s; sv += smp.v[0]; stt += smp.t_s * smp.t_s; stv += smp.t_s * smp.v[0]; ++n;
-  }
-  ASSERT_GT(n, 100);
-  const double slope = (n * stv - st * sv) / (n * stt - st * st);
-  const double theory = -5.0 / 7.0 * mu_r * g;  // a = -mu_r g / (1 + I/(m R^2))
-  std::printf("[rolling] deceleration %.6f m/s^2 (theory %.6f, %+.2e)\n", slope, theory, slope / theory - 1);
-  EXPECT_NEAR(slope, theory, 0.02 * std::abs(theory));
-  EXPECT_EQ(f.sim->probes()[0].summary.contacts, 1) << "the sphere must stay on the plane";
-}
-
 TEST(Sim_EnergyConservation, UndampedFrictionlessCloud) {
   const auto s = load_scenario(crushlab::test::asset("verification/energy_cloud.yaml"));
   const auto ts = choose_time_step(s);
@@ -148,25 +115,6 @@ TEST(Sim_EnergyConservation, UndampedFrictionlessCloud) {
   EXPECT_LE(worst, 1e-4);
 }
 
-TEST(Sim_MeshPlate, FaceEdgeVertexMatchAnalyticPlane) {
-  struct Spot { const char* name; double x, y; };
-  const auto base = run_scenario_file("verification/mesh_plate.yaml");
-  const auto& s = base.scenario;
-  const double r = s.spheres[0].radius_m, v = -s.spheres[0].velocity_m_s.z();
-  const auto th = hertz(e_star(s.materials[0], s.materials[1]), r, sphere_mass(s.materials[0], r), v);
-  for (const Spot& sp : {Spot{"face", 0.008, 0.016}, Spot{"grid edge", 0.0125, 0.0}, Spot{"diagonal edge", 0.0125, 0.0125},
-                         Spot{"vertex (8 triangles)", 0.0, 0.0}, Spot{"vertex (6 triangles)", 0.025, 0.025}}) {
-    const auto f = run_scenario_file("verification/mesh_plate.yaml",
-                                     {fmt::format("spheres.0.position_m=[{}, {}, 0.00501]", sp.x, sp.y)});
-    const auto& p = f.sim->probes()[0].summary;
-    expect_hertz(p, th, 0.005, sp.name);
-    EXPECT_EQ(p.max_contact_points, 1) << sp.name << ": double contact";
-    EXPECT_NEAR(p.contact_duration_s, base.sim->probes()[0].summary.contact_duration_s, 1e-9) << sp.name;
-    EXPECT_NEAR(p.max_normal_force_n, base.sim->probes()[0].summary.max_normal_force_n,
-                1e-9 * p.max_normal_force_n) << sp.name;
-  }
-}
-
 TEST(Sim_Threads, OneAndTwoThreadsBitIdentical) {
   auto run = [](int threads) {
     auto s = load_scenario(crushlab::test::asset("scenarios/default.yaml"), {"time.duration_s=6.0e-5"});
@@ -186,31 +134,6 @@ TEST(Sim_Threads, OneAndTwoThreadsBitIdentical) {
   }
   EXPECT_EQ(ea.total(), eb.total());
   EXPECT_GT(ea.elastic_normal_j, 0.0) << "the ball must be in contact with the plate";
-}
-
-TEST(Sim_RollingFriction, StopsTheSpinWithoutReversingIt) {
-  // A sphere spinning about the vertical on the floor: only rolling friction (no tangential slip
-  // resistance about the normal in this model) slows it; it must come to rest, never spin back.
-  const auto f = run_scenario_file("verification/rolling_friction.yaml",
-                                   {"spheres.0.velocity_m_s=[0, 0, 0]", "spheres.0.angular_velocity_rad_s=[0, 0, 3]",
-                                    "time.duration_s=0.5"});
-  const auto& samples = f.sim->probes()[0].samples;
-  ASSERT_GT(samples.size(), 100u);
-  const double mu_r = f.scenario.pairs[0].props.rolling_friction, r = f.scenario.spheres[0].radius_m;
-  // Spin decays at mu_r F_n R / I = mu_r m g R / (2/5 m R^2) = 2.5 mu_r g / R until it stops.
-  const double decay = 2.5 * mu_r * 9.81 / r, t_stop = 3.0 / decay;
-  double prev = 3.0;
-  for (const auto& s : samples) {
-    EXPECT_GE(s.w[2], -1e-12) << "spin reversed at t = " << s.t_s;
-    EXPECT_LE(s.w[2], prev + 1e-9) << "spin grew at t = " << s.t_s;
-    prev = s.w[2];
-    if (s.t_s < 0.8 * t_stop) {
-      EXPECT_NEAR(s.w[2], 3.0 - decay * s.t_s, 0.02 * 3.0) << s.t_s;
-    }
-  }
-  EXPECT_EQ(samples.back().w[2], 0.0) << "at rest after t_stop = " << t_stop << " s";
-  std::printf("[rolling spin] decays at %.3f rad/s^2 (theory %.3f), stops at %.3f s, ends at %.3g rad/s\n",
-              (3.0 - samples[samples.size() / 10].w[2]) / samples[samples.size() / 10].t_s, decay, t_stop, samples.back().w[2]);
 }
 
 // The probe's incident state is the initial one when the contact starts within the first step

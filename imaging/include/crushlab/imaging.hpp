@@ -6,6 +6,7 @@
 #include "crushlab/imaging/camera_model.hpp"
 #include "crushlab/imaging/compare.hpp"
 #include "crushlab/imaging/lab_chain.hpp"
+#include "crushlab/imaging/lab_psd.hpp"
 #include "crushlab/imaging/size_command.hpp"
 #include "crushlab/imaging/sizing.hpp"
 #include "crushlab/imaging/velocity.hpp"

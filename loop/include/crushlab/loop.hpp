@@ -5,4 +5,3 @@
 #include "crushlab/loop/measured.hpp"
 #include "crushlab/loop/measurement_effects.hpp"
 #include "crushlab/loop/model_loop.hpp"
-#include "crushlab/loop/validate_sizing.hpp"

@@ -75,6 +75,14 @@ double clipped_damping_coefficient(double restitution) {
   return c;
 }
 
+double hertz_contact_time(double e_star, double r_eff, double m_eff, double v) {
+  return 2.868 * std::pow(m_eff * m_eff / (r_eff * e_star * e_star * v), 0.2);
+}
+
+double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v) {
+  return std::pow(15.0 * m_eff * v * v / (16.0 * e_star * std::sqrt(r_eff)), 0.4);
+}
+
 HertzMindlinCoefficients HertzMindlin::coefficients(const Material& a, const Material& b,
                                                     const PairProperties& p) {
   HertzMindlinCoefficients c;

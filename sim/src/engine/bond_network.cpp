@@ -1,7 +1,7 @@
 // The bonded network's highest natural frequency, omega_max^2 = the largest eigenvalue of
-// M^{-1/2} K M^{-1/2} for the parallel bonds' linearised stiffness K (stretch, shear of the contact
-// points with the spins' lever arms, bending, twist: bond/parallel_bond.hpp, Potyondy & Cundall
-// 2004 eqs. 5-8), found matrix-free by the Lanczos method (Golub & Van Loan 2013, sec. 10.1): the
+// M^{-1/2} K M^{-1/2} for the bonds' linearised stiffness K (stretch, shear of the contact points
+// with the spins' lever arms, bending, twist, each law's own: bond_law.hpp, BondStiffness; for the
+// parallel bond Potyondy & Cundall 2004 eqs. 5-8), found matrix-free by the Lanczos method (Golub & Van Loan 2013, sec. 10.1): the
 // largest Ritz value after m steps is a lower bound on omega_max^2 that converges fast for the
 // extreme eigenvalue; without reorthogonalisation only copies ("ghosts") of converged values appear.
 #include <Eigen/Dense>
@@ -76,15 +76,15 @@ double bond_network_omega2(const Scenario& s, int lanczos_steps) {
       w[6 * i + 3 + k] = sp.fixed ? 0.0 : 1.0 / std::sqrt(0.4 * m * sp.radius_m * sp.radius_m);
     }
   }
+  const std::vector<const BondLawEntry*> laws = bond_class_laws(s);
   for (const auto& b : s.bonds) {
     const SphereSpec &sa = s.spheres[b.a], &sb = s.spheres[b.b];
     const BondClass& c = s.bond_classes[b.bond_class];
-    const BondGeometry g = BondGeometry::of(c, sa.radius_m, sb.radius_m);
+    const BondStiffness k = laws[b.bond_class]->stiffness(c, BondGeometry::of(c, sa.radius_m, sb.radius_m));
     const Eigen::Vector3d d = sb.position_m - sa.position_m;
     const double len = d.norm(), ov = sa.radius_m + sb.radius_m - len;
     BondOp o{b.a, b.b, {d.x() / len, d.y() / len, d.z() / len}, sa.radius_m - 0.5 * ov, sb.radius_m - 0.5 * ov,
-             c.normal_stiffness_n_m3 * g.area_m2, c.shear_stiffness_n_m3 * g.area_m2,
-             c.normal_stiffness_n_m3 * 0.5 * g.polar_m4, c.shear_stiffness_n_m3 * g.polar_m4};
+             k.normal_n_m, k.shear_n_m, k.bending_n_m_rad, k.twist_n_m_rad};
     ops.push_back(o);
   }
   if (ops.empty()) return 0.0;

@@ -164,7 +164,7 @@ nlohmann::json make_summary(const Scenario& s, const Simulation& sim, const Time
   j["time"] = {{"step_s", ts.step_s},
                {"step_automatic", ts.automatic},
                {"rayleigh_time_s", ts.rayleigh_time_s},
-               {"hertz_contact_time_s", ts.hertz_contact_time_s},
+               {"hertz_contact_time_s", ts.contact_time_s},
                {"stability_bound_s", ts.stability_bound_s},
                {"bond_bound_s", std::isfinite(ts.bond_bound_s) ? nlohmann::json(ts.bond_bound_s) : nlohmann::json(nullptr)},
                {"bond_network_bound_s",

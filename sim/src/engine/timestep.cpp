@@ -7,10 +7,10 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <stdexcept>
+#include <vector>
 
 #include "crushlab/core/error.hpp"
-#include "crushlab/sim/contact/hertz_mindlin.hpp"
-#include "crushlab/sim/bond/parallel_bond.hpp"
 
 namespace crushlab::sim {
 
@@ -18,26 +18,21 @@ double rayleigh_time(double radius_m, double density_kg_m3, double shear_modulus
   return std::numbers::pi * radius_m * std::sqrt(density_kg_m3 / shear_modulus_pa) / (0.1631 * poisson_ratio + 0.8766);
 }
 
-double hertz_contact_time(double e_star, double r_eff, double m_eff, double v) {
-  return 2.868 * std::pow(m_eff * m_eff / (r_eff * e_star * e_star * v), 0.2);
+std::vector<const BondLawEntry*> bond_class_laws(const Scenario& s) {
+  std::vector<const BondLawEntry*> laws;
+  for (const BondClass& c : s.bond_classes) {
+    const int law = s.laws.bond->index_of(c.law);
+    if (law < 0) throw std::invalid_argument("bond class " + c.name + ": no bond law '" + c.law + "' in the registry");
+    laws.push_back(&s.laws.bond->at(law));
+  }
+  return laws;
 }
 
-double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v) {
-  return std::pow(15.0 * m_eff * v * v / (16.0 * e_star * std::sqrt(r_eff)), 0.4);
-}
-
-double bonded_pair_omega2(const BondClass& c, double m_a, double i_a, double arm_a, double m_b, double i_b, double arm_b,
+double bonded_pair_omega2(const BondStiffness& k, double m_a, double i_a, double arm_a, double m_b, double i_b, double arm_b,
                           bool fixed_a, bool fixed_b) {
-  return bonded_pair_omega2(c, BondGeometry::of(c), m_a, i_a, arm_a, m_b, i_b, arm_b, fixed_a, fixed_b);
-}
-
-double bonded_pair_omega2(const BondClass& c, const BondGeometry& g, double m_a, double i_a, double arm_a, double m_b, double i_b,
-                          double arm_b, bool fixed_a, bool fixed_b) {
-  // The bond's modes (bond/parallel_bond.hpp), in mass-normalised coordinates q = M^{1/2} x, each
-  // with stiffness k along a unit pattern g: K = k g g^T, eigenvalue k |g|^2.
-  const double a = g.area_m2, j = g.polar_m4;
-  const double k_n = c.normal_stiffness_n_m3 * a, k_s = c.shear_stiffness_n_m3 * a;
-  const double k_b = c.normal_stiffness_n_m3 * 0.5 * j, k_t = c.shear_stiffness_n_m3 * j;
+  // The bond's four modes (bond_law.hpp: BondStiffness), in mass-normalised coordinates q = M^{1/2} x,
+  // each with stiffness k along a unit pattern g: K = k g g^T, eigenvalue k |g|^2.
+  const double k_n = k.normal_n_m, k_s = k.shear_n_m, k_b = k.bending_n_m_rad, k_t = k.twist_n_m_rad;
   const double im_a = fixed_a ? 0.0 : 1.0 / m_a, im_b = fixed_b ? 0.0 : 1.0 / m_b;
   const double ii_a = fixed_a ? 0.0 : 1.0 / i_a, ii_b = fixed_b ? 0.0 : 1.0 / i_b;
   const double axial = k_n * (im_a + im_b);   // stretch along the normal
@@ -59,6 +54,7 @@ double bond_time_step_bound(const Scenario& s) {
   // <= max_i (sum_{b at i} lambda_b) |x|^2); exact for a single bonded pair, an upper bound for a
   // network. Velocity Verlet is stable for dt < 2 / omega_max.
   const size_t n = s.spheres.size();
+  const std::vector<const BondLawEntry*> laws = bond_class_laws(s);
   std::vector<double> sum(n, 0.0);
   auto mass = [&](int i) {
     const double r = s.spheres[i].radius_m;
@@ -69,7 +65,8 @@ double bond_time_step_bound(const Scenario& s) {
     const double ma = mass(b.a), mb = mass(b.b);
     const double ov = sa.radius_m + sb.radius_m - (sa.position_m - sb.position_m).norm();  // < 0 across a gap
     const BondClass& bc = s.bond_classes[b.bond_class];
-    const double lambda = bonded_pair_omega2(bc, BondGeometry::of(bc, sa.radius_m, sb.radius_m), ma, 0.4 * ma * sa.radius_m * sa.radius_m,
+    const BondStiffness k = laws[b.bond_class]->stiffness(bc, BondGeometry::of(bc, sa.radius_m, sb.radius_m));
+    const double lambda = bonded_pair_omega2(k, ma, 0.4 * ma * sa.radius_m * sa.radius_m,
                                              sa.radius_m - 0.5 * ov, mb, 0.4 * mb * sb.radius_m * sb.radius_m, sb.radius_m - 0.5 * ov,
                                              sa.fixed, sb.fixed);
     sum[b.a] += lambda;
@@ -94,13 +91,18 @@ TimeStepReport choose_time_step(const Scenario& s) {
   vmax = std::max(vmax, 1e-6);
   rep.approach_speed_m_s = 2.0 * vmax;
   rep.rayleigh_time_s = std::numeric_limits<double>::infinity();
-  rep.hertz_contact_time_s = std::numeric_limits<double>::infinity();
+  rep.contact_time_s = std::numeric_limits<double>::infinity();
   double contact_bound = std::numeric_limits<double>::infinity();
-  auto consider = [&](const HertzMindlinCoefficients& c, double r_eff, double m_eff, double v) {
-    rep.hertz_contact_time_s = std::min(rep.hertz_contact_time_s, hertz_contact_time(c.e_star_pa, r_eff, m_eff, v));
-    const double dmax = hertz_max_overlap(c.e_star_pa, r_eff, m_eff, v);
-    const double kmax = 2.0 * c.e_star_pa * std::sqrt(r_eff * dmax);
-    contact_bound = std::min(contact_bound, 2.0 * std::sqrt(m_eff / kmax));  // velocity Verlet: dt < 2/omega
+  const ContactLawEntry* law = nullptr;  // the scenario's contact law, asked for its time scales
+  auto consider = [&](const Material& a, const Material& b, const PairProperties& p, double r_eff, double m_eff, double v) {
+    if (law == nullptr) {
+      const int i = s.laws.contact->index_of(s.contact_law);
+      if (i < 0) throw std::invalid_argument("no contact law '" + s.contact_law + "' in the registry");
+      law = &s.laws.contact->at(i);
+    }
+    const ContactTimeScales t = law->time_scales(law->coefficients(a, b, p), r_eff, m_eff, v);
+    rep.contact_time_s = std::min(rep.contact_time_s, t.duration_s);
+    contact_bound = std::min(contact_bound, 2.0 * std::sqrt(m_eff / t.max_stiffness_n_m));  // velocity Verlet: dt < 2/omega
   };
   for (const auto& [ma, ra] : rmin) {
     const Material& a = s.materials[ma];
@@ -111,12 +113,12 @@ TimeStepReport choose_time_step(const Scenario& s) {
       if (p == nullptr) continue;
       const Material& b = s.materials[mb];
       const double mass_b = b.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
-      consider(HertzMindlin::coefficients(a, b, *p), ra * rb / (ra + rb), mass_a * mass_b / (mass_a + mass_b), 2.0 * vmax);
+      consider(a, b, *p, ra * rb / (ra + rb), mass_a * mass_b / (mass_a + mass_b), 2.0 * vmax);
     }
     for (const auto& w : s.walls) {
       const PairProperties* p = s.pair(ma, w.material);
       if (p == nullptr) continue;
-      consider(HertzMindlin::coefficients(a, s.materials[w.material], *p), ra, mass_a, vmax + w.velocity_m_s.norm());  // a moving wall's speed adds
+      consider(a, s.materials[w.material], *p, ra, mass_a, vmax + w.velocity_m_s.norm());  // a moving wall's speed adds
     }
   }
   rep.bond_bound_s = bond_time_step_bound(s);
@@ -128,11 +130,11 @@ TimeStepReport choose_time_step(const Scenario& s) {
     if (rep.step_s > rep.stability_bound_s)
       throw InputError(s.time.step_line > 0 ? s.source_file : std::string("--set"), s.time.step_line, "time.step_s",
                        fmt::format("expected a step below the stability bound {:.4g} s (Rayleigh time {:.4g} s, "
-                                   "Hertz contact time {:.4g} s at {:.4g} m/s, bonds {:.4g} s), got {:.4g} s",
-                                   rep.stability_bound_s, rep.rayleigh_time_s, rep.hertz_contact_time_s,
+                                   "contact time {:.4g} s at {:.4g} m/s, bonds {:.4g} s), got {:.4g} s",
+                                   rep.stability_bound_s, rep.rayleigh_time_s, rep.contact_time_s,
                                    rep.approach_speed_m_s, rep.bond_network_bound_s, rep.step_s));
   } else {
-    rep.step_s = std::min({s.time.safety_factor * rep.rayleigh_time_s, rep.hertz_contact_time_s / s.time.steps_per_contact,
+    rep.step_s = std::min({s.time.safety_factor * rep.rayleigh_time_s, rep.contact_time_s / s.time.steps_per_contact,
                            s.time.bond_safety_factor ? *s.time.bond_safety_factor * rep.bond_network_bound_s
                                                      : s.time.safety_factor * rep.bond_bound_s});
   }

@@ -6,7 +6,6 @@
 #include <numbers>
 #include <set>
 
-#include "crushlab/sim/bond/parallel_bond.hpp"
 #include "crushlab/sim/engine/neighbor_list.hpp"
 #include "scenario_parts.hpp"
 
@@ -59,7 +58,7 @@ void read_bond_classes(const Reader& r, const YAML::Node& root, Scenario& s) {
     const std::string path = "bond_classes." + c.name;
     const YAML::Node& n = kv.second;
     r.require_map(n, path);
-    c.law = r.text(n, path, "law", std::string(ParallelBond::kName));
+    c.law = r.text(n, path, "law", std::string(laws.default_name()));
     const int law = laws.index_of(c.law);
     if (law < 0) r.fail(n["law"], path + ".law", fmt::format("expected a bond law, one of: {}", laws.names()));
     const BondLawEntry& e = laws.at(law);

@@ -14,8 +14,6 @@
 #include "crushlab/core/number_row.hpp"
 #include "crushlab/sim/engine/neighbor_list.hpp"
 #include "crushlab/core/random.hpp"
-#include "crushlab/sim/bond/parallel_bond.hpp"
-#include "crushlab/sim/contact/hertz_mindlin.hpp"
 #include "crushlab/core/settings_reader.hpp"
 #include "scenario_parts.hpp"
 
@@ -127,11 +125,12 @@ void read_materials(const Reader& r, const YAML::Node& root, Scenario& s) {
 
 void read_pairs(const Reader& r, const YAML::Node& root, Scenario& s) {
   YAML::Node pairs = r.sequence(root, "", "pairs");
+  s.contact_law = std::string(s.laws.contact->default_name());  // a scenario without pairs still names one
   for (size_t i = 0; i < pairs.size(); ++i) {
     const std::string path = fmt::format("pairs.{}", i);
     const YAML::Node& n = pairs[i];
     r.keys(n, path, {"materials", "law", "restitution", "static_friction", "rolling_friction"});
-    const std::string law = r.text(n, path, "law", std::string(HertzMindlin::kName));
+    const std::string law = r.text(n, path, "law", std::string(s.laws.contact->default_name()));
     if (s.laws.contact->index_of(law) < 0) r.fail(n["law"], path + ".law", fmt::format("expected a contact law, one of: {}", s.laws.contact->names()));
     if (i > 0 && law != s.contact_law) r.fail(n["law"], path + ".law", fmt::format("expected the same contact law as pairs.0 ('{}'): one law runs per scenario", s.contact_law));
     s.contact_law = law;

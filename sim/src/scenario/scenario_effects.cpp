@@ -50,11 +50,19 @@ void read_effects(const Reader& r, const YAML::Node& root, Scenario& s) {
     auto& x = s.effects.bond_friction;
     x.on = true;
     x.friction_angle_deg = r.number(n, "effects.bond_friction", "friction_angle_deg", 30.0, [](double v) { return v >= 0.0 && v <= 89.0; }, "in [0, 89] (deg)");
+    // The effect turns parallel bonds into their Mohr-Coulomb extension (the same force law with a
+    // confinement-dependent shear strength), its other properties at their declared defaults.
+    const BondLawRegistry& laws = *s.laws.bond;
+    const int to = laws.index_of(MohrCoulombBond::kName);
+    if (to < 0) r.fail(n, "effects.bond_friction", fmt::format("expected the bond law {} in the registry", MohrCoulombBond::kName));
+    const BondLawEntry& mc = laws.at(to);
     for (auto& c : s.bond_classes) {
       if (c.law == MohrCoulombBond::kName) continue;  // already has its own phi_b
-      if (c.law != "parallel_bond") r.fail(n, "effects.bond_friction", fmt::format("expected parallel_bond classes, {} is {}", c.name, c.law));
+      if (c.law != MohrCoulombBond::kExtends)
+        r.fail(n, "effects.bond_friction", fmt::format("expected {} classes, {} is {}", MohrCoulombBond::kExtends, c.name, c.law));
       c.law = std::string(MohrCoulombBond::kName);
-      c.properties = {x.friction_angle_deg, 0.0};  // MohrCoulombBond::kProperties: friction_angle_deg, tension_lowers
+      c.properties = mc.default_values();
+      c.properties[static_cast<size_t>(mc.property_index("friction_angle_deg"))] = x.friction_angle_deg;
     }
   }
   if (YAML::Node n = e["interaction_range"]; n.IsDefined() && !n.IsNull()) {

@@ -96,22 +96,12 @@ int Simulation::wall_contacts(int i, int slot0, const double v_end[3], const dou
       const double ov = r - hit.dist;
       // a = particle, b = wall: normal from a to b is -n; contact point at -dist n from the centre.
       const double nab[3] = {-hit.n[0], -hit.n[1], -hit.n[2]};
-      ContactKinematics kin;
-      kin.r_eff_m = r;
-      kin.m_eff_kg = st_.mass[i];
-      kin.overlap_m = ov;
-      kin.n[0] = nab[0]; kin.n[1] = nab[1]; kin.n[2] = nab[2];
-      kin.dt_s = dt_;
-      kin.first_step = best < 0;
-      // Velocities relative to the wall (a moving wall translates rigidly).
+      ContactKinematics kin = contact_kinematics(r, st_.mass[i], ov, nab, dt_, best < 0);
+      // Velocities relative to the wall (a moving wall translates rigidly): v - v_wall - dist (w x n).
       const double* vw = &wvel_[3 * hit.wall];
-      double wxn[3];
-      cross(om, hit.n, wxn);
-      kin.u_step[0] = st_.vx[i] - vw[0] - hit.dist * wxn[0];
-      kin.u_step[1] = st_.vy[i] - vw[1] - hit.dist * wxn[1];
-      kin.u_step[2] = st_.vz[i] - vw[2] - hit.dist * wxn[2];
-      cross(w_end, hit.n, wxn);
-      for (int a = 0; a < 3; ++a) kin.u_end[a] = v_end[a] - vw[a] - hit.dist * wxn[a];
+      const double v_step[3] = {st_.vx[i], st_.vy[i], st_.vz[i]};
+      contact_point_velocity(v_step, vw, om, hit.n, -hit.dist, kin.u_step);
+      contact_point_velocity(v_end, vw, w_end, hit.n, -hit.dist, kin.u_end);
       const ContactCoefficients& cf = coeff(st_.material[i], sc_.walls[hit.wall].material);
       ContactResult res;
       contact_law_->evaluate(cf, kin, h, res);

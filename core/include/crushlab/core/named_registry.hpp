@@ -18,6 +18,8 @@ class NamedRegistry {
   }
   const Entry& at(int i) const { return entries_.at(static_cast<size_t>(i)); }
   const std::vector<Entry>& entries() const { return entries_; }
+  // The first entry's name: the default where a file names none ("" if empty).
+  std::string_view default_name() const { return entries_.empty() ? std::string_view{} : entries_.front().name; }
   // "a, b, c": for messages that list what may be named.
   std::string names() const {
     std::string s;

@@ -16,11 +16,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "crushlab/imaging/lab_psd.hpp"
 #include "crushlab/imaging/sizing.hpp"
 
 namespace crushlab::imaging {
-
-inline constexpr double kLabSieveMm = 4.75;  // the lab sieves below, sizes optically above
 
 struct FlightVelocity {
   bool measured = false;
@@ -39,11 +38,6 @@ FlightVelocity measure_flight(const std::filesystem::path& frames, const std::fi
 SizingResult size_tray_photo(const std::filesystem::path& photo, const std::filesystem::path& out_dir,
                              const std::filesystem::path& sizing_file, int threads, double feed_mass_kg = 0.0);
 
-// The coarse fraction's weighed mass over the classes of `apertures` (mm, largest first; the result has
-// one more entry, the pan), split as the photo's detected mass is: weighed_kg * retained_kg[k] / detected_kg.
-// A fragment the photo measures below the lab sieve counts in the class retained on it: it was retained.
-// All zero when the photo shows nothing.
-std::vector<double> split_weighed_mass(const std::vector<Particle>& photo, const std::vector<double>& apertures, double weighed_kg,
-                                       double lab_sieve_mm = kLabSieveMm);
+// The PSD the chain's pieces make: lab_psd.hpp.
 
 }  // namespace crushlab::imaging

@@ -9,10 +9,13 @@
 //   static BondBreakMode update(const BondClass&, const BondGeometry&, const BondKinematics&,
 //                               BondForceState&, double* history, BondStresses&);
 //   static double energy(const BondClass&, const BondGeometry&, const BondForceState&, const double* history);
+//   static BondStiffness stiffness(const BondClass&, const BondGeometry&);  // for the time step
 //
 // and one line in bond_registry.cpp (`laws.add<NewLaw>();`). The engine keeps every bond's force and
 // moment on its first sphere (BondForceState), applies them, and records breaks; the law owns the
-// force-displacement rule, its history and its failure rule.
+// force-displacement rule, its history, its failure rule and its stiffness (the time step and the
+// bonded network's bound, engine/timestep.cpp and engine/bond_network.cpp, ask the law for it).
+// A law reads its own properties by name: BondClass::properties[property_index(kProperties, "key")].
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -26,7 +29,7 @@ namespace crushlab::sim {
 // strength, as in PFC's bonded-particle models) and the law's own properties.
 struct BondClass {
   std::string name;
-  std::string law = "parallel_bond";   // a name in the bond-law registry
+  std::string law;                     // a name in the bond-law registry (its default_name() if unnamed)
   double normal_stiffness_n_m3 = 0.0;  // S_n, stiffness per unit area (N/m^3)
   double shear_stiffness_n_m3 = 0.0;   // S_t (N/m^3)
   double normal_strength_pa = 0.0;     // sigma_c (Pa)
@@ -34,7 +37,7 @@ struct BondClass {
   double disc_radius_m = 0.0;          // bonded-disc radius R_B (m), as printed ...
   double radius_multiplier = 0.0;      // ... or, when > 0, R_B = lambda min(r_a, r_b) per bond (PFC's pb_rmul)
   bool compression_relieves = true;    // parallel bond: eq. 9 as printed (see parallel_bond.hpp)
-  std::vector<double> properties;      // the law's kProperties, in its declared order
+  std::vector<double> properties;      // the law's kProperties' values (index them with property_index)
 };
 
 // A property a law reads from its class beyond the common keys.
@@ -43,6 +46,25 @@ struct BondLawProperty {
   double default_value;      // NaN: required
   double min_value, max_value;  // accepted closed range
   std::string_view meaning;
+};
+
+// The index of the property `key` in a law's kProperties, found at compile time (a name the law
+// does not declare does not compile): a law reads c.properties[property_index(kProperties, "key")].
+template <size_t N>
+consteval size_t property_index(const std::array<BondLawProperty, N>& declared, std::string_view key) {
+  for (size_t i = 0; i < N; ++i)
+    if (declared[i].key == key) return i;
+  throw "property_index: the law declares no such property";  // not a constant expression: a compile error
+}
+
+// A bond's linearised stiffness in its four modes, as the time step needs it (engine/timestep.cpp,
+// engine/bond_network.cpp): the force per relative displacement of the two contact points along the
+// normal and across it, and the moment per relative rotation in bending and twist.
+struct BondStiffness {
+  double normal_n_m = 0.0;         // k_n
+  double shear_n_m = 0.0;          // k_s (per transverse direction)
+  double bending_n_m_rad = 0.0;    // k_b
+  double twist_n_m_rad = 0.0;      // k_t
 };
 
 // The bonded disc: area A = pi R_B^2 and polar moment J = 1/2 pi R_B^4 (I = J/2 for bending).

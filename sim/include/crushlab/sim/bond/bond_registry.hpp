@@ -19,6 +19,19 @@ struct BondLawEntry {
   int history_doubles = 0;
   void (*kernel)(BondSet&, const BondStepInput&, int k0, int k1) = nullptr;
   double (*energy)(const BondClass&, const BondGeometry&, const BondForceState&, const double* history) = nullptr;
+  BondStiffness (*stiffness)(const BondClass&, const BondGeometry&) = nullptr;
+  // The value of each declared property when a class sets none of them (NaN where required).
+  std::vector<double> default_values() const {
+    std::vector<double> v;
+    for (const auto& p : properties) v.push_back(p.default_value);
+    return v;
+  }
+  // The index of a declared property, or -1.
+  int property_index(std::string_view key) const {
+    for (size_t i = 0; i < properties.size(); ++i)
+      if (properties[i].key == key) return static_cast<int>(i);
+    return -1;
+  }
 };
 
 class BondLawRegistry : public core::NamedRegistry<BondLawEntry> {
@@ -26,11 +39,12 @@ class BondLawRegistry : public core::NamedRegistry<BondLawEntry> {
   template <class Law>
   void add() {
     entries_.push_back({Law::kName, Law::kSource, std::vector<BondLawProperty>(Law::kProperties.begin(), Law::kProperties.end()),
-                        Law::kHistoryDoubles, &bond_kernel<Law>, &Law::energy});
+                        Law::kHistoryDoubles, &bond_kernel<Law>, &Law::energy, &Law::stiffness});
   }
 };
 
-// The laws crushlab ships (an immutable registry built once).
+// The laws crushlab ships (an immutable registry built once). Its first law is the default of
+// bond_classes.NAME.law (default_name()).
 const BondLawRegistry& builtin_bond_laws();
 
 }  // namespace crushlab::sim

@@ -8,7 +8,7 @@
 // draws the line on both sides (tension lowers tau_c towards 0); by default here only compression
 // counts (tau_c = c + max(sigma, 0) tan(phi_b)), tension_lowers = 1 gives PFC's full line. Measured
 // on the default impact at 40 m/s: the full line breaks more bonds than the plain parallel bond
-// (bonds in tension after the compressive pulse lose their shear strength; README, "Failure physics"). The
+// (bonds in tension after the compressive pulse lose their shear strength; docs/material_tests.md, "Failure physics"). The
 // force-displacement rule and the tension/bending rule are the parallel bond's (parallel_bond.hpp;
 // Potyondy & Cundall 2004, eqs. 5-11): sigma_t = -F_n/A + 2 |M_t| R_B / J > sigma_c breaks in tension.
 // Shear stress tau = |F_t|/A + |M_n| R_B / J (the parallel bond's).
@@ -37,11 +37,14 @@ class MohrCoulombBond {
       BondLawProperty{"friction_angle_deg", 0.0, 0.0, 89.0, "phi_b: shear strength rises by tan(phi_b) per unit compressive stress"},
       BondLawProperty{"tension_lowers", 0.0, 0.0, 1.0, "1: tension lowers the shear strength along the same line (PFC); 0: only compression counts"}};
   static constexpr int kHistoryDoubles = 0;
+  // The law it extends (the same force law and tension rule): the bond_friction effect turns classes
+  // of that law into this one (sim/src/scenario/scenario_effects.cpp).
+  static constexpr std::string_view kExtends = ParallelBond::kName;
 
   // tau_c at the bond's compressive normal stress sigma (Pa; negative in tension), floored at 0.
   static double shear_strength(const BondClass& c, double sigma_pa, double strength_factor = 1.0) {
-    const double tan_phi = std::tan(c.properties[0] * std::numbers::pi / 180.0);
-    const double sigma = c.properties[1] > 0.5 ? sigma_pa : std::max(sigma_pa, 0.0);
+    const double tan_phi = std::tan(c.properties[property_index(kProperties, "friction_angle_deg")] * std::numbers::pi / 180.0);
+    const double sigma = c.properties[property_index(kProperties, "tension_lowers")] > 0.5 ? sigma_pa : std::max(sigma_pa, 0.0);
     return std::max(c.shear_strength_pa * strength_factor + sigma * tan_phi, 0.0);
   }
 
@@ -57,6 +60,7 @@ class MohrCoulombBond {
   static double energy(const BondClass& c, const BondGeometry& g, const BondForceState& s, const double* history) {
     return ParallelBond::energy(c, g, s, history);
   }
+  static BondStiffness stiffness(const BondClass& c, const BondGeometry& g) { return ParallelBond::stiffness(c, g); }
 };
 
 }  // namespace crushlab::sim

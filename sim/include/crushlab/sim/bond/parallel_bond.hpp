@@ -86,6 +86,12 @@ class ParallelBond {
     return BondBreakMode::None;
   }
 
+  // The four modes' stiffnesses (eqs. 5-8): k_n = S_n A, k_s = S_t A, k_b = S_n J/2, k_t = S_t J.
+  static BondStiffness stiffness(const BondClass& c, const BondGeometry& g) {
+    const double a = g.area_m2, j = g.polar_m4;
+    return {c.normal_stiffness_n_m3 * a, c.shear_stiffness_n_m3 * a, c.normal_stiffness_n_m3 * 0.5 * j, c.shear_stiffness_n_m3 * j};
+  }
+
   // Elastic energy stored in the bond (J).
   static double energy(const BondClass& c, const BondGeometry& g, const BondForceState& s, const double* /*history*/) {
     const double kn = c.normal_stiffness_n_m3, kt = c.shear_stiffness_n_m3, a = g.area_m2, j = g.polar_m4;

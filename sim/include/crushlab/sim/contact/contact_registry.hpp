@@ -21,6 +21,7 @@ struct ContactLawEntry {
   ContactCoefficients (*coefficients)(const Material&, const Material&, const PairProperties&) = nullptr;
   void (*evaluate)(const ContactCoefficients&, const ContactKinematics&, double history[3], ContactResult&) = nullptr;
   double (*energy)(const ContactCoefficients&, double r_eff, double overlap) = nullptr;
+  ContactTimeScales (*time_scales)(const ContactCoefficients&, double r_eff, double m_eff, double v) = nullptr;
   void (*pair_kernel)(const PairStepInput&) = nullptr;
 };
 
@@ -32,11 +33,12 @@ class ContactLawRegistry : public core::NamedRegistry<ContactLawEntry> {
     entries_.push_back({Law::kName, Law::kSource,
                         std::vector<std::string_view>(Law::kMaterialProperties.begin(), Law::kMaterialProperties.end()),
                         std::vector<std::string_view>(Law::kPairProperties.begin(), Law::kPairProperties.end()), Law::kHistoryDoubles,
-                        &Law::coefficients, &Law::evaluate, &Law::energy, &pair_kernel<Law>});
+                        &Law::coefficients, &Law::evaluate, &Law::energy, &Law::time_scales, &pair_kernel<Law>});
   }
 };
 
-// The laws crushlab ships (an immutable registry built once).
+// The laws crushlab ships (an immutable registry built once). Its first law is the default of
+// pairs[].law (default_name()).
 const ContactLawRegistry& builtin_contact_laws();
 
 }  // namespace crushlab::sim

@@ -59,6 +59,11 @@ double clipped_damping_coefficient(double restitution);
 // The restitution of that oscillator for a damping coefficient c >= 0 (the inverse; for tests).
 double clipped_hertz_restitution(double damping);
 
+// Hertz impact of two bodies (E*, R*, m*) at approach speed v: contact time and max overlap
+// (Johnson 1985, eq. 11.47; t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5), d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5)).
+double hertz_contact_time(double e_star, double r_eff, double m_eff, double v);
+double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v);
+
 class HertzMindlin {
  public:
   static constexpr std::string_view kName = "hertz_mindlin";
@@ -78,6 +83,13 @@ class HertzMindlin {
   // Elastic normal energy 8/15 E* sqrt(R*) d^{5/2} (J).
   static double energy(const HertzMindlinCoefficients& c, double r_eff, double d) {
     return 8.0 / 15.0 * c.e_star_pa * std::sqrt(r_eff) * d * d * std::sqrt(d);
+  }
+
+  // The time step's scales (contact_law.hpp): the Hertz contact time at approach speed v and the
+  // normal stiffness at the largest overlap, S_n = dF_n/dd = 2 E* sqrt(R* d_max) (Johnson 1985, eq. 11.47).
+  static ContactTimeScales time_scales(const HertzMindlinCoefficients& c, double r_eff, double m_eff, double v) {
+    const double dmax = hertz_max_overlap(c.e_star_pa, r_eff, m_eff, v);
+    return {hertz_contact_time(c.e_star_pa, r_eff, m_eff, v), 2.0 * c.e_star_pa * std::sqrt(r_eff * dmax)};
   }
 
   // One contact evaluation (contact_law.hpp: ContactKinematics); xi: the history F_s (in/out).

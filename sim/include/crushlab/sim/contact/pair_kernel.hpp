@@ -64,20 +64,12 @@ void pair_kernel(const PairStepInput& in) {
     const double ov = rs - d;
     const double arm_i = r[i] - 0.5 * ov, arm_j = r[j] - 0.5 * ov;
     const double inv_sum = im[i] + im[j];
-    ContactKinematics kin;
-    kin.r_eff_m = r[i] * r[j] / rs;
-    kin.m_eff_kg = inv_sum > 0.0 ? 1.0 / inv_sum : m[i];
-    kin.overlap_m = ov;
-    kin.n[0] = n[0]; kin.n[1] = n[1]; kin.n[2] = n[2];
-    kin.dt_s = in.dt_s;
-    kin.first_step = in.active[k] == 0;
+    ContactKinematics kin = contact_kinematics(r[i] * r[j] / rs, inv_sum > 0.0 ? 1.0 / inv_sum : m[i], ov, n, in.dt_s, in.active[k] == 0);
     // Velocity of i's contact point relative to j's: v_i - v_j + (arm_i w_i + arm_j w_j) x n, at the
     // half step (u_step) and estimated at the end of the step (u_end, contact_law.hpp).
     auto relative = [&](const double vi[3], const double wi[3], const double vj[3], const double wj[3], double u[3]) {
-      const double sx = arm_i * wi[0] + arm_j * wj[0], sy = arm_i * wi[1] + arm_j * wj[1], sz = arm_i * wi[2] + arm_j * wj[2];
-      u[0] = vi[0] - vj[0] + (sy * n[2] - sz * n[1]);
-      u[1] = vi[1] - vj[1] + (sz * n[0] - sx * n[2]);
-      u[2] = vi[2] - vj[2] + (sx * n[1] - sy * n[0]);
+      const double s[3] = {arm_i * wi[0] + arm_j * wj[0], arm_i * wi[1] + arm_j * wj[1], arm_i * wi[2] + arm_j * wj[2]};
+      contact_point_velocity(vi, vj, s, n, 1.0, u);
     };
     const double vi[3] = {vx[i], vy[i], vz[i]}, wi[3] = {wx[i], wy[i], wz[i]};
     const double vj[3] = {vx[j], vy[j], vz[j]}, wj[3] = {wx[j], wy[j], wz[j]};

@@ -1,6 +1,10 @@
 #pragma once
-// Time-step selection: Rayleigh time (Li, Xu & Thornton 2005; EDEM's rule) and the Hertz
-// contact time at the scenario's fastest approach (Johnson 1985, eq. 11.47).
+// Time-step selection: Rayleigh time (Li, Xu & Thornton 2005; EDEM's rule), the contact law's own
+// collision time and stiffness at the scenario's fastest approach (ContactTimeScales: Hertz's for
+// hertz_mindlin, Johnson 1985, eq. 11.47), and the bonded network's bound from each bond law's
+// stiffness (BondStiffness). The engine asks the laws; it assumes none.
+#include <vector>
+
 #include "crushlab/sim/scenario/scenario.hpp"
 
 namespace crushlab::sim {
@@ -9,7 +13,8 @@ struct TimeStepReport {
   double step_s = 0.0;
   bool automatic = true;
   double rayleigh_time_s = 0.0;       // min over spheres of pi R sqrt(rho/G) / (0.1631 nu + 0.8766)
-  double hertz_contact_time_s = 0.0;  // min over contact kinds at the fastest approach
+  double contact_time_s = 0.0;        // the law's collision time, min over contact kinds at the fastest approach
+                                      // (summary.json's hertz_contact_time_s, the name it had when Hertz was the only law)
   double stability_bound_s = 0.0;     // min(T_R, 2 sqrt(m*/k_max), bond bound)
   double bond_bound_s = 0.0;          // 2 / omega_max of the bonded network, a safe per-sphere bound (infinite without bonds)
   double bond_network_bound_s = 0.0;  // 2 / omega_max of the bonded network, its true value (Lanczos; infinite without bonds)
@@ -18,20 +23,16 @@ struct TimeStepReport {
 
 // Rayleigh wave time for a sphere (Li, Xu & Thornton 2005, Powder Technol. 160, eq. 22).
 double rayleigh_time(double radius_m, double density_kg_m3, double shear_modulus_pa, double poisson_ratio);
-// Hertz impact of two bodies (E*, R*, m*) at approach speed v: contact time, max overlap
-// (Johnson 1985, eq. 11.47; t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5)).
-double hertz_contact_time(double e_star, double r_eff, double m_eff, double v);
-double hertz_max_overlap(double e_star, double r_eff, double m_eff, double v);
+// Each bond class's law in the scenario's registry (throws std::invalid_argument for a name it lacks).
+std::vector<const BondLawEntry*> bond_class_laws(const Scenario& s);
 
-// omega^2 of a bonded pair's stiffest mode (parallel bond: stretch k_n (1/m_a + 1/m_b), twist
-// k_t (1/I_a + 1/I_b), and per transverse direction shear coupled with bending through the spins;
-// for equal spheres the shear mode is 7 k_s / m). k_n = S_n A, k_s = S_t A, bending S_n J/2, twist
-// S_t J; arms from the centres to the bond's contact point; a fixed sphere has no mass term.
-double bonded_pair_omega2(const BondClass& c, double m_a, double i_a, double arm_a, double m_b, double i_b, double arm_b,
+// omega^2 of a bonded pair's stiffest mode for a bond of stiffness k (its law's stiffness(); for
+// the parallel bond k_n = S_n A, k_s = S_t A, bending S_n J/2, twist S_t J): stretch
+// k_n (1/m_a + 1/m_b), twist k_t (1/I_a + 1/I_b), and per transverse direction shear coupled with
+// bending through the spins (for equal spheres the shear mode is 7 k_s / m); arms from the centres
+// to the bond's contact point; a fixed sphere has no mass term.
+double bonded_pair_omega2(const BondStiffness& k, double m_a, double i_a, double arm_a, double m_b, double i_b, double arm_b,
                           bool fixed_a = false, bool fixed_b = false);
-// The same for a bond's own disc (a class with a radius multiplier: BondGeometry::of(c, r_a, r_b)).
-double bonded_pair_omega2(const BondClass& c, const BondGeometry& g, double m_a, double i_a, double arm_a, double m_b, double i_b,
-                          double arm_b, bool fixed_a = false, bool fixed_b = false);
 // Velocity-Verlet bound of the bonded network, dt < 2 / omega_max, with omega_max^2 bounded by the
 // largest per-sphere sum of its bonds' pair eigenvalues (exact for one pair; infinite without bonds).
 double bond_time_step_bound(const Scenario& s);

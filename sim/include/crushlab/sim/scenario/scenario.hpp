@@ -129,7 +129,7 @@ struct Scenario {
   double skin_m = 0.0;               // Verlet skin; <= 0: 0.4 x smallest radius
   std::vector<SphereSpec> spheres;
   std::vector<BondClass> bond_classes;
-  std::string contact_law = "hertz_mindlin";  // pairs[].law: one contact law for every pair
+  std::string contact_law;    // pairs[].law (the registry's default_name() if unnamed): one contact law for every pair
   LawRegistries laws;                         // the registries the laws were read from (they must outlive the scenario)
   std::vector<BondSpec> bonds;       // created at t = 0 with zero force
   std::vector<WallSpec> walls;

@@ -24,7 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace crushlab::loop {
+namespace crushlab::lab {
 
 struct ValidateOptions {
   std::filesystem::path run_dir, out_dir;  // run_dir: a complete run (run.status)
@@ -54,4 +54,4 @@ SweepGrid load_sweep_grid(const std::filesystem::path& file);  // FileStorage YA
 // Writes sweep.csv, sweep.json and sweep.png (gnuplot) in opt.out_dir.
 nlohmann::json sweep_sizing(const ValidateOptions& base, const SweepGrid& grid);
 
-}  // namespace crushlab::loop
+}  // namespace crushlab::lab

@@ -1,6 +1,6 @@
 #include "crushlab/core/gnuplot.hpp"
 #include "crushlab/core/run_dir.hpp"
-#include "crushlab/loop/validate_sizing.hpp"
+#include "crushlab/lab/validate_sizing.hpp"
 
 #include <fmt/format.h>
 
@@ -16,7 +16,7 @@
 #include "crushlab/render.hpp"
 #include "crushlab/sim.hpp"
 
-namespace crushlab::loop {
+namespace crushlab::lab {
 
 namespace fs = std::filesystem;
 
@@ -236,10 +236,9 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
   // sieve sizes and masses; the sieves weigh the finer classes (here from the truth).
   double coarse_kg = 0.0;
   for (const auto& q : truth_particles)
-    if (q.sieve_mm > kLabSieveMm) coarse_kg += q.mass_kg;
-  std::vector<double> lab(pt.sieve_mm.size(), 0.0);
-  for (size_t k = 0; k < lab.size(); ++k)
-    if (pt.sieve_mm[k] < kLabSieveMm) lab[k] = pt.retained_kg[k];
+    if (imaging::retained_on_lab_sieve(q.sieve_mm)) coarse_kg += q.mass_kg;
+  const std::vector<double> apertures(pt.sieve_mm.begin(), pt.sieve_mm.end() - 1);  // without the pan
+  std::vector<double> lab = imaging::lab_psd_kg(apertures, pt.retained_kg, 0.0, {});  // the sieves' classes; the coarse ones below
   nlohmann::json coarse_json = {{"fragments_true", 0}, {"fragments_detected", 0}, {"mass_weighed_kg", coarse_kg}};
   if (coarse_kg > 0.0) {
     render::RenderRunOptions co = to;
@@ -248,14 +247,11 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
     render::render_run(co);
     const imaging::SizingResult cdet = imaging::size_tray_photo(co.out_dir / "tray.png", opt.out_dir / "tray_coarse_size", opt.sizing_file, opt.threads);
     const imaging::Psd pc = imaging::particle_psd(cdet.particles, sp.sieve_mm);
-    const std::vector<double> split = imaging::split_weighed_mass(cdet.particles, sp.sieve_mm, coarse_kg);
-    for (size_t k = 0; k < lab.size(); ++k) lab[k] += split[k];
+    lab = imaging::lab_psd_kg(apertures, pt.retained_kg, coarse_kg, cdet.particles);
     coarse_json = {{"fragments_true", read_json(co.out_dir / "tray.json")["fragments"].size()}, {"fragments_detected", cdet.particles.size()},
                    {"mass_weighed_kg", coarse_kg}, {"mass_estimated_from_photo_kg", pc.detected_kg}};
   }
-  double lab_total = 0.0;
-  for (double w : lab) lab_total += w;
-  for (double& w : lab) w = lab_total > 0.0 ? w / lab_total : 0.0;
+  lab = imaging::mass_shares(lab);
   const size_t in_view = tray.in_view;
   nlohmann::json out = {
       {"schema", 1},
@@ -400,4 +396,4 @@ nlohmann::json sweep_sizing(const ValidateOptions& base, const SweepGrid& grid) 
   return out;
 }
 
-}  // namespace crushlab::loop
+}  // namespace crushlab::lab
