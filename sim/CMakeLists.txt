@@ -9,7 +9,7 @@ add_library(crushlab_sim
   src/wall/wall_contacts.cpp
   src/wall/mesh.cpp
   src/engine/neighbor_list.cpp
-  src/engine/simulation.cpp
+  src/engine/simulation.cpp src/engine/simulation_api.cpp
   src/engine/integrator.cpp
   src/engine/partition.cpp
   src/engine/rebuild.cpp

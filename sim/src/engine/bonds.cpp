@@ -7,11 +7,11 @@
 #include <tuple>
 
 #include "crushlab/sim/bond/bond_registry.hpp"
-#include "crushlab/sim/engine/simulation.hpp"
+#include "engine.hpp"
 
 namespace crushlab::sim {
 
-void Simulation::init_bonds() {
+void Engine::init_bonds() {
   const Scenario& s = sc_;
   const BondLawRegistry& laws = *s.laws.bond;
   BondSet& b = bonds_;
@@ -71,13 +71,13 @@ void Simulation::init_bonds() {
   }
 }
 
-long Simulation::bonds_broken() const {
+long Engine::bonds_broken() const {
   long c = 0;
   for (auto v : bonds_.intact) c += v == 0;
   return c;
 }
 
-std::vector<BondBreak> Simulation::bond_breaks() const {
+std::vector<BondBreak> Engine::bond_breaks() const {
   const BondSet& b = bonds_;
   std::vector<BondBreak> out;
   for (size_t k = 0; k < b.size(); ++k) {
@@ -99,7 +99,7 @@ std::vector<BondBreak> Simulation::bond_breaks() const {
 
 // Called by every thread of the team: each law's kernel over the bonds of the thread's block in its
 // group; no barrier (the caller's closes the force phase: the gather reads every record).
-void Simulation::bond_forces() {
+void Engine::bond_forces() {
   if (bonds_.size() == 0) return;
   const int t = omp_get_thread_num();
   const size_t stride = static_cast<size_t>(team_) + 1;

@@ -1,5 +1,5 @@
 // The step: velocity-Verlet kicks and drift, the per-particle gather of pair, bond, wall and external forces, rolling friction, the team loop.
-#include "crushlab/sim/engine/simulation.hpp"
+#include "engine.hpp"
 
 #include <omp.h>
 
@@ -14,7 +14,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 // Called by every thread of the team on the particles of its block; the caller closes it with a barrier.
-void Simulation::particle_forces(bool then_kick) {
+void Engine::particle_forces(bool then_kick) {
   const int tid = omp_get_thread_num();
   const bool walls = !sc_.walls.empty();
   for (int i = part_[tid]; i < part_[tid + 1]; ++i) {
@@ -70,7 +70,7 @@ void Simulation::particle_forces(bool then_kick) {
 }
 
 // Velocity-Verlet half kick of particle i, translation and rotation.
-inline void Simulation::kick_particle(int i, double half_dt) {
+inline void Engine::kick_particle(int i, double half_dt) {
   const double im = st_.inv_mass[i] * half_dt, ii = st_.inv_inertia[i] * half_dt;
   st_.vx[i] += st_.fx[i] * im; st_.vy[i] += st_.fy[i] * im; st_.vz[i] += st_.fz[i] * im;
   double w[3] = {st_.wx[i] + st_.tx[i] * ii, st_.wy[i] + st_.ty[i] * ii, st_.wz[i] + st_.tz[i] * ii};
@@ -88,7 +88,7 @@ inline void Simulation::kick_particle(int i, double half_dt) {
 
 // First half kick and drift; each thread records its displacements' bounding box and largest
 // displacement since the pair list was built, and its largest since the mesh candidates were found.
-void Simulation::kick_drift() {
+void Engine::kick_drift() {
   const int tid = omp_get_thread_num();
   const double half = 0.5 * dt_;
   double maxd2 = 0.0, pmax2 = 0.0;
@@ -125,7 +125,7 @@ void Simulation::kick_drift() {
 // One step, executed by every thread of the team: three barriers (the single's, the end of the force
 // phase, the end of the gather: the next step's single swaps the wall contacts the gather writes),
 // more only at a neighbour rebuild. Each thread times its own work (busy_s) for the next partition.
-void Simulation::step_in_team() {
+void Engine::step_in_team() {
   double& busy = slots_[omp_get_thread_num()].busy_s;  // partition() resets it in place
   double c0 = omp_get_wtime();
   kick_drift();
@@ -169,7 +169,7 @@ void Simulation::step_in_team() {
   }
 }
 
-void Simulation::run_steps(long n) {
+void Engine::run_steps(long n) {
   // Small systems run on one thread: the result is the same, the barriers are not worth it.
   const int team = st_.size() > static_cast<size_t>(kSerialBelow) ? threads_ : 1;
   if (team != team_) partition(team);

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "crushlab/sim/engine/simulation.hpp"
+#include "engine.hpp"
 
 namespace crushlab::sim {
 
@@ -23,7 +23,7 @@ constexpr double kMeshCandidate = 4.0;
 constexpr double kMinBusyS = 2e-4;  // feedback only from blocks timed for at least this long
 }  // namespace
 
-void Simulation::partition(int team) {
+void Engine::partition(int team) {
   const int n = static_cast<int>(st_.size());
   const bool same_team = team == team_ && part_.size() == static_cast<size_t>(team) + 1;
   if (!same_team || pscale_.size() != static_cast<size_t>(n)) pscale_.assign(static_cast<size_t>(n), 1.0);

@@ -1,5 +1,5 @@
 // Probes: per-step contact history of a probed sphere against a sphere or a wall, and its summary (contact times, rebound).
-#include "crushlab/sim/engine/simulation.hpp"
+#include "engine.hpp"
 
 #include <omp.h>
 
@@ -11,7 +11,7 @@
 
 namespace crushlab::sim {
 
-double Simulation::probe_overlap(const ProbeRecord& p) const {
+double Engine::probe_overlap(const ProbeRecord& p) const {
   const int a = p.a;
   const Eigen::Vector3d x(st_.x[a], st_.y[a], st_.z[a]);
   const double r = st_.radius[a];
@@ -30,7 +30,7 @@ double Simulation::probe_overlap(const ProbeRecord& p) const {
 // The probes' state at t = 0: the incident velocity and spin are those of the initial state (a
 // contact that starts within the first step still has them), and the first overlap test has a
 // predecessor.
-void Simulation::init_probes() {
+void Engine::init_probes() {
   for (auto& p : probes_) {
     const int a = p.a;
     const double v[3] = {st_.vx[a], st_.vy[a], st_.vz[a]}, w[3] = {st_.wx[a], st_.wy[a], st_.wz[a]};
@@ -50,7 +50,7 @@ void tangential(const double f[3], const double n[3], double out[3]) {
 double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 }  // namespace
 
-void Simulation::update_probes() {
+void Engine::update_probes() {
   for (auto& p : probes_) {
     const int a = p.a;
     ProbeSample smp{};

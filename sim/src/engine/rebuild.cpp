@@ -9,11 +9,11 @@
 // Called by every thread of the team (or outside a parallel region), with the same flags on each.
 #include <omp.h>
 
-#include "crushlab/sim/engine/simulation.hpp"
+#include "engine.hpp"
 
 namespace crushlab::sim {
 
-void Simulation::rebuild_pairs() {
+void Engine::rebuild_pairs() {
   const int n = static_cast<int>(st_.size());
   builder_.build(st_.x.data(), st_.y.data(), st_.z.data(), st_.radius.data(), n, skin_, fresh_);
 #pragma omp single
@@ -47,7 +47,7 @@ void Simulation::rebuild_pairs() {
   }
 }
 
-void Simulation::rebuild_mesh_candidates() {
+void Engine::rebuild_mesh_candidates() {
   const int n = static_cast<int>(st_.size());
 #pragma omp single
   {
@@ -95,7 +95,7 @@ void Simulation::rebuild_mesh_candidates() {
   }
 }
 
-void Simulation::rebuild(bool pairs, bool mesh) {
+void Engine::rebuild(bool pairs, bool mesh) {
   if (pairs) rebuild_pairs();
   if (mesh && has_mesh_) rebuild_mesh_candidates();
 #pragma omp single

@@ -1,5 +1,5 @@
 // Simulation: construction (storage order, coefficients, walls, probes), the pair-list rebuild, energies.
-#include "crushlab/sim/engine/simulation.hpp"
+#include "engine.hpp"
 
 #include <fmt/format.h>
 
@@ -56,13 +56,13 @@ void State::resize(size_t n) {
   id.assign(n, 0);
 }
 
-void Simulation::WallSlots::resize(size_t n) {
+void Engine::WallSlots::resize(size_t n) {
   count.assign(n, 0);
   wall.assign(n * kMaxWallContacts, -1);
   for (auto* v : {&nx, &ny, &nz, &hx, &hy, &hz, &overlap, &fn, &ftx, &fty, &ftz, &energy}) v->assign(n * kMaxWallContacts, 0.0);
 }
 
-void Simulation::init_external_loads() {
+void Engine::init_external_loads() {
   const Scenario& s = sc_;
   const size_t n = s.spheres.size();
   ext_x_.assign(n, 0.0); ext_y_.assign(n, 0.0); ext_z_.assign(n, 0.0); ext_ramp_.assign(n, 0.0);
@@ -76,7 +76,7 @@ void Simulation::init_external_loads() {
   }
 }
 
-Simulation::Simulation(const Scenario& s, double dt, int threads)
+Engine::Engine(const Scenario& s, double dt, int threads)
     : sc_(s), dt_(dt), threads_(std::max(1, threads)), nmat_(static_cast<int>(s.materials.size())), g_(s.gravity_m_s2) {
   const size_t n = s.spheres.size();
   st_.resize(n);
@@ -152,7 +152,7 @@ Simulation::Simulation(const Scenario& s, double dt, int threads)
 
 // Unbonded sphere pairs and sphere-wall contacts present at t = 0, with an overlap above 1e-9 of the
 // smaller radius (round-off of bodies placed just touching). Refused unless the scenario allows them.
-void Simulation::check_initial_overlaps() {
+void Engine::check_initial_overlaps() {
   InitialOverlaps& rep = initial_overlaps_;
   std::vector<std::uint64_t> bonded;
   bonded.reserve(bonds_.first.size());
@@ -190,7 +190,7 @@ void Simulation::check_initial_overlaps() {
                                  rep.sphere_pairs, rep.sphere_walls, rep.worst, rep.max_overlap_m, 100.0 * rep.max_overlap_rel));
 }
 
-void Simulation::compute_forces() {
+void Engine::compute_forces() {
   for (size_t i = 0; i < st_.size(); ++i)  // the t = 0 forces: the velocities as they are
     vend_[i] = {{st_.vx[i], st_.vy[i], st_.vz[i]}, {st_.wx[i], st_.wy[i], st_.wz[i]}};
   pair_forces();
@@ -200,7 +200,7 @@ void Simulation::compute_forces() {
   particle_forces(false);
 }
 
-Energies Simulation::energies() const {
+Energies Engine::energies() const {
   Energies e;
   const size_t n = st_.size();
   for (size_t i = 0; i < n; ++i) {
@@ -226,7 +226,7 @@ Energies Simulation::energies() const {
   return e;
 }
 
-void Simulation::move_walls() {
+void Engine::move_walls() {
   if (!moving_walls_) return;
   wall_shift_ = 0.0;
   for (size_t w = 0; w < sc_.walls.size(); ++w) {
@@ -241,7 +241,7 @@ void Simulation::move_walls() {
   }
 }
 
-Eigen::Vector3d Simulation::wall_force_n(int w) const {
+Eigen::Vector3d Engine::wall_force_n(int w) const {
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
   const size_t n = st_.size();
   for (size_t i = 0; i < n; ++i)
@@ -253,7 +253,7 @@ Eigen::Vector3d Simulation::wall_force_n(int w) const {
   return f;
 }
 
-long Simulation::active_contacts() const {
+long Engine::active_contacts() const {
   long c = 0;
   for (auto a : pactive_) c += a;
   for (auto k : cur_.count) c += k;

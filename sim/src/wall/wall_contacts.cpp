@@ -1,5 +1,5 @@
 // Wall contacts of one particle: planes and triangle meshes (faces, edges, vertices as local distance minima), history matched to the last step's contacts.
-#include "crushlab/sim/engine/simulation.hpp"
+#include "../engine/engine.hpp"
 
 #include <omp.h>
 
@@ -12,7 +12,7 @@
 namespace crushlab::sim {
 
 // Contacts of particle i with all walls: fills cur_ slots, returns the count, adds to F, T, M.
-int Simulation::wall_contacts(int i, int slot0, const double v_end[3], const double w_end[3]) {
+int Engine::wall_contacts(int i, int slot0, const double v_end[3], const double w_end[3]) {
   struct Hit { int wall; double n[3]; double dist; };
   Hit hits[kMaxWallContacts];
   int nh = 0;
