@@ -112,7 +112,7 @@ void render_photo_frame(benchmark::State& state, const Context&) {
 }
 
 // The tray photo of the default impact (1,151 fragments): rock cells, settle of every fragment,
-// layout, render, sensor and files; counters also give the run's re-simulation, not part of the target.
+// layout, render, sensor and files; counters also give the reading of the run's end (final_state.csv), not part of the target.
 void tray_photo(benchmark::State& state, const Context& ctx) {
   static const std::filesystem::path run = [&] {  // the impact, run once for every argument set
     crushlab::sim::RunOptions o;
@@ -127,15 +127,15 @@ void tray_photo(benchmark::State& state, const Context& ctx) {
   opt.scene = "tray";
   opt.look = state.range(1) ? "photo" : "dem";
   opt.threads = static_cast<int>(state.range(0));
-  double tray = 0.0, resim = 0.0;
+  double tray = 0.0, read = 0.0;
   for (auto _ : state) {
     opt.out_dir = ctx.scratch->fresh("tray");
     const auto j = crushlab::render::render_run(opt);
     tray += j["tray_s"].get<double>();
-    resim += j["resimulate_s"].get<double>();
+    read += j["read_run_s"].get<double>();
   }
   state.counters["tray_s"] = tray / static_cast<double>(state.iterations());
-  state.counters["resimulate_s"] = resim / static_cast<double>(state.iterations());
+  state.counters["read_run_s"] = read / static_cast<double>(state.iterations());
 }
 }  // namespace
 

@@ -30,6 +30,7 @@ add_executable(crushlab_verification_tests
   sim/test_rock_bonds.cpp
   sim/test_rolling_friction_cdt.cpp
   sim/test_wall_contacts.cpp
+  sim/test_end_state.cpp
 )
 target_link_libraries(crushlab_verification_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main fmt::fmt)
 target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"

@@ -11,6 +11,7 @@
 #include "crushlab/core.hpp"
 #include "crushlab/core/sieve_series.hpp"
 #include "crushlab/sim/analysis/comminution.hpp"
+#include "crushlab/sim/analysis/end_state.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
 #include "crushlab/sim/bond/effects.hpp"
 #include "crushlab/sim/bond/parallel_bond.hpp"

@@ -17,14 +17,16 @@ int find_root(std::vector<int>& parent, int a) {
 }
 }  // namespace
 
-std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim) {
+std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim) { return find_fragments(s, end_state(s, sim)); }
+
+std::vector<Fragment> find_fragments(const Scenario& s, const EndState& e) {
   const CohesiveParticleInfo& info = s.particle;
   const int first = info.present ? info.first_sphere : 0;
   const int count = info.present ? info.sphere_count : static_cast<int>(s.spheres.size());
   std::vector<int> parent(count);
   std::iota(parent.begin(), parent.end(), 0);
   for (size_t b = 0; b < s.bonds.size(); ++b) {
-    if (!sim.bond_intact(b)) continue;
+    if (!e.bond_intact[b]) continue;
     const int a = s.bonds[b].a - first, c = s.bonds[b].b - first;
     if (a < 0 || c < 0 || a >= count || c >= count) continue;
     const int ra = find_root(parent, a), rc = find_root(parent, c);
@@ -40,16 +42,14 @@ std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim) {
     }
     frags[label[r]].spheres.push_back(first + i);
   }
-  const State& st = sim.state();
   const double rho = info.present ? info.bulk_density_kg_m3 : 1.0;
   for (Fragment& f : frags) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
     for (int o : f.spheres) {
-      const int i = sim.slot_of(o);
-      const double m = st.mass[i];
+      const double m = e.mass_kg[o];
       f.mass_kg += m;
-      c += m * Eigen::Vector3d(st.x[i], st.y[i], st.z[i]);
-      v += m * Eigen::Vector3d(st.vx[i], st.vy[i], st.vz[i]);
+      c += m * Eigen::Vector3d(e.x_m[o], e.y_m[o], e.z_m[o]);
+      v += m * Eigen::Vector3d(e.vx_m_s[o], e.vy_m_s[o], e.vz_m_s[o]);
     }
     f.centroid_m = c / f.mass_kg;
     f.velocity_m_s = v / f.mass_kg;
@@ -58,9 +58,8 @@ std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim) {
     // Principal axes of the mass distribution; dimensions = extents of the spheres along them.
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (int o : f.spheres) {
-      const int i = sim.slot_of(o);
-      const Eigen::Vector3d d = Eigen::Vector3d(st.x[i], st.y[i], st.z[i]) - f.centroid_m;
-      cov += st.mass[i] * d * d.transpose();
+      const Eigen::Vector3d d = Eigen::Vector3d(e.x_m[o], e.y_m[o], e.z_m[o]) - f.centroid_m;
+      cov += e.mass_kg[o] * d * d.transpose();
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
     double ext[3];
@@ -68,10 +67,9 @@ std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim) {
       const Eigen::Vector3d axis = eig.eigenvectors().col(k);
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (int o : f.spheres) {
-        const int i = sim.slot_of(o);
-        const double p = (Eigen::Vector3d(st.x[i], st.y[i], st.z[i]) - f.centroid_m).dot(axis);
-        lo = std::min(lo, p - st.radius[i]);
-        hi = std::max(hi, p + st.radius[i]);
+        const double p = (Eigen::Vector3d(e.x_m[o], e.y_m[o], e.z_m[o]) - f.centroid_m).dot(axis);
+        lo = std::min(lo, p - e.radius_m[o]);
+        hi = std::max(hi, p + e.radius_m[o]);
       }
       ext[k] = hi - lo;
     }

@@ -11,6 +11,7 @@
 
 #include "crushlab/core/sieve_series.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
+#include "crushlab/sim/analysis/end_state.hpp"
 #include "crushlab/sim/engine/simulation.hpp"
 
 namespace crushlab::sim {
@@ -27,8 +28,10 @@ struct Fragment {
   Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
 };
 
-// Fragments of the cohesive particle (its spheres only).
+// Fragments of the cohesive particle (its spheres only): the components of its intact bonds, largest first.
 std::vector<Fragment> find_fragments(const Scenario& s, const Simulation& sim);
+// The same from a run's end state (end_state.hpp: a live simulation's or the run directory's).
+std::vector<Fragment> find_fragments(const Scenario& s, const EndState& e);
 
 // The sieve series of the paper (mm), largest first; the pan is below the last one (core/sieve_series.hpp).
 using core::sieve_series_mm;
