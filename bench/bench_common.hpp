@@ -41,13 +41,22 @@ struct Context {
   Scratch* scratch = nullptr;
 };
 
-// Registers `fn(state, ctx)` under `name` with its argument sets (in smoke mode only the first, run
-// once: a fixed iteration count takes precedence over a benchmark's MinTime).
+// How long a benchmark runs at full size (Google Benchmark takes one of the two, never both).
+struct Timing {
+  double min_time_s = 0.0;  // > 0: at least this long
+  int iterations = 0;       // > 0: exactly this many
+};
+
+// Registers `fn(state, ctx)` under `name` with its argument sets and timing; in smoke mode only the
+// first argument set, once.
 template <class Fn>
-benchmark::internal::Benchmark* add(const Context& ctx, const char* name, Fn fn, const std::vector<std::vector<std::int64_t>>& args) {
+benchmark::internal::Benchmark* add(const Context& ctx, const char* name, Fn fn, const std::vector<std::vector<std::int64_t>>& args,
+                                    Timing timing = {}) {
   benchmark::internal::Benchmark* b = benchmark::RegisterBenchmark(name, [fn, ctx](benchmark::State& s) { fn(s, ctx); });
   for (size_t k = 0; k < (ctx.smoke ? std::min<size_t>(1, args.size()) : args.size()); ++k) b->Args(args[k]);
   if (ctx.smoke) b->Iterations(1);
+  else if (timing.iterations > 0) b->Iterations(timing.iterations);
+  else if (timing.min_time_s > 0.0) b->MinTime(timing.min_time_s);
   return b;
 }
 

@@ -95,7 +95,7 @@ void run_loop(benchmark::State& state, const Context& ctx, const fs::path& m, co
 
 void loop_quick_conditions(benchmark::State& state, const Context& ctx) {
   const fs::path m = first_conditions(ctx, static_cast<int>(state.range(0)));
-  run_loop(state, ctx, m, kAssets + "/loop/loop.yaml");
+  run_loop(state, ctx, m, ctx.smoke ? first_candidates(ctx, 1) : fs::path(kAssets + "/loop/loop.yaml"));  // smoke: one candidate
 }
 
 void loop_quick_candidates(benchmark::State& state, const Context& ctx) {
@@ -105,8 +105,8 @@ void loop_quick_candidates(benchmark::State& state, const Context& ctx) {
 }  // namespace
 
 void register_loop(const Context& ctx) {
-  add(ctx, "BM_LoopQuick_Conditions", loop_quick_conditions, {{1}, {2}, {4}})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
-  add(ctx, "BM_LoopQuick_Candidates", loop_quick_candidates, {{1}, {2}, {6}})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+  add(ctx, "BM_LoopQuick_Conditions", loop_quick_conditions, {{1}, {2}, {4}}, {.iterations = 1})->Unit(benchmark::kSecond)->UseRealTime();
+  add(ctx, "BM_LoopQuick_Candidates", loop_quick_candidates, {{1}, {2}, {6}}, {.iterations = 1})->Unit(benchmark::kSecond)->UseRealTime();
 }
 
 }  // namespace crushlab::bench

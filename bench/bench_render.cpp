@@ -142,7 +142,7 @@ void tray_photo(benchmark::State& state, const Context& ctx) {
 void register_render(const Context& ctx) {
   add(ctx, "BM_RenderOnly", render_only, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime();
   add(ctx, "BM_RenderPhotoFrame", render_photo_frame, {{1, 1}, {2, 1}, {1, 8}, {2, 8}})->Unit(benchmark::kMillisecond)->UseRealTime();
-  add(ctx, "BM_TrayPhoto", tray_photo, {{1, 1}, {2, 1}, {2, 0}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(ctx.smoke ? 1 : 2);
+  add(ctx, "BM_TrayPhoto", tray_photo, {{1, 1}, {2, 1}, {2, 0}}, {.iterations = 2})->Unit(benchmark::kMillisecond)->UseRealTime();
   add(ctx, "BM_RenderImpactFrame", render_impact_frame, {{1, 1}, {2, 1}, {1, 8}, {2, 8}})->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 

@@ -99,11 +99,11 @@ void material_test_ucs(benchmark::State& state, const Context& ctx) {
 }  // namespace
 
 void register_sim(const Context& ctx) {
-  add(ctx, "BM_UnbondedBallImpact", unbonded_ball_impact, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+  add(ctx, "BM_UnbondedBallImpact", unbonded_ball_impact, {{1}, {2}}, {.min_time_s = 2.0})->Unit(benchmark::kMillisecond)->UseRealTime();
   add(ctx, "BM_BuildPairs", build_pairs_of_ball, {})->Unit(benchmark::kMicrosecond);
-  add(ctx, "BM_CohesiveImpactToSettled", cohesive_impact_to_settled, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+  add(ctx, "BM_CohesiveImpactToSettled", cohesive_impact_to_settled, {{1}, {2}}, {.min_time_s = 3.0})->Unit(benchmark::kMillisecond)->UseRealTime();
   add(ctx, "BM_BuildCohesiveParticle", build_cohesive_particle, {{10}, {15}, {22}})->Unit(benchmark::kMillisecond)->UseRealTime();
-  add(ctx, "BM_MaterialTestUcs", material_test_ucs, {{1}, {2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+  add(ctx, "BM_MaterialTestUcs", material_test_ucs, {{1}, {2}}, {.iterations = 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
 }  // namespace crushlab::bench

@@ -230,6 +230,7 @@ std::vector<LabShot> lab_shots(const std::vector<sim::RunJob>& jobs, const fs::p
   jo.out_dir = work;
   jo.threads = opt.threads;
   jo.breakage_record = true;
+  jo.end_state = true;  // measure_shot renders the tray from the run's end
   jo.packs = &packs;
   if (opt.progress) jo.progress = [&](int d, int t) { return opt.progress("shots", d, t); };
   const std::vector<nlohmann::json> sums = sim::run_jobs(todo, jo);

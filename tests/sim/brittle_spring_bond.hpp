@@ -1,6 +1,6 @@
 #pragma once
 // A test-only bond law, to show what adding a law takes: this one file and one registry line
-// (test_bond_law_registry.cpp adds it to a copy of the built-in registry).
+// (test_law_registries.cpp adds it to a copy of the built-in registry).
 // A brittle normal spring (Hooke): F_n = -S_n A delta, delta the stretch since bonding (m),
 // integrated from the closing speed; no shear force, no moments. Breaks in tension when
 // delta > break_stretch_m. Properties: break_stretch_m (required). History: delta.

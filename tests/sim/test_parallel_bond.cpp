@@ -150,26 +150,31 @@ TEST(Sim_ParallelBond, UndampedChainConservesEnergy) {
   EXPECT_LT(std::abs(drift), 1e-3);
 }
 
+// A break by opposite spins (w/2 each, w = 20 rad/s): its mode, time t and stress at the closed form,
+// the other stress nil. bending: sigma is the breaking stress, tau the other; twist the reverse.
+static void expect_spin_break(const char* what, const std::vector<std::string>& spins, bool bending, double t, double strength) {
+  std::vector<std::string> set{kNoPull};
+  set.insert(set.end(), spins.begin(), spins.end());
+  const Broken b = break_of(set);
+  const double breaking = bending ? b.sigma_pa : b.tau_pa, other = bending ? b.tau_pa : b.sigma_pa;
+  std::printf("[bond %s] break at %.6e s (closed form %.6e, %+.2e), stress %.4e Pa, other %.3e Pa\n", what, b.t_s, t, b.t_s / t - 1,
+              breaking, other);
+  EXPECT_EQ(b.mode, bending ? BondBreakMode::TensionBending : BondBreakMode::ShearTwist) << what;
+  EXPECT_NEAR(b.t_s, t, 0.01 * t) << what;
+  EXPECT_NEAR(breaking, strength, 0.01 * strength) << what;
+  EXPECT_LT(std::abs(other), 1e-3 * strength) << what << ": the other mode must stay unloaded";
+}
+
 TEST(Sim_ParallelBond, BendingBreaksAtTheClosedForm) {
-  const double w = 20.0, sn = 6.0e11, rb = 6.0e-4, sigma_c = 8.0e6;
-  const Broken b = break_of({kNoPull, "spheres.0.angular_velocity_rad_s=[0, 0, -10]", "spheres.1.angular_velocity_rad_s=[0, 0, 10]"});
-  const double t = sigma_c / (sn * rb * w);
-  std::printf("[bond bending] break at %.6e s (closed form %.6e, %+.2e), sigma %.4e Pa, tau %.3e Pa\n", b.t_s, t, b.t_s / t - 1, b.sigma_pa, b.tau_pa);
-  EXPECT_EQ(b.mode, BondBreakMode::TensionBending);
-  EXPECT_NEAR(b.t_s, t, 0.01 * t);
-  EXPECT_NEAR(b.sigma_pa, sigma_c, 0.01 * sigma_c);
-  EXPECT_LT(b.tau_pa, 1e-3 * sigma_c) << "opposite spins about z leave no shear at the contact";
+  const double w = 20.0, sn = 6.0e11, rb = 6.0e-4, sigma_c = 8.0e6;  // opposite spins about z leave no shear at the contact
+  expect_spin_break("bending", {"spheres.0.angular_velocity_rad_s=[0, 0, -10]", "spheres.1.angular_velocity_rad_s=[0, 0, 10]"}, true,
+                    sigma_c / (sn * rb * w), sigma_c);
 }
 
 TEST(Sim_ParallelBond, TwistBreaksAtTheClosedForm) {
-  const double w = 20.0, st = 3.0e11, rb = 6.0e-4, tau_c = 4.0e6;
-  const Broken b = break_of({kNoPull, "spheres.0.angular_velocity_rad_s=[-10, 0, 0]", "spheres.1.angular_velocity_rad_s=[10, 0, 0]"});
-  const double t = tau_c / (st * rb * w);
-  std::printf("[bond twist] break at %.6e s (closed form %.6e, %+.2e), tau %.4e Pa, sigma %.3e Pa\n", b.t_s, t, b.t_s / t - 1, b.tau_pa, b.sigma_pa);
-  EXPECT_EQ(b.mode, BondBreakMode::ShearTwist);
-  EXPECT_NEAR(b.t_s, t, 0.01 * t);
-  EXPECT_NEAR(b.tau_pa, tau_c, 0.01 * tau_c);
-  EXPECT_LT(std::abs(b.sigma_pa), 1e-3 * tau_c) << "a twist bends nothing";
+  const double w = 20.0, st = 3.0e11, rb = 6.0e-4, tau_c = 4.0e6;  // a twist bends nothing
+  expect_spin_break("twist", {"spheres.0.angular_velocity_rad_s=[-10, 0, 0]", "spheres.1.angular_velocity_rad_s=[10, 0, 0]"}, false,
+                    tau_c / (st * rb * w), tau_c);
 }
 
 TEST(Sim_ParallelBond, CompressionRelievesBendingAsEquationNinePrints) {

@@ -63,6 +63,7 @@ std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobO
         ro.light = true;
         ro.replace_outputs = true;  // the job owns its directory (an earlier, interrupted try may be there)
         ro.breakage_record = opt.breakage_record;
+        ro.end_state = opt.end_state;
         ro.progress = [&](const RunProgress&) { return !stop.load(); };
         const RunResult res = run_scenario(s, ro);
         results[mine[q]] = res.summary.dump();  // an interrupted run's summary says so (status)

@@ -314,10 +314,8 @@ RunResult run_scenario(const Scenario& s, const RunOptions& opt) {
                                                                   : 0.0},
                             {"threads", sim.threads()}};
   for (const auto& p : sim.probes()) write_file_atomic(opt.out_dir / ("probe_" + p.spec.name + ".csv"), probe_csv(p));
-  if (!opt.light) {
-    write_file_atomic(opt.out_dir / "energy.csv", energy);
-    write_file_atomic(opt.out_dir / "final_state.csv", final_state_csv(s, sim.state()));
-  }
+  if (!opt.light) write_file_atomic(opt.out_dir / "energy.csv", energy);
+  if (!opt.light || opt.end_state) write_file_atomic(opt.out_dir / "final_state.csv", final_state_csv(s, sim.state()));
   write_json_atomic(opt.out_dir / "summary.json", summary);
   write_file_atomic(opt.out_dir / "run.status", complete ? "complete\n" : "interrupted\n");
   return {summary, complete};

@@ -69,6 +69,7 @@ struct JobOptions {
   // As CampaignOptions::gather; to have the results on every rank, return all of them everywhere.
   std::function<std::vector<std::pair<int, std::string>>(const std::vector<std::pair<int, std::string>>&)> gather;
   bool breakage_record = false;        // summaries keep the breakage record (comminution.hpp)
+  bool end_state = false;              // the runs write final_state.csv (their tray photo is rendered: RunOptions::end_state)
   // Non-empty: a job whose resolved scenario (seed included) was run before is read from
   // cache_dir/<hash>.json instead of running again; new summaries are stored there.
   std::filesystem::path cache_dir;

@@ -2,7 +2,7 @@
 // Rolling friction, EDEM's "constant directional torque" model (Ai, Chen, Rotter & Ooi 2011,
 // Powder Technology 206, model A, eq. 2):  tau = -mu_r F_n R_i omega_i / |omega_i|,
 // with R_i the distance from the particle's centre to the contact point.
-// The torque is applied so that it can never reverse the spin within one step (Simulation::kick_particle, engine/integrator.cpp).
+// The torque is applied so that it can never reverse the spin within one step (Engine::kick_particle, sim/src/engine/integrator.cpp).
 #include <cmath>
 
 namespace crushlab::sim {

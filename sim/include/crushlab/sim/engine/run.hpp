@@ -30,6 +30,7 @@ struct RunOptions {
   bool replace_outputs = false;
   int threads = 1;
   bool light = false;  // campaigns: skip final_state.csv and energy.csv
+  bool end_state = false;  // final_state.csv even when light (a run whose tray photo is rendered: render reads its end)
   bool breakage_record = false;  // summary.json keeps the fragments' sizes and masses and the loaded sub-spheres (comminution.hpp)
   // Called at least 200 times over the run and every 2,000 steps; return false to stop (the run is
   // then marked interrupted, and its partial results are written).

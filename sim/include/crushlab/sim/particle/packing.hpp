@@ -1,6 +1,6 @@
 #pragma once
 // Random dense packings of sub-spheres in a container: the ball of the cohesive particle
-// (cohesive_particle.hpp) and the specimens of the virtual material tests (material/specimen.hpp).
+// (cohesive_particle.hpp) and the specimens of the virtual material tests (material/material_test.hpp).
 // Protocol (pack_spheres):
 //  1. equal numbers of each radius at random positions, N from the target solid fraction;
 //  2. slow compression: radii grown from 0.5/phi_target^(1/3) in small steps, each followed by FIRE
