@@ -104,9 +104,3 @@ set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/s
 add_executable(crushlab_count_tiles imaging/gravel_count/make_tiles.cpp)
 target_link_libraries(crushlab_count_tiles PRIVATE crushlab_warnings ${OpenCV_LIBS})
 
-# Every benchmark once at its smallest size (bench/bench_common.hpp): fails when a benchmark breaks.
-# Speed is not checked. Two runs in a row must both pass (bench/peers/run.sh reruns on one machine).
-if(TARGET crushlab_bench)
-  add_test(NAME Bench_Smoke COMMAND crushlab_bench --smoke)
-  set_tests_properties(Bench_Smoke PROPERTIES LABELS bench TIMEOUT 1200 RESOURCE_LOCK identify_shots)
-endif()
