@@ -96,7 +96,7 @@ EndState sized(const Scenario& s) {
   for (size_t o = 0; o < n; ++o) {
     const SphereSpec& sp = s.spheres[o];
     e.radius_m[o] = sp.radius_m;
-    e.mass_kg[o] = s.materials[sp.material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius_m, 3);  // as the engine
+    e.mass_kg[o] = sphere_mass_kg(s.materials[sp.material].density_kg_m3, sp.radius_m);  // as the engine
   }
   e.bond_intact.assign(s.bonds.size(), 1);
   return e;

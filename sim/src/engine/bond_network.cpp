@@ -70,7 +70,7 @@ double bond_network_omega2(const Scenario& s, int lanczos_steps) {
   std::vector<double> w(6 * n, 0.0);  // M^{-1/2} per degree of freedom (0: fixed)
   for (size_t i = 0; i < n; ++i) {
     const SphereSpec& sp = s.spheres[i];
-    const double m = s.materials[sp.material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius_m, 3);
+    const double m = sphere_mass_kg(s.materials[sp.material].density_kg_m3, sp.radius_m);
     for (int k = 0; k < 3; ++k) {
       w[6 * i + k] = sp.fixed ? 0.0 : 1.0 / std::sqrt(m);
       w[6 * i + 3 + k] = sp.fixed ? 0.0 : 1.0 / std::sqrt(0.4 * m * sp.radius_m * sp.radius_m);

@@ -96,7 +96,7 @@ Engine::Engine(const Scenario& s, double dt, int threads)
     st_.wx[i] = sp.angular_velocity_rad_s.x(); st_.wy[i] = sp.angular_velocity_rad_s.y(); st_.wz[i] = sp.angular_velocity_rad_s.z();
     st_.radius[i] = sp.radius_m;
     st_.material[i] = sp.material;
-    const double m = s.materials[sp.material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(sp.radius_m, 3);
+    const double m = sphere_mass_kg(s.materials[sp.material].density_kg_m3, sp.radius_m);
     st_.mass[i] = m;
     st_.inv_mass[i] = sp.fixed ? 0.0 : 1.0 / m;  // a fixed sphere keeps its velocity and spin
     st_.inv_inertia[i] = sp.fixed ? 0.0 : 1.0 / (0.4 * m * sp.radius_m * sp.radius_m);  // solid sphere I = 2/5 m r^2

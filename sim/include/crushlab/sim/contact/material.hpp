@@ -1,5 +1,6 @@
 #pragma once
 // Materials and pair (interaction) properties, as given in scenario files. SI units.
+#include <cmath>
 #include <numbers>
 #include <string>
 
@@ -22,6 +23,11 @@ struct PairProperties {
 
 // Volume of a sphere of radius r (m^3).
 inline double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+// A sub-sphere's mass as the engine gives it (kg), the one expression every reader of a state uses
+// (engine, bonded-network bound, a run's end read back), so their masses agree to the bit.
+inline double sphere_mass_kg(double density_kg_m3, double radius_m) {
+  return density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius_m, 3);
+}
 
 // Completes an isotropic material from Poisson's ratio and one of E or G.
 void complete_elastic_constants(Material& m);
