@@ -25,7 +25,6 @@ floors:            # added in quadrature to the standard errors: the model's res
   material_rel: 0.05         # material tests' macro values (UCS, E, nu, BTS, UCS/BTS), relative
 decision:
   alpha: 0.01                # significance of the chi2 tests (base residual; held-out residual)
-  explained_share: 0.75      # or: the held-out chi2 removed for an effect to count as explaining
   min_improvement: 8.6       # held-out chi2 drop that counts: 6.63 (chi2_1 at 1 %) + 2 per parameter
   penalty_per_parameter: 2.0 # AIC (Akaike 1974)
   fit_leading: 5             # candidates fitted per step, by the share of the residual their signature explains (5 of 9)

@@ -5,6 +5,7 @@
 //   loop_material.cpp  the material conditions' virtual rock tests (cached)
 //   loop_elements.cpp  the measured numbers, which are informative, the measured resolution floors
 //   loop_design.cpp    which shot next: where an unidentifiable candidate's signature is largest
+//   loop_verdict.cpp   the outcome: none, named, partial (and why) or unexplained
 #include <array>
 #include <filesystem>
 #include <functional>
@@ -56,6 +57,16 @@ class Loop {
 
   // loop_design.cpp
   nlohmann::json next_shots(const std::vector<int>& cands);
+
+  // loop_verdict.cpp
+  struct Verdict {
+    std::string outcome, reason;                     // none | the adopted effects "a+b" | partial | unexplained
+    std::vector<std::string> adopted, partial_reasons, discrepancies;
+    std::vector<bool> at_bound;                      // per adopted parameter
+    nlohmann::json largest_after = nlohmann::json::array();  // the largest remaining residuals
+  };
+  Verdict verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof) const;
+  nlohmann::json largest_residuals(const stats::Preds& after, int count) const;
 
   // model_loop.cpp
   nlohmann::json header_json() const;

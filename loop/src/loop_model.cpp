@@ -73,15 +73,13 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       if (!(v > 0.0)) r.fail(f, "floors", "expected every floor > 0 (a zero scatter must not make a residual infinite)");
   }
   if (const YAML::Node d = root["decision"]) {
-    r.keys(d, "decision", {"alpha", "explained_share", "min_improvement", "penalty_per_parameter", "fit_leading", "max_effects"});
+    r.keys(d, "decision", {"alpha", "min_improvement", "penalty_per_parameter", "fit_leading", "max_effects"});
     s.alpha = r.number(d, "decision", "alpha", s.alpha, nullptr, "");
-    s.explained_share = r.number(d, "decision", "explained_share", s.explained_share, nullptr, "");
     s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement, nullptr, "");
     s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter, nullptr, "");
     s.fit_leading = static_cast<int>(r.integer(d, "decision", "fit_leading", s.fit_leading, 0, 100));
     s.max_effects = static_cast<int>(r.integer(d, "decision", "max_effects", s.max_effects, 1, 10));
     if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");
-    if (!(s.explained_share > 0.0 && s.explained_share <= 1.0)) r.fail(d, "decision.explained_share", "expected 0 < share <= 1");
     if (s.fit_leading < 1) r.fail(d, "decision.fit_leading", "expected >= 1");
   }
   s.fines_below_mm = r.number(root, "", "fines_below_mm", s.fines_below_mm, nullptr, "");
@@ -110,35 +108,39 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     k.lo = r.number(n, path, "lo", 0.0, nullptr, "");
     k.hi = r.number(n, path, "hi", 0.0, nullptr, "");
     if (!(k.lo <= 0.0 && k.hi >= 0.0 && k.hi > k.lo)) r.fail(n, path, "expected lo <= 0 <= hi, lo < hi (0 is the base model)");
+    auto def = [&k](std::string parameter, std::string unit, std::string meaning, std::string source, bool simulated) {
+      k.parameter = std::move(parameter), k.unit = std::move(unit), k.meaning = std::move(meaning), k.source = std::move(source), k.simulated = simulated;
+    };
     if (name == "size_strength") {
-      k = {name, "size_exponent", "-", "strength ~ D^-theta, theta = 3 / m (Weibull modulus m)", "Weibull 1951; Bazant & Planas 1998, ch. 12", k.lo, k.hi, {}, true};
+      def("size_exponent", "-", "strength ~ D^-theta, theta = 3 / m (Weibull modulus m)", "Weibull 1951; Bazant & Planas 1998, ch. 12", true);
     } else if (name == "rate_strength") {
-      k = {name, "slope_per_decade", "-", "DIF = min(4, 1 + theta log10(eps_dot / 10 /s)) above 10 /s (a bounded log-linear rate law)",
-           "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411", k.lo, k.hi, {}, true};
+      def("slope_per_decade", "-", "DIF = min(4, 1 + theta log10(eps_dot / 10 /s)) above 10 /s (a bounded log-linear rate law)",
+           "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411", true);
     } else if (name == "bond_friction") {
-      k = {name, "tan_friction_angle", "-", "every parallel bond's shear strength tau_c = c + sigma tan(phi_b) under compression, theta = tan(phi_b)",
-           "PFC linear parallel bond; Potyondy 2015, Geosyst. Eng. 18, 1", k.lo, k.hi, {}, true};
+      def("tan_friction_angle", "-", "every parallel bond's shear strength tau_c = c + sigma tan(phi_b) under compression, theta = tan(phi_b)",
+           "PFC linear parallel bond; Potyondy 2015, Geosyst. Eng. 18, 1", true);
     } else if (name == "interaction_range") {
-      k = {name, "range_increase", "-", "bonds between sub-spheres closer than (contact_radius_factor + theta) (r_a + r_b)",
-           "Scholtes & Donze 2013, J. Mech. Phys. Solids 61, 352", k.lo, k.hi, {}, true};
+      def("range_increase", "-", "bonds between sub-spheres closer than (contact_radius_factor + theta) (r_a + r_b)",
+           "Scholtes & Donze 2013, J. Mech. Phys. Solids 61, 352", true);
     } else if (name == "material_scale") {
-      k = {name, "log2_factor", "-", "the particle's moduli, bond stiffness and bond strengths x 2^theta (a BPM calibrated to a rock's E and UCS)",
-           "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329, sec. 3.1", k.lo, k.hi, {}, true};
+      def("log2_factor", "-", "the particle's moduli, bond stiffness and bond strengths x 2^theta (a BPM calibrated to a rock's E and UCS)",
+           "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329, sec. 3.1", true);
     } else if (name == "stiffness_scale" || name == "strength_scale") {
-      k = {name, "log2_factor", "-", std::string(name == "stiffness_scale" ? "the particle's moduli and bond stiffness" : "every bond's strengths") + " x 2^theta",
-           "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329, sec. 3.1", k.lo, k.hi, {}, true};
+      def("log2_factor", "-", std::string(name == "stiffness_scale" ? "the particle's moduli and bond stiffness" : "every bond's strengths") + " x 2^theta",
+           "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329, sec. 3.1", true);
     } else if (name == "bond_flaws") {
-      k = {name, "inverse_weibull_modulus", "-", "each bond's strengths x a Weibull factor of mean 1 and modulus m = 1 / theta", "Weibull 1951", k.lo, k.hi, {}, true};
+      def("inverse_weibull_modulus", "-", "each bond's strengths x a Weibull factor of mean 1 and modulus m = 1 / theta", "Weibull 1951", true);
     } else if (name == "comminution") {
-      k = {name, "inverse_energy_scale_kg_j", "kg/J", "crushed share 1 - exp(-theta e), e the specific wall-contact loading energy; t10 = 0.3",
-           "Narayanan & Whiten 1988, Trans. IMM C 97, 115 (t10 model)", k.lo, k.hi, {}, false};
+      def("inverse_energy_scale_kg_j", "kg/J", "crushed share 1 - exp(-theta e), e the specific wall-contact loading energy; t10 = 0.3",
+           "Narayanan & Whiten 1988, Trans. IMM C 97, 115 (t10 model)", false);
     } else if (name == "velocity_bias") {
-      k = {name, "velocity_bias", "-", "measured velocity = true (1 + theta)", "Hartley & Zisserman 2004, sec. 6.1", k.lo, k.hi, {}, false};
+      def("velocity_bias", "-", "measured velocity = true (1 + theta)", "Hartley & Zisserman 2004, sec. 6.1", false);
     } else if (name == "fines_lost") {
-      k = {name, "fines_lost", "-", fmt::format("share theta of the mass passing {:g} mm lost in collection", s.fines_below_mm), "ASTM C136 sec. 8.2",
-           k.lo, k.hi, {}, false};
+      def("fines_lost", "-", fmt::format("share theta of the mass passing {:g} mm lost in collection", s.fines_below_mm), "ASTM C136 sec. 8.2", false);
+      k.wholesale_at = 1.0;
+      k.wholesale_means = fmt::format("every model fragment passing {:g} mm deleted", s.fines_below_mm);
     } else if (name == "sizing_bias") {
-      k = {name, "sizing_bias", "-", "optical sizes above 4.75 mm x (1 + theta)", "Maerz, Palangio & Franklin 1996 (WipFrag)", k.lo, k.hi, {}, false};
+      def("sizing_bias", "-", "optical sizes above 4.75 mm x (1 + theta)", "Maerz, Palangio & Franklin 1996 (WipFrag)", false);
     } else {
       r.fail(kv.first, path, "expected one of size_strength, rate_strength, bond_friction, interaction_range, material_scale, stiffness_scale, strength_scale, bond_flaws, "
                    "comminution, velocity_bias, fines_lost, sizing_bias");

@@ -84,7 +84,7 @@ SetFit fit_set(Objective& o, const std::vector<int>& set, const std::vector<doub
 Interval profile_interval(Objective& o, const SetFit& fit, size_t j);
 
 struct Decision {
-  double alpha = 0.01, min_improvement = 8.6, penalty_per_parameter = 2.0, explained_share = 0.75;
+  double alpha = 0.01, min_improvement = 8.6, penalty_per_parameter = 2.0;
   int fit_leading = 4, max_effects = 3;
 };
 

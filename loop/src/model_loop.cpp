@@ -76,39 +76,17 @@ nlohmann::json Loop::run() {
     return r;
   };
   select::Objective obj(space);
-  select::Decision dec{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.explained_share, st_.fit_leading, st_.max_effects};
+  select::Decision dec{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects};
   const std::vector<select::Step> steps = select::stepwise(obj, dec, dof);
   const select::SetFit& final_fit = steps.back().fit;
 
-  // 3. The outcome.
+  // 3. The outcome (loop_verdict.cpp).
   const double p_base = chi2_p_value(chi2_base, dof);
-  std::vector<std::string> adopted;
-  for (int c : final_fit.set) adopted.push_back(st_.candidates[c].name);
-  std::string effect = "none", reason;
-  const double removed = chi2_base > 0.0 ? 1.0 - final_fit.chi2_held_out / chi2_base : 0.0;
+  const Verdict v = verdict(steps, space, chi2_base, dof);
+  const std::vector<std::string>& adopted = v.adopted;
+  const std::string& effect = v.outcome;
+  std::string reason = v.reason;
   const double p_final = steps.back().p;
-  const std::string how = all_.size() < 2 ? "in-sample (one condition: none to hold out)" : "held-out";
-  if (p_base > st_.alpha) {
-    reason = fmt::format("the base model's residual is within the noise: chi2 {:.1f} on {} informative numbers, p = {:.3g} > {:g}", chi2_base, dof, p_base, st_.alpha);
-  } else if (adopted.empty()) {
-    effect = "unexplained";
-    const select::Try* best = nullptr;
-    for (const auto& t : steps[0].tries)
-      if (t.fitted && t.adoptable && (!best || t.fit.chi2_held_out < best->fit.chi2_held_out)) best = &t;
-    reason = best ? fmt::format("the residual is significant (chi2 {:.1f} on {} informative numbers, p = {:.2g}) and the best candidate, {}, does not lower the {} chi2 by more than {:g} (to {:.1f})",
-                                chi2_base, dof, p_base, st_.candidates[best->cand].name, how, st_.min_improvement, best->fit.chi2_held_out)
-                  : fmt::format("the residual is significant (chi2 {:.1f} on {} informative numbers, p = {:.2g}) and no candidate could be adopted", chi2_base, dof, p_base);
-  } else if (p_final > st_.alpha || removed >= st_.explained_share) {
-    effect = fmt::format("{}", fmt::join(adopted, "+"));
-    reason = fmt::format("{} lower{} the {} chi2 from {:.1f} to {:.1f} ({:.0f} % removed); the fit's chi2 {:.1f} on {} degrees of freedom ({} informative numbers - {} parameter{}), p = {:.3g}",
-                         fmt::join(adopted, " and "), adopted.size() == 1 ? "s" : "", how, chi2_base, final_fit.chi2_held_out, 100.0 * removed, final_fit.chi2,
-                         dof - static_cast<int>(adopted.size()), dof, adopted.size(), adopted.size() == 1 ? "" : "s", p_final);
-  } else {
-    effect = "unexplained";
-    reason = fmt::format("the residual is significant (chi2 {:.1f} on {} informative numbers, p = {:.2g}); {} lower{} the {} chi2 to {:.1f} ({:.0f} % removed) but leave{} a residual beyond the noise (in sample chi2 {:.1f}, p = {:.2g})",
-                         chi2_base, dof, p_base, fmt::join(adopted, " and "), adopted.size() == 1 ? "s" : "", how, final_fit.chi2_held_out, 100.0 * removed,
-                         adopted.size() == 1 ? "s" : "", final_fit.chi2, p_final);
-  }
   // What the measured conditions could not have revealed: each candidate's largest signature over its
   // evaluated range below the threshold; and where on the design grid it would show (the shot to make next).
   std::vector<double> signature(st_.candidates.size(), 0.0);
@@ -130,7 +108,7 @@ nlohmann::json Loop::run() {
                               : fmt::format(", and no condition of the design grid reveals it either (largest chi2 {:.1f}, at D = {:g} mm, v = {:g} m/s)",
                                             next[n]["signature_chi2"].get<double>(), 1e3 * next[n]["diameter_m"].get<double>(), next[n]["speed_m_s"].get<double>()));
   }
-  const bool named = effect != "none" && effect != "unexplained";
+  const bool named = !adopted.empty() && effect != "unexplained";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto err = [&](double chi2) { return std::sqrt(chi2 / std::max(dof, 1)); };
   nlohmann::json out = header_json();
@@ -145,11 +123,15 @@ nlohmann::json Loop::run() {
   out["effect"] = effect;
   out["effects"] = named ? nlohmann::json(adopted) : nlohmann::json::array();
   out["reason"] = reason;
+  out["partial_reasons"] = v.partial_reasons;
+  out["model_discrepancies"] = v.discrepancies;
+  out["largest_residuals_after"] = v.largest_after;
   out["parameters"] = nlohmann::json::object();
   if (named)
     for (size_t j = 0; j < final_fit.set.size(); ++j) {
       nlohmann::json& pj = out["parameters"][st_.candidates[final_fit.set[j]].parameter] = parameter_json(final_fit, j, final_fit.intervals[j]);
-      if (p_final <= st_.alpha) pj["note"] = "named by the share removed while the fit stays beyond the noise: the chi2 + 1 interval is not scaled for it and is too narrow";
+      if (p_final <= st_.alpha) pj["note"] = "the fit stays beyond the noise: the chi2 + 1 interval is not scaled for it and is too narrow";
+      if (v.at_bound[j]) pj["at_bound"] = true;
     }
   out["steps"] = nlohmann::json::array();
   for (size_t i = 0; i < steps.size(); ++i) out["steps"].push_back(step_json(steps[i], static_cast<int>(i), err));

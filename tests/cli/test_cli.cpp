@@ -301,6 +301,28 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
     j->erase("plots");
   }
   EXPECT_EQ(a, b);
+  // Honest verdicts (the same runs, from the cache): the velocity bias's range ending at +5 % leaves it
+  // at its bound — partial, the bound named; no fines in the measured sand ratio drive fines_lost to 1,
+  // deleting every model fine — partial, a model discrepancy, not a lab effect.
+  { std::ofstream(dir / "bounded.yaml") << "schema: 1\ndesign: {diameters_m: [0.01], speeds_m_s: [20]}\n"
+                                           "candidates: {velocity_bias: {lo: -0.2, hi: 0.05}, fines_lost: {lo: 0, hi: 1}}\n"; }
+  auto honest = [&](const std::string& measured, const std::string& out) {
+    const auto h = crushlab("loop --measured " + measured + " --settings " + (dir / "bounded.yaml").string() + " --out " + (dir / out).string() + " --cache " +
+                            (dir / "a" / "cache").string() + " --quick --quiet");
+    EXPECT_EQ(h.code, 0) << h.output;
+    return nlohmann::json::parse(std::ifstream(dir / out / "loop.json"));
+  };
+  const auto bound = honest((dir / "m.yaml").string(), "bound");
+  EXPECT_EQ(bound["effect"], "partial") << bound["reason"];
+  EXPECT_NEAR(bound["parameters"]["velocity_bias"]["value"].get<double>(), 0.05, 5e-4);
+  EXPECT_TRUE(bound["parameters"]["velocity_bias"]["at_bound"].get<bool>());
+  EXPECT_NE(bound["reason"].get<std::string>().find("at its range's bound"), std::string::npos) << bound["reason"];
+  { std::ofstream(dir / "nofines.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, repeats: 3, "
+                                           "pieces: [1, 0, 1], sand_ratio: [0, 0, 0]}\n"; }
+  const auto fines = honest((dir / "nofines.yaml").string(), "fines");
+  EXPECT_EQ(fines["effect"], "partial") << fines["reason"];
+  ASSERT_EQ(fines["model_discrepancies"].size(), 1u) << fines["reason"];
+  EXPECT_NE(fines["model_discrepancies"][0].get<std::string>().find("fines_lost"), std::string::npos);
   // A measured file with a misspelt key: file, line and key, exit code 2.
   { std::ofstream(dir / "bad.yaml") << "schema: 2\nconditions:\n  - name: x\n    diameter_m: 0.01\n    speed_m_s: 20\n    peices: [1]\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "bad.yaml").string() + " --out " + (dir / "c").string() + " --quick");

@@ -27,17 +27,19 @@
 //      beyond the noise (p <= alpha, its in-sample chi2 on N - k, k the adopted parameters); a candidate whose chi2 is flat or piecewise constant at its
 //      minimum is not identifiable and not adopted. Intervals: profile likelihood, chi2 <= chi2_min + 1,
 //      each crossing resolved by bisection.
-//   4. Outcome: none when the base chi2 is within the noise (p > alpha, chi2 with N degrees of
-//      freedom, Wilson-Hilferty); otherwise every adopted effect ("a+b") if the fit is then within the
-//      noise (in-sample chi2 on N - k) or at least `explained_share` of the held-out chi2 is removed;
-//      otherwise unexplained. Never a
-//      forced fit. Each candidate's largest signature over its evaluated range says whether the measured
+//   4. Outcome (loop_verdict.cpp): none when the base chi2 is within the noise (p > alpha, chi2 with N
+//      degrees of freedom, Wilson-Hilferty); every adopted effect ("a+b") if the fit is then within the
+//      noise (in-sample chi2 on N - k) and no parameter sits at its range's bound; partial, with the
+//      reasons, when a parameter is within 1 % of a bound, a measurement effect deletes model output
+//      wholesale (a model discrepancy), or the fit stays beyond the noise (the largest remaining
+//      residuals named); unexplained when no candidate is adopted. Never a forced fit. Each candidate's largest signature over its evaluated range says whether the measured
 //      conditions could reveal it at all (below min_improvement: not identifiable at these conditions).
 // Writes DIR/loop.json, DIR/report.md, DIR/residuals.csv, DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
 // scenario hash: a second loop over the same model reuses them), DIR/runs/.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,6 +53,10 @@ struct LoopCandidate {
   double lo = 0.0, hi = 0.0;          // the fitted parameter's range (0 = off lies inside)
   std::vector<double> grid;           // simulated effects: the parameter values run (besides 0)
   bool simulated = false;             // true: needs new runs; false: applied to kept records
+  // A measurement effect that at this value deletes model output wholesale (fines_lost = 1): fitted
+  // there it is a model discrepancy, not a lab effect. NaN: none.
+  double wholesale_at = std::numeric_limits<double>::quiet_NaN();
+  std::string wholesale_means;        // what it deletes, in words
 };
 
 struct ModeSettings {
@@ -68,7 +74,6 @@ struct LoopSettings {
          floor_mass_share = 0.02;
   double floor_material_rel = 0.05;   // material tests' macro values (UCS, E, nu, BTS, UCS/BTS), relative
   double alpha = 0.01;                // significance level of the chi2 tests
-  double explained_share = 0.75;      // held-out chi2 removed for an effect to count as explaining
   double min_improvement = 8.6;       // held-out chi2 drop that counts (6.63, chi2_1 at 1 %, + 2 per parameter)
   double penalty_per_parameter = 2.0;
   int fit_leading = 4;                // candidates fitted per step, by projection share

@@ -1,0 +1,115 @@
+// The loop's outcome (loop_engine.hpp): none, the adopted effects named, partial, or unexplained.
+//
+//   none         the base model's chi2 is within the noise (p > alpha on N informative numbers).
+//   named        effects adopted, the fit within the noise (p > alpha on N - k), no parameter at a bound.
+//   partial      effects adopted and at least one reason not to call the residual explained:
+//                  - a parameter within 1 % of its range's width of a bound other than 0 (the base
+//                    model): the range or the model is wrong;
+//                  - a measurement effect at the value that removes model output wholesale (fines_lost
+//                    at 1: every model fragment below the fines sieve deleted): a model discrepancy (the
+//                    model makes what the data do not show), not a lab effect;
+//                  - the fit beyond the noise (p <= alpha): the largest remaining residuals are named.
+//   unexplained  a significant residual no candidate lowers by more than min_improvement.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "loop_engine.hpp"
+
+namespace crushlab::loop {
+
+using namespace stats;
+
+namespace {
+constexpr double kBoundShare = 0.01;  // within 1 % of the range's width of a bound
+constexpr int kResidualsNamed = 3;
+}  // namespace
+
+// The largest |z| of the fit with the adopted set: condition, observable, sieve class, model and measured.
+nlohmann::json Loop::largest_residuals(const Preds& after, int count) const {
+  struct Z {
+    double z;
+    int k;
+    size_t i;
+  };
+  std::vector<Z> zs;
+  for (int k : all_) {
+    const std::vector<double> r = residuals(after[k], elems_[k]);
+    for (size_t i = 0; i < r.size(); ++i)
+      if (elems_[k].elems[i].informative) zs.push_back({r[i] / std::sqrt(elems_[k].elems[i].weight), k, i});
+  }
+  std::stable_sort(zs.begin(), zs.end(), [](const Z& a, const Z& b) { return std::abs(a.z) > std::abs(b.z); });
+  nlohmann::json out = nlohmann::json::array();
+  for (int j = 0; j < std::min<int>(count, static_cast<int>(zs.size())); ++j) {
+    const Z& z = zs[j];
+    const MeasuredCondition& c = data_.conditions[z.k];
+    const Elem& e = elems_[z.k].elems[z.i];
+    nlohmann::json r = {{"condition", c.name}, {"observable", kGroupName[e.group]}, {"z", z.z}, {"model", after[z.k].mean[z.i]}, {"measured", e.data_mean}};
+    if (e.group == kPsd) r["class_mm"] = detail::sieve_series(c)[e.cls_last];
+    out.push_back(r);
+  }
+  return out;
+}
+
+Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof) const {
+  Verdict v;
+  const select::SetFit& fit = steps.back().fit;
+  for (int c : fit.set) v.adopted.push_back(st_.candidates[c].name);
+  const double p_base = chi2_p_value(chi2_base, dof), p_final = steps.back().p;
+  const double removed = chi2_base > 0.0 ? 1.0 - fit.chi2_held_out / chi2_base : 0.0;
+  const std::string how = all_.size() < 2 ? "in-sample (one condition: none to hold out)" : "held-out";
+  const std::string residual = fmt::format("chi2 {:.1f} on {} informative numbers, p = {:.2g}", chi2_base, dof, p_base);
+  if (p_base > st_.alpha) {
+    v.outcome = "none";
+    v.reason = fmt::format("the base model's residual is within the noise: chi2 {:.1f} on {} informative numbers, p = {:.3g} > {:g}", chi2_base, dof, p_base, st_.alpha);
+    return v;
+  }
+  if (v.adopted.empty()) {
+    v.outcome = "unexplained";
+    const select::Try* best = nullptr;
+    for (const auto& t : steps[0].tries)
+      if (t.fitted && t.adoptable && (!best || t.fit.chi2_held_out < best->fit.chi2_held_out)) best = &t;
+    v.reason = best ? fmt::format("the residual is significant ({}) and the best candidate, {}, does not lower the {} chi2 by more than {:g} (to {:.1f})", residual,
+                                  st_.candidates[best->cand].name, how, st_.min_improvement, best->fit.chi2_held_out)
+                    : fmt::format("the residual is significant ({}) and no candidate could be adopted", residual);
+    return v;
+  }
+  const Preds after = preds(fit.set, fit.theta);
+  v.largest_after = largest_residuals(after, kResidualsNamed);
+  // Parameters at a bound; measurement effects that delete model output wholesale.
+  for (size_t j = 0; j < fit.set.size(); ++j) {
+    const LoopCandidate& c = st_.candidates[fit.set[j]];
+    const select::Param& p = space.params[fit.set[j]];
+    const double theta = fit.theta[j], tol = kBoundShare * (p.hi - p.lo);
+    const bool at_lo = p.lo != 0.0 && theta - p.lo <= tol, at_hi = p.hi != 0.0 && p.hi - theta <= tol;
+    v.at_bound.push_back(at_lo || at_hi);
+    if (!std::isnan(c.wholesale_at) && std::abs(theta - c.wholesale_at) <= tol) {
+      const std::string d = fmt::format("{} = {:.4g} removes model output wholesale ({}): a model discrepancy — the model makes what the data do not show — not a lab effect",
+                                        c.name, theta, c.wholesale_means);
+      v.discrepancies.push_back(d);
+      v.partial_reasons.push_back(d);
+    } else if (at_lo || at_hi) {
+      v.partial_reasons.push_back(fmt::format("{} = {:.4g} is at its range's bound ({:g} of [{:g}, {:g}]): the range or the model is wrong", c.name, theta,
+                                              at_lo ? p.lo : p.hi, p.lo, p.hi));
+    }
+  }
+  const std::string adopted = fmt::format("{}", fmt::join(v.adopted, " and "));
+  const std::string lowers = fmt::format("{} lower{} the {} chi2 from {:.1f} to {:.1f} ({:.0f} % removed)", adopted, v.adopted.size() == 1 ? "s" : "", how, chi2_base,
+                                         fit.chi2_held_out, 100.0 * removed);
+  const std::string fit_p = fmt::format("the fit's chi2 {:.1f} on {} degrees of freedom ({} informative numbers - {} parameter{}), p = {:.3g}", fit.chi2,
+                                        dof - static_cast<int>(v.adopted.size()), dof, v.adopted.size(), v.adopted.size() == 1 ? "" : "s", p_final);
+  std::string named;
+  for (const auto& r : v.largest_after)
+    named += fmt::format("{}{} {}{} z = {:+.1f} (model {:.4g}, measured {:.4g})", named.empty() ? "" : "; ", r["condition"].get<std::string>(),
+                         r["observable"].get<std::string>(), r.contains("class_mm") ? fmt::format(" {:g} mm", r["class_mm"].get<double>()) : std::string(),
+                         r["z"].get<double>(), r["model"].get<double>(), r["measured"].get<double>());
+  if (p_final <= st_.alpha)
+    v.partial_reasons.push_back(fmt::format("the fit's residual is beyond the noise (p = {:.2g} <= {:g}); largest remaining residuals: {}", p_final, st_.alpha, named));
+  v.outcome = v.partial_reasons.empty() ? fmt::format("{}", fmt::join(v.adopted, "+")) : "partial";
+  v.reason = fmt::format("{}; {}", lowers, fit_p);
+  if (!v.partial_reasons.empty()) v.reason = fmt::format("not explained in full: {} — {}", fmt::join(v.partial_reasons, "; "), v.reason);
+  return v;
+}
+
+}  // namespace crushlab::loop
