@@ -19,12 +19,13 @@ class CampaignCommand final : public Command {
     app_->add_option("campaign", campaign_file_, "Campaign file (YAML), e.g. assets/campaigns/paper.yaml")->required();
     app_->add_option("--out", out_dir_, "Output directory (campaign.json, campaign.csv, plots/, runs/)")->required();
     app_->add_option("--repeats", repeats_, "Repeats per condition (replaces the file's)");
+    app_->add_option("--scenario", scenario_, "Scenario the conditions apply to (replaces the file's), e.g. a loop's fitted_scenario.yaml");
     app_->add_option("--threads", threads_, "Threads (runs in parallel, one thread each)");
     app_->add_flag("--quiet", quiet_, "No progress output");
   }
 
   int run(const Mpi& mpi) override {
-    const auto c = sim::load_campaign(campaign_file_, repeats_);
+    const auto c = sim::load_campaign(campaign_file_, repeats_, true, scenario_);
     stop_on_signals();
     sim::CampaignOptions opt;
     opt.out_dir = out_dir_;
@@ -47,7 +48,7 @@ class CampaignCommand final : public Command {
   }
 
  private:
-  std::string campaign_file_, out_dir_;
+  std::string campaign_file_, out_dir_, scenario_;
   std::optional<int> repeats_;
   int threads_ = 0;
   bool quiet_ = false;

@@ -15,7 +15,7 @@ class LoopCommand final : public Command {
   explicit LoopCommand(CLI::App& app) {
     app_ = app.add_subcommand("loop", "Model against measurements: residuals, the candidate effect that explains them (or none, or unexplained), error before and after");
     app_->add_option("--measured", measured_, "Measured data (schema 2, assets/measured/README.md); repeat to read several files as one data set (impacts and rock tests)")->required();
-    app_->add_option("--out", out_dir_, "Output directory (loop.json, report.md, residuals.csv, plots/*.png, cache/, runs/)")->required();
+    app_->add_option("--out", out_dir_, "Output directory (loop.json, report.md, residuals.csv, fitted_scenario.yaml, plots/*.png, cache/, runs/)")->required();
     app_->add_option("--model", model_, "The model's scenario (default assets/scenarios/impact.yaml)");
     app_->add_option("--settings", settings_, "Loop settings: modes, noise floors, decision rule, candidates (default assets/loop/loop.yaml)");
     app_->add_option("--cache", cache_, "Run cache shared between loops of one build (default OUT/cache)");
@@ -42,7 +42,7 @@ class LoopCommand final : public Command {
     stop_on_signals();
     const auto res = loop::run_loop(lo);
     if (mpi.rank() == 0)
-      std::fprintf(stderr, "%scrushlab: loop: %s; error %.3f -> %.3f (held out %.3f); %.1f s; wrote %s (loop.json, report.md, plots/)\n", end_of_progress(show),
+      std::fprintf(stderr, "%scrushlab: loop: %s; error %.3f -> %.3f (held out %.3f); %.1f s; wrote %s (loop.json, report.md, fitted_scenario.yaml, plots/)\n", end_of_progress(show),
                    res["effect"].get<std::string>().c_str(), res["error_before"].get<double>(), res["error_after"].get<double>(),
                    res["error_after_held_out"].get<double>(), res["performance"]["wall_s"].get<double>(), out_dir_.c_str());
     return 0;

@@ -6,6 +6,7 @@
 //   loop_elements.cpp  the measured numbers, which are informative, the measured resolution floors
 //   loop_design.cpp    which shot next: where an unidentifiable candidate's signature is largest
 //   loop_verdict.cpp   the outcome: none, named, partial (and why) or unexplained
+//   loop_fitted.cpp    the fitted model as a scenario file
 #include <array>
 #include <filesystem>
 #include <functional>
@@ -67,6 +68,10 @@ class Loop {
   };
   Verdict verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof) const;
   nlohmann::json largest_residuals(const stats::Preds& after, int count) const;
+
+  // loop_fitted.cpp: the fitted model as a scenario (fitted_scenario.yaml)
+  std::vector<std::string> fitted_overrides(const select::SetFit& fit) const;
+  std::string fitted_scenario(const select::SetFit& fit, const nlohmann::json& out) const;
 
   // model_loop.cpp
   nlohmann::json header_json() const;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/error.hpp"
 #include "crushlab/core/run_dir.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
@@ -146,7 +147,13 @@ nlohmann::json Loop::run() {
   for (int k : all_) out["conditions"].push_back(condition_json(k, base[k], after[k]));
   out["runs"] = {{"simulated_or_cached", runs_done_}, {"cache", cache_.string()}, {"model_evaluations", obj.evaluations()}};
   out["performance"] = {{"wall_s", wall}, {"threads", opt_.threads}, {"ranks", opt_.mpi_size}};
-  if (opt_.mpi_rank == 0) LoopReport{opt_, model_, st_, mode_, data_, all_, elems_, cache_}.write(out, base, after);
+  out["fitted_scenario"] = "fitted_scenario.yaml";
+  if (opt_.mpi_rank == 0) {
+    // The fitted model first: loop.json, written last, marks a complete output.
+    select::SetFit fitted = named ? final_fit : select::SetFit{};
+    write_file_atomic(opt_.out_dir / "fitted_scenario.yaml", fitted_scenario(fitted, out));
+    LoopReport{opt_, model_, st_, mode_, data_, all_, elems_, cache_}.write(out, base, after);
+  }
   return out;
 }
 

@@ -267,6 +267,24 @@ TEST(Cli_Campaign, BadCampaignIsRefused) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("impact.sped_m_s"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // --scenario replaces the file's scenario (a loop's fitted_scenario.yaml): a missing one is refused,
+  // an existing one is the one run (its seed and conditions from the campaign).
+  { std::ofstream(dir / "ok.yaml") << "schema: 1\nscenario: " << asset("scenarios/impact.yaml") << "\nrepeats: 1\n"
+                                    << "conditions:\n  - {name: a, set: {cohesive_particle.diameter_m: 0.01, impact.speed_m_s: 20}}\n"; }
+  const auto missing = crushlab("campaign " + (dir / "ok.yaml").string() + " --scenario " + (dir / "none.yaml").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(missing.code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("none.yaml"), std::string::npos) << missing.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  {
+    std::ifstream in(asset("scenarios/impact.yaml"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("../meshes/"), 10, asset("meshes/"));  // the copy lives elsewhere
+    std::ofstream(dir / "other.yaml") << text << "effects: {material_scale: {factor: 2}}\n";
+  }
+  const auto other = crushlab("campaign " + (dir / "ok.yaml").string() + " --scenario " + (dir / "other.yaml").string() + " --out " + (dir / "out").string() + " --quiet");
+  ASSERT_EQ(other.code, 0) << other.output;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "out" / "campaign.json"));
+  EXPECT_EQ(j["scenario"], (dir / "other.yaml").string());
 }
 
 TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
@@ -381,6 +399,19 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   EXPECT_EQ(stronger["effect"], "bond_friction") << stronger["reason"];
   EXPECT_NEAR(model(stronger, "ucs_mpa", "model_after"), 2.0 * ucs, 0.08 * 2.0 * ucs);
   EXPECT_NEAR(model(stronger, "young_gpa", "model_after"), e, 0.08 * e);
+  // The fitted model as a file: the material test on it (at the loop's resolution x1.2, its first seed)
+  // gives the fitted strength within the repeats' scatter; its provenance names the effect and value.
+  const fs::path fitted = dir / "stronger" / "fitted_scenario.yaml";
+  ASSERT_TRUE(fs::exists(fitted));
+  std::ifstream fitted_in(fitted);
+  const std::string text((std::istreambuf_iterator<char>(fitted_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("# In this file (effects): bond_friction tan_friction_angle = "), std::string::npos) << text;
+  EXPECT_NE(text.find("\n  bond_friction: {friction_angle_deg: "), std::string::npos) << text;
+  const auto mt = crushlab("material-test " + (dir / "ucs.yaml").string() + " --material " + fitted.string() +
+                           " --material-set cohesive_particle.resolution_scale=1.2 --seed 1000 --no-check --quiet --out " + (dir / "fitted_ucs").string());
+  ASSERT_EQ(mt.code, 0) << mt.output;
+  const auto ms = nlohmann::json::parse(std::ifstream(dir / "fitted_ucs" / "summary.json"));
+  EXPECT_NEAR(1e-6 * ms["macro"]["ucs_pa"].get<double>(), model(stronger, "ucs_mpa", "model_after"), 0.1 * model(stronger, "ucs_mpa", "model_after")) << ms.dump();
   // Impact observables in a material condition are refused with their key.
   { std::ofstream(dir / "bad.yaml") << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n    pieces: [2]\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "bad.yaml").string() + " --out " + (dir / "bad").string() + " --quick");

@@ -133,7 +133,7 @@ nlohmann::json condition_stats(const std::string& name, const std::vector<nlohma
 
 }  // namespace
 
-Campaign load_campaign(const std::filesystem::path& file, std::optional<int> repeats, bool build) {
+Campaign load_campaign(const std::filesystem::path& file, std::optional<int> repeats, bool build, const std::filesystem::path& scenario) {
   YAML::Node root = core::load_yaml_file(file, "campaign file");
   const Reader r(file.string(), {});
   r.keys(root, "", {"schema", "name", "scenario", "measured", "repeats", "seed_base", "conditions", "plots"});
@@ -143,6 +143,10 @@ Campaign load_campaign(const std::filesystem::path& file, std::optional<int> rep
   c.name = r.text(root, "", "name", file.stem().string());
   const auto base = file.parent_path();
   c.scenario = base / r.text(root, "", "scenario", std::nullopt);
+  if (!scenario.empty()) {  // the caller's scenario replaces the file's (a fitted model, say)
+    if (!std::filesystem::is_regular_file(scenario)) throw InputError(scenario.string(), 0, "scenario", "expected an existing scenario file");
+    c.scenario = scenario;
+  }
   if (!std::filesystem::is_regular_file(c.scenario))
     r.fail(root["scenario"], "scenario", fmt::format("expected an existing scenario file, '{}' not found", c.scenario.string()));
   const std::string measured = r.text(root, "", "measured", std::string());

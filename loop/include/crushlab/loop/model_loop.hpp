@@ -34,7 +34,7 @@
 //      wholesale (a model discrepancy), or the fit stays beyond the noise (the largest remaining
 //      residuals named); unexplained when no candidate is adopted. Never a forced fit. Each candidate's largest signature over its evaluated range says whether the measured
 //      conditions could reveal it at all (below min_improvement: not identifiable at these conditions).
-// Writes DIR/loop.json, DIR/report.md, DIR/residuals.csv, DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
+// Writes DIR/loop.json, DIR/report.md, DIR/residuals.csv, DIR/fitted_scenario.yaml (the fitted model, loop_fitted.cpp), DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
 // scenario hash: a second loop over the same model reuses them), DIR/runs/.
 #include <cstdint>
 #include <filesystem>

@@ -40,7 +40,9 @@ struct Campaign {
 
 // Reads and checks a campaign. build = true (the default) builds each condition's particle to check its
 // time step too; false validates the conditions' scenarios without building (fast: the fuzzing suite).
-Campaign load_campaign(const std::filesystem::path& file, std::optional<int> repeats = std::nullopt, bool build = true);
+// `scenario` non-empty replaces the file's scenario (the loop's fitted_scenario.yaml, say).
+Campaign load_campaign(const std::filesystem::path& file, std::optional<int> repeats = std::nullopt, bool build = true,
+                       const std::filesystem::path& scenario = {});
 
 struct CampaignOptions {
   std::filesystem::path out_dir;
