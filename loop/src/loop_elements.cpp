@@ -53,6 +53,16 @@ CondElems Loop::elements_of(const MeasuredCondition& c) const {
   scalar(kPoisson, c.poisson_ratio, st_.floor_material_rel, true);
   scalar(kTensile, c.tensile_mpa, st_.floor_material_rel, true);
   scalar(kStrengthRatio, c.strength_ratio, st_.floor_material_rel, true);
+  for (size_t i = 0; i < c.dynamic_strength.size(); ++i) {
+    const DynamicStrength& d = c.dynamic_strength[i];
+    const double m = d.strength_mpa.mean;
+    Elem e;
+    e.group = kDynamic, e.cls = e.cls_last = static_cast<int>(i);
+    e.data_mean = m, e.data_sem = d.strength_mpa.sem(), e.floor = std::max(st_.floor_material_rel, resolution_floor_[kDynamic]) * m;
+    e.at_rate_s = d.strain_rate_s;
+    ce.elems.push_back(e);
+    ++ce.dof;
+  }
   return ce;
 }
 

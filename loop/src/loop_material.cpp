@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/error.hpp"
@@ -23,12 +24,37 @@ namespace {
 
 constexpr const char* kMaterialCacheVersion = "material_values 1 (peak to the stop rule; E, nu over 30-70 % of the peak)";
 
-// The macro values of one test of the model's material: {"ucs_mpa", "young_gpa", "poisson_ratio"} or
-// {"tensile_mpa"}; read from the cache when this test, material and seed were run before.
-nlohmann::json material_values(const fs::path& test, const fs::path& model, const std::vector<std::string>& material_overrides, std::uint64_t seed,
+// An shpb test of the model's material at each of the test's nominal rates (no static reference, no
+// run without the rate law: the loop compares strengths): {"dynamic": [{nominal_rate_s,
+// strain_rate_at_failure_s, strength_mpa}, ...]}.
+nlohmann::json shpb_values(const sim::MaterialTestSpec& spec, const fs::path& test, std::uint64_t seed, const std::vector<std::string>& material_overrides, int threads,
+                           const std::function<bool(double)>& progress, sim::PackCache& packs) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const double rate : spec.strain_rates_s) {
+    const sim::MaterialCurve c = sim::load_specimen(spec, sim::shpb_platen_speed_m_s(spec, rate), threads,
+                                                    [&](const sim::MaterialTestProgress& q) { return !progress || progress(q.fraction); }, &packs);
+    if (!c.complete) throw std::runtime_error(fmt::format("loop: shpb test {} at {:g} /s (seed {}) was interrupted; run the loop again to go on", test.string(), rate, seed));
+    const nlohmann::json m = sim::material_macro_values(spec, c);
+    if (m["peak_is_last_row"].get<bool>())
+      throw InputError(test.string(), spec.line_of_loading, "loading.max_strain",
+                       fmt::format("expected a strain limit past the peak: the curve still rises at {:g} ({:g} /s, seed {}, material overrides: {})", spec.max_strain, rate, seed,
+                                   fmt::join(material_overrides, " ")));
+    // The bar-end (platen) strain rate over the rise to the peak, as the SHPB's own from its bar signals;
+    // the nominal v / L where too few rows precede the peak to fit one (a peak within two samples).
+    const nlohmann::json& fr = m["strain_rate_at_failure_s"];
+    const double at_failure = fr.is_number() && std::isfinite(fr.get<double>()) && fr.get<double>() > 0.0 ? fr.get<double>() : rate;
+    rows.push_back({{"nominal_rate_s", rate}, {"strain_rate_at_failure_s", at_failure}, {"strength_mpa", 1e-6 * m["peak_stress_pa"].get<double>()}});
+  }
+  return {{"dynamic", rows}};
+}
+
+// The macro values of one test of the model's material: {"ucs_mpa", "young_gpa", "poisson_ratio"},
+// {"tensile_mpa"} or shpb's {"dynamic": [...]}; read from the cache when this test, material and seed were run before.
+nlohmann::json material_values(bool dynamic, const fs::path& test, const fs::path& model, const std::vector<std::string>& material_overrides, std::uint64_t seed,
                                const fs::path& cache_dir, int threads, const std::function<bool(double)>& progress, sim::PackCache& packs) {
-  const sim::MaterialTestSpec spec =
-      sim::load_material_test(test, {"material_from=" + fs::absolute(model).string(), "loading.quasi_static_check=false"}, material_overrides, seed);
+  std::vector<std::string> test_overrides{"material_from=" + fs::absolute(model).string()};
+  if (!dynamic) test_overrides.push_back("loading.quasi_static_check=false");  // shpb has no half-speed check
+  const sim::MaterialTestSpec spec = sim::load_material_test(test, test_overrides, material_overrides, seed);
   // What the result depends on: the test file, its platen mesh (by path and content), the resolved
   // material, the seed and the overrides; kMaterialCacheVersion changes with the macro-value rules.
   std::string what = fmt::format("# {}\n", kMaterialCacheVersion) + detail::file_text(test) + "\n# platen " + spec.platen_file.string() + "\n" +
@@ -36,6 +62,12 @@ nlohmann::json material_values(const fs::path& test, const fs::path& model, cons
   for (const auto& o : material_overrides) what += o + "\n";
   const fs::path cached = cache_dir / ("material_" + sim::scenario_key(what) + ".json");
   if (fs::exists(cached)) return nlohmann::json::parse(detail::file_text(cached));
+  if (spec.kind == sim::MaterialTestKind::Shpb) {
+    const nlohmann::json v = shpb_values(spec, test, seed, material_overrides, threads, progress, packs);
+    fs::create_directories(cache_dir);
+    write_file_atomic(cached, v.dump(1) + "\n");
+    return v;
+  }
   const sim::MaterialCurve curve = sim::load_specimen(spec, spec.platen_speed_m_s, threads, [&](const sim::MaterialTestProgress& q) { return !progress || progress(q.fraction); }, &packs);
   if (!curve.complete) throw std::runtime_error(fmt::format("loop: material test {} (seed {}) was interrupted; run the loop again to go on", test.string(), seed));
   const nlohmann::json m = sim::material_macro_values(spec, curve);
@@ -93,10 +125,17 @@ void Loop::simulate_material(const std::vector<std::pair<std::string, double>>& 
     Shot s;
     const std::uint64_t seed = mode_.seed_base + r;
     if (!c.ucs_test.empty()) {
-      const nlohmann::json v = material_values(c.ucs_test, model_, o, seed, cache_, opt_.threads, progress, packs_);
+      const nlohmann::json v = material_values(false, c.ucs_test, model_, o, seed, cache_, opt_.threads, progress, packs_);
       s.ucs_mpa = v["ucs_mpa"], s.young_gpa = v["young_gpa"], s.poisson_ratio = v["poisson_ratio"];
     }
-    if (!c.brazilian_test.empty()) s.tensile_mpa = material_values(c.brazilian_test, model_, o, seed, cache_, opt_.threads, progress, packs_)["tensile_mpa"];
+    if (!c.brazilian_test.empty()) s.tensile_mpa = material_values(false, c.brazilian_test, model_, o, seed, cache_, opt_.threads, progress, packs_)["tensile_mpa"];
+    if (!c.shpb_test.empty()) {
+      const nlohmann::json v = material_values(true, c.shpb_test, model_, o, seed, cache_, opt_.threads, progress, packs_);  // kept: the rows are read from it
+      for (const auto& row : v["dynamic"]) {
+        s.dynamic_rate_s.push_back(row["strain_rate_at_failure_s"].get<double>());
+        s.dynamic_mpa.push_back(row["strength_mpa"].get<double>());
+      }
+    }
     if (s.tensile_mpa > 0.0) s.strength_ratio = s.ucs_mpa / s.tensile_mpa;
     auto& shots = material_[key][k];
     if (shots.empty()) shots.resize(mode_.repeats);

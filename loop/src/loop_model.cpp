@@ -210,6 +210,21 @@ PostParams candidate_post(const LoopSettings& st, const std::string& name, doubl
   return p;
 }
 
+double dynamic_strength_at(const Shot& s, double rate_s) {
+  const size_t n = s.dynamic_rate_s.size();
+  if (n == 0) throw std::logic_error("loop: a dynamic strength asked of a shot without SHPB runs");
+  if (n == 1) return s.dynamic_mpa[0];
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s.dynamic_rate_s[a] < s.dynamic_rate_s[b]; });
+  const double x = std::log10(rate_s);
+  size_t j = 1;
+  while (j + 1 < n && std::log10(s.dynamic_rate_s[order[j]]) < x) ++j;
+  const double x0 = std::log10(s.dynamic_rate_s[order[j - 1]]), x1 = std::log10(s.dynamic_rate_s[order[j]]);
+  const double y0 = s.dynamic_mpa[order[j - 1]], y1 = s.dynamic_mpa[order[j]];
+  return x1 > x0 ? y0 + (y1 - y0) * (x - x0) / (x1 - x0) : 0.5 * (y0 + y1);
+}
+
 std::string file_text(const std::filesystem::path& f) {
   std::ifstream in(f, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

@@ -30,7 +30,14 @@ struct Shot {
   double pieces = 0.0, crushing_ratio = 0.0, sand_ratio = 0.0, velocity_mps = 0.0, mass_share = 0.0;
   // A material condition's repeat: the macro values of one specimen (per test) of the model's material.
   double ucs_mpa = 0.0, young_gpa = 0.0, poisson_ratio = 0.0, tensile_mpa = 0.0, strength_ratio = 0.0;
+  // ... and its SHPB strengths: per nominal rate of the test, the strain rate at failure and the strength.
+  std::vector<double> dynamic_rate_s, dynamic_mpa;
 };
+
+// A shot's dynamic strength at a strain rate: piecewise linear in log10 rate between its rates at
+// failure (outside them, the end segment's line: the rates at failure sit within a few % of the nominal
+// ones the measured rates are checked against).
+double dynamic_strength_at(const Shot& s, double rate_s);
 
 // A file's bytes ("" when it cannot be read): what the loop's and synth-lab's cache keys hash.
 std::string file_text(const std::filesystem::path& f);

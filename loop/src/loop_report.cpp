@@ -60,7 +60,7 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
   // Scalar observables: one panel per observable, conditions along x.
   std::string gs = "set terminal pngcairo size 1400,900 font ',10' noenhanced\nset output 'observables.png'\n";
   std::vector<int> present;
-  for (int g = kPieces; g < kGroups; ++g)
+  for (int g = kPieces; g < kDynamic; ++g)  // dynamic strengths: their own plot against strain rate
     for (int k : all_)
       for (const auto& e : elems_[k].elems)
         if (e.group == g && std::find(present.begin(), present.end(), g) == present.end()) present.push_back(g);
@@ -83,10 +83,28 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
                       kGroupName[g], n - 0.5, file);
   }
   gs += "unset multiplot\n";
+  // Dynamic strengths against strain rate: measured with their errors, the model before and after.
+  std::string dyn;
+  for (int k : all_)
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      const Elem& e = elems_[k].elems[i];
+      if (e.group != kDynamic) continue;
+      dyn += fmt::format("{} {} {} {} {} {} {} {}\n", e.at_rate_s, data_.conditions[k].dynamic_strength[e.cls].strain_rate_sd_s, e.data_mean, e.data_sem, before[k].mean[i],
+                         before[k].sem[i], after[k].mean[i], after[k].sem[i]);
+    }
+  if (!dyn.empty()) {
+    write_file_atomic(plots / "dynamic_strength.dat", "# strain_rate_s rate_sd measured err before before_err after after_err\n" + dyn);
+    write_file_atomic(plots / "dynamic_strength.gp",
+                      fmt::format("set terminal pngcairo size 900,600 font ',10' noenhanced\nset output 'dynamic_strength.png'\nset logscale x\nset grid\nset key left top\n"
+                                  "set xlabel 'strain rate at failure (1/s)'\nset ylabel 'dynamic strength (MPa)'\nset title 'Dynamic strength, measured and model ({})'\n"
+                                  "plot 'dynamic_strength.dat' using 1:3:2:4 with xyerrorbars pt 7 lc rgb 'black' title 'measured', "
+                                  "'' using 1:5:6 with yerrorbars pt 5 lc rgb '#d62728' title 'model before', '' using 1:7:8 with yerrorbars pt 9 lc rgb '#1f77b4' title 'model after'\n",
+                                  out["effect"].get<std::string>()));
+  }
   if (any_psd) write_file_atomic(plots / "psd.gp", gp);
   if (m > 0) write_file_atomic(plots / "observables.gp", gs);
   std::vector<std::string> pngs;
-  for (const char* name : {"psd", "observables"}) {
+  for (const char* name : {"psd", "observables", "dynamic_strength"}) {
     if (!fs::exists(plots / (std::string(name) + ".gp"))) continue;
     if (core::draw_gnuplot(plots, name)) pngs.push_back(std::string("plots/") + name + ".png");
   }

@@ -12,18 +12,19 @@ namespace crushlab::loop::stats {
 
 using detail::Shot;
 
-enum Group { kPsd, kPieces, kCrushingRatio, kSandRatio, kVelocity, kMassShare, kUcs, kYoung, kPoisson, kTensile, kStrengthRatio, kGroups };
+enum Group { kPsd, kPieces, kCrushingRatio, kSandRatio, kVelocity, kMassShare, kUcs, kYoung, kPoisson, kTensile, kStrengthRatio, kDynamic, kGroups };
 constexpr std::array<const char*, kGroups> kGroupName{"psd", "pieces", "crushing_ratio", "sand_ratio", "velocity", "mass_share",
-                                                      "ucs_mpa", "young_gpa", "poisson_ratio", "tensile_mpa", "strength_ratio"};
+                                                      "ucs_mpa", "young_gpa", "poisson_ratio", "tensile_mpa", "strength_ratio", "dynamic_strength_mpa"};
 // Groups whose floors are relative to the measured value.
 constexpr bool relative_group(int g) { return g == kCrushingRatio || g == kVelocity || g >= kUcs; }
 
 // One measured number of a condition, with what the model's residual against it needs.
 struct Elem {
-  int group = 0, cls = 0, cls_last = 0;  // psd: the sieve classes cls..cls_last (merged where a sub-sphere straddles them)
+  int group = 0, cls = 0, cls_last = 0;  // psd: the sieve classes cls..cls_last (merged where a sub-sphere straddles them); dynamic: cls the test
   double data_mean = 0.0, data_sem = 0.0, floor = 0.0;
   double weight = 1.0;              // the element's weight in chi2
   bool informative = true;          // counts in N (see model_loop.cpp, mark_informative)
+  double at_rate_s = 0.0;           // dynamic: the test's strain rate
 };
 struct CondElems {
   std::vector<Elem> elems;
@@ -52,6 +53,7 @@ inline double value(const Shot& s, const Elem& e) {
     case kPoisson: return s.poisson_ratio;
     case kTensile: return s.tensile_mpa;
     case kStrengthRatio: return s.strength_ratio;
+    case kDynamic: return detail::dynamic_strength_at(s, e.at_rate_s);
     default: return s.mass_share;
   }
 }

@@ -78,7 +78,63 @@ void check_fractions(const Ctx& c, const YAML::Node& n, const std::string& key, 
   if (!(std::abs(sum - 1.0) <= 1e-3)) c.fail(n, key, fmt::format("expected mass fractions that sum to 1 within 1e-3 (sum {:.6g})", sum));
 }
 
-constexpr const char* kMaterialKeys[] = {"ucs_mpa", "young_gpa", "poisson_ratio", "tensile_mpa", "strength_ratio"};
+constexpr const char* kMaterialKeys[] = {"ucs_mpa", "young_gpa", "poisson_ratio", "tensile_mpa", "strength_ratio", "dynamic_strength_mpa", "specimen_scatter_rel"};
+
+// SHPB strengths: `dynamic_strength_mpa: [{test, strain_rate_s, strain_rate_sd_s, strength_mpa,
+// strength_sd_mpa}, ...]` (one entry per test, the columns of the source's table) with
+// `specimen_scatter_rel`, the rock's specimen-to-specimen scatter (relative) a single test does not show.
+// Each strength's standard deviation combines in quadrature its gauges' spread (strength_sd_mpa), the
+// specimen scatter (specimen_scatter_rel x strength) and its strain rate's spread carried through the
+// data's own log-linear trend (b strain_rate_sd / (strain_rate ln 10), b the least-squares slope of
+// strength against log10 rate over the entries, MPa per decade; 0 with one rate). Every rate must lie
+// within the shpb test's strain_rates_s (the model's points, interpolated in log rate, never extrapolated).
+void read_dynamic_strengths(const Ctx& c, const YAML::Node& n, const std::string& path, MeasuredCondition& m) {
+  const YAML::Node d = n["dynamic_strength_mpa"];
+  if (!d) {
+    if (n["specimen_scatter_rel"]) c.fail(n["specimen_scatter_rel"], path + ".specimen_scatter_rel", "expected dynamic_strength_mpa with it (it widens their errors)");
+    return;
+  }
+  if (m.shpb_test.empty()) c.fail(d, path + ".dynamic_strength_mpa", "expected material_tests.shpb for dynamic_strength_mpa (the test that measures it)");
+  if (!d.IsSequence() || d.size() == 0) c.fail(d, path + ".dynamic_strength_mpa", "expected a list of {test, strain_rate_s, strain_rate_sd_s, strength_mpa, strength_sd_mpa}");
+  if (!n["specimen_scatter_rel"])
+    c.fail(n, path + ".specimen_scatter_rel", "expected specimen_scatter_rel beside dynamic_strength_mpa: the specimen-to-specimen scatter (relative) one test does not show");
+  const double rel = c.r.number(n, path, "specimen_scatter_rel", 0.0, [](double x) { return x >= 0.0 && x < 1.0; }, "in [0, 1)");
+  const double lo = *std::min_element(m.shpb_rates_s.begin(), m.shpb_rates_s.end()), hi = *std::max_element(m.shpb_rates_s.begin(), m.shpb_rates_s.end());
+  std::set<std::string> names;
+  std::vector<double> sd_given;
+  for (size_t i = 0; i < d.size(); ++i) {
+    const YAML::Node e = d[i];
+    const std::string key = fmt::format("{}.dynamic_strength_mpa.{}", path, i);
+    c.keys(e, key, {"test", "strain_rate_s", "strain_rate_sd_s", "strength_mpa", "strength_sd_mpa", "source"});
+    c.r.text(e, key, "source", "");
+    DynamicStrength x;
+    x.line = e.Mark().line + 1;
+    x.test = c.r.text(e, key, "test", std::nullopt);
+    if (!names.insert(x.test).second) c.fail(e["test"], key + ".test", "expected a unique test name, '" + x.test + "' repeats");
+    x.strain_rate_s = c.r.number(e, key, "strain_rate_s", std::nullopt, [](double v) { return v > 0.0; }, "> 0 (1/s)");
+    x.strain_rate_sd_s = c.r.number(e, key, "strain_rate_sd_s", 0.0, [](double v) { return v >= 0.0; }, ">= 0 (1/s)");
+    x.strength_mpa.mean = c.r.number(e, key, "strength_mpa", std::nullopt, [](double v) { return v > 0.0; }, "> 0 (MPa)");
+    sd_given.push_back(c.r.number(e, key, "strength_sd_mpa", 0.0, [](double v) { return v >= 0.0; }, ">= 0 (MPa)"));
+    x.strength_mpa.n = 1;
+    if (!(x.strain_rate_s >= lo && x.strain_rate_s <= hi))
+      c.fail(e["strain_rate_s"], key + ".strain_rate_s",
+             fmt::format("expected a strain rate within the shpb test's strain_rates_s, {:g}..{:g} /s (the model is interpolated between them, not extrapolated)", lo, hi));
+    m.dynamic_strength.push_back(x);
+  }
+  // The data's own trend: strength against log10 rate, least squares.
+  double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  const double k = static_cast<double>(m.dynamic_strength.size());
+  for (const auto& x : m.dynamic_strength) {
+    const double lx = std::log10(x.strain_rate_s), y = x.strength_mpa.mean;
+    sx += lx, sy += y, sxx += lx * lx, sxy += lx * y;
+  }
+  const double den = k * sxx - sx * sx, slope = den > 1e-12 * k * sxx ? (k * sxy - sx * sy) / den : 0.0;
+  for (size_t i = 0; i < m.dynamic_strength.size(); ++i) {
+    DynamicStrength& x = m.dynamic_strength[i];
+    const double from_rate = slope * x.strain_rate_sd_s / (x.strain_rate_s * std::log(10.0));
+    x.strength_mpa.std = std::sqrt(sd_given[i] * sd_given[i] + std::pow(rel * x.strength_mpa.mean, 2) + from_rate * from_rate);
+  }
+}
 
 // A material condition: `material_tests: {ucs: FILE, brazilian: FILE}` (either or both, relative to
 // the measured file) and the rock's macro values, each needing the test that measures it.
@@ -86,9 +142,9 @@ void read_material_condition(const Ctx& c, const YAML::Node& n, const std::strin
   for (const char* k : {"diameter_m", "speed_m_s", "repeats", "psd", "pieces", "crushing_ratio", "sand_ratio", "velocity_mps", "mass_share", "frames", "tray_photo"})
     if (n[k]) c.fail(n[k], path + "." + k, "expected no impact key in a material condition (material_tests; its repeats are each value's n)");
   const YAML::Node t = n["material_tests"];
-  if (!t.IsMap() || t.size() == 0) c.fail(t, path + ".material_tests", "expected a map {ucs: FILE, brazilian: FILE} (either or both)");
-  c.keys(t, path + ".material_tests", {"ucs", "brazilian"});
-  for (const char* kind : {"ucs", "brazilian"}) {
+  if (!t.IsMap() || t.size() == 0) c.fail(t, path + ".material_tests", "expected a map {ucs: FILE, brazilian: FILE, shpb: FILE} (any of them)");
+  c.keys(t, path + ".material_tests", {"ucs", "brazilian", "shpb"});
+  for (const char* kind : {"ucs", "brazilian", "shpb"}) {
     if (!t[kind]) continue;
     const std::string key = path + ".material_tests." + kind;
     std::filesystem::path f(c.r.text(t, path + ".material_tests", kind, std::nullopt));
@@ -97,8 +153,10 @@ void read_material_condition(const Ctx& c, const YAML::Node& n, const std::strin
     const sim::MaterialTestSpec spec = sim::load_material_test(f);
     if (sim::material_test_name(spec.kind) != std::string(kind))
       c.fail(t[kind], key, fmt::format("expected a {} test, {} is a {} test", kind, f.string(), sim::material_test_name(spec.kind)));
-    (std::string(kind) == "ucs" ? m.ucs_test : m.brazilian_test) = f;
+    (std::string(kind) == "ucs" ? m.ucs_test : std::string(kind) == "brazilian" ? m.brazilian_test : m.shpb_test) = f;
+    if (spec.kind == sim::MaterialTestKind::Shpb) m.shpb_rates_s = spec.strain_rates_s;
   }
+  read_dynamic_strengths(c, n, path, m);
   auto value = [&](const char* k, std::optional<Stat>& out, bool needs_ucs, bool needs_bts) {
     if (!n[k]) return;
     if ((needs_ucs && m.ucs_test.empty()) || (needs_bts && m.brazilian_test.empty()))
@@ -116,8 +174,10 @@ void read_material_condition(const Ctx& c, const YAML::Node& n, const std::strin
     c.fail(n["poisson_ratio"], path + ".poisson_ratio", "expected a Poisson's ratio below 0.5");
   if (m.ucs_mpa && m.tensile_mpa && m.strength_ratio)  // two quantities, not three degrees of freedom
     c.fail(n["strength_ratio"], path + ".strength_ratio", "expected at most two of ucs_mpa, tensile_mpa and strength_ratio (the third follows from them)");
-  if (!m.ucs_mpa && !m.young_gpa && !m.poisson_ratio && !m.tensile_mpa && !m.strength_ratio)
-    c.fail(n, path, "expected at least one macro value (ucs_mpa, young_gpa, poisson_ratio, tensile_mpa, strength_ratio)");
+  if (!m.ucs_mpa && !m.young_gpa && !m.poisson_ratio && !m.tensile_mpa && !m.strength_ratio && m.dynamic_strength.empty())
+    c.fail(n, path, "expected at least one macro value (ucs_mpa, young_gpa, poisson_ratio, tensile_mpa, strength_ratio, dynamic_strength_mpa)");
+  if (!m.shpb_test.empty() && m.dynamic_strength.empty())
+    c.fail(t["shpb"], path + ".material_tests.shpb", "expected dynamic_strength_mpa beside an shpb test (the strengths it is compared with)");
 }
 
 }  // namespace
@@ -141,7 +201,7 @@ MeasuredData load_measured(const std::filesystem::path& file) {
     const std::string path = "conditions." + std::to_string(i);
     c.keys(n, path, {"name", "material", "diameter_m", "speed_m_s", "repeats", "psd", "pieces", "crushing_ratio", "sand_ratio",
                      "velocity_mps", "mass_share", "frames", "tray_photo", "source", "material_tests", "ucs_mpa", "young_gpa", "poisson_ratio",
-                     "tensile_mpa", "strength_ratio"});
+                     "tensile_mpa", "strength_ratio", "dynamic_strength_mpa", "specimen_scatter_rel"});
     c.r.text(n, path, "source", "");
     MeasuredCondition m;
     m.line = n.Mark().line + 1;

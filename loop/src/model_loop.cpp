@@ -233,10 +233,12 @@ nlohmann::json Loop::condition_json(int k, const Pred& before, const Pred& after
   nlohmann::json obs = nlohmann::json::array();
   for (size_t i = 0; i < ce.elems.size(); ++i) {
     const Elem& e = ce.elems[i];
-    obs.push_back({{"observable", kGroupName[e.group]}, {"class", e.group == kPsd ? nlohmann::json(detail::sieve_series(c)[e.cls_last]) : nlohmann::json()},
+    const nlohmann::json cls = e.group == kPsd ? nlohmann::json(detail::sieve_series(c)[e.cls_last]) : e.group == kDynamic ? nlohmann::json(e.at_rate_s) : nlohmann::json();
+    obs.push_back({{"observable", kGroupName[e.group]}, {"class", cls},
                    {"measured", e.data_mean}, {"measured_sem", e.data_sem}, {"model_before", before.mean[i]}, {"model_before_sem", before.sem[i]},
                    {"model_after", after.mean[i]}, {"model_after_sem", after.sem[i]}, {"z_before", zb[i] / std::sqrt(e.weight)},
                    {"z_after", za[i] / std::sqrt(e.weight)}, {"informative", e.informative}});
+    if (e.group == kDynamic) obs.back()["test"] = c.dynamic_strength[e.cls].test;
   }
   nlohmann::json j = {{"name", c.name}, {"diameter_m", c.diameter_m}, {"speed_m_s", c.speed_m_s}, {"repeats_measured", c.repeats},
                       {"chi2_before", chi2_of(before, ce)}, {"chi2_after", chi2_of(after, ce)}, {"dof", ce.dof}, {"observables", obs}};
@@ -244,6 +246,7 @@ nlohmann::json Loop::condition_json(int k, const Pred& before, const Pred& after
     j["material_tests"] = nlohmann::json::object();
     if (!c.ucs_test.empty()) j["material_tests"]["ucs"] = c.ucs_test.string();
     if (!c.brazilian_test.empty()) j["material_tests"]["brazilian"] = c.brazilian_test.string();
+    if (!c.shpb_test.empty()) j["material_tests"]["shpb"] = c.shpb_test.string();
   }
   return j;
 }

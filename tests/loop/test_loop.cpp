@@ -4,11 +4,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "crushlab/loop.hpp"
 #include "crushlab/core/error.hpp"
 #include "crushlab/sim/analysis/fragments.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
+#include "loop_model.hpp"
 
 using namespace crushlab;
 using namespace crushlab::loop;
@@ -243,4 +245,86 @@ TEST(Loop_Measured, MaterialConditionsLoadWithTheirTestsAndRanges) {
   }
 }
 
+TEST(Loop_Measured, DynamicStrengthsCarryEveryScatter) {
+  // assets/measured/savonnieres.yaml: the six static UCS tests as repeats, the twelve SHPB tests each
+  // with its gauges' spread, the specimen scatter (14.4 %) and its strain rate's spread through the
+  // data's own log-linear trend, in quadrature — recomputed here from the source CSV's columns.
+  const std::string assets = CRUSHLAB_ASSETS_DIR;
+  const MeasuredData d = load_measured(fs::path(assets + "/measured/savonnieres.yaml"));
+  ASSERT_EQ(d.conditions.size(), 2u);
+  const MeasuredCondition& st = d.conditions[0];
+  ASSERT_TRUE(st.ucs_mpa && st.young_gpa && st.poisson_ratio);
+  EXPECT_EQ(st.ucs_mpa->n, 6);
+  EXPECT_NEAR(st.ucs_mpa->mean, 17.5, 1e-12);
+  const MeasuredCondition& dy = d.conditions[1];
+  EXPECT_TRUE(dy.is_material());
+  EXPECT_EQ(dy.shpb_test.filename(), "shpb_loop.yaml");
+  ASSERT_EQ(dy.dynamic_strength.size(), 12u);
+  std::ifstream csv(assets + "/measured/savonnieres_limestone/strength.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<double> rate, rate_sd, s, s_sd;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream in(line);
+    for (std::string x; std::getline(in, x, ',');) f.push_back(x);
+    if (f[1] != "SHPB") continue;
+    s.push_back(std::stod(f[6])), s_sd.push_back(std::stod(f[7])), rate.push_back(std::stod(f[8])), rate_sd.push_back(std::stod(f[9]));
+  }
+  ASSERT_EQ(s.size(), 12u);
+  double mx = 0.0, my = 0.0;
+  for (size_t i = 0; i < s.size(); ++i) mx += std::log10(rate[i]) / 12.0, my += s[i] / 12.0;
+  double sxy = 0.0, sxx = 0.0;
+  for (size_t i = 0; i < s.size(); ++i) sxy += (std::log10(rate[i]) - mx) * (s[i] - my), sxx += std::pow(std::log10(rate[i]) - mx, 2);
+  const double b = sxy / sxx;  // MPa per decade
+  EXPECT_NEAR(b, 14.01, 0.01);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const DynamicStrength& x = dy.dynamic_strength[i];
+    EXPECT_DOUBLE_EQ(x.strain_rate_s, rate[i]);
+    EXPECT_DOUBLE_EQ(x.strength_mpa.mean, s[i]);
+    const double sd = std::sqrt(s_sd[i] * s_sd[i] + std::pow(0.144 * s[i], 2) + std::pow(b * rate_sd[i] / (rate[i] * std::log(10.0)), 2));
+    EXPECT_NEAR(x.strength_mpa.sem(), sd, 1e-9 * sd) << x.test;
+  }
+  // Refusals: a rate outside the shpb test's rates (no extrapolation), no specimen scatter, strengths
+  // without an shpb test, an shpb test without strengths.
+  const std::string shpb = assets + "/material_tests/shpb_loop.yaml", ucs = assets + "/material_tests/ucs.yaml";
+  struct Case {
+    std::string text, key;
+    int line;
+  };
+  const std::string head = "schema: 2\nconditions:\n  - name: rock\n";
+  const std::string one = "    dynamic_strength_mpa:\n      - {test: a, strain_rate_s: 100, strength_mpa: 30}\n";
+  for (const Case& c : {Case{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 0.1\n    dynamic_strength_mpa:\n"
+                                    "      - {test: a, strain_rate_s: 1000, strength_mpa: 30}\n", "conditions.0.dynamic_strength_mpa.0.strain_rate_s", 7},
+                        Case{head + "    material_tests: {shpb: " + shpb + "}\n" + one, "conditions.0.specimen_scatter_rel", 3},
+                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    specimen_scatter_rel: 0.1\n" + one, "conditions.0.dynamic_strength_mpa", 7},
+                        Case{head + "    material_tests: {shpb: " + shpb + "}\n", "conditions.0", 3},
+                        Case{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 1.5\n" + one, "conditions.0.specimen_scatter_rel", 5},
+                        Case{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 0.1\n    dynamic_strength_mpa:\n"
+                                    "      - {test: a, strain_rate_s: 100, strength_mpa: 30}\n      - {test: a, strain_rate_s: 200, strength_mpa: 31}\n",
+                             "conditions.0.dynamic_strength_mpa.1.test", 8}}) {
+    const auto f = write("crushlab_measured_shpb_bad.yaml", c.text);
+    try {
+      load_measured(f);
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
+      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
+    }
+  }
+}
+
+TEST(Loop_Measured, DynamicStrengthIsInterpolatedInLogRate) {
+  detail::Shot s;
+  s.dynamic_rate_s = {400.0, 50.0, 140.0};  // any order
+  s.dynamic_mpa = {40.0, 20.0, 25.0};
+  EXPECT_DOUBLE_EQ(detail::dynamic_strength_at(s, 140.0), 25.0);
+  EXPECT_NEAR(detail::dynamic_strength_at(s, std::sqrt(50.0 * 140.0)), 22.5, 1e-12);  // the log midpoint
+  EXPECT_NEAR(detail::dynamic_strength_at(s, std::sqrt(140.0 * 400.0)), 32.5, 1e-12);
+  EXPECT_NEAR(detail::dynamic_strength_at(s, 50.0 / std::sqrt(140.0 / 50.0)), 17.5, 1e-12);  // the end segment's line
+  detail::Shot none;
+  EXPECT_THROW(detail::dynamic_strength_at(none, 100.0), std::logic_error);
+}
+
 }  // namespace
+

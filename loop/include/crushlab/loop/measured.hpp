@@ -4,7 +4,8 @@
 // mean with its standard deviation), pieces, crushing ratio, sand-forming ratio, measured velocity, and
 // optionally flight frames or a tray photo for imaging/ to measure. A material condition instead names
 // virtual rock tests (sim/material/material_test.hpp) and the macro values measured on the rock: UCS,
-// Young's modulus, Poisson's ratio, Brazilian tensile strength, their ratio.
+// Young's modulus, Poisson's ratio, Brazilian tensile strength, their ratio, and dynamic (SHPB)
+// strengths at their strain rates.
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -19,6 +20,15 @@ struct Stat {
   int n = 0;
   double sem() const { return n > 1 ? std / std::sqrt(static_cast<double>(n)) : std; }  // standard error of the mean
   static Stat of(const std::vector<double>& values);
+};
+
+// One dynamic (SHPB) test's strength at its strain rate at failure. strength.std holds every scatter
+// the loader combined (see load_measured: the gauges', the specimens', the strain rate's).
+struct DynamicStrength {
+  std::string test;                      // the test's name (the source's)
+  double strain_rate_s = 0.0, strain_rate_sd_s = 0.0;
+  Stat strength_mpa;
+  int line = 0;
 };
 
 struct MeasuredCondition {
@@ -36,9 +46,11 @@ struct MeasuredCondition {
   std::filesystem::path frames, tray_photo;  // optional raw data (absolute)
   // A material condition (no diameter, speed or impact observables): the test files the model's
   // material is run in (absolute; at most one ucs and one brazilian) and the rock's macro values.
-  std::filesystem::path ucs_test, brazilian_test;
+  std::filesystem::path ucs_test, brazilian_test, shpb_test;
   std::optional<Stat> ucs_mpa, young_gpa, poisson_ratio, tensile_mpa, strength_ratio;  // strength_ratio = UCS / BTS
-  bool is_material() const { return !ucs_test.empty() || !brazilian_test.empty(); }
+  std::vector<DynamicStrength> dynamic_strength;  // SHPB strengths at their strain rates (shpb_test)
+  std::vector<double> shpb_rates_s;      // the shpb test's nominal rates: the model's points, interpolated in log rate
+  bool is_material() const { return !ucs_test.empty() || !brazilian_test.empty() || !shpb_test.empty(); }
 };
 
 struct MeasuredData {
