@@ -91,11 +91,11 @@ endforeach()
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75 1800 FIXTURES_REQUIRED identify_caches FIXTURES_SETUP identify_size)
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75_comminution 600)
 set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75_comminution PROPERTY FIXTURES_REQUIRED identify_caches identify_size)
-crushlab_identify_test(Loop_Identify.AnswersUnexplainedForAnEffectOutsideTheLibrary 1800 FIXTURES_REQUIRED identify_caches)
+crushlab_identify_test(Loop_Identify.AnswersUnexplainedOrPartialForAnEffectOutsideTheLibrary 1800 FIXTURES_REQUIRED identify_caches)
 # The two cases that render and size new shots use both cores each: one at a time.
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/interaction_range_0_2 1800 FIXTURES_REQUIRED identify_caches)
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_1_5 1800 FIXTURES_REQUIRED identify_caches)
-set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75 Loop_Identify.AnswersUnexplainedForAnEffectOutsideTheLibrary
+set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75 Loop_Identify.AnswersUnexplainedOrPartialForAnEffectOutsideTheLibrary
              HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/interaction_range_0_2
              HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_1_5
              PROPERTY RESOURCE_LOCK identify_shots)

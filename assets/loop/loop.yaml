@@ -29,6 +29,11 @@ decision:
   penalty_per_parameter: 2.0 # AIC (Akaike 1974)
   fit_leading: 5             # candidates fitted per step, by the share of the residual their signature explains (5 of 9)
   max_effects: 3             # effects adopted at most (forward stepwise selection)
+null_calibration:  # the statistics calibrated on null data (docs/loop.md, "Statistics calibrated on null data")
+  floor_sets: 200            # null sets (the base model's repeats at the reference resolution, bootstrapped, plus the data's noise): every floor x f so their median chi2 is chi2_N's; p calibrated on them
+  decision_sets: 50          # of them, the first this many through the first selection step: the threshold and the false-find rate (0: not measured)
+  seed: 7
+  min_floor_scale: 1.0       # f is at least this: 1 widens the floors where the null needs, never narrows them (docs/loop.md says why)
 fines_below_mm: 2.36         # fines_lost acts on the mass passing this sieve (single sub-spheres pass it)
 reference_diameter_m: 0.015  # size_strength: D_ref, where the bond strengths hold as given
 design:                      # the grid searched for the shot to make next (a candidate the measured conditions cannot reveal)

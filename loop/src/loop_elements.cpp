@@ -14,6 +14,23 @@ namespace crushlab::loop {
 using namespace stats;
 using detail::Shot;
 
+// A number's floor at a measured value: the larger of the settings' (psd: abs + rel x value; relative
+// groups: rel x |value|) and the measured resolution floor of its group (relative groups x |value|).
+double Loop::floor_of(const Elem& e, double value) const {
+  const double v = std::abs(value), res = relative_group(e.group) ? resolution_floor_[e.group] * v : resolution_floor_[e.group];
+  double set = 0.0;
+  switch (e.group) {
+    case kPsd: set = st_.floor_psd_abs + st_.floor_psd_rel * v; break;
+    case kPieces: set = st_.floor_pieces; break;
+    case kCrushingRatio: set = st_.floor_crushing_ratio_rel * v; break;
+    case kSandRatio: set = st_.floor_sand_ratio; break;
+    case kVelocity: set = st_.floor_velocity_rel * v; break;
+    case kMassShare: set = st_.floor_mass_share; break;
+    default: set = st_.floor_material_rel * v; break;  // the rock tests' macro values and dynamic strengths
+  }
+  return std::max(set, res);
+}
+
 // The measured numbers of a condition (one degree of freedom each, unless found uninformative).
 CondElems Loop::elements_of(const MeasuredCondition& c) const {
   CondElems ce;
@@ -32,33 +49,28 @@ CondElems Loop::elements_of(const MeasuredCondition& c) const {
       const int last = j == band_first ? std::max(j, band_last) : j;
       double mean = 0.0, var = 0.0;
       for (int q = j; q <= last; ++q) mean += c.retained_fraction[q].mean, var += c.retained_fraction[q].sem() * c.retained_fraction[q].sem();
-      ce.elems.push_back({kPsd, j, last, mean, std::sqrt(var), std::max(st_.floor_psd_abs + st_.floor_psd_rel * mean, resolution_floor_[kPsd]), 1.0});
+      ce.elems.push_back({kPsd, j, last, mean, std::sqrt(var), 0.0, 1.0});
+      ce.elems.back().floor = floor_of(ce.elems.back(), mean);
       ++ce.dof;
       j = last;
     }
   }
-  auto scalar = [&](int g, const std::optional<Stat>& v, double floor, bool relative) {
+  auto scalar = [&](int g, const std::optional<Stat>& v) {
     if (!v) return;
-    const double res = relative ? resolution_floor_[g] * std::abs(v->mean) : resolution_floor_[g];
-    ce.elems.push_back({g, 0, 0, v->mean, v->sem(), std::max(relative ? floor * std::abs(v->mean) : floor, res), 1.0});
+    ce.elems.push_back({g, 0, 0, v->mean, v->sem(), 0.0, 1.0});
+    ce.elems.back().floor = floor_of(ce.elems.back(), v->mean);
     ++ce.dof;
   };
-  scalar(kPieces, c.pieces, st_.floor_pieces, false);
-  scalar(kCrushingRatio, c.crushing_ratio, st_.floor_crushing_ratio_rel, true);
-  scalar(kSandRatio, c.sand_ratio, st_.floor_sand_ratio, false);
-  scalar(kVelocity, c.velocity_mps, st_.floor_velocity_rel, true);
-  scalar(kMassShare, c.mass_share, st_.floor_mass_share, false);
-  scalar(kUcs, c.ucs_mpa, st_.floor_material_rel, true);
-  scalar(kYoung, c.young_gpa, st_.floor_material_rel, true);
-  scalar(kPoisson, c.poisson_ratio, st_.floor_material_rel, true);
-  scalar(kTensile, c.tensile_mpa, st_.floor_material_rel, true);
-  scalar(kStrengthRatio, c.strength_ratio, st_.floor_material_rel, true);
+  for (const auto& [g, v] : {std::pair{kPieces, &c.pieces}, {kCrushingRatio, &c.crushing_ratio}, {kSandRatio, &c.sand_ratio}, {kVelocity, &c.velocity_mps},
+                             {kMassShare, &c.mass_share}, {kUcs, &c.ucs_mpa}, {kYoung, &c.young_gpa}, {kPoisson, &c.poisson_ratio}, {kTensile, &c.tensile_mpa},
+                             {kStrengthRatio, &c.strength_ratio}})
+    scalar(g, *v);
   for (size_t i = 0; i < c.dynamic_strength.size(); ++i) {
     const DynamicStrength& d = c.dynamic_strength[i];
     const double m = d.strength_mpa.mean;
     Elem e;
     e.group = kDynamic, e.cls = e.cls_last = static_cast<int>(i);
-    e.data_mean = m, e.data_sem = d.strength_mpa.sem(), e.floor = std::max(st_.floor_material_rel, resolution_floor_[kDynamic]) * m;
+    e.data_mean = m, e.data_sem = d.strength_mpa.sem(), e.floor = floor_of(e, m);
     e.at_rate_s = d.strain_rate_s;
     ce.elems.push_back(e);
     ++ce.dof;
@@ -77,16 +89,9 @@ void Loop::build_elements() {
 //                                        relative groups in d / measured),
 // the excess of the difference over its noise. Each number's floor becomes the larger of the
 // settings' and the measured one: the discrepancy is stated and widens the errors, no effect absorbs it.
-nlohmann::json Loop::measure_resolution_floors() {
-  nlohmann::json out = {{"reference_scale", mode_.reference_scale}, {"resolution_scale", mode_.resolution_scale}};
-  if (mode_.reference_scale <= 0.0) {
-    out["measured"] = false;
-    return out;
-  }
-  const detail::PostParams post = detail::candidate_post(st_, "", 0.0);
-  std::array<double, kGroups> sum{};
-  std::array<double, kGroups>& rel = resolution_floor_;
-  std::array<int, kGroups> n{};
+std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParams& post, std::array<int, kGroups>& n) const {
+  std::array<double, kGroups> sum{}, out{};
+  n = {};
   for (int k : all_) {
     const std::vector<Shot> sa = shots("base", k, post), sb = shots(kReference, k, post);
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
@@ -102,14 +107,23 @@ nlohmann::json Loop::measure_resolution_floors() {
       ++n[e.group];
     }
   }
-  nlohmann::json groups = nlohmann::json::object();
-  for (int g = 0; g < kGroups; ++g) {
-    if (n[g] == 0) continue;
-    rel[g] = std::sqrt(std::max(0.0, sum[g] / n[g]));
-    groups[kGroupName[g]] = {{"floor", rel[g]}, {"relative", relative_group(g)}, {"numbers", n[g]}};
+  for (int g = 0; g < kGroups; ++g) out[g] = n[g] > 0 ? std::sqrt(std::max(0.0, sum[g] / n[g])) : 0.0;
+  return out;
+}
+
+nlohmann::json Loop::measure_resolution_floors() {
+  nlohmann::json out = {{"reference_scale", mode_.reference_scale}, {"resolution_scale", mode_.resolution_scale}};
+  if (mode_.reference_scale <= 0.0) {
+    out["measured"] = false;
+    return out;
   }
+  std::array<int, kGroups> n{};
+  resolution_floor_ = resolution_discrepancy(detail::candidate_post(st_, "", 0.0), n);
+  nlohmann::json groups = nlohmann::json::object();
+  for (int g = 0; g < kGroups; ++g)
+    if (n[g] > 0) groups[kGroupName[g]] = {{"floor", resolution_floor_[g]}, {"relative", relative_group(g)}, {"numbers", n[g]}};
   for (int k : all_)
-    for (Elem& e : elems_[k].elems) e.floor = std::max(e.floor, relative_group(e.group) ? rel[e.group] * std::abs(e.data_mean) : rel[e.group]);
+    for (Elem& e : elems_[k].elems) e.floor = floor_of(e, e.data_mean);
   out["measured"] = true;
   out["groups"] = groups;
   out["definition"] = "floor^2 = mean over the group's informative numbers of (d^2 - sem_d^2), at least 0; d = base model at resolution_scale minus at reference_scale, "

@@ -19,6 +19,7 @@ using detail::Shot;
 
 // Runs (or reads from the cache) the model for candidate configurations, every condition and repeat.
 void Loop::simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& all_conds) {
+  preds_memo_.clear();  // new runs may change what a key predicts
   std::vector<int> conds, material;
   for (int k : all_conds) (condition(k).is_material() ? material : conds).push_back(k);
   if (!material.empty()) simulate_material(configs, stage, material);
@@ -91,6 +92,14 @@ Preds Loop::preds_of(const std::string& key, const detail::PostParams& p) const 
 // the kept records, a simulated one (at most one) interpolated linearly between its grid points (0 =
 // the base model).
 Preds Loop::preds(const std::vector<int>& set, const std::vector<double>& theta) const {
+  std::string key;
+  for (size_t j = 0; j < set.size(); ++j) key += fmt::format("{}:{:.17g};", set[j], theta[j]);
+  auto it = preds_memo_.find(key);
+  if (it != preds_memo_.end()) return it->second;
+  return preds_memo_.emplace(key, preds_uncached(set, theta)).first->second;
+}
+
+Preds Loop::preds_uncached(const std::vector<int>& set, const std::vector<double>& theta) const {
   detail::PostParams post = detail::candidate_post(st_, "", 0.0);
   const LoopCandidate* simc = nullptr;
   double t = 0.0;

@@ -7,6 +7,7 @@
 //   loop_design.cpp    which shot next: where an unidentifiable candidate's signature is largest
 //   loop_verdict.cpp   the outcome: none, named, partial (and why) or unexplained
 //   loop_fitted.cpp    the fitted model as a scenario file
+//   loop_null.cpp      the statistics calibrated on null data (floors, p, false-find rate)
 #include <array>
 #include <filesystem>
 #include <functional>
@@ -45,13 +46,21 @@ class Loop {
   void simulate_material(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds);
   std::vector<detail::Shot> shots(const std::string& key, int k, const detail::PostParams& p) const;
   stats::Preds preds_of(const std::string& key, const detail::PostParams& p) const;
-  stats::Preds preds(const std::vector<int>& set, const std::vector<double>& theta) const;
+  stats::Preds preds(const std::vector<int>& set, const std::vector<double>& theta) const;  // memoised
+  stats::Preds preds_uncached(const std::vector<int>& set, const std::vector<double>& theta) const;
   void measure_raw(MeasuredCondition& c) const;
 
   // loop_elements.cpp
+  double floor_of(const stats::Elem& e, double value) const;
   stats::CondElems elements_of(const MeasuredCondition& c) const;
   void build_elements();
   nlohmann::json measure_resolution_floors();
+  // Per group, the resolution discrepancy beyond its noise with post-run effects `post` on both
+  // resolutions' records (n: the numbers per group).
+  std::array<double, stats::kGroups> resolution_discrepancy(const detail::PostParams& post, std::array<int, stats::kGroups>& n) const;
+  // The discrepancy at the fitted post-run effects (Kennedy & O'Hagan 2001: the model's discrepancy in
+  // the likelihood where the fit moves it): floors raised where it exceeds the base's, the set refitted.
+  nlohmann::json discrepancy_at_fit(select::Objective& obj, select::Step& last, int dof);
   void mark_informative();
   int informative_count() const;
   nlohmann::json numbers_json() const;
@@ -65,9 +74,20 @@ class Loop {
     std::vector<std::string> adopted, partial_reasons, discrepancies;
     std::vector<bool> at_bound;                      // per adopted parameter
     nlohmann::json largest_after = nlohmann::json::array();  // the largest remaining residuals
+    nlohmann::json alternatives = nlohmann::json::array();   // candidates that fit as well as an adopted one
   };
-  Verdict verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof) const;
+  Verdict verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof, double p_base) const;
   nlohmann::json largest_residuals(const stats::Preds& after, int count) const;
+
+  // loop_null.cpp: the statistics calibrated on null data (scales every floor; returns loop.json's "null")
+  std::vector<std::vector<std::vector<double>>> null_data_sets(int count) const;
+  std::vector<stats::CondElems> with_data(const std::vector<std::vector<double>>& y, double floor_scale) const;
+  struct NullCalibration {
+    nlohmann::json json;
+    double threshold = 0.0;  // the held-out chi2 drop that counts: min_improvement or the null sets' (1 - alpha) quantile
+  };
+  NullCalibration calibrate_on_null(double chi2_observed, int dof,
+                                    const std::function<std::vector<select::Step>(const std::vector<stats::CondElems>&)>& select_on);
 
   // loop_fitted.cpp: the fitted model as a scenario (fitted_scenario.yaml)
   std::vector<std::string> fitted_overrides(const select::SetFit& fit) const;
@@ -96,6 +116,8 @@ class Loop {
   std::map<std::string, std::vector<std::vector<sim::BreakageRecord>>> records_;  // config -> [condition][repeat]
   std::map<std::string, std::vector<std::vector<detail::Shot>>> material_;        // config -> [condition][repeat]: material conditions' tests
   int runs_done_ = 0;
+  double threshold_ = 0.0;  // the held-out chi2 drop that counts (calibrated on null data)
+  mutable std::map<std::string, stats::Preds> preds_memo_;  // preds() by set and parameters (the null sets revisit them)
 };
 
 }  // namespace crushlab::loop

@@ -44,7 +44,7 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
 LoopSettings load_loop_settings(const std::filesystem::path& file) {
   const YAML::Node root = core::load_yaml_file(file, "loop settings file");
   const Reader r(file.string());
-  r.keys(root, "", {"schema", "modes", "floors", "decision", "fines_below_mm", "reference_diameter_m", "design", "candidates"});
+  r.keys(root, "", {"schema", "modes", "floors", "decision", "null_calibration", "fines_below_mm", "reference_diameter_m", "design", "candidates"});
   if (r.integer(root, "", "schema", 0, 0, 1000) != 1) r.fail(root["schema"], "schema", "expected 1");
   LoopSettings s;
   s.source_file = file.string();
@@ -81,6 +81,14 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     s.max_effects = static_cast<int>(r.integer(d, "decision", "max_effects", s.max_effects, 1, 10));
     if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");
     if (s.fit_leading < 1) r.fail(d, "decision.fit_leading", "expected >= 1");
+  }
+  if (const YAML::Node n = root["null_calibration"]) {
+    r.keys(n, "null_calibration", {"floor_sets", "decision_sets", "seed", "min_floor_scale"});
+    s.null_min_floor_scale = r.number(n, "null_calibration", "min_floor_scale", s.null_min_floor_scale, [](double x) { return x >= 0.0 && x <= 10.0; }, "in [0, 10]");
+    s.null_floor_sets = static_cast<int>(r.integer(n, "null_calibration", "floor_sets", s.null_floor_sets, 0, 100000));
+    s.null_decision_sets = static_cast<int>(r.integer(n, "null_calibration", "decision_sets", s.null_decision_sets, 0, 100000));
+    s.null_seed = static_cast<std::uint64_t>(r.integer(n, "null_calibration", "seed", static_cast<long long>(s.null_seed), 0, 1LL << 62));
+    if (s.null_decision_sets > 0 && s.null_floor_sets == 0) r.fail(n, "null_calibration.decision_sets", "expected 0 with floor_sets 0 (no calibration, no null set)");
   }
   s.fines_below_mm = r.number(root, "", "fines_below_mm", s.fines_below_mm, nullptr, "");
   s.reference_diameter_m = r.number(root, "", "reference_diameter_m", s.reference_diameter_m, nullptr, "");

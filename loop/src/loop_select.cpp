@@ -231,10 +231,8 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof) {
   steps[0].p = steps[0].p_held_out = stats::chi2_p_value(steps[0].fit.chi2, dof);
   while (static_cast<int>(steps.size()) <= std::min(d.max_effects, dof - 1)) {
     const Step& cur = steps.back();
-    const bool within_noise = cur.p > d.alpha;
-    // The base model's candidates are fitted even when its residual is within the noise (the report shows
-    // that none would count); after an adopted effect, only while a residual remains.
-    if (within_noise && steps.size() > 1) break;
+    // No gate on the omnibus chi2: a fit within the noise may still hide an effect whose held-out
+    // improvement counts (a second real effect under a wide noise model); the threshold decides.
     Step next;
     bool has_sim = false;
     for (int c : cur.fit.set) has_sim = has_sim || s.params[c].simulated;
@@ -276,7 +274,7 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof) {
                              t.own.flat_lo, t.own.flat_hi, 100.0 * (t.own.flat_hi - t.own.flat_lo) / std::max(t.own.hi - t.own.lo, 1e-300));
       if (t.adoptable && (!best || t.fit.chi2_held_out < best->fit.chi2_held_out)) best = &t;
     }
-    if (within_noise || !best || cur.fit.chi2_held_out - best->fit.chi2_held_out <= d.min_improvement) {
+    if (!best || cur.fit.chi2_held_out - best->fit.chi2_held_out <= d.min_improvement) {
       steps.back().tries = std::move(next.tries);  // what was tried after the last adopted step
       break;
     }

@@ -16,8 +16,8 @@
 //              rank the candidates by the share of the current residual their signature explains, fit the
 //              leading ones jointly with the adopted set, adopt the best while it lowers the held-out chi2
 //              by more than the significance threshold (cross-validated evidence that it predicts); stop
-//              when the fit is within the noise (in-sample chi2 on N - k degrees of freedom, k the
-//              adopted parameters) or no candidate counts.
+//              when no candidate counts (no gate on the omnibus chi2: a second effect is tried after a fit
+//              within the noise, since the noise model may be wide — loop_null.cpp calibrates it).
 #include <functional>
 #include <map>
 #include <string>

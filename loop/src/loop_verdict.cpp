@@ -1,15 +1,22 @@
 // The loop's outcome (loop_engine.hpp): none, the adopted effects named, partial, or unexplained.
 //
-//   none         the base model's chi2 is within the noise (p > alpha on N informative numbers).
-//   named        effects adopted, the fit within the noise (p > alpha on N - k), no parameter at a bound.
+//   none         no effect adopted and the base model's chi2 within the noise (p > alpha on N informative
+//                numbers; calibrated on null data where the loop measured it, loop_null.cpp).
+//   named        effects adopted — each lowering the held-out chi2 by more than the threshold
+//                (min_improvement, raised where null data need it: loop_null.cpp), which
+//                the selection asks even of a base model within the noise (a wide noise model hides a
+//                coherent shift) —, the fit within the noise (p > alpha on N - k), no parameter at a bound.
 //   partial      effects adopted and at least one reason not to call the residual explained:
 //                  - a parameter within 1 % of its range's width of a bound other than 0 (the base
 //                    model): the range or the model is wrong;
 //                  - a measurement effect at the value that removes model output wholesale (fines_lost
 //                    at 1: every model fragment below the fines sieve deleted): a model discrepancy (the
 //                    model makes what the data do not show), not a lab effect;
-//                  - the fit beyond the noise (p <= alpha): the largest remaining residuals are named.
-//   unexplained  a significant residual no candidate lowers by more than min_improvement.
+//                  - the fit beyond the noise (p <= alpha): the largest remaining residuals are named;
+//                  - not unique: another candidate fits as well in sample (its chi2 within the
+//                    threshold of the adopted one's at the step it was adopted): both named.
+//   unexplained  no effect adopted and a significant residual: no candidate lowers it by more than
+//                min_improvement.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -52,15 +59,15 @@ nlohmann::json Loop::largest_residuals(const Preds& after, int count) const {
   return out;
 }
 
-Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof) const {
+Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof, double p_base) const {
   Verdict v;
   const select::SetFit& fit = steps.back().fit;
   for (int c : fit.set) v.adopted.push_back(st_.candidates[c].name);
-  const double p_base = chi2_p_value(chi2_base, dof), p_final = steps.back().p;
+  const double p_final = steps.back().p;
   const double removed = chi2_base > 0.0 ? 1.0 - fit.chi2_held_out / chi2_base : 0.0;
   const std::string how = all_.size() < 2 ? "in-sample (one condition: none to hold out)" : "held-out";
   const std::string residual = fmt::format("chi2 {:.1f} on {} informative numbers, p = {:.2g}", chi2_base, dof, p_base);
-  if (p_base > st_.alpha) {
+  if (v.adopted.empty() && p_base > st_.alpha) {
     v.outcome = "none";
     v.reason = fmt::format("the base model's residual is within the noise: chi2 {:.1f} on {} informative numbers, p = {:.3g} > {:g}", chi2_base, dof, p_base, st_.alpha);
     return v;
@@ -71,7 +78,7 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     for (const auto& t : steps[0].tries)
       if (t.fitted && t.adoptable && (!best || t.fit.chi2_held_out < best->fit.chi2_held_out)) best = &t;
     v.reason = best ? fmt::format("the residual is significant ({}) and the best candidate, {}, does not lower the {} chi2 by more than {:g} (to {:.1f})", residual,
-                                  st_.candidates[best->cand].name, how, st_.min_improvement, best->fit.chi2_held_out)
+                                  st_.candidates[best->cand].name, how, threshold_, best->fit.chi2_held_out)
                     : fmt::format("the residual is significant ({}) and no candidate could be adopted", residual);
     return v;
   }
@@ -92,6 +99,25 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     } else if (at_lo || at_hi) {
       v.partial_reasons.push_back(fmt::format("{} = {:.4g} is at its range's bound ({:g} of [{:g}, {:g}]): the range or the model is wrong", c.name, theta,
                                               at_lo ? p.lo : p.hi, p.lo, p.hi));
+    }
+  }
+  // Not unique: at the step an effect was adopted, another candidate that fits the data as well in
+  // sample (chi2 within the threshold of the adopted one's) — the conditions cannot tell them apart.
+  for (size_t st = 1; st < steps.size(); ++st) {
+    const select::Try* chosen = nullptr;
+    for (const auto& t : steps[st - 1].tries)
+      if (t.cand == steps[st].added) chosen = &t;
+    if (!chosen) continue;
+    for (const auto& t : steps[st - 1].tries) {
+      if (&t == chosen || !t.fitted || !t.adoptable || t.fit.chi2 > chosen->fit.chi2 + threshold_) continue;
+      const LoopCandidate& a = st_.candidates[chosen->cand];
+      const LoopCandidate& b = st_.candidates[t.cand];
+      v.alternatives.push_back({{"instead_of", a.name}, {"alternative", b.name}, {"parameter", b.parameter}, {"value", t.fit.theta.back()},
+                                {"lo", t.own.lo}, {"hi", t.own.hi}, {"chi2_in_sample", t.fit.chi2}, {"chi2_held_out", t.fit.chi2_held_out},
+                                {"adopted_chi2_in_sample", chosen->fit.chi2}, {"adopted_chi2_held_out", chosen->fit.chi2_held_out}});
+      v.partial_reasons.push_back(fmt::format("not unique: {} ({} = {:.4g}) fits as well as {} in sample (chi2 {:.1f} against {:.1f}; held out {:.1f} against {:.1f}): "
+                                              "these conditions cannot tell them apart",
+                                              b.name, b.parameter, t.fit.theta.back(), a.name, t.fit.chi2, chosen->fit.chi2, t.fit.chi2_held_out, chosen->fit.chi2_held_out));
     }
   }
   const std::string adopted = fmt::format("{}", fmt::join(v.adopted, " and "));

@@ -59,7 +59,7 @@ nlohmann::json Loop::run() {
   build_elements();
   const nlohmann::json resolution = measure_resolution_floors();
   const Preds base = preds({}, {});
-  const double chi2_base = chi2_over(base, elems_, all_);
+  const double chi2_unscaled = chi2_over(base, elems_, all_);
   const int dof = informative_count();
 
   // 2. Forward stepwise selection over the candidates (loop_select.hpp).
@@ -70,20 +70,39 @@ nlohmann::json Loop::run() {
     if (c.simulated) p.hi = std::min(p.hi, c.grid.back());  // no extrapolation past the last simulated point
     space.params.push_back(p);
   }
-  space.residuals = [&](const std::vector<int>& set, const std::vector<double>& theta) {
-    const Preds p = preds(set, theta);
-    select::Residuals r;
-    for (int k : all_) r.push_back(residuals(p[k], elems_[k]));
-    return r;
+  // The residuals against a data set (the measured one, or a null set of the calibration).
+  auto residuals_against = [this](const std::vector<CondElems>& data) {
+    return [this, &data](const std::vector<int>& set, const std::vector<double>& theta) {
+      const Preds p = preds(set, theta);
+      select::Residuals r;
+      for (int k : all_) r.push_back(residuals(p[k], data[k]));
+      return r;
+    };
   };
-  select::Objective obj(space);
   select::Decision dec{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects};
-  const std::vector<select::Step> steps = select::stepwise(obj, dec, dof);
+  // 2a. The statistics calibrated on null data (loop_null.cpp): every floor scaled, p calibrated, the
+  // false-find rate of the whole selection measured.
+  const NullCalibration nc = calibrate_on_null(chi2_unscaled, dof, [&](const std::vector<CondElems>& data) {
+    select::Space sp = space;
+    sp.residuals = residuals_against(data);
+    select::Objective o(sp);
+    select::Decision one = dec;
+    one.max_effects = 1;  // the first step: the best candidate's drop on null data
+    return select::stepwise(o, one, dof);
+  });
+  const nlohmann::json& null = nc.json;
+  dec.min_improvement = threshold_ = nc.threshold;
+  const double chi2_base = chi2_over(base, elems_, all_);
+  space.residuals = residuals_against(elems_);
+  select::Objective first(space);
+  std::vector<select::Step> steps = select::stepwise(first, dec, dof);
+  const nlohmann::json discrepancy = discrepancy_at_fit(first, steps.back(), dof);
+  select::Objective obj(space);  // under the floors as they now are
   const select::SetFit& final_fit = steps.back().fit;
 
   // 3. The outcome (loop_verdict.cpp).
-  const double p_base = chi2_p_value(chi2_base, dof);
-  const Verdict v = verdict(steps, space, chi2_base, dof);
+  const double p_base = null.value("calibrated", false) ? null["p_calibrated"].get<double>() : chi2_p_value(chi2_base, dof);
+  const Verdict v = verdict(steps, space, chi2_base, dof, p_base);
   const std::vector<std::string>& adopted = v.adopted;
   const std::string& effect = v.outcome;
   std::string reason = v.reason;
@@ -116,6 +135,8 @@ nlohmann::json Loop::run() {
   out["dof"] = dof;
   out["numbers"] = numbers_json();
   out["resolution_floors"] = resolution;
+  out["null"] = null;
+  out["discrepancy_at_fit"] = discrepancy;
   out["error_before"] = err(chi2_base);
   out["error_after"] = err(named ? final_fit.chi2 : chi2_base);
   out["error_after_held_out"] = err(named ? final_fit.chi2_held_out : chi2_base);
@@ -127,6 +148,7 @@ nlohmann::json Loop::run() {
   out["partial_reasons"] = v.partial_reasons;
   out["model_discrepancies"] = v.discrepancies;
   out["largest_residuals_after"] = v.largest_after;
+  out["alternatives"] = v.alternatives;
   out["parameters"] = nlohmann::json::object();
   if (named)
     for (size_t j = 0; j < final_fit.set.size(); ++j) {
@@ -145,7 +167,7 @@ nlohmann::json Loop::run() {
   out["conditions"] = nlohmann::json::array();
   const Preds after = named ? preds(final_fit.set, final_fit.theta) : base;
   for (int k : all_) out["conditions"].push_back(condition_json(k, base[k], after[k]));
-  out["runs"] = {{"simulated_or_cached", runs_done_}, {"cache", cache_.string()}, {"model_evaluations", obj.evaluations()}};
+  out["runs"] = {{"simulated_or_cached", runs_done_}, {"cache", cache_.string()}, {"model_evaluations", first.evaluations() + obj.evaluations()}};
   out["performance"] = {{"wall_s", wall}, {"threads", opt_.threads}, {"ranks", opt_.mpi_size}};
   out["fitted_scenario"] = "fitted_scenario.yaml";
   if (opt_.mpi_rank == 0) {

@@ -302,10 +302,11 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   for (const char* f : {"report.md", "residuals.csv", "plots/observables.png"}) EXPECT_TRUE(fs::exists(dir / "a" / f)) << f;
   // One slow condition cannot reveal comminution (the walls' loading energy at 20 m/s is below what it
   // needs): the loop says so and names a faster shot of its design grid where its signature exceeds the
-  // threshold. (The bounded rate law acts on bonds above 10 /s, which any impact reaches: it is seen here.)
+  // threshold. (The floors are those the null data measured: x3.1 here, where the x1.5 model and its
+  // x1.3 reference differ at this shot by more than the settings' floors.)
   const auto& unseen = a["not_identifiable_at_these_conditions"];
   ASSERT_NE(std::find(unseen.begin(), unseen.end(), "comminution"), unseen.end()) << a["reason"];
-  EXPECT_EQ(std::find(unseen.begin(), unseen.end(), "rate_strength"), unseen.end()) << a["reason"];
+  EXPECT_GT(a["null"]["floor_scale"].get<double>(), 1.0);
   EXPECT_NE(a["reason"].get<std::string>().find("comminution: not identifiable at these conditions"), std::string::npos);
   EXPECT_TRUE(a["next_shot"]["comminution"]["reveals"].get<bool>());
   EXPECT_GT(a["next_shot"]["comminution"]["speed_m_s"].get<double>(), 20.0);
@@ -337,6 +338,33 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_NE(bound["reason"].get<std::string>().find("at its range's bound"), std::string::npos) << bound["reason"];
   { std::ofstream(dir / "nofines.yaml") << "schema: 2\nconditions:\n  - {name: d10_v20, diameter_m: 0.01, speed_m_s: 20, repeats: 3, "
                                            "pieces: [1, 0, 1], sand_ratio: [0, 0, 0]}\n"; }
+  // The floors measured on null data: f scales every floor so the null sets' median chi2 is chi2_N's
+  // (narrowing allowed here: min_floor_scale 0). chi2 depends on the floors only through f x floor, so
+  // floors ten times wider give f ten times smaller (no reference resolution here: no measured floor
+  // beside the settings'); p is calibrated.
+  { std::ofstream(dir / "wide.yaml") << "schema: 1\ndesign: {diameters_m: [0.01], speeds_m_s: [20]}\n"
+                                        "floors: {psd_abs: 0.03, psd_rel: 0.5, pieces: 5, crushing_ratio_rel: 0.5, sand_ratio: 0.1, velocity_rel: 0.03, mass_share: 0.2, material_rel: 0.5}\n"
+                                        "null_calibration: {min_floor_scale: 0}\n"
+                                        "candidates: {velocity_bias: {lo: -0.2, hi: 0.05}, fines_lost: {lo: 0, hi: 1}}\n"; }
+  { std::ofstream(dir / "narrow.yaml") << "schema: 1\ndesign: {diameters_m: [0.01], speeds_m_s: [20]}\n"
+                                          "floors: {psd_abs: 0.003, psd_rel: 0.05, pieces: 0.5, crushing_ratio_rel: 0.05, sand_ratio: 0.01, velocity_rel: 0.003, mass_share: 0.02, material_rel: 0.05}\n"
+                                          "null_calibration: {min_floor_scale: 0}\n"
+                                          "candidates: {velocity_bias: {lo: -0.2, hi: 0.05}, fines_lost: {lo: 0, hi: 1}}\n"; }
+  auto null_of = [&](const char* settings, const std::string& out) {
+    const auto h = crushlab("loop --measured " + (dir / "m.yaml").string() + " --settings " + (dir / settings).string() + " --out " + (dir / out).string() + " --cache " +
+                            (dir / "a" / "cache").string() + " --quick --quiet");
+    EXPECT_EQ(h.code, 0) << h.output;
+    return nlohmann::json::parse(std::ifstream(dir / out / "loop.json"))["null"];
+  };
+  const auto wide = null_of("wide.yaml", "wide"), narrow = null_of("narrow.yaml", "narrow");
+  ASSERT_TRUE(wide["calibrated"].get<bool>());
+  const double fw = wide["floor_scale"], fn = narrow["floor_scale"];
+  ASSERT_GT(fn, 0.0);
+  ASSERT_LT(fn, 10.0);
+  EXPECT_NEAR(fw * 10.0, fn, 1e-6 * fn) << wide.dump() << narrow.dump();
+  EXPECT_NEAR(wide["chi2_observed"].get<double>(), narrow["chi2_observed"].get<double>(), 1e-6 * narrow["chi2_observed"].get<double>());
+  EXPECT_EQ(narrow["decision_sets"], 50);
+  EXPECT_GE(narrow["p_calibrated"].get<double>(), 1.0 / 201.0);
   const auto fines = honest((dir / "nofines.yaml").string(), "fines");
   EXPECT_EQ(fines["effect"], "partial") << fines["reason"];
   ASSERT_EQ(fines["model_discrepancies"].size(), 1u) << fines["reason"];

@@ -134,12 +134,48 @@ double composed(const std::string& effect, double hidden, double bias) {
 // Every hidden effect named, each fitted within 3 sigma of its hidden value composed with the known bias;
 // the error at least halved (where `halve`).
 void expect_identified(const nlohmann::json& r, const nlohmann::json& truth, bool halve = true) {
-  ASSERT_EQ(r["effects"].size(), truth["effects"].size()) << r["effect"];
+  // An adopted effect beyond the hidden ones must be a known bias of the lab itself: one the null
+  // data's fit finds away from 0 (beyond 2 sigma: synth-lab's imaging measures velocities 0.7 % low),
+  // fitted here within 3 sigma of it. Since the selection no longer stops at a fit within the noise,
+  // such a real bias of the chain is found once the hidden effect is explained.
+  size_t extra = 0;
+  for (const auto& name : r["effects"]) {
+    bool hidden = false;
+    for (const auto& h : truth["effects"]) hidden = hidden || h["effect"] == name;
+    if (hidden) continue;
+    bool substitute = false;  // adopted in place of a hidden effect the conditions cannot tell it from
+    for (const auto& a : r["alternatives"])
+      for (const auto& h : truth["effects"]) substitute = substitute || (a["instead_of"] == name && a["alternative"] == h["effect"]);
+    if (substitute) continue;
+    ++extra;
+    const auto [b0, s0] = null_fit(name);
+    std::string param;
+    for (const auto& c : r["candidates"])
+      if (c["name"] == name) param = c["parameter"];
+    ASSERT_TRUE(r["parameters"].contains(param)) << name;
+    const double v = r["parameters"][param]["value"], s = 0.5 * (r["parameters"][param]["hi"].get<double>() - r["parameters"][param]["lo"].get<double>());
+    std::printf("[identify]   also adopted %s = %.4g +- %.2g; the lab's known bias %.4g +- %.2g\n", name.get<std::string>().c_str(), v, s, b0, s0);
+    EXPECT_GT(std::abs(b0), 2.0 * s0) << name << ": adopted, but no known bias of the lab";
+    EXPECT_LE(std::abs(v - b0), 3.0 * std::hypot(s, s0)) << name;
+  }
+  std::printf("[identify]   %zu adopted beyond the hidden effects and their substitutes (known biases of the lab)\n", extra);
   for (const auto& h : truth["effects"]) {
     const std::string name = h["effect"], param = h["parameter"];
-    EXPECT_NE(std::find(r["effects"].begin(), r["effects"].end(), name), r["effects"].end()) << name << " not named: " << r["effect"];
-    ASSERT_TRUE(r["parameters"].contains(param)) << param;
-    const auto& p = r["parameters"][param];
+    // Named, or — where the conditions cannot tell it from another candidate — reported as the
+    // alternative that fits as well (the outcome then partial), with its own fit and interval.
+    const bool named = std::find(r["effects"].begin(), r["effects"].end(), name) != r["effects"].end();
+    nlohmann::json p;
+    if (named) {
+      ASSERT_TRUE(r["parameters"].contains(param)) << param;
+      p = r["parameters"][param];
+      p["identifiable"] = r["parameters"][param]["identifiable"];
+    } else {
+      for (const auto& a : r["alternatives"])
+        if (a["alternative"] == name) p = a, p["identifiable"] = true;
+      ASSERT_FALSE(p.is_null()) << name << " neither named nor an alternative: " << r["effect"] << " " << r["reason"];
+      EXPECT_EQ(r["effect"], "partial");
+      std::printf("[identify]   %s not named but reported as fitting as well as %s\n", name.c_str(), p["instead_of"].get<std::string>().c_str());
+    }
     EXPECT_TRUE(p["identifiable"].get<bool>()) << param;
     const auto [b0, s0] = null_fit(name);
     const double expect = composed(name, h["value"].get<double>(), b0), s = 0.5 * (p["hi"].get<double>() - p["lo"].get<double>());
@@ -186,7 +222,8 @@ TEST(Loop_Identify, VelocityBiasWithItsClosedFormInterval) {
   expect_identified(r, truth);
   // chi2 is quadratic in b (only the velocities move, by v_model b): the chi2 + 1 half-width is
   // 1 / sqrt(sum v^2 / sd^2), sd^2 = sem_data^2 + sem_model^2 + (floor_rel v_measured)^2.
-  const double floor_rel = loop::load_loop_settings(kAssets + "/loop/loop.yaml").floor_velocity_rel;
+  // The floor as the loop used it: the settings' times the factor the null data gave (loop.json -> null).
+  const double floor_rel = loop::load_loop_settings(kAssets + "/loop/loop.yaml").floor_velocity_rel * r["null"]["floor_scale"].get<double>();
   double a = 0.0;
   for (const auto& c : r["conditions"])
     for (const auto& o : c["observables"])
@@ -219,10 +256,18 @@ INSTANTIATE_TEST_SUITE_P(HiddenEffects, Loop_IdentifyOne,
                                            "interaction_range=0.2", "material_scale=1.5"),
                          [](const ::testing::TestParamInfo<const char*>& p) { return dir_name(p.param).substr(9); });
 
-TEST(Loop_Identify, AnswersUnexplainedForAnEffectOutsideTheLibrary) {
+TEST(Loop_Identify, AnswersUnexplainedOrPartialForAnEffectOutsideTheLibrary) {
   nlohmann::json truth;
   const nlohmann::json r = synth_and_loop("batch_strength", truth);
-  EXPECT_EQ(r["effect"], "unexplained");
+  // Never a clean name: unexplained, or partial with the residual left beyond the noise (a candidate
+  // that removes a share of it is adopted, its remaining residuals named).
+  const std::string e = r["effect"];
+  EXPECT_TRUE(e == "unexplained" || e == "partial") << e << ": " << r["reason"];
+  if (e == "partial") {
+    bool beyond = false;
+    for (const auto& why : r["partial_reasons"]) beyond = beyond || why.get<std::string>().find("beyond the noise") != std::string::npos;
+    EXPECT_TRUE(beyond) << r["reason"];
+  }
   EXPECT_LT(r["p_before"].get<double>(), 0.01);  // the residual is real
 }
 

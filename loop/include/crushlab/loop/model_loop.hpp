@@ -20,20 +20,26 @@
 //      ones (comminution and the measurement chain, applied to the kept breakage records at any
 //      parameter). Several compose: post-run effects act together on the records of at most one
 //      simulated effect (two simulated effects would need joint runs).
-//   3. Forward stepwise selection (loop_select.hpp): rank the candidates by the share of the current
+//   3. Statistics calibrated on null data (loop_null.cpp): null sets from the base model's own repeats
+//      (bootstrapped seeds at the reference resolution, plus the data's stated noise) scale every floor
+//      so their median chi2 is chi2_N's, give the observed chi2's p, and — the first decision_sets of
+//      them through the whole selection — the false-find rate at alpha (loop.json -> null).
+//   4. Forward stepwise selection (loop_select.hpp): rank the candidates by the share of the current
 //      residual their signature explains, fit the leading ones jointly with the adopted set (coordinate
 //      descent), score each by leave-one-condition-out (held-out chi2 + penalty per parameter), adopt the
-//      best while it lowers the held-out chi2 by more than min_improvement and the current fit is
-//      beyond the noise (p <= alpha, its in-sample chi2 on N - k, k the adopted parameters); a candidate whose chi2 is flat or piecewise constant at its
-//      minimum is not identifiable and not adopted. Intervals: profile likelihood, chi2 <= chi2_min + 1,
-//      each crossing resolved by bisection.
-//   4. Outcome (loop_verdict.cpp): none when the base chi2 is within the noise (p > alpha, chi2 with N
-//      degrees of freedom, Wilson-Hilferty); every adopted effect ("a+b") if the fit is then within the
+//      best while it lowers the held-out chi2 by more than min_improvement — asked even of a fit within
+//      the noise, whose omnibus chi2 a coherent shift can hide in —; a candidate whose chi2 is flat or
+//      piecewise constant at its minimum is not identifiable and not adopted. Intervals: profile
+//      likelihood, chi2 <= chi2_min + 1, each crossing resolved by bisection.
+//   5. Outcome (loop_verdict.cpp): none when nothing is adopted and the base chi2 is within the noise
+//      (p > alpha: calibrated, or chi2 with N degrees of freedom, Wilson-Hilferty); every adopted effect ("a+b") if the fit is then within the
 //      noise (in-sample chi2 on N - k) and no parameter sits at its range's bound; partial, with the
 //      reasons, when a parameter is within 1 % of a bound, a measurement effect deletes model output
 //      wholesale (a model discrepancy), or the fit stays beyond the noise (the largest remaining
-//      residuals named); unexplained when no candidate is adopted. Never a forced fit. Each candidate's largest signature over its evaluated range says whether the measured
-//      conditions could reveal it at all (below min_improvement: not identifiable at these conditions).
+//      residuals named); unexplained when no candidate is adopted and the residual is significant.
+//      Never a forced fit. Each candidate's largest signature over its evaluated range says whether the
+//      measured conditions could reveal it at all (below min_improvement: not identifiable at these
+//      conditions).
 // Writes DIR/loop.json, DIR/report.md, DIR/residuals.csv, DIR/fitted_scenario.yaml (the fitted model, loop_fitted.cpp), DIR/plots/*.png (gnuplot), DIR/cache/ (run summaries by
 // scenario hash: a second loop over the same model reuses them), DIR/runs/.
 #include <cstdint>
@@ -78,6 +84,11 @@ struct LoopSettings {
   double penalty_per_parameter = 2.0;
   int fit_leading = 4;                // candidates fitted per step, by projection share
   int max_effects = 3;                // effects adopted at most (forward stepwise selection)
+  // The statistics calibrated on null data (loop_null.cpp): null sets for the floors and p, of them the
+  // first decision_sets through the whole selection (the false-find rate); 0 floor sets: no calibration.
+  int null_floor_sets = 200, null_decision_sets = 50;
+  double null_min_floor_scale = 1.0;  // the floors are scaled by at least this (1: widened where the null needs, never narrowed)
+  std::uint64_t null_seed = 7;
   double fines_below_mm = 2.36;       // fines_lost acts on the mass passing this sieve
   double reference_diameter_m = 0.015;  // size_strength's D_ref
   std::vector<double> design_diameters_m, design_speeds_m_s;  // the grid searched for the shot to make next

@@ -1,0 +1,23 @@
+# Settings of the loop on a rock's measured strengths (`crushlab loop --measured
+# assets/measured/savonnieres.yaml --model assets/scenarios/savonnieres.yaml --settings
+# assets/loop/savonnieres.yaml`): the keys of loop.yaml (documented there), the candidates a rock test
+# can reveal — the material's calibration factors and the rate law —, no impact design grid (the rock
+# tests hold no shot to make next).
+schema: 1
+modes:
+  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3}
+  full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85}
+floors:
+  material_rel: 0.05         # the rock tests' macro values and dynamic strengths, relative
+decision:
+  alpha: 0.01
+  min_improvement: 8.6
+  penalty_per_parameter: 2.0
+  fit_leading: 4
+  max_effects: 3
+null_calibration: {floor_sets: 200, decision_sets: 50, seed: 7, min_floor_scale: 1.0}
+candidates:                  # simulated effects: theta >= 0 on their grids (0 is the model as given)
+  strength_scale: {lo: 0.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x1.07 .. x1.52)
+  stiffness_scale: {lo: 0.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}   # theta = log2 k: the moduli and bond stiffness x k
+  rate_strength: {lo: 0.0, hi: 1.0, grid: [0.1, 0.3, 0.6, 1.0]}      # theta = a: DIF = min(4, 1 + a log10(eps_dot / 10 /s)) per bond
+  bond_friction: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 1.2]}           # theta = tan(phi_b)
