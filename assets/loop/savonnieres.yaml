@@ -1,7 +1,8 @@
 # Settings of the loop on a rock's measured strengths (`crushlab loop --measured
 # assets/measured/savonnieres.yaml --model assets/scenarios/savonnieres.yaml --settings
 # assets/loop/savonnieres.yaml`): the keys of loop.yaml (documented there), the candidates a rock test
-# can reveal — the material's calibration factors and the rate law —, no impact design grid (the rock
+# can reveal — the material's calibration factors and the rate law; bond friction is not among them: at
+# tan(phi_b) = 1.2 the SHPB specimen still hardens at 3 % strain —, no impact design grid (the rock
 # tests hold no shot to make next).
 schema: 1
 modes:
@@ -20,4 +21,3 @@ candidates:                  # simulated effects: theta >= 0 on their grids (0 i
   strength_scale: {lo: 0.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x1.07 .. x1.52)
   stiffness_scale: {lo: 0.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}   # theta = log2 k: the moduli and bond stiffness x k
   rate_strength: {lo: 0.0, hi: 1.0, grid: [0.1, 0.3, 0.6, 1.0]}      # theta = a: DIF = min(4, 1 + a log10(eps_dot / 10 /s)) per bond
-  bond_friction: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 1.2]}           # theta = tan(phi_b)

@@ -75,9 +75,11 @@ class Loop {
     std::vector<bool> at_bound;                      // per adopted parameter
     nlohmann::json largest_after = nlohmann::json::array();  // the largest remaining residuals
     nlohmann::json alternatives = nlohmann::json::array();   // candidates that fit as well as an adopted one
+    nlohmann::json shifts = nlohmann::json::array();         // none: groups whose numbers sit coherently off
   };
   Verdict verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof, double p_base) const;
   nlohmann::json largest_residuals(const stats::Preds& after, int count) const;
+  nlohmann::json coherent_shifts(const stats::Preds& p) const;
 
   // loop_null.cpp: the statistics calibrated on null data (scales every floor; returns loop.json's "null")
   std::vector<std::vector<std::vector<double>>> null_data_sets(int count) const;

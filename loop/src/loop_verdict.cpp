@@ -1,7 +1,8 @@
 // The loop's outcome (loop_engine.hpp): none, the adopted effects named, partial, or unexplained.
 //
-//   none         no effect adopted and the base model's chi2 within the noise (p > alpha on N informative
-//                numbers; calibrated on null data where the loop measured it, loop_null.cpp).
+//   none         no effect adopted, the base model's chi2 within the noise (p > alpha on N informative
+//                numbers; calibrated on null data where the loop measured it, loop_null.cpp) and no
+//                group of numbers shifted coherently (mean z of a group, Bonferroni over the groups).
 //   named        effects adopted — each lowering the held-out chi2 by more than the threshold
 //                (min_improvement, raised where null data need it: loop_null.cpp), which
 //                the selection asks even of a base model within the noise (a wide noise model hides a
@@ -15,11 +16,12 @@
 //                  - the fit beyond the noise (p <= alpha): the largest remaining residuals are named;
 //                  - not unique: another candidate fits as well in sample (its chi2 within the
 //                    threshold of the adopted one's at the step it was adopted): both named.
-//   unexplained  no effect adopted and a significant residual: no candidate lowers it by more than
-//                min_improvement.
+//   unexplained  no effect adopted and a significant residual or a coherent shift: no candidate lowers
+//                the held-out chi2 by more than the threshold.
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "loop_engine.hpp"
@@ -59,6 +61,30 @@ nlohmann::json Loop::largest_residuals(const Preds& after, int count) const {
   return out;
 }
 
+// Coherent shifts: per observable group of at least 3 numbers, the mean z of its informative numbers
+// times sqrt(n) — normal under the null if they are independent — and its two-sided p, significant at
+// alpha / (groups tested) (Bonferroni). A shift of every number by less than its error hides in chi2
+// (whose power against it is low) and shows here.
+nlohmann::json Loop::coherent_shifts(const Preds& p) const {
+  std::array<double, kGroups> sum{};
+  std::array<int, kGroups> n{};
+  for (int k : all_) {
+    const std::vector<double> r = residuals(p[k], elems_[k]);
+    for (size_t i = 0; i < r.size(); ++i)
+      if (elems_[k].elems[i].informative) sum[elems_[k].elems[i].group] += r[i] / std::sqrt(elems_[k].elems[i].weight), ++n[elems_[k].elems[i].group];
+  }
+  nlohmann::json out = nlohmann::json::array();
+  int tested = 0;
+  for (int g = 0; g < kGroups; ++g) tested += n[g] >= 3;  // a shift needs a few numbers to be told from one large residual
+  for (int g = 0; g < kGroups; ++g) {
+    if (n[g] < 3) continue;
+    const double mean = sum[g] / n[g], t = mean * std::sqrt(static_cast<double>(n[g])), pv = std::erfc(std::abs(t) / std::sqrt(2.0));
+    // Bonferroni over the groups tested: each at alpha / groups.
+    if (pv <= st_.alpha / tested) out.push_back({{"observable", kGroupName[g]}, {"numbers", n[g]}, {"mean_z", mean}, {"p", pv}, {"groups_tested", tested}});
+  }
+  return out;
+}
+
 Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof, double p_base) const {
   Verdict v;
   const select::SetFit& fit = steps.back().fit;
@@ -70,6 +96,13 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
   if (v.adopted.empty() && p_base > st_.alpha) {
     v.outcome = "none";
     v.reason = fmt::format("the base model's residual is within the noise: chi2 {:.1f} on {} informative numbers, p = {:.3g} > {:g}", chi2_base, dof, p_base, st_.alpha);
+    v.shifts = coherent_shifts(preds({}, {}));
+    if (!v.shifts.empty()) v.outcome = "unexplained";  // within the noise by chi2, not by its shift
+    for (const auto& sh : v.shifts)
+      v.reason += fmt::format("; but its {} numbers sit coherently {} (mean z {:+.2f} over {}, p = {:.2g}, Bonferroni over {} groups): a shift of every number by less "
+                              "than its error, which chi2 has little power against — no candidate lowered the held-out chi2 by more than {:.3g}",
+                              sh["observable"].get<std::string>(), sh["mean_z"].get<double>() < 0.0 ? "low" : "high", sh["mean_z"].get<double>(), sh["numbers"].get<int>(),
+                              sh["p"].get<double>(), sh["groups_tested"].get<int>(), threshold_);
     return v;
   }
   if (v.adopted.empty()) {

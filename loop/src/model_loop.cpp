@@ -149,6 +149,7 @@ nlohmann::json Loop::run() {
   out["model_discrepancies"] = v.discrepancies;
   out["largest_residuals_after"] = v.largest_after;
   out["alternatives"] = v.alternatives;
+  out["coherent_shifts"] = v.shifts;
   out["parameters"] = nlohmann::json::object();
   if (named)
     for (size_t j = 0; j < final_fit.set.size(); ++j) {

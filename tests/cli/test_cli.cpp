@@ -369,6 +369,26 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_EQ(fines["effect"], "partial") << fines["reason"];
   ASSERT_EQ(fines["model_discrepancies"].size(), 1u) << fines["reason"];
   EXPECT_NE(fines["model_discrepancies"][0].get<std::string>().find("fines_lost"), std::string::npos);
+  // A coherent shift: three conditions (the same cached runs under three names) whose velocities are
+  // each 2 sigma fast — chi2 within the noise, but a shift of every number that chi2 has little power
+  // against; with no candidate that can explain it (velocity_bias left out) the outcome is unexplained.
+  { std::ofstream(dir / "shift.yaml") << "schema: 1\ndesign: {diameters_m: [0.01], speeds_m_s: [20]}\ncandidates: {fines_lost: {lo: 0, hi: 1}}\n"; }
+  {
+    std::ofstream mf(dir / "shifted.yaml");
+    mf << "schema: 2\nconditions:\n";
+    for (const char* n : {"a", "b", "c"})
+      mf << "  - {name: " << n << ", diameter_m: 0.01, speed_m_s: 20, repeats: 3, pieces: [1, 0, 1], sand_ratio: [0.85, 0.95, 0.9], "
+        << "velocity_mps: {mean: 20.37, std: 0.3, n: 3}}\n";
+  }
+  const auto sh = crushlab("loop --measured " + (dir / "shifted.yaml").string() + " --settings " + (dir / "shift.yaml").string() + " --out " + (dir / "shift").string() +
+                           " --cache " + (dir / "a" / "cache").string() + " --quick --quiet");
+  ASSERT_EQ(sh.code, 0) << sh.output;
+  const auto shift = nlohmann::json::parse(std::ifstream(dir / "shift" / "loop.json"));
+  EXPECT_GT(shift["p_before"].get<double>(), 0.01) << shift["reason"];
+  EXPECT_EQ(shift["effect"], "unexplained") << shift["reason"];
+  ASSERT_EQ(shift["coherent_shifts"].size(), 1u) << shift["reason"];
+  EXPECT_EQ(shift["coherent_shifts"][0]["observable"], "velocity");
+  EXPECT_LT(shift["coherent_shifts"][0]["mean_z"].get<double>(), -1.0);  // z = (model - measured) / sd: the model slow
   // A measured file with a misspelt key: file, line and key, exit code 2.
   { std::ofstream(dir / "bad.yaml") << "schema: 2\nconditions:\n  - name: x\n    diameter_m: 0.01\n    speed_m_s: 20\n    peices: [1]\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "bad.yaml").string() + " --out " + (dir / "c").string() + " --quick");
