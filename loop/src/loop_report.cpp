@@ -142,6 +142,17 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
       md += fmt::format(" {} {:.3g}{};", g, v["floor"].get<double>(), v["relative"].get<bool>() ? " (relative)" : "");
     md += "\n\n";
   }
+  if (out["null"].value("calibrated", false)) {
+    const nlohmann::json& nc = out["null"];
+    md += fmt::format("Statistics calibrated on {} null data sets ({}): every floor x {:.3g} ({}); the base chi2's p among them {:.3g} (Wilson-Hilferty {:.3g})",
+                      nc["floor_sets"].get<int>(), nc["lab"].get<std::string>(), nc["floor_scale"].get<double>(), nc["floor_scale_note"].get<std::string>(),
+                      nc["p_calibrated"].get<double>(), nc["p_wilson_hilferty"].get<double>());
+    if (nc.contains("threshold"))
+      md += fmt::format("; the held-out chi2 drop that counts {:.3g} ({}); false finds on {} null sets: {} at {:g}, {} at {:.3g}", nc["threshold"].get<double>(),
+                        nc["threshold_note"].get<std::string>(), nc["decision_sets"].get<int>(), nc["at_min_improvement"]["false_finds"].get<int>(),
+                        nc["at_min_improvement"]["threshold"].get<double>(), nc["at_threshold"]["false_finds"].get<int>(), nc["threshold"].get<double>());
+    md += ".\n\n";
+  }
   auto range = [](const nlohmann::json& p) {
     std::string r = fmt::format("{:.4g} .. {:.4g}", p["lo"].get<double>(), p["hi"].get<double>());
     if (!p["identifiable"].get<bool>())
