@@ -24,6 +24,24 @@ fs::path write(const std::string& name, const std::string& text) {
   return f;
 }
 
+// A measured file that must be refused with this key at this line.
+struct BadCase {
+  std::string text, key;
+  int line;
+};
+void expect_refused(const std::vector<BadCase>& cases, const std::string& file) {
+  for (const BadCase& c : cases) {
+    const auto f = write(file, c.text);
+    try {
+      load_measured(f);
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
+      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
+    }
+  }
+}
+
 TEST(Loop_Measured, PerRepeatAndMeanFormsGiveTheSameStatistics) {
   const auto f = write("crushlab_measured_ok.yaml", R"(schema: 2
 name: lab
@@ -217,32 +235,19 @@ TEST(Loop_Measured, MaterialConditionsLoadWithTheirTestsAndRanges) {
   EXPECT_THROW(load_measured(std::vector<fs::path>{assets + "/measured/limestone.yaml", assets + "/measured/limestone.yaml"}), InputError);
 
   const std::string ucs = assets + "/material_tests/ucs.yaml", bts = assets + "/material_tests/brazilian.yaml";
-  struct Case {
-    std::string text, key;
-    int line;
-  };
   const std::string head = "schema: 2\nconditions:\n  - name: rock\n";
-  for (const Case& c : {Case{head + "    material_tests: {ucs: " + ucs + "}\n    strength_ratio: {range: [10, 20]}\n", "conditions.0.strength_ratio", 5},  // needs a Brazilian test
-                        Case{head + "    material_tests: {ucs: " + bts + "}\n    ucs_mpa: 50\n", "conditions.0.material_tests.ucs", 4},             // a Brazilian file as ucs
-                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: {range: [250, 30]}\n", "conditions.0.ucs_mpa.range", 5},
-                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    diameter_m: 0.015\n    ucs_mpa: 50\n", "conditions.0.diameter_m", 5},
-                        Case{head + "    material_tests: {ucs: " + ucs + "}\n", "conditions.0", 3},                                                       // no macro value
-                        Case{head + "    material_tests: {ucs: /nonexistent/ucs.yaml}\n    ucs_mpa: 50\n", "conditions.0.material_tests.ucs", 4},
-                        Case{head + "    diameter_m: 0.015\n    speed_m_s: 20\n    ucs_mpa: 50\n", "conditions.0.ucs_mpa", 6},                          // an impact with a rock value
-                        Case{head + "    repeats: 3\n    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: 50\n", "conditions.0.repeats", 4},
-                        Case{head + "    material_tests: {ucs: " + ucs + ", brazilian: " + bts + "}\n    ucs_mpa: 50\n    tensile_mpa: 5\n    strength_ratio: 10\n",
+  expect_refused({BadCase{head + "    material_tests: {ucs: " + ucs + "}\n    strength_ratio: {range: [10, 20]}\n", "conditions.0.strength_ratio", 5},  // needs a Brazilian test
+                        BadCase{head + "    material_tests: {ucs: " + bts + "}\n    ucs_mpa: 50\n", "conditions.0.material_tests.ucs", 4},             // a Brazilian file as ucs
+                        BadCase{head + "    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: {range: [250, 30]}\n", "conditions.0.ucs_mpa.range", 5},
+                        BadCase{head + "    material_tests: {ucs: " + ucs + "}\n    diameter_m: 0.015\n    ucs_mpa: 50\n", "conditions.0.diameter_m", 5},
+                        BadCase{head + "    material_tests: {ucs: " + ucs + "}\n", "conditions.0", 3},                                                       // no macro value
+                        BadCase{head + "    material_tests: {ucs: /nonexistent/ucs.yaml}\n    ucs_mpa: 50\n", "conditions.0.material_tests.ucs", 4},
+                        BadCase{head + "    diameter_m: 0.015\n    speed_m_s: 20\n    ucs_mpa: 50\n", "conditions.0.ucs_mpa", 6},                          // an impact with a rock value
+                        BadCase{head + "    repeats: 3\n    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: 50\n", "conditions.0.repeats", 4},
+                        BadCase{head + "    material_tests: {ucs: " + ucs + ", brazilian: " + bts + "}\n    ucs_mpa: 50\n    tensile_mpa: 5\n    strength_ratio: 10\n",
                              "conditions.0.strength_ratio", 7},                                                                                       // three for two
-                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    poisson_ratio: {range: [0.3, 0.7]}\n", "conditions.0.poisson_ratio", 5},
-                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: {range: [-20, 40]}\n", "conditions.0.ucs_mpa", 5}}) {
-    const auto f = write("crushlab_measured_rock_bad.yaml", c.text);
-    try {
-      load_measured(f);
-      ADD_FAILURE() << "accepted: " << c.text;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
-      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
-    }
-  }
+                        BadCase{head + "    material_tests: {ucs: " + ucs + "}\n    poisson_ratio: {range: [0.3, 0.7]}\n", "conditions.0.poisson_ratio", 5},
+                        BadCase{head + "    material_tests: {ucs: " + ucs + "}\n    ucs_mpa: {range: [-20, 40]}\n", "conditions.0.ucs_mpa", 5}}, "crushlab_measured_rock_bad.yaml");
 }
 
 TEST(Loop_Measured, DynamicStrengthsCarryEveryScatter) {
@@ -288,30 +293,17 @@ TEST(Loop_Measured, DynamicStrengthsCarryEveryScatter) {
   // Refusals: a rate outside the shpb test's rates (no extrapolation), no specimen scatter, strengths
   // without an shpb test, an shpb test without strengths.
   const std::string shpb = assets + "/material_tests/shpb_loop.yaml", ucs = assets + "/material_tests/ucs.yaml";
-  struct Case {
-    std::string text, key;
-    int line;
-  };
   const std::string head = "schema: 2\nconditions:\n  - name: rock\n";
   const std::string one = "    dynamic_strength_mpa:\n      - {test: a, strain_rate_s: 100, strength_mpa: 30}\n";
-  for (const Case& c : {Case{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 0.1\n    dynamic_strength_mpa:\n"
+  expect_refused({BadCase{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 0.1\n    dynamic_strength_mpa:\n"
                                     "      - {test: a, strain_rate_s: 1000, strength_mpa: 30}\n", "conditions.0.dynamic_strength_mpa.0.strain_rate_s", 7},
-                        Case{head + "    material_tests: {shpb: " + shpb + "}\n" + one, "conditions.0.specimen_scatter_rel", 3},
-                        Case{head + "    material_tests: {ucs: " + ucs + "}\n    specimen_scatter_rel: 0.1\n" + one, "conditions.0.dynamic_strength_mpa", 7},
-                        Case{head + "    material_tests: {shpb: " + shpb + "}\n", "conditions.0", 3},
-                        Case{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 1.5\n" + one, "conditions.0.specimen_scatter_rel", 5},
-                        Case{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 0.1\n    dynamic_strength_mpa:\n"
+                        BadCase{head + "    material_tests: {shpb: " + shpb + "}\n" + one, "conditions.0.specimen_scatter_rel", 3},
+                        BadCase{head + "    material_tests: {ucs: " + ucs + "}\n    specimen_scatter_rel: 0.1\n" + one, "conditions.0.dynamic_strength_mpa", 7},
+                        BadCase{head + "    material_tests: {shpb: " + shpb + "}\n", "conditions.0", 3},
+                        BadCase{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 1.5\n" + one, "conditions.0.specimen_scatter_rel", 5},
+                        BadCase{head + "    material_tests: {shpb: " + shpb + "}\n    specimen_scatter_rel: 0.1\n    dynamic_strength_mpa:\n"
                                     "      - {test: a, strain_rate_s: 100, strength_mpa: 30}\n      - {test: a, strain_rate_s: 200, strength_mpa: 31}\n",
-                             "conditions.0.dynamic_strength_mpa.1.test", 8}}) {
-    const auto f = write("crushlab_measured_shpb_bad.yaml", c.text);
-    try {
-      load_measured(f);
-      ADD_FAILURE() << "accepted: " << c.text;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
-      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
-    }
-  }
+                             "conditions.0.dynamic_strength_mpa.1.test", 8}}, "crushlab_measured_shpb_bad.yaml");
 }
 
 TEST(Loop_Measured, DynamicStrengthIsInterpolatedInLogRate) {
