@@ -89,6 +89,13 @@ void Loop::build_elements() {
 //                                        relative groups in d / measured),
 // the excess of the difference over its noise. Each number's floor becomes the larger of the
 // settings' and the measured one: the discrepancy is stated and widens the errors, no effect absorbs it.
+// Both resolutions run the same seeds: a number's difference and its noise from the paired shots.
+Stat stats::paired_difference(const std::vector<Shot>& a, const std::vector<Shot>& b, const Elem& e) {
+  std::vector<double> d;
+  for (size_t r = 0; r < a.size(); ++r) d.push_back(value(a[r], e) - value(b[r], e));
+  return Stat::of(d);
+}
+
 std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParams& post, std::array<int, kGroups>& n) const {
   std::array<double, kGroups> sum{}, out{};
   n = {};
@@ -97,10 +104,7 @@ std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParam
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       const Elem& e = elems_[k].elems[i];
       if (!e.informative) continue;
-      // Both resolutions run the same seeds: the noise of d is estimated from the paired differences.
-      std::vector<double> dr;
-      for (size_t r = 0; r < sa.size(); ++r) dr.push_back(value(sa[r], e) - value(sb[r], e));
-      const Stat st = Stat::of(dr);
+      const Stat st = paired_difference(sa, sb, e);
       const double d = st.mean, var = st.sem() * st.sem();
       const double scale = relative_group(e.group) ? std::max(std::abs(e.data_mean), 1e-12) : 1.0;
       sum[e.group] += (d * d - var) / (scale * scale);

@@ -24,6 +24,24 @@ namespace {
 
 constexpr const char* kMaterialCacheVersion = "material_values 1 (peak to the stop rule; E, nu over 30-70 % of the peak)";
 
+// The macro values of one curve of the test at a platen speed, checked: the run complete and its peak
+// before the strain limit (a peak at the limit is a lower bound, not a strength). `at`: where, in
+// words, for the messages ("" or "at 50 /s").
+nlohmann::json checked_curve_values(const sim::MaterialTestSpec& spec, double speed_m_s, const fs::path& test, std::uint64_t seed,
+                                    const std::vector<std::string>& material_overrides, int threads, const std::function<bool(double)>& progress,
+                                    sim::PackCache& packs, const std::string& at) {
+  const sim::MaterialCurve c =
+      sim::load_specimen(spec, speed_m_s, threads, [&](const sim::MaterialTestProgress& q) { return !progress || progress(q.fraction); }, &packs);
+  const std::string where = at.empty() ? std::string() : " " + at;
+  if (!c.complete) throw std::runtime_error(fmt::format("loop: material test {}{} (seed {}) was interrupted; run the loop again to go on", test.string(), where, seed));
+  nlohmann::json m = sim::material_macro_values(spec, c);
+  if (m["peak_is_last_row"].get<bool>())
+    throw InputError(test.string(), spec.line_of_loading, "loading.max_strain",
+                     fmt::format("expected a strain limit past the peak: the curve still rises at {:g} ({}seed {}, material overrides: {})", spec.max_strain,
+                                 at.empty() ? std::string() : at + ", ", seed, fmt::join(material_overrides, " ")));
+  return m;
+}
+
 // An shpb test of the model's material at each of the test's nominal rates (no static reference, no
 // run without the rate law: the loop compares strengths): {"dynamic": [{nominal_rate_s,
 // strain_rate_at_failure_s, strength_mpa}, ...]}.
@@ -31,14 +49,8 @@ nlohmann::json shpb_values(const sim::MaterialTestSpec& spec, const fs::path& te
                            const std::function<bool(double)>& progress, sim::PackCache& packs) {
   nlohmann::json rows = nlohmann::json::array();
   for (const double rate : spec.strain_rates_s) {
-    const sim::MaterialCurve c = sim::load_specimen(spec, sim::shpb_platen_speed_m_s(spec, rate), threads,
-                                                    [&](const sim::MaterialTestProgress& q) { return !progress || progress(q.fraction); }, &packs);
-    if (!c.complete) throw std::runtime_error(fmt::format("loop: shpb test {} at {:g} /s (seed {}) was interrupted; run the loop again to go on", test.string(), rate, seed));
-    const nlohmann::json m = sim::material_macro_values(spec, c);
-    if (m["peak_is_last_row"].get<bool>())
-      throw InputError(test.string(), spec.line_of_loading, "loading.max_strain",
-                       fmt::format("expected a strain limit past the peak: the curve still rises at {:g} ({:g} /s, seed {}, material overrides: {})", spec.max_strain, rate, seed,
-                                   fmt::join(material_overrides, " ")));
+    const nlohmann::json m = checked_curve_values(spec, sim::shpb_platen_speed_m_s(spec, rate), test, seed, material_overrides, threads, progress, packs,
+                                                  fmt::format("at {:g} /s", rate));
     // The bar-end (platen) strain rate over the rise to the peak, as the SHPB's own from its bar signals;
     // the nominal v / L where too few rows precede the peak to fit one (a peak within two samples).
     const nlohmann::json& fr = m["strain_rate_at_failure_s"];
@@ -46,6 +58,16 @@ nlohmann::json shpb_values(const sim::MaterialTestSpec& spec, const fs::path& te
     rows.push_back({{"nominal_rate_s", rate}, {"strain_rate_at_failure_s", at_failure}, {"strength_mpa", 1e-6 * m["peak_stress_pa"].get<double>()}});
   }
   return {{"dynamic", rows}};
+}
+
+// A quasi-static test's macro values: {"ucs_mpa", "young_gpa", "poisson_ratio"} or {"tensile_mpa"}.
+nlohmann::json static_values(const sim::MaterialTestSpec& spec, const fs::path& test, std::uint64_t seed, const std::vector<std::string>& material_overrides, int threads,
+                             const std::function<bool(double)>& progress, sim::PackCache& packs) {
+  const nlohmann::json m = checked_curve_values(spec, spec.platen_speed_m_s, test, seed, material_overrides, threads, progress, packs, "");
+  if (spec.kind != sim::MaterialTestKind::Ucs) return {{"tensile_mpa", 1e-6 * m["tensile_strength_pa"].get<double>()}};
+  if (m["young_modulus_pa"].is_null())
+    throw std::runtime_error(fmt::format("loop: material test {} (seed {}): no modulus ({})", test.string(), seed, m.value("note", "")));
+  return {{"ucs_mpa", 1e-6 * m["ucs_pa"].get<double>()}, {"young_gpa", 1e-9 * m["young_modulus_pa"].get<double>()}, {"poisson_ratio", m["poisson_ratio"].get<double>()}};
 }
 
 // The macro values of one test of the model's material: {"ucs_mpa", "young_gpa", "poisson_ratio"},
@@ -62,27 +84,8 @@ nlohmann::json material_values(bool dynamic, const fs::path& test, const fs::pat
   for (const auto& o : material_overrides) what += o + "\n";
   const fs::path cached = cache_dir / ("material_" + sim::scenario_key(what) + ".json");
   if (fs::exists(cached)) return nlohmann::json::parse(detail::file_text(cached));
-  if (spec.kind == sim::MaterialTestKind::Shpb) {
-    const nlohmann::json v = shpb_values(spec, test, seed, material_overrides, threads, progress, packs);
-    fs::create_directories(cache_dir);
-    write_file_atomic(cached, v.dump(1) + "\n");
-    return v;
-  }
-  const sim::MaterialCurve curve = sim::load_specimen(spec, spec.platen_speed_m_s, threads, [&](const sim::MaterialTestProgress& q) { return !progress || progress(q.fraction); }, &packs);
-  if (!curve.complete) throw std::runtime_error(fmt::format("loop: material test {} (seed {}) was interrupted; run the loop again to go on", test.string(), seed));
-  const nlohmann::json m = sim::material_macro_values(spec, curve);
-  if (m["peak_is_last_row"].get<bool>())  // a peak at the strain limit is a lower bound, not a strength
-    throw InputError(test.string(), spec.line_of_loading, "loading.max_strain",
-                     fmt::format("expected a strain limit past the peak: the curve still rises at {:g} (seed {}, material overrides: {})", spec.max_strain, seed,
-                                 fmt::join(material_overrides, " ")));
-  nlohmann::json v;
-  if (spec.kind == sim::MaterialTestKind::Ucs) {
-    if (m["young_modulus_pa"].is_null())
-      throw std::runtime_error(fmt::format("loop: material test {} (seed {}): no modulus ({})", test.string(), seed, m.value("note", "")));
-    v = {{"ucs_mpa", 1e-6 * m["ucs_pa"].get<double>()}, {"young_gpa", 1e-9 * m["young_modulus_pa"].get<double>()}, {"poisson_ratio", m["poisson_ratio"].get<double>()}};
-  } else {
-    v = {{"tensile_mpa", 1e-6 * m["tensile_strength_pa"].get<double>()}};
-  }
+  const nlohmann::json v = spec.kind == sim::MaterialTestKind::Shpb ? shpb_values(spec, test, seed, material_overrides, threads, progress, packs)
+                                                                    : static_values(spec, test, seed, material_overrides, threads, progress, packs);
   fs::create_directories(cache_dir);
   write_file_atomic(cached, v.dump(1) + "\n");
   return v;

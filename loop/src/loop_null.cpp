@@ -61,14 +61,24 @@ std::vector<std::vector<std::vector<double>>> Loop::null_data_sets(int count) co
   const detail::PostParams post = detail::candidate_post(st_, "", 0.0);
   const Preds base = preds({}, {});
   const std::string lab = mode_.reference_scale > 0.0 ? std::string(kReference) : std::string("base");
-  std::vector<std::vector<Shot>> lab_shots;
-  for (int k : all_) lab_shots.push_back(shots(lab, k, post));
+  // Each lab shot's value of every number, and their means: [condition][shot][element], [condition][element].
+  std::vector<std::vector<std::vector<double>>> values;
+  std::vector<std::vector<double>> means;
+  for (int k : all_) {
+    const std::vector<Shot> ls = shots(lab, k, post);
+    std::vector<std::vector<double>> v(ls.size());
+    std::vector<double> mean(elems_[k].elems.size(), 0.0);
+    for (size_t j = 0; j < ls.size(); ++j)
+      for (size_t i = 0; i < elems_[k].elems.size(); ++i) v[j].push_back(value(ls[j], elems_[k].elems[i])), mean[i] += v[j][i];
+    for (double& m : mean) m /= static_cast<double>(ls.size());
+    values.push_back(std::move(v));
+    means.push_back(std::move(mean));
+  }
   std::vector<std::vector<std::vector<double>>> out(count);
   for (int b = 0; b < count; ++b) {
     core::Rng rng(st_.null_seed, core::RngPurpose::NullData, static_cast<std::uint64_t>(b));
     for (size_t q = 0; q < all_.size(); ++q) {
-      const std::vector<Shot>& ls = lab_shots[q];
-      const size_t r = ls.size();
+      const size_t r = values[q].size();
       std::vector<size_t> pick(r);
       for (auto& p : pick) p = std::min(r - 1, static_cast<size_t>(rng.uniform() * static_cast<double>(r)));
       std::vector<double> y;
@@ -76,10 +86,10 @@ std::vector<std::vector<std::vector<double>>> Loop::null_data_sets(int count) co
       const double inflate = r > 1 ? std::sqrt(static_cast<double>(r) / static_cast<double>(r - 1)) : 1.0;
       for (size_t i = 0; i < elems_[all_[q]].elems.size(); ++i) {
         const Elem& e = elems_[all_[q]].elems[i];
-        double m = 0.0, mean = 0.0;
-        for (size_t p : pick) m += value(ls[p], e);
-        for (const Shot& x : ls) mean += value(x, e);
-        m /= static_cast<double>(r), mean /= static_cast<double>(r);
+        double m = 0.0;
+        for (size_t p : pick) m += values[q][p][i];
+        m /= static_cast<double>(r);
+        const double mean = means[q][i];
         // Drawn for every number, so the streams do not depend on which are noisy.
         const double data_noise = rng.normal(), model_noise = rng.normal();
         y.push_back(mean + inflate * (m - mean) + model.sem[i] * model_noise + e.data_sem * data_noise);
@@ -117,9 +127,17 @@ Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
   }
   const auto sets = null_data_sets(std::max(st_.null_floor_sets, st_.null_decision_sets));
   const Preds base = preds({}, {});
+  // The null sets' numbers with their floors at f = 1, made once; chi2s(f) scales those floors.
+  std::vector<std::vector<CondElems>> data;
+  for (int b = 0; b < st_.null_floor_sets; ++b) data.push_back(with_data(sets[b], 1.0));
+  const std::vector<std::vector<CondElems>> unit = data;
   auto chi2s = [&](double f) {
     std::vector<double> c;
-    for (int b = 0; b < st_.null_floor_sets; ++b) c.push_back(chi2_over(base, with_data(sets[b], f), all_));
+    for (size_t b = 0; b < data.size(); ++b) {
+      for (int k : all_)
+        for (size_t i = 0; i < data[b][k].elems.size(); ++i) data[b][k].elems[i].floor = f * unit[b][k].elems[i].floor;
+      c.push_back(chi2_over(base, data[b], all_));
+    }
     return c;
   };
   constexpr double kMaxScale = 10.0;
@@ -219,9 +237,7 @@ nlohmann::json Loop::discrepancy_at_fit(select::Objective& obj, select::Step& la
     const std::vector<Shot> sa = shots("base", k, post), sb = shots(kReference, k, post);
     for (Elem& e : elems_[k].elems) {
       if (!e.informative) continue;
-      std::vector<double> dr;
-      for (size_t r = 0; r < sa.size(); ++r) dr.push_back(value(sa[r], e) - value(sb[r], e));
-      const Stat st = Stat::of(dr);
+      const Stat st = paired_difference(sa, sb, e);
       const double d = std::sqrt(std::max(0.0, st.mean * st.mean - st.sem() * st.sem()));
       if (d > e.floor) {
         ++raised;

@@ -72,6 +72,10 @@ inline Pred predict(const std::vector<Shot>& shots, const CondElems& ce) {
   return p;
 }
 
+// The per-seed differences of a number between two sets of shots run with the same seeds
+// (loop_elements.cpp): their mean and standard error.
+Stat paired_difference(const std::vector<Shot>& a, const std::vector<Shot>& b, const Elem& e);
+
 // Weighted residuals sqrt(w) z of one condition: their squares sum to its chi2.
 inline std::vector<double> residuals(const Pred& p, const CondElems& ce) {
   std::vector<double> r;
