@@ -20,6 +20,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(assimp REQUIRED)
+find_package(NLopt REQUIRED)
 
 # Warnings for our code only.
 add_library(crushlab_warnings INTERFACE)

@@ -3,7 +3,7 @@
 # assets/loop/savonnieres.yaml`): the keys of loop.yaml (documented there), the candidates a rock test
 # can reveal — the material's calibration factors and the rate law; bond friction is not among them: at
 # tan(phi_b) = 1.2 the SHPB specimen still hardens at 3 % strain —, no impact design grid (the rock
-# tests hold no shot to make next).
+# tests hold no shot to make next); the candidates calibrated jointly on an emulator (loop_joint.cpp).
 schema: 1
 modes:
   quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3}
@@ -17,7 +17,8 @@ decision:
   fit_leading: 4
   max_effects: 3
 null_calibration: {floor_sets: 200, decision_sets: 50, seed: 7, min_floor_scale: 1.0}
-candidates:                  # simulated effects: theta >= 0 on their grids (0 is the model as given)
-  strength_scale: {lo: 0.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x1.07 .. x1.52)
-  stiffness_scale: {lo: 0.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}   # theta = log2 k: the moduli and bond stiffness x k
-  rate_strength: {lo: 0.0, hi: 1.0, grid: [0.1, 0.3, 0.6, 1.0]}      # theta = a: DIF = min(4, 1 + a log10(eps_dot / 10 /s)) per bond
+joint: {design_points: 12, waves: 2, wave_points: 6, implausibility: 3.0, seed: 11}
+candidates:                  # every one a parameter of the joint calibration (0 is the model as given; grid: the signature's points)
+  strength_scale: {lo: -0.3, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x0.81 .. x1.52)
+  stiffness_scale: {lo: -0.3, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}   # theta = log2 k: the moduli and bond stiffness x k
+  rate_strength: {lo: 0.0, hi: 1.0, grid: [0.1, 0.3, 0.6, 1.0]}       # theta = a: DIF = min(4, 1 + a log10(eps_dot / 10 /s)) per bond

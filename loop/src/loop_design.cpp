@@ -40,9 +40,9 @@ nlohmann::json Loop::next_shots(const std::vector<int>& cands) {
   const int n = static_cast<int>(data_.conditions.size());
   std::vector<int> grid;
   for (int i = 0; i < static_cast<int>(design_.size()); ++i) grid.push_back(n + i);
-  std::vector<std::pair<std::string, double>> configs{{"", 0.0}};
+  std::vector<RunConfig> configs{run_config("", 0.0)};
   for (int c : cands)
-    if (st_.candidates[c].simulated) configs.push_back({st_.candidates[c].name, st_.candidates[c].grid.back()});
+    if (st_.candidates[c].simulated) configs.push_back(run_config(st_.candidates[c].name, st_.candidates[c].grid.back()));
   simulate(configs, "design grid", grid);
   const detail::PostParams post0 = detail::candidate_post(st_, "", 0.0);
   std::vector<CondElems> ce;

@@ -18,25 +18,33 @@ using namespace stats;
 using detail::Shot;
 
 // Runs (or reads from the cache) the model for candidate configurations, every condition and repeat.
-void Loop::simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& all_conds) {
+Loop::RunConfig Loop::run_config(const std::string& name, double theta) const {
+  if (name == kReference) return {kReference, {}, true};
+  return {config_key(name, theta), detail::candidate_overrides(st_, name, theta), false};
+}
+
+void Loop::simulate(const std::vector<RunConfig>& all_configs, const std::string& stage, const std::vector<int>& all_conds) {
   preds_memo_.clear();  // new runs may change what a key predicts
+  std::vector<RunConfig> configs;
+  for (const RunConfig& rc : all_configs)
+    if (std::none_of(configs.begin(), configs.end(), [&](const RunConfig& c) { return c.key == rc.key; })) configs.push_back(rc);
   std::vector<int> conds, material;
   for (int k : all_conds) (condition(k).is_material() ? material : conds).push_back(k);
   if (!material.empty()) simulate_material(configs, stage, material);
   std::vector<sim::RunJob> jobs;
   std::vector<std::tuple<std::string, int, int>> where;
-  for (const auto& [name, theta] : configs) {
-    const std::string key = config_key(name, theta);
+  for (const RunConfig& rc : configs) {
+    const std::string& key = rc.key;
     for (int k : conds) {
       if (records_.count(key) && !records_.at(key)[k].empty()) continue;
       const MeasuredCondition& c = condition(k);
       for (int r = 0; r < mode_.repeats; ++r) {
         sim::RunJob j;
         j.scenario = model_;
-        j.overrides = name == kReference ? reference_ : resolution_;
+        j.overrides = rc.reference ? reference_ : resolution_;
         j.overrides.push_back(fmt::format("cohesive_particle.diameter_m={:.17g}", c.diameter_m));
         j.overrides.push_back(fmt::format("impact.speed_m_s={:.17g}", c.speed_m_s));
-        for (const auto& o : detail::candidate_overrides(st_, name, theta)) j.overrides.push_back(o);
+        for (const auto& o : rc.overrides) j.overrides.push_back(o);
         j.seed = mode_.seed_base + r;
         j.dir = fmt::format("runs/{}/{}_r{}", key, c.name, r);
         j.cost = std::pow(c.diameter_m, 3) * c.speed_m_s;
@@ -100,6 +108,11 @@ Preds Loop::preds(const std::vector<int>& set, const std::vector<double>& theta)
 }
 
 Preds Loop::preds_uncached(const std::vector<int>& set, const std::vector<double>& theta) const {
+  if (st_.joint.on) {  // the emulator (loop_joint.cpp), the candidates outside the set off
+    std::vector<double> full(st_.candidates.size(), 0.0);
+    for (size_t j = 0; j < set.size(); ++j) full[set[j]] = theta[j];
+    return emulate(joint_unit(full));
+  }
   detail::PostParams post = detail::candidate_post(st_, "", 0.0);
   const LoopCandidate* simc = nullptr;
   double t = 0.0;

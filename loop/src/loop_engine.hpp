@@ -8,6 +8,7 @@
 //   loop_verdict.cpp   the outcome: none, named, partial (and why) or unexplained
 //   loop_fitted.cpp    the fitted model as a scenario file
 //   loop_null.cpp      the statistics calibrated on null data (floors, p, false-find rate)
+//   loop_joint.cpp     the joint calibration: a design of joint runs, an emulator, history-matching waves
 #include <array>
 #include <filesystem>
 #include <functional>
@@ -21,6 +22,7 @@
 #include "crushlab/loop/model_loop.hpp"
 #include "crushlab/sim/analysis/comminution.hpp"
 #include "crushlab/sim/particle/pack_cache.hpp"
+#include "emulator.hpp"
 #include "loop_model.hpp"
 #include "loop_select.hpp"
 #include "loop_stats.hpp"
@@ -38,12 +40,19 @@ class Loop {
   static std::string config_key(const std::string& name, double theta);
 
   // loop_engine.cpp
-  // Runs (or reads from the cache) the model for candidate configurations at conditions `conds`
-  // (indices into condition(); default the measured ones), every repeat.
-  void simulate(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds);
+  // One configuration of the model: the key its runs are kept by, its candidates' scenario overrides.
+  struct RunConfig {
+    std::string key;
+    std::vector<std::string> overrides;  // besides the mode's resolution
+    bool reference = false;              // at the reference resolution instead
+  };
+  RunConfig run_config(const std::string& name, double theta) const;  // one candidate at theta ("" : the base model)
+  // Runs (or reads from the cache) the model for configurations at conditions `conds` (indices into
+  // condition()), every repeat.
+  void simulate(const std::vector<RunConfig>& configs, const std::string& stage, const std::vector<int>& conds);
   const MeasuredCondition& condition(int k) const;  // measured, then the design grid's
   // loop_material.cpp: the material conditions among `conds` (simulate() passes them on).
-  void simulate_material(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds);
+  void simulate_material(const std::vector<RunConfig>& configs, const std::string& stage, const std::vector<int>& conds);
   std::vector<detail::Shot> shots(const std::string& key, int k, const detail::PostParams& p) const;
   stats::Preds preds_of(const std::string& key, const detail::PostParams& p) const;
   stats::Preds preds(const std::vector<int>& set, const std::vector<double>& theta) const;  // memoised
@@ -95,6 +104,27 @@ class Loop {
   std::vector<std::string> fitted_overrides(const select::SetFit& fit) const;
   std::string fitted_scenario(const select::SetFit& fit, const nlohmann::json& out) const;
 
+  // loop_joint.cpp: the joint calibration (every candidate one parameter of an emulated model)
+  struct JointPoint {
+    std::vector<double> u, theta;  // in the unit cube of the ranges; the candidates' parameters
+    std::string key;               // its runs
+    int wave = 0;
+  };
+  std::vector<double> joint_theta(const std::vector<double>& u) const;
+  std::vector<double> joint_unit(const std::vector<double>& theta) const;
+  RunConfig joint_config(const std::vector<double>& theta) const;
+  detail::PostParams joint_post(const std::vector<double>& theta) const;
+  std::vector<RunConfig> joint_first_wave();  // the design (kept in joint_points_); the base model is its first point
+  nlohmann::json joint_waves();               // the history-matching waves; loop.json's "joint"
+  void fit_emulator();
+  stats::Preds emulate(const std::vector<double>& u) const;
+  double emulated_chi2(const std::vector<double>& u) const;
+  double implausibility(const std::vector<double>& u) const;
+  std::vector<std::vector<double>> wave_points(int wave, nlohmann::json& info) const;
+  nlohmann::json coverage_of(const std::vector<stats::Preds>& predicted, size_t from) const;
+  nlohmann::json loo_coverage() const;
+  nlohmann::json joint_check(const select::SetFit& fit, int dof);  // the model run at the fit
+
   // model_loop.cpp
   nlohmann::json header_json() const;
   nlohmann::json interval_json(const select::Interval& iv) const;
@@ -119,6 +149,9 @@ class Loop {
   std::map<std::string, std::vector<std::vector<detail::Shot>>> material_;        // config -> [condition][repeat]: material conditions' tests
   int runs_done_ = 0;
   double threshold_ = 0.0;  // the held-out chi2 drop that counts (calibrated on null data)
+  std::vector<JointPoint> joint_points_;
+  std::vector<emu::Gp> gps_;      // per measured number: condition k's at gp_offset_[k] + i
+  std::vector<int> gp_offset_;
   mutable std::map<std::string, stats::Preds> preds_memo_;  // preds() by set and parameters (the null sets revisit them)
 };
 

@@ -93,31 +93,31 @@ nlohmann::json material_values(bool dynamic, const fs::path& test, const fs::pat
 
 }  // namespace
 
-void Loop::simulate_material(const std::vector<std::pair<std::string, double>>& configs, const std::string& stage, const std::vector<int>& conds) {
+void Loop::simulate_material(const std::vector<RunConfig>& configs, const std::string& stage, const std::vector<int>& conds) {
   const int n_all = static_cast<int>(data_.conditions.size() + design_.size());
   struct Todo {
-    std::string key, name;
-    double theta;
+    const RunConfig* config;
     int k, r;
   };
   std::vector<Todo> todo;
-  for (const auto& [name, theta] : configs) {
-    const std::string key = config_key(name, theta);
+  for (const RunConfig& rc : configs) {
+    const std::string& key = rc.key;
     auto& recs = records_[key];
     if (recs.empty()) recs.resize(n_all);
     auto& shots = material_[key];
     if (shots.empty()) shots.resize(n_all);
     for (int k : conds)
       if (shots[k].empty())
-        for (int r = 0; r < mode_.repeats; ++r) todo.push_back({key, name, theta, k, r});
+        for (int r = 0; r < mode_.repeats; ++r) todo.push_back({&rc, k, r});
   }
   int done = 0;
   const std::string what = stage + " (material tests)";
   const int total = static_cast<int>(todo.size());
-  for (const auto& [key, name, theta, k, r] : todo) {
+  for (const auto& [rc, k, r] : todo) {
+    const std::string& key = rc->key;
     const MeasuredCondition& c = condition(k);
-    std::vector<std::string> o = name == kReference ? reference_ : resolution_;
-    for (const auto& x : detail::candidate_overrides(st_, name, theta)) o.push_back(x);
+    std::vector<std::string> o = rc->reference ? reference_ : resolution_;
+    for (const auto& x : rc->overrides) o.push_back(x);
     auto last = std::chrono::steady_clock::now();
     auto progress = [&](double) {  // during a test: at most once a second (false: stop)
       const auto now = std::chrono::steady_clock::now();

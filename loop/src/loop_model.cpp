@@ -44,7 +44,7 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
 LoopSettings load_loop_settings(const std::filesystem::path& file) {
   const YAML::Node root = core::load_yaml_file(file, "loop settings file");
   const Reader r(file.string());
-  r.keys(root, "", {"schema", "modes", "floors", "decision", "null_calibration", "fines_below_mm", "reference_diameter_m", "design", "candidates"});
+  r.keys(root, "", {"schema", "modes", "floors", "decision", "null_calibration", "fines_below_mm", "reference_diameter_m", "design", "candidates", "joint"});
   if (r.integer(root, "", "schema", 0, 0, 1000) != 1) r.fail(root["schema"], "schema", "expected 1");
   LoopSettings s;
   s.source_file = file.string();
@@ -105,6 +105,15 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       if (!(s.design_speeds_m_s[i] > 0.0 && s.design_speeds_m_s[i] < 1000.0) || (i > 0 && !(s.design_speeds_m_s[i] > s.design_speeds_m_s[i - 1])))
         r.fail(d["speeds_m_s"], "design.speeds_m_s", "expected increasing speeds in m/s, 0 < v < 1000");
   }
+  if (const YAML::Node j = root["joint"]) {
+    r.keys(j, "joint", {"design_points", "waves", "wave_points", "implausibility", "seed"});
+    s.joint.on = true;
+    s.joint.design_points = static_cast<int>(r.integer(j, "joint", "design_points", s.joint.design_points, 2, 1000));
+    s.joint.waves = static_cast<int>(r.integer(j, "joint", "waves", s.joint.waves, 0, 20));
+    s.joint.wave_points = static_cast<int>(r.integer(j, "joint", "wave_points", s.joint.wave_points, 1, 1000));
+    s.joint.implausibility = r.number(j, "joint", "implausibility", s.joint.implausibility, [](double x) { return x >= 1.0 && x <= 10.0; }, "in [1, 10]");
+    s.joint.seed = static_cast<std::uint64_t>(r.integer(j, "joint", "seed", static_cast<long long>(s.joint.seed), 0, 1LL << 62));
+  }
   const YAML::Node c = root["candidates"];
   if (!c || !c.IsMap() || c.size() == 0) r.fail(root, "candidates", "expected a map of candidate effects");
   for (const auto& kv : c) {
@@ -155,7 +164,10 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     }
     if (name == "bond_flaws" && k.hi > 1.0) r.fail(n, path + ".hi", "expected hi <= 1 (theta = 1 / m, Weibull modulus m >= 1)");
     if (k.simulated) {
-      if (k.lo != 0.0) r.fail(n, path + ".lo", "expected lo = 0 for a simulated effect (its grid runs above the base model)");
+      const bool log_factor = name == "material_scale" || name == "stiffness_scale" || name == "strength_scale";
+      if (k.lo != 0.0 && !(s.joint.on && log_factor))
+        r.fail(n, path + ".lo", s.joint.on ? "expected lo = 0 (only the log2 factors material_scale, stiffness_scale, strength_scale may go below the model as given)"
+                                           : "expected lo = 0 for a simulated effect (its grid runs above the base model; a joint calibration may range below it)");
       if (!n["grid"] || !n["grid"].IsSequence() || n["grid"].size() == 0) r.fail(n, path + ".grid", "expected the parameter values to run (a simulated effect)");
       for (size_t i = 0; i < n["grid"].size(); ++i) {
         const double g = r.number(n["grid"][i], path + ".grid", nullptr, "");
@@ -167,6 +179,12 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       r.fail(n["grid"], path + ".grid", "expected no grid: a post-run effect is evaluated at any parameter");
     }
     s.candidates.push_back(k);
+  }
+  if (s.joint.on) {
+    if (s.candidates.size() > 6) r.fail(root["joint"], "joint", fmt::format("expected at most 6 candidates in a joint calibration (every candidate is one of its parameters; {} given)", s.candidates.size()));
+    const int d = static_cast<int>(s.candidates.size());
+    if (s.joint.design_points < d + 2) r.fail(root["joint"], "joint.design_points", fmt::format("expected at least {} design points (parameters + 2) for {} parameters", d + 2, d));
+    if (!s.design_diameters_m.empty()) r.fail(root["design"], "design", "expected no design grid with a joint calibration (it has no shot to make next)");
   }
   return s;
 }

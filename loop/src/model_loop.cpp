@@ -51,13 +51,18 @@ std::string Loop::config_key(const std::string& name, double theta) {
 nlohmann::json Loop::run() {
   const auto t0 = std::chrono::steady_clock::now();
   // 1. The base model and every simulated candidate's grid, in one batch.
-  std::vector<std::pair<std::string, double>> batch{{"", 0.0}};
-  for (const auto& c : st_.candidates)
-    for (double g : c.grid) batch.push_back({c.name, g});
-  if (mode_.reference_scale > 0.0) batch.push_back({kReference, 0.0});
-  simulate(batch, "base, candidates and reference", all_);
+  std::vector<RunConfig> batch{run_config("", 0.0)};
+  if (st_.joint.on) {
+    for (const RunConfig& rc : joint_first_wave()) batch.push_back(rc);  // loop_joint.cpp: no grids, a joint design
+  } else {
+    for (const auto& c : st_.candidates)
+      for (double g : c.grid) batch.push_back(run_config(c.name, g));
+  }
+  if (mode_.reference_scale > 0.0) batch.push_back(run_config(kReference, 0.0));
+  simulate(batch, st_.joint.on ? "base, joint design and reference" : "base, candidates and reference", all_);
   build_elements();
   const nlohmann::json resolution = measure_resolution_floors();
+  const nlohmann::json joint = st_.joint.on ? joint_waves() : nlohmann::json();  // loop_joint.cpp: the waves and the emulator
   const Preds base = preds({}, {});
   const double chi2_unscaled = chi2_over(base, elems_, all_);
   const int dof = informative_count();
@@ -67,7 +72,11 @@ nlohmann::json Loop::run() {
   space.conditions = static_cast<int>(all_.size());
   for (const auto& c : st_.candidates) {
     select::Param p{c.name, c.lo, c.hi, c.grid, c.simulated ? c.grid.front() : 0.1 * (c.hi > 0.0 ? c.hi : c.lo), c.simulated};
-    if (c.simulated) p.hi = std::min(p.hi, c.grid.back());  // no extrapolation past the last simulated point
+    if (st_.joint.on) {
+      p.knots.clear(), p.simulated = false;  // emulated: any value in the range, any set of candidates together
+    } else if (c.simulated) {
+      p.hi = std::min(p.hi, c.grid.back());  // no extrapolation past the last simulated point
+    }
     space.params.push_back(p);
   }
   // The residuals against a data set (the measured one, or a null set of the calibration).
@@ -136,6 +145,10 @@ nlohmann::json Loop::run() {
   out["numbers"] = numbers_json();
   out["resolution_floors"] = resolution;
   out["null"] = null;
+  if (st_.joint.on) {
+    out["joint"] = joint;
+    out["joint"]["fit_run"] = joint_check(final_fit, dof);
+  }
   out["discrepancy_at_fit"] = discrepancy;
   out["error_before"] = err(chi2_base);
   out["error_after"] = err(named ? final_fit.chi2 : chi2_base);

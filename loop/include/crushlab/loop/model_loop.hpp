@@ -72,6 +72,17 @@ struct ModeSettings {
   double reference_scale = 0.0;       // > 0: the base model also runs at this (finer) resolution; the difference sets the floors
 };
 
+// Joint calibration (loop_joint.cpp): every candidate a parameter of one emulated model — a Latin
+// hypercube of joint runs, a Gaussian process per measured number, history-matching waves.
+struct JointSettings {
+  bool on = false;
+  int design_points = 12;             // the first wave's Latin hypercube (the base model is run besides)
+  int waves = 2;                      // history-matching waves after it
+  int wave_points = 6;                // runs per wave: the best fit and maximin points of the non-implausible region
+  double implausibility = 3.0;        // a point is implausible where some number's |z| exceeds this (Pukelsheim's 3 sigma)
+  std::uint64_t seed = 11;
+};
+
 struct LoopSettings {
   std::string source_file;
   ModeSettings quick{1.5, 3, 1000}, full{1.0, 5, 1000};
@@ -93,6 +104,7 @@ struct LoopSettings {
   double reference_diameter_m = 0.015;  // size_strength's D_ref
   std::vector<double> design_diameters_m, design_speeds_m_s;  // the grid searched for the shot to make next
   std::vector<LoopCandidate> candidates;
+  JointSettings joint;
 };
 
 // assets/loop/loop.yaml (documented there); throws InputError with file, line and key.

@@ -1,0 +1,256 @@
+// The joint calibration (loop_engine.hpp): every candidate one parameter of one emulated model.
+//
+//   design    a Latin hypercube of design_points joint configurations over the candidates' ranges
+//             (maximin of 50 draws; emulator.hpp), the base model besides; a post-run parameter's
+//             coordinate costs no run (it acts on the records of the simulated ones).
+//   emulator  one Gaussian process per measured number over the unit cube of the parameters, trained
+//             on the model's repeat means with their sem^2 as known noise (emulator.hpp). Its predictive
+//             variance enters every residual: z = (emulated mean - measured) / sqrt(var_emulator +
+//             sem_data^2 + floor^2) (Kennedy & O'Hagan 2001, J. R. Stat. Soc. B 63, 425, sec. 4: the
+//             code uncertainty in the likelihood).
+//   waves     history matching (Vernon, Goldstein & Bower 2010, Bayesian Anal. 5, 619): each wave, the
+//             implausibility I(x) = max over the informative numbers of |z| on 2000 Latin-hypercube
+//             points; runs go to the emulated best fit (NLopt BOBYQA) and to the non-implausible points
+//             (I <= implausibility) farthest from every run so far; the emulator is refitted.
+//   validated each wave's runs are predicted before they are made: the share of their numbers within the
+//             emulator's 95 % interval (the model's sem^2 added) is its held-out coverage; the
+//             leave-one-out coverage of the design is reported beside it.
+// The selection (loop_select.hpp) then works on the emulator: any set of candidates fitted jointly,
+// intervals by profile likelihood, held-out by condition, the null calibration's decision sets alike.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "loop_engine.hpp"
+
+namespace crushlab::loop {
+
+using namespace stats;
+
+namespace {
+
+constexpr int kImplausibilitySamples = 2000;
+
+}  // namespace
+
+std::vector<double> Loop::joint_theta(const std::vector<double>& u) const {
+  std::vector<double> t;
+  for (size_t j = 0; j < st_.candidates.size(); ++j) t.push_back(st_.candidates[j].lo + u[j] * (st_.candidates[j].hi - st_.candidates[j].lo));
+  return t;
+}
+
+std::vector<double> Loop::joint_unit(const std::vector<double>& theta) const {
+  std::vector<double> u;
+  for (size_t j = 0; j < st_.candidates.size(); ++j) u.push_back((theta[j] - st_.candidates[j].lo) / (st_.candidates[j].hi - st_.candidates[j].lo));
+  return u;
+}
+
+// The runs of a joint point: its simulated candidates' overrides (post-run ones need none).
+Loop::RunConfig Loop::joint_config(const std::vector<double>& theta) const {
+  RunConfig rc{"joint", {}, false};
+  bool any = false;
+  for (size_t j = 0; j < st_.candidates.size(); ++j) {
+    const LoopCandidate& c = st_.candidates[j];
+    if (!c.simulated || theta[j] == 0.0) continue;
+    rc.key += fmt::format("_{}{:.6g}", c.name, theta[j]);
+    for (const auto& o : detail::candidate_overrides(st_, c.name, theta[j])) rc.overrides.push_back(o);
+    any = true;
+  }
+  if (!any) rc.key = "base";
+  return rc;
+}
+
+detail::PostParams Loop::joint_post(const std::vector<double>& theta) const {
+  detail::PostParams post = detail::candidate_post(st_, "", 0.0);
+  for (size_t j = 0; j < st_.candidates.size(); ++j)
+    if (!st_.candidates[j].simulated) detail::apply_post(st_.candidates[j].name, theta[j], post);
+  return post;
+}
+
+std::vector<Loop::RunConfig> Loop::joint_first_wave() {
+  const int d = static_cast<int>(st_.candidates.size());
+  joint_points_.push_back({joint_unit(std::vector<double>(d, 0.0)), std::vector<double>(d, 0.0), "base", 0});
+  std::vector<RunConfig> configs;
+  for (const auto& u : emu::latin_hypercube(st_.joint.design_points, d, st_.joint.seed, 50)) {
+    const std::vector<double> theta = joint_theta(u);
+    const RunConfig rc = joint_config(theta);
+    joint_points_.push_back({u, theta, rc.key, 0});
+    configs.push_back(rc);
+  }
+  return configs;
+}
+
+// One Gaussian process per number of every measured condition, on every joint point run so far.
+void Loop::fit_emulator() {
+  preds_memo_.clear();
+  gps_.clear();
+  gp_offset_.assign(all_.size() + 1, 0);
+  std::vector<Preds> runs;
+  std::vector<std::vector<double>> x;
+  for (const JointPoint& p : joint_points_) runs.push_back(preds_of(p.key, joint_post(p.theta))), x.push_back(p.u);
+  for (int k : all_) {
+    gp_offset_[k + 1] = gp_offset_[k] + static_cast<int>(elems_[k].elems.size());
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      std::vector<double> y, noise;
+      for (const Preds& r : runs) y.push_back(r[k].mean[i]), noise.push_back(r[k].sem[i] * r[k].sem[i]);
+      gps_.emplace_back(x, y, noise);
+    }
+  }
+}
+
+Preds Loop::emulate(const std::vector<double>& u) const {
+  Preds out;
+  for (int k : all_) {
+    Pred p;
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      const emu::Prediction e = gps_[gp_offset_[k] + i].predict(u);
+      p.mean.push_back(e.mean);
+      p.sem.push_back(std::sqrt(e.var));
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+// The largest |z| over the informative numbers at u (the emulator's variance in each).
+double Loop::implausibility(const std::vector<double>& u) const {
+  const Preds p = emulate(u);
+  double worst = 0.0;
+  for (int k : all_) {
+    const std::vector<double> r = residuals(p[k], elems_[k]);
+    for (size_t i = 0; i < r.size(); ++i)
+      if (elems_[k].elems[i].informative) worst = std::max(worst, std::abs(r[i]) / std::sqrt(elems_[k].elems[i].weight));
+  }
+  return worst;
+}
+
+// The share of the numbers of runs `from`.. within the emulator's 95 % interval as predicted before
+// them (pred: per point, the emulation then), the model's sem^2 added.
+nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) const {
+  int in = 0, n = 0;
+  double sum_z2 = 0.0;
+  for (size_t q = from; q < joint_points_.size(); ++q) {
+    const JointPoint& p = joint_points_[q];
+    const Preds run = preds_of(p.key, joint_post(p.theta));
+    for (int k : all_)
+      for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+        if (!elems_[k].elems[i].informative) continue;
+        const double var = pred[q - from][k].sem[i] * pred[q - from][k].sem[i] + run[k].sem[i] * run[k].sem[i];
+        if (var <= 0.0) continue;
+        const double z = (run[k].mean[i] - pred[q - from][k].mean[i]) / std::sqrt(var);
+        in += std::abs(z) <= 1.959964, ++n, sum_z2 += z * z;
+      }
+  }
+  return {{"numbers", n}, {"coverage_95", n > 0 ? static_cast<double>(in) / n : 1.0}, {"mean_z2", n > 0 ? sum_z2 / n : 0.0}};
+}
+
+nlohmann::json Loop::loo_coverage() const {
+  int in = 0, n = 0;
+  for (int k : all_)
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      const emu::Gp& gp = gps_[gp_offset_[k] + i];
+      if (!elems_[k].elems[i].informative || gp.constant()) continue;
+      for (double z : gp.loo_z()) in += std::abs(z) <= 1.959964, ++n;
+    }
+  return {{"numbers", n}, {"coverage_95", n > 0 ? static_cast<double>(in) / n : 1.0}};
+}
+
+double Loop::emulated_chi2(const std::vector<double>& u) const {
+  return chi2_over(emulate(u), elems_, all_);
+}
+
+// The new points of a wave: the emulated best fit, then the non-implausible points farthest from every
+// run so far (the least implausible ones where too few are left).
+std::vector<std::vector<double>> Loop::wave_points(int wave, nlohmann::json& info) const {
+  std::vector<std::vector<double>> done, starts;
+  for (const JointPoint& p : joint_points_) done.push_back(p.u);
+  std::vector<std::pair<double, size_t>> by_chi2;
+  for (size_t q = 0; q < done.size(); ++q) by_chi2.push_back({emulated_chi2(done[q]), q});
+  std::sort(by_chi2.begin(), by_chi2.end());
+  for (size_t q = 0; q < std::min<size_t>(3, by_chi2.size()); ++q) starts.push_back(done[by_chi2[q].second]);
+  const auto [best, best_chi2] = emu::minimise_in_cube([this](const std::vector<double>& u) { return emulated_chi2(u); }, starts);
+  const auto sample = emu::latin_hypercube(kImplausibilitySamples, static_cast<int>(st_.candidates.size()), st_.joint.seed + static_cast<std::uint64_t>(wave), 1);
+  std::vector<std::pair<double, size_t>> plaus;
+  for (size_t s = 0; s < sample.size(); ++s) plaus.push_back({implausibility(sample[s]), s});
+  std::sort(plaus.begin(), plaus.end());
+  size_t keep = 0;
+  while (keep < plaus.size() && plaus[keep].first <= st_.joint.implausibility) ++keep;
+  info = {{"wave", wave}, {"emulated_best", joint_theta(best)}, {"emulated_best_chi2", best_chi2},
+          {"non_implausible_share", static_cast<double>(keep) / static_cast<double>(sample.size())}};
+  const size_t pool = std::max<size_t>(keep, std::min<size_t>(plaus.size(), 4 * static_cast<size_t>(st_.joint.wave_points)));
+  std::vector<std::vector<double>> out;
+  if (emu::nearest_distance(best, done) > 1e-3) out.push_back(best), done.push_back(best);
+  while (static_cast<int>(out.size()) < st_.joint.wave_points) {
+    double far = -1.0;
+    size_t pick = 0;
+    for (size_t q = 0; q < pool; ++q) {
+      const double dist = emu::nearest_distance(sample[plaus[q].second], done);
+      if (dist > far) far = dist, pick = plaus[q].second;
+    }
+    if (far <= 1e-6) break;
+    out.push_back(sample[pick]), done.push_back(sample[pick]);
+  }
+  return out;
+}
+
+nlohmann::json Loop::joint_waves() {
+  fit_emulator();
+  nlohmann::json waves = nlohmann::json::array();
+  waves.push_back({{"wave", 0}, {"runs", st_.joint.design_points}, {"design", "Latin hypercube (maximin of 50), the base model besides"}});
+  for (int w = 1; w <= st_.joint.waves; ++w) {
+    nlohmann::json info;
+    const std::vector<std::vector<double>> next = wave_points(w, info);
+    std::vector<Preds> predicted;
+    std::vector<RunConfig> configs;
+    const size_t from = joint_points_.size();
+    for (const auto& u : next) {
+      predicted.push_back(emulate(u));
+      const std::vector<double> theta = joint_theta(u);
+      const RunConfig rc = joint_config(theta);
+      joint_points_.push_back({u, theta, rc.key, w});
+      configs.push_back(rc);
+    }
+    simulate(configs, fmt::format("joint calibration, wave {}", w), all_);
+    info["runs"] = configs.size();
+    info["held_out"] = coverage_of(predicted, from);
+    waves.push_back(info);
+    fit_emulator();
+  }
+  nlohmann::json points = nlohmann::json::array();
+  for (const JointPoint& p : joint_points_) points.push_back({{"theta", p.theta}, {"wave", p.wave}, {"runs", p.key}});
+  nlohmann::json params = nlohmann::json::array();
+  for (const auto& c : st_.candidates) params.push_back({{"name", c.name}, {"parameter", c.parameter}, {"range", {c.lo, c.hi}}, {"simulated", c.simulated}});
+  int n_hold = 0;
+  double in_hold = 0.0;
+  for (size_t w = 1; w < waves.size(); ++w) {
+    const int n = waves[w]["held_out"]["numbers"];
+    n_hold += n, in_hold += n * waves[w]["held_out"]["coverage_95"].get<double>();
+  }
+  return {{"parameters", params}, {"points", points}, {"waves", waves}, {"configurations", joint_points_.size()},
+          {"emulator", "a Gaussian process per measured number (Matern 5/2, one length scale per parameter, linear trend, the repeats' sem^2 as noise plus a fitted nugget)"},
+          {"leave_one_out", loo_coverage()},
+          {"held_out", {{"numbers", n_hold}, {"coverage_95", n_hold > 0 ? in_hold / n_hold : 1.0},
+                        {"note", "each wave's runs predicted before they were made: the share within the emulator's 95 % interval (90-99 % expected)"}}}};
+}
+
+// The fit run: the model at the fitted parameters (the adopted set, the others off), its simulated chi2
+// beside the emulated one — the emulator checked where the answer is.
+nlohmann::json Loop::joint_check(const select::SetFit& fit, int dof) {
+  std::vector<double> full(st_.candidates.size(), 0.0);
+  for (size_t j = 0; j < fit.set.size(); ++j) full[fit.set[j]] = fit.theta[j];
+  const RunConfig rc = joint_config(full);
+  const std::vector<double> u = joint_unit(full);
+  const Preds emulated = emulate(u);
+  simulate({rc}, "joint calibration, the fit run", all_);
+  const Preds run = preds_of(rc.key, joint_post(full));
+  joint_points_.push_back({u, full, rc.key, -1});
+  const nlohmann::json cov = coverage_of({emulated}, joint_points_.size() - 1);
+  joint_points_.pop_back();  // checked, not trained on: the emulator stays the one the fit used
+  const double chi2_sim = chi2_over(run, elems_, all_), chi2_emu = chi2_over(emulated, elems_, all_);
+  return {{"theta", full}, {"runs", rc.key}, {"chi2_emulated", chi2_emu}, {"chi2_simulated", chi2_sim},
+          {"p_simulated", chi2_p_value(chi2_sim, std::max(dof - static_cast<int>(fit.set.size()), 1))}, {"coverage_at_fit", cov},
+          {"note", "the model run at the fitted parameters with the mode's repeats: its chi2 against the emulator's (the same floors)"}};
+}
+
+}  // namespace crushlab::loop

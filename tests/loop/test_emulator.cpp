@@ -1,0 +1,116 @@
+// The loop's emulator (loop/src/emulator.hpp): the design, the Gaussian process, the optimiser.
+#include "emulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "crushlab/core/random.hpp"
+
+namespace crushlab::loop::emu {
+namespace {
+
+// Every axis of a Latin hypercube holds one point in each of its n strata (McKay et al. 1979).
+TEST(Loop_Emulator, LatinHypercubeHoldsOnePointPerStratumOnEveryAxis) {
+  const int n = 17, d = 4;
+  const auto x = latin_hypercube(n, d, 3, 20);
+  ASSERT_EQ(static_cast<int>(x.size()), n);
+  for (int j = 0; j < d; ++j) {
+    std::vector<int> count(n, 0);
+    for (const auto& p : x) {
+      ASSERT_GE(p[j], 0.0);
+      ASSERT_LT(p[j], 1.0);
+      ++count[static_cast<int>(p[j] * n)];
+    }
+    for (int c : count) EXPECT_EQ(c, 1) << "axis " << j;
+  }
+  EXPECT_EQ(x, latin_hypercube(n, d, 3, 20));  // seeded: the same design again
+  // The maximin choice: the best of 20 draws is at least as spread as the first draw alone.
+  auto spread = [](const std::vector<std::vector<double>>& pts) {
+    double s = 1e9;
+    for (size_t i = 1; i < pts.size(); ++i) s = std::min(s, nearest_distance(pts[i], {pts.begin(), pts.begin() + static_cast<long>(i)}));
+    return s;
+  };
+  EXPECT_GE(spread(x), spread(latin_hypercube(n, d, 3, 1)));
+}
+
+// Without noise a Gaussian process interpolates its training values (R&W 2006, eq. 2.19 at a training
+// point): the mean equals the value and the variance vanishes there.
+TEST(Loop_Emulator, InterpolatesNoiseFreeTrainingValues) {
+  const auto x = latin_hypercube(12, 2, 5, 10);
+  std::vector<double> y, noise(x.size(), 0.0);
+  for (const auto& p : x) y.push_back(std::sin(3.0 * p[0]) + p[1] * p[1]);
+  const Gp gp(x, y, noise);
+  for (size_t i = 0; i < x.size(); ++i) {
+    const Prediction pr = gp.predict(x[i]);
+    EXPECT_NEAR(pr.mean, y[i], 2e-3 * (1.0 + std::abs(y[i])));
+    EXPECT_LT(pr.var, 1e-4);
+  }
+}
+
+// A smooth function of two inputs from 30 points: held-out points predicted to 2 % of its range, and
+// the 95 % intervals cover 85-100 % of them (calibrated, not over- or under-confident).
+TEST(Loop_Emulator, PredictsHeldOutPointsWithinItsIntervals) {
+  const auto f = [](const std::vector<double>& p) { return std::sin(3.0 * p[0]) + 0.5 * p[1] * p[1] + 0.3 * p[0] * p[1]; };
+  const auto x = latin_hypercube(30, 2, 7, 20);
+  std::vector<double> y, noise(x.size(), 0.0);
+  for (const auto& p : x) y.push_back(f(p));
+  const Gp gp(x, y, noise);
+  int in = 0;
+  double worst = 0.0;
+  const auto test = latin_hypercube(200, 2, 8, 1);
+  for (const auto& p : test) {
+    const Prediction pr = gp.predict(p);
+    worst = std::max(worst, std::abs(pr.mean - f(p)));
+    in += std::abs(pr.mean - f(p)) <= 1.96 * std::sqrt(pr.var) + 1e-9;
+  }
+  EXPECT_LT(worst, 0.03);
+  const double coverage = in / 200.0;
+  EXPECT_GE(coverage, 0.85);
+}
+
+// Known noise: y = 1 + 2 x + e, sd(e) = 0.1 given. The mean follows the line within its interval, the
+// variance of the mean falls below the noise's (it averages), and the leave-one-out residuals are
+// standard normal (their mean square near 1).
+TEST(Loop_Emulator, AveragesKnownNoiseAndItsLeaveOneOutResidualsAreStandard) {
+  core::Rng rng(11, core::RngPurpose::Noise);
+  const auto x = latin_hypercube(40, 1, 9, 5);
+  std::vector<double> y, noise;
+  for (const auto& p : x) y.push_back(1.0 + 2.0 * p[0] + 0.1 * rng.normal()), noise.push_back(0.01);
+  const Gp gp(x, y, noise);
+  int in = 0;
+  for (double t = 0.05; t < 1.0; t += 0.1) {
+    const Prediction pr = gp.predict({t});
+    EXPECT_LT(pr.var, 0.01);
+    in += std::abs(pr.mean - (1.0 + 2.0 * t)) <= 3.0 * std::sqrt(pr.var);
+  }
+  EXPECT_GE(in, 9);
+  double ms = 0.0;
+  const std::vector<double> z = gp.loo_z();
+  for (double v : z) ms += v * v / static_cast<double>(z.size());
+  EXPECT_GT(ms, 0.5);
+  EXPECT_LT(ms, 1.6);
+}
+
+TEST(Loop_Emulator, ConstantOutputIsThatValue) {
+  const auto x = latin_hypercube(5, 2, 1, 1);
+  const Gp gp(x, std::vector<double>(5, 4.25), std::vector<double>(5, 0.0));
+  EXPECT_TRUE(gp.constant());
+  EXPECT_EQ(gp.predict({0.3, 0.9}).mean, 4.25);
+  EXPECT_EQ(gp.predict({0.3, 0.9}).var, 0.0);
+}
+
+// BOBYQA in the unit cube: an interior minimum, and one on the boundary.
+TEST(Loop_Emulator, MinimisesInTheUnitCube) {
+  const auto [x, f] = minimise_in_cube([](const std::vector<double>& v) { return (v[0] - 0.3) * (v[0] - 0.3) + 4.0 * (v[1] - 0.7) * (v[1] - 0.7) + 1.0; }, {{0.9, 0.1}});
+  EXPECT_NEAR(x[0], 0.3, 1e-4);
+  EXPECT_NEAR(x[1], 0.7, 1e-4);
+  EXPECT_NEAR(f, 1.0, 1e-8);
+  const auto [xb, fb] = minimise_in_cube([](const std::vector<double>& v) { return (v[0] + 0.5) * (v[0] + 0.5); }, {{0.5}});
+  EXPECT_NEAR(xb[0], 0.0, 1e-6);
+  EXPECT_NEAR(fb, 0.25, 1e-6);
+}
+
+}  // namespace
+}  // namespace crushlab::loop::emu
