@@ -123,7 +123,12 @@ class Loop {
   std::vector<std::vector<double>> wave_points(int wave, nlohmann::json& info) const;
   nlohmann::json coverage_of(const std::vector<stats::Preds>& predicted, size_t from) const;
   nlohmann::json loo_coverage() const;
-  nlohmann::json joint_check(const select::SetFit& fit, int dof);  // the model run at the fit
+  // The model run at the fit against the emulator there; `keep`: where they disagree, the run joins the
+  // design and the emulator is refitted.
+  nlohmann::json joint_check(const select::SetFit& fit, int dof, bool keep);
+  double fit_chi2_z(const stats::Preds& emulated, const stats::Preds& run) const;
+  // Sum over a condition's informative numbers of w log(1 + var_emulator / (sem_data^2 + floor^2)).
+  static double emulator_penalty(const stats::Pred& p, const stats::CondElems& ce);
 
   // model_loop.cpp
   nlohmann::json header_json() const;

@@ -218,7 +218,8 @@ nlohmann::json Loop::joint_waves() {
     fit_emulator();
   }
   nlohmann::json points = nlohmann::json::array();
-  for (const JointPoint& p : joint_points_) points.push_back({{"theta", p.theta}, {"wave", p.wave}, {"runs", p.key}});
+  for (const JointPoint& p : joint_points_)
+    points.push_back({{"theta", p.theta}, {"wave", p.wave}, {"runs", p.key}, {"chi2_simulated", chi2_over(preds_of(p.key, joint_post(p.theta)), elems_, all_)}});
   nlohmann::json params = nlohmann::json::array();
   for (const auto& c : st_.candidates) params.push_back({{"name", c.name}, {"parameter", c.parameter}, {"range", {c.lo, c.hi}}, {"simulated", c.simulated}});
   int n_hold = 0;
@@ -234,9 +235,45 @@ nlohmann::json Loop::joint_waves() {
                         {"note", "each wave's runs predicted before they were made: the share within the emulator's 95 % interval (90-99 % expected)"}}}};
 }
 
+// The emulator's variance in the likelihood is not free: a region the emulator knows little of would
+// look good by its wide errors alone. The Gaussian deviance, -2 log L = sum z^2 + sum log(s^2) + const
+// (Kennedy & O'Hagan 2001, eq. 10's normalisation), penalises it: relative to the variance without the
+// emulator, each number adds w log(s^2 / s0^2) >= 0, zero at a design point of a noise-free output.
+double Loop::emulator_penalty(const Pred& p, const CondElems& ce) {
+  double pen = 0.0;
+  for (size_t i = 0; i < ce.elems.size(); ++i) {
+    const Elem& e = ce.elems[i];
+    const double s0 = e.data_sem * e.data_sem + e.floor * e.floor;
+    if (e.informative && s0 > 0.0) pen += e.weight * std::log1p(p.sem[i] * p.sem[i] / s0);
+  }
+  return pen;
+}
+
+// How far the run's chi2 lies above what the emulator predicts for it, in standard deviations: with the
+// emulator's mean mu, variance v and the run's sem, the run's number m - y ~ N(mu - y, v + sem^2), so
+// each (m - y)^2 / s^2 (s^2 = sem_data^2 + floor^2 + sem^2, as the residual has it) has mean
+// ((mu - y)^2 + v + sem^2) / s^2 and variance (2 (v + sem^2)^2 + 4 (mu - y)^2 (v + sem^2)) / s^4.
+double Loop::fit_chi2_z(const Preds& emulated, const Preds& run) const {
+  double got = 0.0, expect = 0.0, var = 0.0;
+  for (int k : all_)
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      const Elem& e = elems_[k].elems[i];
+      if (!e.informative) continue;
+      const double sem2 = run[k].sem[i] * run[k].sem[i], v = emulated[k].sem[i] * emulated[k].sem[i] + sem2;
+      const double s2 = e.data_sem * e.data_sem + e.floor * e.floor + sem2, a = emulated[k].mean[i] - e.data_mean, m = run[k].mean[i] - e.data_mean;
+      if (s2 <= 0.0) continue;
+      got += e.weight * m * m / s2;
+      expect += e.weight * (a * a + v) / s2;
+      var += e.weight * e.weight * (2.0 * v * v + 4.0 * a * a * v) / (s2 * s2);
+    }
+  return var > 0.0 ? (got - expect) / std::sqrt(var) : (got > expect * (1.0 + 1e-9) ? 1e9 : 0.0);
+}
+
 // The fit run: the model at the fitted parameters (the adopted set, the others off), its simulated chi2
-// beside the emulated one — the emulator checked where the answer is.
-nlohmann::json Loop::joint_check(const select::SetFit& fit, int dof) {
+// beside the emulated one — the emulator checked where the answer is. They agree when the run's numbers
+// are within the emulator's predictive spread: sum of z^2 (emulator variance + the run's sem^2) not
+// beyond chi2 on as many numbers at alpha.
+nlohmann::json Loop::joint_check(const select::SetFit& fit, int dof, bool keep) {
   std::vector<double> full(st_.candidates.size(), 0.0);
   for (size_t j = 0; j < fit.set.size(); ++j) full[fit.set[j]] = fit.theta[j];
   const RunConfig rc = joint_config(full);
@@ -246,11 +283,37 @@ nlohmann::json Loop::joint_check(const select::SetFit& fit, int dof) {
   const Preds run = preds_of(rc.key, joint_post(full));
   joint_points_.push_back({u, full, rc.key, -1});
   const nlohmann::json cov = coverage_of({emulated}, joint_points_.size() - 1);
-  joint_points_.pop_back();  // checked, not trained on: the emulator stays the one the fit used
+  const int n = cov["numbers"];
+  const double d2 = cov["mean_z2"].get<double>() * n;
+  const double chi2_z = fit_chi2_z(emulated, run);
+  const bool agrees = chi2_p_value(d2, n) > st_.alpha && chi2_z <= 3.0;
+  // The emulator's variance at the fit against the data's: above 1 in chi2 units it shapes the answer,
+  // and the run belongs in the design even where it agrees.
+  double var_share = 0.0;
+  for (int k : all_)
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
+      const Elem& e = elems_[k].elems[i];
+      const double s0 = e.data_sem * e.data_sem + e.floor * e.floor;
+      if (e.informative && s0 > 0.0) var_share += e.weight * emulated[k].sem[i] * emulated[k].sem[i] / s0;
+    }
+  const bool joins = (!agrees || var_share > 1.0) && keep && emu::nearest_distance(u, [&] {
+                       std::vector<std::vector<double>> us;
+                       for (size_t q = 0; q + 1 < joint_points_.size(); ++q) us.push_back(joint_points_[q].u);
+                       return us;
+                     }()) > 1e-6;
+  if (joins) {
+    fit_emulator();
+  } else {
+    joint_points_.pop_back();  // checked, not trained on: the emulator stays the one the fit used
+  }
   const double chi2_sim = chi2_over(run, elems_, all_), chi2_emu = chi2_over(emulated, elems_, all_);
-  return {{"theta", full}, {"runs", rc.key}, {"chi2_emulated", chi2_emu}, {"chi2_simulated", chi2_sim},
+  nlohmann::json per = nlohmann::json::array();
+  for (int k : all_) per.push_back({{"condition", data_.conditions[k].name}, {"chi2_emulated", chi2_of(emulated[k], elems_[k])}, {"chi2_simulated", chi2_of(run[k], elems_[k])}});
+  return {{"theta", full}, {"runs", rc.key}, {"chi2_emulated", chi2_emu}, {"chi2_simulated", chi2_sim}, {"conditions", per},
           {"p_simulated", chi2_p_value(chi2_sim, std::max(dof - static_cast<int>(fit.set.size()), 1))}, {"coverage_at_fit", cov},
-          {"note", "the model run at the fitted parameters with the mode's repeats: its chi2 against the emulator's (the same floors)"}};
+          {"numbers_p", chi2_p_value(d2, n)}, {"chi2_z", chi2_z}, {"emulator_variance_chi2", var_share}, {"emulator_agrees", agrees}, {"joined_design", joins},
+          {"note", "the model run at the fitted parameters with the mode's repeats: its chi2 against the emulator's (the same floors); where its numbers lie beyond "
+                   "the emulator's spread the run joins the design and the selection is repeated"}};
 }
 
 }  // namespace crushlab::loop

@@ -106,11 +106,12 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
         r.fail(d["speeds_m_s"], "design.speeds_m_s", "expected increasing speeds in m/s, 0 < v < 1000");
   }
   if (const YAML::Node j = root["joint"]) {
-    r.keys(j, "joint", {"design_points", "waves", "wave_points", "implausibility", "seed"});
+    r.keys(j, "joint", {"design_points", "waves", "wave_points", "implausibility", "refits", "seed"});
     s.joint.on = true;
     s.joint.design_points = static_cast<int>(r.integer(j, "joint", "design_points", s.joint.design_points, 2, 1000));
     s.joint.waves = static_cast<int>(r.integer(j, "joint", "waves", s.joint.waves, 0, 20));
     s.joint.wave_points = static_cast<int>(r.integer(j, "joint", "wave_points", s.joint.wave_points, 1, 1000));
+    s.joint.refits = static_cast<int>(r.integer(j, "joint", "refits", s.joint.refits, 0, 20));
     s.joint.implausibility = r.number(j, "joint", "implausibility", s.joint.implausibility, [](double x) { return x >= 1.0 && x <= 10.0; }, "in [1, 10]");
     s.joint.seed = static_cast<std::uint64_t>(r.integer(j, "joint", "seed", static_cast<long long>(s.joint.seed), 0, 1LL << 62));
   }
@@ -143,7 +144,8 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       def("log2_factor", "-", "the particle's moduli, bond stiffness and bond strengths x 2^theta (a BPM calibrated to a rock's E and UCS)",
            "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329, sec. 3.1", true);
     } else if (name == "stiffness_scale" || name == "strength_scale") {
-      def("log2_factor", "-", std::string(name == "stiffness_scale" ? "the particle's moduli and bond stiffness" : "every bond's strengths") + " x 2^theta",
+      def(name == "stiffness_scale" ? "log2_stiffness_factor" : "log2_strength_factor", "-",
+          std::string(name == "stiffness_scale" ? "the particle's moduli and bond stiffness" : "every bond's strengths") + " x 2^theta",
            "Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, 1329, sec. 3.1", true);
     } else if (name == "bond_flaws") {
       def("inverse_weibull_modulus", "-", "each bond's strengths x a Weibull factor of mean 1 and modulus m = 1 / theta", "Weibull 1951", true);

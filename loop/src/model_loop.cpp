@@ -63,8 +63,6 @@ nlohmann::json Loop::run() {
   build_elements();
   const nlohmann::json resolution = measure_resolution_floors();
   const nlohmann::json joint = st_.joint.on ? joint_waves() : nlohmann::json();  // loop_joint.cpp: the waves and the emulator
-  const Preds base = preds({}, {});
-  const double chi2_unscaled = chi2_over(base, elems_, all_);
   const int dof = informative_count();
 
   // 2. Forward stepwise selection over the candidates (loop_select.hpp).
@@ -80,32 +78,57 @@ nlohmann::json Loop::run() {
     space.params.push_back(p);
   }
   // The residuals against a data set (the measured one, or a null set of the calibration).
+  // In a joint calibration each condition's residuals end with the emulator's variance penalty
+  // (loop_joint.cpp, emulator_penalty): its chi2 is then the Gaussian deviance.
   auto residuals_against = [this](const std::vector<CondElems>& data) {
     return [this, &data](const std::vector<int>& set, const std::vector<double>& theta) {
       const Preds p = preds(set, theta);
       select::Residuals r;
-      for (int k : all_) r.push_back(residuals(p[k], data[k]));
+      for (int k : all_) {
+        r.push_back(residuals(p[k], data[k]));
+        if (st_.joint.on) r.back().push_back(std::sqrt(emulator_penalty(p[k], data[k])));
+      }
       return r;
     };
   };
-  select::Decision dec{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects};
-  // 2a. The statistics calibrated on null data (loop_null.cpp): every floor scaled, p calibrated, the
-  // false-find rate of the whole selection measured.
-  const NullCalibration nc = calibrate_on_null(chi2_unscaled, dof, [&](const std::vector<CondElems>& data) {
-    select::Space sp = space;
-    sp.residuals = residuals_against(data);
-    select::Objective o(sp);
-    select::Decision one = dec;
-    one.max_effects = 1;  // the first step: the best candidate's drop on null data
-    return select::stepwise(o, one, dof);
-  });
+  const select::Decision dec0{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects};
+  Preds base;
+  double chi2_base = 0.0;
+  NullCalibration nc;
+  std::vector<select::Step> steps;
+  nlohmann::json discrepancy, fit_runs = nlohmann::json::array();
+  int evaluations = 0;
+  // The selection; in a joint calibration then the fit run (the model at the fit): where it disagrees
+  // with the emulator, the run joins the design, the emulator is refitted and the selection repeated
+  // (at most joint.refits times: sequential design where the fit is).
+  for (int refit = 0;; ++refit) {
+    base = preds({}, {});
+    const double chi2_unscaled = chi2_over(base, elems_, all_);
+    select::Decision dec = dec0;
+    // 2a. The statistics calibrated on null data (loop_null.cpp): every floor scaled, p calibrated, the
+    // false-find rate of the whole selection measured.
+    nc = calibrate_on_null(chi2_unscaled, dof, [&](const std::vector<CondElems>& data) {
+      select::Space sp = space;
+      sp.residuals = residuals_against(data);
+      select::Objective o(sp);
+      select::Decision one = dec;
+      one.max_effects = 1;  // the first step: the best candidate's drop on null data
+      return select::stepwise(o, one, dof);
+    });
+    dec.min_improvement = threshold_ = nc.threshold;
+    chi2_base = chi2_over(base, elems_, all_);
+    space.residuals = residuals_against(elems_);
+    select::Objective first(space);
+    steps = select::stepwise(first, dec, dof);
+    discrepancy = discrepancy_at_fit(first, steps.back(), dof);
+    evaluations += first.evaluations();
+    if (!st_.joint.on) break;
+    nlohmann::json fr = joint_check(steps.back().fit, dof, refit < st_.joint.refits);
+    fr["refit"] = refit;
+    fit_runs.push_back(fr);
+    if (!fr["joined_design"].get<bool>() || refit >= st_.joint.refits) break;  // the emulator as it was used, or as far as allowed
+  }
   const nlohmann::json& null = nc.json;
-  dec.min_improvement = threshold_ = nc.threshold;
-  const double chi2_base = chi2_over(base, elems_, all_);
-  space.residuals = residuals_against(elems_);
-  select::Objective first(space);
-  std::vector<select::Step> steps = select::stepwise(first, dec, dof);
-  const nlohmann::json discrepancy = discrepancy_at_fit(first, steps.back(), dof);
   select::Objective obj(space);  // under the floors as they now are
   const select::SetFit& final_fit = steps.back().fit;
 
@@ -147,7 +170,8 @@ nlohmann::json Loop::run() {
   out["null"] = null;
   if (st_.joint.on) {
     out["joint"] = joint;
-    out["joint"]["fit_run"] = joint_check(final_fit, dof);
+    out["joint"]["fit_runs"] = fit_runs;
+    out["joint"]["fit_run"] = fit_runs.back();
   }
   out["discrepancy_at_fit"] = discrepancy;
   out["error_before"] = err(chi2_base);
@@ -181,7 +205,7 @@ nlohmann::json Loop::run() {
   out["conditions"] = nlohmann::json::array();
   const Preds after = named ? preds(final_fit.set, final_fit.theta) : base;
   for (int k : all_) out["conditions"].push_back(condition_json(k, base[k], after[k]));
-  out["runs"] = {{"simulated_or_cached", runs_done_}, {"cache", cache_.string()}, {"model_evaluations", first.evaluations() + obj.evaluations()}};
+  out["runs"] = {{"simulated_or_cached", runs_done_}, {"cache", cache_.string()}, {"model_evaluations", evaluations + obj.evaluations()}};
   out["performance"] = {{"wall_s", wall}, {"threads", opt_.threads}, {"ranks", opt_.mpi_size}};
   out["fitted_scenario"] = "fitted_scenario.yaml";
   if (opt_.mpi_rank == 0) {

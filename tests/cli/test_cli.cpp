@@ -468,6 +468,66 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   EXPECT_NE(bad.output.find("conditions.0.pieces"), std::string::npos) << bad.output;
 }
 
+// The joint calibration (assets/loop/joint.yaml's keys): a rock whose UCS is 1.6 times the model's and
+// whose E is 0.7 times it needs the strength and the stiffness factors together (one factor moves both;
+// the stepwise selection fits one simulated effect per set). On a design of joint runs and an emulator
+// the loop names both, their intervals around log2 1.6 and log2 0.7 within the scaling's own
+// non-linearity, and the fit run (the model at the fitted values) matches both numbers.
+TEST(Cli_Loop, JointCalibrationFitsStiffnessAndStrengthTogether) {
+  const auto dir = fresh_dir("loop_joint");
+  fs::create_directories(dir);
+  { std::ofstream(dir / "ucs.yaml") << "schema: 1\nname: ucs_small\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
+                                    << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: 0.06}\n"
+                                       "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n"; }
+  const std::string modes = "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 2, seed_base: 1000}}\n";
+  { std::ofstream(dir / "probe.yaml") << modes << "candidates: {velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
+  { std::ofstream(dir / "joint.yaml") << modes << "joint: {design_points: 6, waves: 1, wave_points: 3, seed: 11}\n"
+                                          "candidates: {strength_scale: {lo: -0.5, hi: 1.2, grid: [0.5, 1.2]}, stiffness_scale: {lo: -1.0, hi: 0.5, grid: [0.5]}}\n"; }
+  auto loop = [&](const std::string& settings, const std::string& out, double ucs_mpa, double young_gpa, double poisson) {
+    { std::ofstream(dir / "rock.yaml") << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n"
+                                       << "    ucs_mpa: {mean: " << ucs_mpa << ", std: " << 0.02 * ucs_mpa << ", n: 1}\n"
+                                       << "    young_gpa: {mean: " << young_gpa << ", std: " << 0.02 * young_gpa << ", n: 1}\n"
+                                       << "    poisson_ratio: {mean: " << poisson << ", std: " << 0.02 * poisson << ", n: 1}\n"; }
+    const auto r = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / settings).string() + " --out " + (dir / out).string() +
+                            " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
+    EXPECT_EQ(r.code, 0) << r.output;
+    return nlohmann::json::parse(std::ifstream(dir / out / "loop.json"));
+  };
+  auto model = [](const nlohmann::json& j, const char* obs, const char* when) {
+    for (const auto& o : j["conditions"][0]["observables"])
+      if (o["observable"] == obs) return o[when].get<double>();
+    return -1.0;
+  };
+  const auto probe = loop("probe.yaml", "probe", 1.0, 1.0, 0.2);
+  const double ucs = model(probe, "ucs_mpa", "model_before"), e = model(probe, "young_gpa", "model_before"), nu = model(probe, "poisson_ratio", "model_before");
+  ASSERT_GT(ucs, 0.5);
+  // nu as the model's: three numbers for two parameters (one degree of freedom left).
+  const auto r = loop("joint.yaml", "joint", 1.6 * ucs, 0.7 * e, nu);
+  const std::vector<std::string> effects = r["effects"];
+  EXPECT_EQ(effects.size(), 2u) << r["effect"] << ": " << r["reason"];
+  EXPECT_NE(std::find(effects.begin(), effects.end(), "strength_scale"), effects.end()) << r["reason"];
+  EXPECT_NE(std::find(effects.begin(), effects.end(), "stiffness_scale"), effects.end()) << r["reason"];
+  ASSERT_TRUE(r["parameters"].contains("log2_strength_factor"));
+  ASSERT_TRUE(r["parameters"].contains("log2_stiffness_factor"));
+  const auto& j = r["joint"];
+  EXPECT_EQ(j["configurations"].get<int>(), 1 + 6 + 3);
+  std::vector<double> theta = j["fit_run"]["theta"];
+  ASSERT_EQ(theta.size(), 2u);
+  EXPECT_NEAR(theta[0], std::log2(1.6), 0.15);
+  EXPECT_NEAR(theta[1], std::log2(0.7), 0.15);
+  // The fit run: the model at the fitted values, its chi2 within the noise as the emulator said.
+  EXPECT_LT(j["fit_run"]["chi2_simulated"].get<double>(), 9.2);
+  EXPECT_NEAR(model(r, "ucs_mpa", "model_after"), 1.6 * ucs, 0.08 * 1.6 * ucs);
+  EXPECT_NEAR(model(r, "young_gpa", "model_after"), 0.7 * e, 0.08 * 0.7 * e);
+  EXPECT_GT(j["leave_one_out"]["numbers"].get<int>(), 0);
+  // Bad joint settings are refused with file, line and key.
+  { std::ofstream(dir / "bad.yaml") << modes << "joint: {design_points: 2}\ncandidates: {strength_scale: {lo: 0, hi: 1, grid: [1]}, stiffness_scale: {lo: 0, hi: 1, grid: [1]}}\n"; }
+  const auto bad = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "bad.yaml").string() + " --out " + (dir / "bad").string() + " --quick");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("joint.design_points"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "loop.json"));
+}
+
 TEST(Cli_Loop, RawFramesAndTrayPhotoAreMeasuredByImaging) {
   // A condition given as raw data: the loop measures the velocity on the flight frames and the PSD on
   // the tray photo (imaging/, with the camera files beside them) before it compares.
