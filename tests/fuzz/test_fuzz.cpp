@@ -111,7 +111,7 @@ std::vector<Kind> kinds() {
        }},
       {"sizing settings", {"imaging/sizing.yaml", "imaging/coins.yaml", "imaging/gravel.yaml"}, "fuzz_sizing.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { imaging::load_sizing_params(f); }},
-      {"loop settings", {"loop/loop.yaml"}, "fuzz_loop.yaml", TextKind::Yaml,
+      {"loop settings", {"loop/loop.yaml", "loop/joint.yaml", "loop/paper_joint.yaml", "loop/savonnieres.yaml"}, "fuzz_loop.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { loop::load_loop_settings(f); }},
       {"measured data", {"measured/paper.yaml", "measured/limestone.yaml", "measured/savonnieres.yaml"}, "fuzz_measured.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { loop::load_measured(f); }},

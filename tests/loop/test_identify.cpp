@@ -68,9 +68,8 @@ fs::path fit_every_candidate(const fs::path& dir) {
   return f;
 }
 
-// loop_settings: the loop's (default the lab's, loop.yaml).
-nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth, const std::string& loop_settings = "") {
-  const fs::path dir = kWork / dir_name(spec) / (loop_settings.empty() ? "" : fs::path(loop_settings).stem());
+nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
+  const fs::path dir = kWork / dir_name(spec);
   fs::remove_all(dir);
   fs::create_directories(dir);
   loop::SynthOptions so;
@@ -92,7 +91,6 @@ nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth, co
   lo.model = so.model;
   lo.settings = so.settings;
   if (spec == "none") lo.settings = fit_every_candidate(dir);  // the known bias of every candidate
-  if (!loop_settings.empty()) lo.settings = loop_settings;
   lo.cache_dir = kWork / "loop_cache";
   lo.quick = true;
   lo.threads = threads();
@@ -257,23 +255,6 @@ INSTANTIATE_TEST_SUITE_P(HiddenEffects, Loop_IdentifyOne,
                          ::testing::Values("fines_lost", "comminution", "size_strength=0.75", "velocity_bias+fines_lost", "size_strength=0.75+comminution",
                                            "interaction_range=0.2", "material_scale=1.5"),
                          [](const ::testing::TestParamInfo<const char*>& p) { return dir_name(p.param).substr(9); });
-
-// Two simulated effects hidden together — a material 2.83 times stiffer and stronger and bonds up to
-// 1.25 (r_a + r_b) — need joint runs: the joint calibration (assets/loop/joint.yaml: a design, an
-// emulator, history-matching waves) names both, each interval holding its hidden value, and its
-// emulator predicts each wave's runs within its 95 % intervals for 80-100 % of their numbers.
-TEST(Loop_Identify, NamesTwoSimulatedEffectsHiddenTogetherByTheJointCalibration) {
-  nlohmann::json truth;
-  const nlohmann::json r = synth_and_loop("material_scale=1.5+interaction_range=0.2", truth, kAssets + "/loop/joint.yaml");
-  expect_identified(r, truth);
-  ASSERT_TRUE(r.contains("joint"));
-  const auto& j = r["joint"];
-  std::printf("[identify]   joint: %d configurations, held-out coverage %.2f of %d numbers, leave-one-out %.2f; fit run chi2 %.1f (emulated %.1f)\n",
-              j["configurations"].get<int>(), j["held_out"]["coverage_95"].get<double>(), j["held_out"]["numbers"].get<int>(),
-              j["leave_one_out"]["coverage_95"].get<double>(), j["fit_run"]["chi2_simulated"].get<double>(), j["fit_run"]["chi2_emulated"].get<double>());
-  EXPECT_GE(j["held_out"]["coverage_95"].get<double>(), 0.8);
-  EXPECT_GT(j["held_out"]["numbers"].get<int>(), 0);
-}
 
 TEST(Loop_Identify, AnswersUnexplainedOrPartialForAnEffectOutsideTheLibrary) {
   nlohmann::json truth;

@@ -19,7 +19,10 @@
 //      simulated ones (new runs: a piecewise-linear surrogate between their grid points) and post-run
 //      ones (comminution and the measurement chain, applied to the kept breakage records at any
 //      parameter). Several compose: post-run effects act together on the records of at most one
-//      simulated effect (two simulated effects would need joint runs).
+//      simulated effect — or, with `joint:` in the settings (loop_joint.cpp), every candidate is a
+//      parameter of one emulated model: a Latin hypercube of joint runs, a Gaussian process per measured
+//      number whose variance enters the likelihood, history-matching waves, a fit run that checks it;
+//      the steps below then run on the emulator with any set of candidates together.
 //   3. Statistics calibrated on null data (loop_null.cpp): null sets from the base model's own repeats
 //      (bootstrapped seeds at the reference resolution, plus the data's stated noise) scale every floor
 //      so their median chi2 is chi2_N's, give the observed chi2's p, and — the first decision_sets of
