@@ -67,8 +67,9 @@ class Loop {
   // Per group, the resolution discrepancy beyond its noise with post-run effects `post` on both
   // resolutions' records (n: the numbers per group).
   std::array<double, stats::kGroups> resolution_discrepancy(const detail::PostParams& post, std::array<int, stats::kGroups>& n) const;
-  // The discrepancy at the fitted post-run effects (Kennedy & O'Hagan 2001: the model's discrepancy in
-  // the likelihood where the fit moves it): floors raised where it exceeds the base's, the set refitted.
+  // The discrepancy at the fit (Kennedy & O'Hagan 2001: the model's discrepancy in the likelihood where
+  // the fit moves it): the adopted simulated effects run at both resolutions at their fitted values, the
+  // post-run ones on both's records; floors raised where it exceeds the base's, the set refitted.
   nlohmann::json discrepancy_at_fit(select::Objective& obj, select::Step& last, int dof);
   void mark_informative();
   int informative_count() const;

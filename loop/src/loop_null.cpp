@@ -222,19 +222,37 @@ nlohmann::json Loop::discrepancy_at_fit(select::Objective& obj, select::Step& la
   if (mode_.reference_scale <= 0.0) return out;
   select::SetFit& fit = last.fit;
   detail::PostParams post = detail::candidate_post(st_, "", 0.0);
-  std::vector<std::string> on;
-  for (size_t j = 0; j < fit.set.size(); ++j)
-    if (!st_.candidates[fit.set[j]].simulated) detail::apply_post(st_.candidates[fit.set[j]].name, fit.theta[j], post), on.push_back(st_.candidates[fit.set[j]].name);
-  if (on.empty()) {
-    out["note"] = "no post-run effect adopted: the base model's discrepancy holds (a simulated effect's would need reference runs at its value)";
+  std::vector<std::string> on, simulated;
+  std::vector<double> full(st_.candidates.size(), 0.0);
+  for (size_t j = 0; j < fit.set.size(); ++j) {
+    const LoopCandidate& c = st_.candidates[fit.set[j]];
+    full[fit.set[j]] = fit.theta[j];
+    if (!c.simulated) detail::apply_post(c.name, fit.theta[j], post), on.push_back(c.name);
+    else if (fit.theta[j] != 0.0) simulated.push_back(c.name);
+  }
+  if (on.empty() && simulated.empty()) {
+    out["note"] = "no effect adopted: the base model's discrepancy holds";
     return out;
+  }
+  // The simulated effects at their fitted values, run at both resolutions (the same seeds), so that
+  // their discrepancy is measured where the fit is, not only the base model's.
+  RunConfig at{"base", {}, false}, ref{kReference, {}, true};
+  if (!simulated.empty()) {
+    if (st_.joint.on) {
+      at = joint_config(full);
+    } else {  // one simulated effect: run at its fitted value (the stepwise fit interpolates between its grid's runs)
+      for (size_t j = 0; j < fit.set.size(); ++j)
+        if (st_.candidates[fit.set[j]].simulated) at = run_config(st_.candidates[fit.set[j]].name, fit.theta[j]), at.key += "_at_fit";
+    }
+    ref = {"reference_" + at.key, at.overrides, true};
+    simulate({at, ref}, "the discrepancy at the fit", all_);
   }
   // Per number: the paired difference of the two resolutions' shots at the fit, beyond its noise.
   int raised = 0;
   double largest = 0.0;
   std::string where;
   for (int k : all_) {
-    const std::vector<Shot> sa = shots("base", k, post), sb = shots(kReference, k, post);
+    const std::vector<Shot> sa = shots(at.key, k, post), sb = shots(ref.key, k, post);
     for (Elem& e : elems_[k].elems) {
       if (!e.informative) continue;
       const Stat st = paired_difference(sa, sb, e);
@@ -247,6 +265,8 @@ nlohmann::json Loop::discrepancy_at_fit(select::Objective& obj, select::Step& la
     }
   }
   out["post_run_effects"] = on;
+  out["simulated_effects"] = simulated;
+  out["runs"] = {at.key, ref.key};
   out["numbers_raised"] = raised;
   if (raised == 0) return out;
   out["largest_raise"] = {{"factor", largest}, {"where", where}};
@@ -261,8 +281,9 @@ nlohmann::json Loop::discrepancy_at_fit(select::Objective& obj, select::Step& la
   last.p = left > 0 ? chi2_p_value(fit.chi2, left) : 0.0;
   last.p_held_out = chi2_p_value(fit.chi2_held_out, dof);
   out["applied"] = true;
-  out["note"] = "the resolution discrepancy measured again, per number, with the adopted post-run effects on both resolutions' records (the paired difference "
-                "beyond its noise); where larger than the number's floor it becomes the floor, and the adopted set is refitted (intervals included)";
+  out["note"] = "the resolution discrepancy measured again, per number, at the fit: the adopted simulated effects run at both resolutions with the same seeds, "
+                "the adopted post-run effects on both's records (the paired difference beyond its noise); where larger than the number's floor it becomes the floor, "
+                "and the adopted set is refitted (intervals included)";
   return out;
 }
 

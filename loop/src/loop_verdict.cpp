@@ -142,7 +142,8 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
       if (t.cand == steps[st].added) chosen = &t;
     if (!chosen) continue;
     for (const auto& t : steps[st - 1].tries) {
-      if (&t == chosen || !t.fitted || !t.adoptable || t.fit.chi2 > chosen->fit.chi2 + threshold_) continue;
+      // (a candidate fitted at 0 is the set before this step, which the adoption was already weighed against)
+      if (&t == chosen || !t.fitted || !t.adoptable || t.fit.chi2 > chosen->fit.chi2 + threshold_ || t.fit.theta.back() == 0.0) continue;
       const LoopCandidate& a = st_.candidates[chosen->cand];
       const LoopCandidate& b = st_.candidates[t.cand];
       v.alternatives.push_back({{"instead_of", a.name}, {"alternative", b.name}, {"parameter", b.parameter}, {"value", t.fit.theta.back()},
