@@ -132,6 +132,17 @@ class Loop {
   static double emulator_penalty(const stats::Pred& p, const stats::CondElems& ce);
 
   // model_loop.cpp
+  struct Selection {
+    stats::Preds base;               // the base model's predictions (emulated in a joint calibration)
+    double chi2_base = 0.0;
+    NullCalibration nc;
+    std::vector<select::Step> steps;
+    nlohmann::json discrepancy, fit_runs;
+    int evaluations = 0;
+  };
+  select::Space selection_space() const;
+  std::function<select::Residuals(const std::vector<int>&, const std::vector<double>&)> residuals_against(const std::vector<stats::CondElems>& data) const;
+  Selection select_effects(select::Space& space, int dof);
   nlohmann::json header_json() const;
   nlohmann::json interval_json(const select::Interval& iv) const;
   nlohmann::json parameter_json(const select::SetFit& f, size_t j, const select::Interval& iv) const;

@@ -65,69 +65,17 @@ nlohmann::json Loop::run() {
   const nlohmann::json joint = st_.joint.on ? joint_waves() : nlohmann::json();  // loop_joint.cpp: the waves and the emulator
   const int dof = informative_count();
 
-  // 2. Forward stepwise selection over the candidates (loop_select.hpp).
-  select::Space space;
-  space.conditions = static_cast<int>(all_.size());
-  for (const auto& c : st_.candidates) {
-    select::Param p{c.name, c.lo, c.hi, c.grid, c.simulated ? c.grid.front() : 0.1 * (c.hi > 0.0 ? c.hi : c.lo), c.simulated};
-    if (st_.joint.on) {
-      p.knots.clear(), p.simulated = false;  // emulated: any value in the range, any set of candidates together
-    } else if (c.simulated) {
-      p.hi = std::min(p.hi, c.grid.back());  // no extrapolation past the last simulated point
-    }
-    space.params.push_back(p);
-  }
-  // The residuals against a data set (the measured one, or a null set of the calibration).
-  // In a joint calibration each condition's residuals end with the emulator's variance penalty
-  // (loop_joint.cpp, emulator_penalty): its chi2 is then the Gaussian deviance.
-  auto residuals_against = [this](const std::vector<CondElems>& data) {
-    return [this, &data](const std::vector<int>& set, const std::vector<double>& theta) {
-      const Preds p = preds(set, theta);
-      select::Residuals r;
-      for (int k : all_) {
-        r.push_back(residuals(p[k], data[k]));
-        if (st_.joint.on) r.back().push_back(std::sqrt(emulator_penalty(p[k], data[k])));
-      }
-      return r;
-    };
-  };
-  const select::Decision dec0{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects};
-  Preds base;
-  double chi2_base = 0.0;
-  NullCalibration nc;
-  std::vector<select::Step> steps;
-  nlohmann::json discrepancy, fit_runs = nlohmann::json::array();
-  int evaluations = 0;
-  // The selection; in a joint calibration then the fit run (the model at the fit): where it disagrees
-  // with the emulator, the run joins the design, the emulator is refitted and the selection repeated
-  // (at most joint.refits times: sequential design where the fit is).
-  for (int refit = 0;; ++refit) {
-    base = preds({}, {});
-    const double chi2_unscaled = chi2_over(base, elems_, all_);
-    select::Decision dec = dec0;
-    // 2a. The statistics calibrated on null data (loop_null.cpp): every floor scaled, p calibrated, the
-    // false-find rate of the whole selection measured.
-    nc = calibrate_on_null(chi2_unscaled, dof, [&](const std::vector<CondElems>& data) {
-      select::Space sp = space;
-      sp.residuals = residuals_against(data);
-      select::Objective o(sp);
-      select::Decision one = dec;
-      one.max_effects = 1;  // the first step: the best candidate's drop on null data
-      return select::stepwise(o, one, dof);
-    });
-    dec.min_improvement = threshold_ = nc.threshold;
-    chi2_base = chi2_over(base, elems_, all_);
-    space.residuals = residuals_against(elems_);
-    select::Objective first(space);
-    steps = select::stepwise(first, dec, dof);
-    discrepancy = discrepancy_at_fit(first, steps.back(), dof);
-    evaluations += first.evaluations();
-    if (!st_.joint.on) break;
-    nlohmann::json fr = joint_check(steps.back().fit, dof, refit < st_.joint.refits);
-    fr["refit"] = refit;
-    fit_runs.push_back(fr);
-    if (!fr["joined_design"].get<bool>() || refit >= st_.joint.refits) break;  // the emulator as it was used, or as far as allowed
-  }
+  // 2. Forward stepwise selection over the candidates (loop_select.hpp), the statistics calibrated on
+  // null data, the discrepancy at the fit; in a joint calibration the fit runs.
+  select::Space space = selection_space();
+  Selection sel = select_effects(space, dof);
+  const Preds& base = sel.base;
+  const double chi2_base = sel.chi2_base;
+  const NullCalibration& nc = sel.nc;
+  std::vector<select::Step>& steps = sel.steps;
+  const nlohmann::json& discrepancy = sel.discrepancy;
+  const nlohmann::json& fit_runs = sel.fit_runs;
+  const int evaluations = sel.evaluations;
   const nlohmann::json& null = nc.json;
   select::Objective obj(space);  // under the floors as they now are
   const select::SetFit& final_fit = steps.back().fit;
@@ -215,6 +163,73 @@ nlohmann::json Loop::run() {
     LoopReport{opt_, model_, st_, mode_, data_, all_, elems_, cache_}.write(out, base, after);
   }
   return out;
+}
+
+select::Space Loop::selection_space() const {
+  select::Space space;
+  space.conditions = static_cast<int>(all_.size());
+  for (const auto& c : st_.candidates) {
+    select::Param p{c.name, c.lo, c.hi, c.grid, c.simulated ? c.grid.front() : 0.1 * (c.hi > 0.0 ? c.hi : c.lo), c.simulated};
+    if (st_.joint.on) {
+      p.knots.clear(), p.simulated = false;  // emulated: any value in the range, any set of candidates together
+    } else if (c.simulated) {
+      p.hi = std::min(p.hi, c.grid.back());  // no extrapolation past the last simulated point
+    }
+    space.params.push_back(p);
+  }
+  return space;
+}
+
+// The residuals against a data set (the measured one, or a null set of the calibration). In a joint
+// calibration each condition's residuals end with the emulator's variance penalty (loop_joint.cpp,
+// emulator_penalty): its chi2 is then the Gaussian deviance.
+std::function<select::Residuals(const std::vector<int>&, const std::vector<double>&)> Loop::residuals_against(const std::vector<CondElems>& data) const {
+  return [this, &data](const std::vector<int>& set, const std::vector<double>& theta) {
+    const Preds p = preds(set, theta);
+    select::Residuals r;
+    for (int k : all_) {
+      r.push_back(residuals(p[k], data[k]));
+      if (st_.joint.on) r.back().push_back(std::sqrt(emulator_penalty(p[k], data[k])));
+    }
+    return r;
+  };
+}
+
+// The selection; in a joint calibration then the fit run (the model at the fit): where it disagrees
+// with the emulator, the run joins the design, the emulator is refitted and the selection repeated
+// (at most joint.refits times: sequential design where the fit is).
+Loop::Selection Loop::select_effects(select::Space& space, int dof) {
+  const select::Decision dec0{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects};
+  Selection sel;
+  sel.fit_runs = nlohmann::json::array();
+  for (int refit = 0;; ++refit) {
+    sel.base = preds({}, {});
+    const double chi2_unscaled = chi2_over(sel.base, elems_, all_);
+    select::Decision dec = dec0;
+    // The statistics calibrated on null data (loop_null.cpp): every floor scaled, p calibrated, the
+    // false-find rate of the selection's first step measured.
+    sel.nc = calibrate_on_null(chi2_unscaled, dof, [&](const std::vector<CondElems>& data) {
+      select::Space sp = space;
+      sp.residuals = residuals_against(data);
+      select::Objective o(sp);
+      select::Decision one = dec;
+      one.max_effects = 1;  // the first step: the best candidate's drop on null data
+      return select::stepwise(o, one, dof);
+    });
+    dec.min_improvement = threshold_ = sel.nc.threshold;
+    sel.chi2_base = chi2_over(sel.base, elems_, all_);
+    space.residuals = residuals_against(elems_);
+    select::Objective first(space);
+    sel.steps = select::stepwise(first, dec, dof);
+    sel.discrepancy = discrepancy_at_fit(first, sel.steps.back(), dof);
+    sel.evaluations += first.evaluations();
+    if (!st_.joint.on) break;
+    nlohmann::json fr = joint_check(sel.steps.back().fit, dof, refit < st_.joint.refits);
+    fr["refit"] = refit;
+    sel.fit_runs.push_back(fr);
+    if (!fr["joined_design"].get<bool>() || refit >= st_.joint.refits) break;  // the emulator as it was used, or as far as allowed
+  }
+  return sel;
 }
 
 nlohmann::json Loop::header_json() const {
