@@ -410,6 +410,37 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_NE(crushlab("synth-lab --effect moisture --out " + (dir / "s.yaml").string()).code, 0);
 }
 
+namespace {
+
+// A small UCS cylinder of the impact model's material (8 x 16 mm) as DIR/ucs.yaml.
+void write_small_ucs(const fs::path& dir) {
+  std::ofstream(dir / "ucs.yaml") << "schema: 1\nname: ucs_small\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
+                                  << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: 0.06}\n"
+                                     "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n";
+}
+
+// The loop (DIR/SETTINGS) on one rock condition of DIR/ucs.yaml measured at `values` (each 2 % wide): its loop.json.
+nlohmann::json rock_loop(const fs::path& dir, const std::string& settings, const std::string& out, const std::vector<std::pair<std::string, double>>& values) {
+  {
+    std::ofstream m(dir / "rock.yaml");
+    m << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n";
+    for (const auto& [key, v] : values) m << "    " << key << ": {mean: " << v << ", std: " << 0.02 * v << ", n: 1}\n";
+  }
+  const auto r = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / settings).string() + " --out " + (dir / out).string() +
+                          " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
+  EXPECT_EQ(r.code, 0) << r.output;
+  return nlohmann::json::parse(std::ifstream(dir / out / "loop.json"));
+}
+
+// A number of the rock condition in loop.json: `when` model_before or model_after; -1 when absent.
+double rock_model(const nlohmann::json& j, const char* obs, const char* when) {
+  for (const auto& o : j["conditions"][0]["observables"])
+    if (o["observable"] == obs) return o[when].get<double>();
+  return -1.0;
+}
+
+}  // namespace
+
 TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   // A material condition alone: the model's material in a small UCS cylinder (8 x 16 mm, resolution
   // x1.2, 3 seeds), a new specimen per seed. Measured at the base model's own UCS and E the loop finds
@@ -417,26 +448,14 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   // raises the compressive strength, the modulus unchanged) and the refit matches both numbers.
   const auto dir = fresh_dir("loop_rock");
   fs::create_directories(dir);
-  { std::ofstream(dir / "ucs.yaml") << "schema: 1\nname: ucs_small\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
-                                    << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: 0.06}\n"
-                                       "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n"; }
+  write_small_ucs(dir);
   { std::ofstream(dir / "loop.yaml") << "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 3, seed_base: 1000}}\n"
                                         "design: {diameters_m: [0.01], speeds_m_s: [20]}\n"
                                         "candidates: {bond_friction: {lo: 0, hi: 1.2, grid: [0.6, 1.2]}, velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
   auto loop = [&](const std::string& out, double ucs_mpa, double young_gpa) {
-    { std::ofstream(dir / "rock.yaml") << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n"
-                                       << "    ucs_mpa: {mean: " << ucs_mpa << ", std: " << 0.02 * ucs_mpa << ", n: 1}\n"
-                                       << "    young_gpa: {mean: " << young_gpa << ", std: " << 0.02 * young_gpa << ", n: 1}\n"; }
-    const auto r = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "loop.yaml").string() + " --out " + (dir / out).string() +
-                            " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
-    EXPECT_EQ(r.code, 0) << r.output;
-    return nlohmann::json::parse(std::ifstream(dir / out / "loop.json"));
+    return rock_loop(dir, "loop.yaml", out, {{"ucs_mpa", ucs_mpa}, {"young_gpa", young_gpa}});
   };
-  auto model = [](const nlohmann::json& j, const char* obs, const char* when) {
-    for (const auto& o : j["conditions"][0]["observables"])
-      if (o["observable"] == obs) return o[when].get<double>();
-    return -1.0;
-  };
+  const auto model = rock_model;
   const auto probe = loop("probe", 1.0, 1.0);  // any values: the model's own come back in loop.json
   const double ucs = model(probe, "ucs_mpa", "model_before"), e = model(probe, "young_gpa", "model_before");
   ASSERT_GT(ucs, 0.5);
@@ -476,28 +495,15 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
 TEST(Cli_Loop, JointCalibrationFitsStiffnessAndStrengthTogether) {
   const auto dir = fresh_dir("loop_joint");
   fs::create_directories(dir);
-  { std::ofstream(dir / "ucs.yaml") << "schema: 1\nname: ucs_small\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
-                                    << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: 0.06}\n"
-                                       "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n"; }
+  write_small_ucs(dir);
   const std::string modes = "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 2, seed_base: 1000}}\n";
   { std::ofstream(dir / "probe.yaml") << modes << "candidates: {velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
   { std::ofstream(dir / "joint.yaml") << modes << "joint: {design_points: 6, waves: 1, wave_points: 3, seed: 11}\n"
                                           "candidates: {strength_scale: {lo: -0.5, hi: 1.2, grid: [0.5, 1.2]}, stiffness_scale: {lo: -1.0, hi: 0.5, grid: [0.5]}}\n"; }
   auto loop = [&](const std::string& settings, const std::string& out, double ucs_mpa, double young_gpa, double poisson) {
-    { std::ofstream(dir / "rock.yaml") << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n"
-                                       << "    ucs_mpa: {mean: " << ucs_mpa << ", std: " << 0.02 * ucs_mpa << ", n: 1}\n"
-                                       << "    young_gpa: {mean: " << young_gpa << ", std: " << 0.02 * young_gpa << ", n: 1}\n"
-                                       << "    poisson_ratio: {mean: " << poisson << ", std: " << 0.02 * poisson << ", n: 1}\n"; }
-    const auto r = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / settings).string() + " --out " + (dir / out).string() +
-                            " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
-    EXPECT_EQ(r.code, 0) << r.output;
-    return nlohmann::json::parse(std::ifstream(dir / out / "loop.json"));
+    return rock_loop(dir, settings, out, {{"ucs_mpa", ucs_mpa}, {"young_gpa", young_gpa}, {"poisson_ratio", poisson}});
   };
-  auto model = [](const nlohmann::json& j, const char* obs, const char* when) {
-    for (const auto& o : j["conditions"][0]["observables"])
-      if (o["observable"] == obs) return o[when].get<double>();
-    return -1.0;
-  };
+  const auto model = rock_model;
   const auto probe = loop("probe.yaml", "probe", 1.0, 1.0, 0.2);
   const double ucs = model(probe, "ucs_mpa", "model_before"), e = model(probe, "young_gpa", "model_before"), nu = model(probe, "poisson_ratio", "model_before");
   ASSERT_GT(ucs, 0.5);
