@@ -37,12 +37,14 @@ std::string comment(const std::string& text) {
 }  // namespace
 
 std::vector<std::string> Loop::fitted_overrides(const select::SetFit& fit) const {
-  std::vector<std::string> o;
+  std::vector<std::string> names;
+  std::vector<double> values;
+  for (size_t j = 0; j < fit.set.size(); ++j)
+    if (st_.candidates[fit.set[j]].simulated) names.push_back(st_.candidates[fit.set[j]].name), values.push_back(fit.theta[j]);
+  std::vector<std::string> o = detail::set_overrides(st_, names, values);
   for (size_t j = 0; j < fit.set.size(); ++j) {
     const LoopCandidate& c = st_.candidates[fit.set[j]];
-    if (c.simulated) {
-      for (const auto& x : detail::candidate_overrides(st_, c.name, fit.theta[j])) o.push_back(x);
-    } else if (c.name == "comminution" && fit.theta[j] > 0.0) {
+    if (!c.simulated && c.name == "comminution" && fit.theta[j] > 0.0) {  // a scenario effect too
       const sim::ComminutionEffect e = detail::candidate_post(st_, c.name, fit.theta[j]).comminution;
       o.push_back(fmt::format("effects.comminution={{threshold_j_kg: {:.17g}, energy_scale_j_kg: {:.17g}, t10: {:.17g}}}", e.threshold_j_kg, e.energy_scale_j_kg, e.t10));
     }

@@ -49,15 +49,16 @@ std::vector<double> Loop::joint_unit(const std::vector<double>& theta) const {
 // The runs of a joint point: its simulated candidates' overrides (post-run ones need none).
 Loop::RunConfig Loop::joint_config(const std::vector<double>& theta) const {
   RunConfig rc{"joint", {}, false};
-  bool any = false;
+  std::vector<std::string> names;
+  std::vector<double> values;
   for (size_t j = 0; j < st_.candidates.size(); ++j) {
     const LoopCandidate& c = st_.candidates[j];
     if (!c.simulated || theta[j] == 0.0) continue;
     rc.key += fmt::format("_{}{:.6g}", c.name, theta[j]);
-    for (const auto& o : detail::candidate_overrides(st_, c.name, theta[j])) rc.overrides.push_back(o);
-    any = true;
+    names.push_back(c.name), values.push_back(theta[j]);
   }
-  if (!any) rc.key = "base";
+  rc.overrides = detail::set_overrides(st_, names, values);
+  if (names.empty()) rc.key = "base";
   return rc;
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -134,6 +135,9 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     } else if (name == "rate_strength") {
       def("slope_per_decade", "-", "DIF = min(4, 1 + theta log10(eps_dot / 10 /s)) above 10 /s (a bounded log-linear rate law)",
            "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411", true);
+    } else if (name == "rate_threshold") {
+      def("log10_threshold_factor", "-", "the rate law's threshold eps_dot_t = 10 /s x 10^theta (acts with rate_strength in a joint calibration)",
+          "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411 (the DIF's threshold rate)", true);
     } else if (name == "bond_friction") {
       def("tan_friction_angle", "-", "every parallel bond's shear strength tau_c = c + sigma tan(phi_b) under compression, theta = tan(phi_b)",
            "PFC linear parallel bond; Potyondy 2015, Geosyst. Eng. 18, 1", true);
@@ -162,13 +166,13 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       def("sizing_bias", "-", "optical sizes above 4.75 mm x (1 + theta)", "Maerz, Palangio & Franklin 1996 (WipFrag)", false);
     } else {
       r.fail(kv.first, path, "expected one of size_strength, rate_strength, bond_friction, interaction_range, material_scale, stiffness_scale, strength_scale, bond_flaws, "
-                   "comminution, velocity_bias, fines_lost, sizing_bias");
+                   "rate_threshold, comminution, velocity_bias, fines_lost, sizing_bias");
     }
     if (name == "bond_flaws" && k.hi > 1.0) r.fail(n, path + ".hi", "expected hi <= 1 (theta = 1 / m, Weibull modulus m >= 1)");
     if (k.simulated) {
-      const bool log_factor = name == "material_scale" || name == "stiffness_scale" || name == "strength_scale";
+      const bool log_factor = name == "material_scale" || name == "stiffness_scale" || name == "strength_scale" || name == "rate_threshold";
       if (k.lo != 0.0 && !(s.joint.on && log_factor))
-        r.fail(n, path + ".lo", s.joint.on ? "expected lo = 0 (only the log2 factors material_scale, stiffness_scale, strength_scale may go below the model as given)"
+        r.fail(n, path + ".lo", s.joint.on ? "expected lo = 0 (only the log factors material_scale, stiffness_scale, strength_scale, rate_threshold may go below the model as given)"
                                            : "expected lo = 0 for a simulated effect (its grid runs above the base model; a joint calibration may range below it)");
       if (!n["grid"] || !n["grid"].IsSequence() || n["grid"].size() == 0) r.fail(n, path + ".grid", "expected the parameter values to run (a simulated effect)");
       for (size_t i = 0; i < n["grid"].size(); ++i) {
@@ -182,6 +186,9 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     }
     s.candidates.push_back(k);
   }
+  const auto has = [&s](const char* n) { return std::any_of(s.candidates.begin(), s.candidates.end(), [n](const LoopCandidate& k) { return k.name == n; }); };
+  if (has("rate_threshold") && !(s.joint.on && has("rate_strength")))
+    r.fail(c["rate_threshold"], "candidates.rate_threshold", "expected it in a joint calibration beside rate_strength (it sets that law's threshold)");
   if (s.joint.on) {
     if (s.candidates.size() > 6) r.fail(root["joint"], "joint", fmt::format("expected at most 6 candidates in a joint calibration (every candidate is one of its parameters; {} given)", s.candidates.size()));
     const int d = static_cast<int>(s.candidates.size());
@@ -212,6 +219,22 @@ std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::
   if (name == "interaction_range") return {fmt::format("effects.interaction_range={{increase: {:.17g}}}", theta)};
   if (name == "material_scale") return {fmt::format("effects.material_scale={{factor: {:.17g}}}", std::exp2(theta))};
   return {};
+}
+
+std::vector<std::string> set_overrides(const LoopSettings& st, const std::vector<std::string>& names, const std::vector<double>& thetas) {
+  double threshold_log10 = 0.0;
+  for (size_t j = 0; j < names.size(); ++j)
+    if (names[j] == "rate_threshold") threshold_log10 = thetas[j];
+  std::vector<std::string> o;
+  for (size_t j = 0; j < names.size(); ++j) {
+    if (names[j] == "rate_strength" && thetas[j] != 0.0 && threshold_log10 != 0.0) {
+      // Zhang & Zhao 2014's threshold is a specimen's rate; a bond's is about nu times lower (docs/loop.md).
+      o.push_back(fmt::format("effects.rate_strength={{slope_per_decade: {:.17g}, threshold_rate_s: {:.17g}}}", thetas[j], 10.0 * std::pow(10.0, threshold_log10)));
+      continue;
+    }
+    for (const auto& x : candidate_overrides(st, names[j], thetas[j])) o.push_back(x);
+  }
+  return o;
 }
 
 void apply_post(const std::string& name, double theta, PostParams& p) {

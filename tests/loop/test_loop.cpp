@@ -184,6 +184,50 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   EXPECT_FALSE(st.design_diameters_m.empty());
 }
 
+// The joint calibration's keys: the assets load; each refusal names its key and line.
+TEST(Loop_Settings, JointKeysAreCheckedWithTheirLine) {
+  for (const char* f : {"joint.yaml", "paper_joint.yaml", "savonnieres.yaml"}) {
+    const LoopSettings st = load_loop_settings(std::string(CRUSHLAB_ASSETS_DIR) + "/loop/" + f);
+    EXPECT_TRUE(st.joint.on) << f;
+    EXPECT_LE(st.candidates.size(), 6u) << f;
+    EXPECT_GE(st.joint.design_points, static_cast<int>(st.candidates.size()) + 2) << f;
+  }
+  struct Case {
+    const char* text;
+    const char* key;
+    int line;
+  };
+  const std::string two = "candidates:\n  strength_scale: {lo: -0.5, hi: 1, grid: [1]}\n  stiffness_scale: {lo: 0, hi: 1, grid: [1]}\n";
+  for (const Case& c : {Case{"joint: {design_points: 3}\n", "joint.design_points", 2},
+                        Case{"joint: {waves: -1}\n", "joint.waves", 2},
+                        Case{"joint: {implausibility: 0.5}\n", "joint.implausibility", 2},
+                        Case{"joint: {design_points: 8, dsign: 1}\n", "joint.dsign", 2},
+                        Case{"joint: {}\ndesign: {diameters_m: [0.015], speeds_m_s: [20]}\n", "design", 3}}) {
+    const auto h = write("crushlab_loop_bad_joint.yaml", std::string("schema: 1\n") + c.text + two);
+    try {
+      load_loop_settings(h);
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
+      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
+    }
+  }
+  // Below 0 only for the log factors and only jointly; the rate law's threshold only beside its slope.
+  for (const auto& [text, key] : {std::pair<std::string, std::string>{"candidates:\n  strength_scale: {lo: -0.5, hi: 1, grid: [1]}\n", "candidates.strength_scale.lo"},
+                                  {"joint: {}\ncandidates:\n  rate_strength: {lo: -0.5, hi: 1, grid: [1]}\n  strength_scale: {lo: 0, hi: 1, grid: [1]}\n",
+                                   "candidates.rate_strength.lo"},
+                                  {"joint: {}\ncandidates:\n  rate_threshold: {lo: -2, hi: 0, grid: [-1]}\n  strength_scale: {lo: 0, hi: 1, grid: [1]}\n",
+                                   "candidates.rate_threshold"}}) {
+    const auto h = write("crushlab_loop_bad_joint2.yaml", "schema: 1\n" + text);
+    try {
+      load_loop_settings(h);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), key) << text << " -> " << e.what();
+    }
+  }
+}
+
 TEST(Loop_Settings, ResolutionScaleKeepsBulkStiffnessAndStrength) {
   // Radii x 2, stiffness per area / 2: a bond's stiffness k A / (r_a + r_b) grows with r like E r,
   // the same as a continuum's over a piece of that size; strengths (Pa) stay.
