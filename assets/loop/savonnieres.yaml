@@ -22,4 +22,4 @@ candidates:                  # every one a parameter of the joint calibration (0
   strength_scale: {lo: -0.3, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x0.81 .. x1.52)
   stiffness_scale: {lo: -0.3, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}   # theta = log2 k: the moduli and bond stiffness x k
   rate_strength: {lo: 0.0, hi: 1.0, grid: [0.1, 0.3, 0.6, 1.0]}       # theta = a: DIF = min(4, 1 + a log10(eps_dot / eps_dot_t)) per bond
-  rate_threshold: {lo: -3.0, hi: 0.0, grid: [-3.0, -2.0, -1.0]}       # theta = log10(eps_dot_t / 10 /s): the law's threshold (10 /s at 0; a bond's rate is ~nu x the specimen's)
+  rate_threshold: {lo: -3.0, hi: 0.0, grid: [-3.0, -2.0, -1.0]}       # theta = log10(eps_dot_t / 10 /s): the law's threshold (10 /s at 0; a failing bond's rate lies below the specimen's)

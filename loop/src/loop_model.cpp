@@ -228,7 +228,7 @@ std::vector<std::string> set_overrides(const LoopSettings& st, const std::vector
   std::vector<std::string> o;
   for (size_t j = 0; j < names.size(); ++j) {
     if (names[j] == "rate_strength" && thetas[j] != 0.0 && threshold_log10 != 0.0) {
-      // Zhang & Zhao 2014's threshold is a specimen's rate; a bond's is about nu times lower (docs/loop.md).
+      // Zhang & Zhao 2014's threshold is a specimen's rate; a failing bond's normal rate lies below it (docs/loop.md).
       o.push_back(fmt::format("effects.rate_strength={{slope_per_decade: {:.17g}, threshold_rate_s: {:.17g}}}", thetas[j], 10.0 * std::pow(10.0, threshold_log10)));
       continue;
     }
