@@ -124,9 +124,15 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     const double theta = fit.theta[j], tol = kBoundShare * (p.hi - p.lo);
     const bool at_lo = p.lo != 0.0 && theta - p.lo <= tol, at_hi = p.hi != 0.0 && p.hi - theta <= tol;
     v.at_bound.push_back(at_lo || at_hi);
-    if (!std::isnan(c.wholesale_at) && std::abs(theta - c.wholesale_at) <= tol) {
-      const std::string d = fmt::format("{} = {:.4g} removes model output wholesale ({}): a model discrepancy — the model makes what the data do not show — not a lab effect",
-                                        c.name, theta, c.wholesale_means);
+    // Wholesale: fitted there, or its chi2 + 1 interval reaching it (the data cannot exclude deleting all).
+    const bool reaches = j < fit.intervals.size() && fit.intervals[j].lo - tol <= c.wholesale_at && c.wholesale_at <= fit.intervals[j].hi + tol;
+    if (!std::isnan(c.wholesale_at) && (std::abs(theta - c.wholesale_at) <= tol || reaches)) {
+      const std::string d = std::abs(theta - c.wholesale_at) <= tol
+                                ? fmt::format("{} = {:.4g} removes model output wholesale ({}): a model discrepancy — the model makes what the data do not show — not a lab effect",
+                                              c.name, theta, c.wholesale_means)
+                                : fmt::format("{} = {:.4g}, its interval reaching {:g} ({}): the data cannot exclude deleting it wholesale — a model discrepancy, "
+                                              "the model making what the data do not show, more than a lab effect",
+                                              c.name, theta, c.wholesale_at, c.wholesale_means);
       v.discrepancies.push_back(d);
       v.partial_reasons.push_back(d);
     } else if (at_lo || at_hi) {

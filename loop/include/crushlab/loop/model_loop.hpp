@@ -38,7 +38,7 @@
 //      (p > alpha: calibrated, or chi2 with N degrees of freedom, Wilson-Hilferty); every adopted effect ("a+b") if the fit is then within the
 //      noise (in-sample chi2 on N - k) and no parameter sits at its range's bound; partial, with the
 //      reasons, when a parameter is within 1 % of a bound, a measurement effect deletes model output
-//      wholesale (a model discrepancy), or the fit stays beyond the noise (the largest remaining
+//      wholesale or its interval reaches that value (a model discrepancy), or the fit stays beyond the noise (the largest remaining
 //      residuals named); unexplained when no candidate is adopted and the residual is significant.
 //      Never a forced fit. Each candidate's largest signature over its evaluated range says whether the
 //      measured conditions could reveal it at all (below min_improvement: not identifiable at these
