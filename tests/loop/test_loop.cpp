@@ -18,6 +18,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A file's text and the key and line its refusal must name.
+struct Case {
+  const char* text;
+  const char* key;
+  int line;
+};
+
 fs::path write(const std::string& name, const std::string& text) {
   const auto f = fs::temp_directory_path() / name;
   std::ofstream(f) << text;
@@ -82,11 +89,6 @@ conditions:
 }
 
 TEST(Loop_Measured, BadFilesNameTheirLineAndKey) {
-  struct Case {
-    const char* text;
-    const char* key;
-    int line;
-  };
   for (const Case& c : {Case{"schema: 2\nconditions:\n  - {name: a, diameter_m: 0.015, speed_m_s: 20, pices: [2]}\n", "conditions.0.pices", 3},
                         Case{"schema: 2\nconditions:\n  - {name: a, diameter_m: 0.015, speed_m_s: 20}\n", "conditions.0", 3},
                         Case{"schema: 2\nconditions:\n  - {name: a, diameter_m: -1, speed_m_s: 20, pieces: [2]}\n", "conditions.0", 3},
@@ -140,6 +142,17 @@ TEST(Loop_MeasurementEffects, VelocityBiasFinesLostAndSizingBiasAsDefined) {
 }
 
 
+// A settings file refused with `key` at `line` (text: what it holds, for the messages).
+void expect_settings_refused(const std::string& file, const std::string& text, const std::string& key, int line) {
+  try {
+    load_loop_settings(file);
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), key) << text << " -> " << e.what();
+    EXPECT_EQ(e.line(), line) << text << " -> " << e.what();
+  }
+}
+
 TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   const LoopSettings st = load_loop_settings(std::string(CRUSHLAB_ASSETS_DIR) + "/loop/loop.yaml");
   std::vector<std::string> names;
@@ -159,25 +172,13 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   const auto g = write("crushlab_loop_bad2.yaml", "schema: 1\ncandidates:\n  moisture: {lo: 0, hi: 1}\n");
   EXPECT_THROW(load_loop_settings(g), InputError);
   // The selection's and the design's keys: each bad value named with its line.
-  struct Case {
-    const char* text;
-    const char* key;
-    int line;
-  };
   const char* cands = "candidates:\n  velocity_bias: {lo: -0.1, hi: 0.1}\n";
   for (const Case& c : {Case{"modes:\n  quick: {resolution_scale: 1.5, repeats: 3, reference_scale: 2.0}\n", "modes.quick.reference_scale", 3},
                         Case{"modes:\n  lab_quick: {resolution_scale: 1.3, repeats: 4, reference_scale: 1.0}\n", "modes.lab_quick.reference_scale", 3},
                         Case{"decision: {max_effects: 0}\n", "decision.max_effects", 2},
                         Case{"design: {diameters_m: [0.015, 0.010], speeds_m_s: [20]}\n", "design.diameters_m", 2},
                         Case{"design: {diameters_m: [0.015]}\n", "design", 2}}) {
-    const auto h = write("crushlab_loop_bad3.yaml", std::string("schema: 1\n") + c.text + cands);
-    try {
-      load_loop_settings(h);
-      ADD_FAILURE() << "accepted: " << c.text;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
-      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
-    }
+    expect_settings_refused(write("crushlab_loop_bad3.yaml", std::string("schema: 1\n") + c.text + cands), c.text, c.key, c.line);
   }
   EXPECT_GT(st.quick.reference_scale, 0.0);
   EXPECT_LT(st.quick.reference_scale, st.quick.resolution_scale);
@@ -192,25 +193,13 @@ TEST(Loop_Settings, JointKeysAreCheckedWithTheirLine) {
     EXPECT_LE(st.candidates.size(), 6u) << f;
     EXPECT_GE(st.joint.design_points, static_cast<int>(st.candidates.size()) + 2) << f;
   }
-  struct Case {
-    const char* text;
-    const char* key;
-    int line;
-  };
   const std::string two = "candidates:\n  strength_scale: {lo: -0.5, hi: 1, grid: [1]}\n  stiffness_scale: {lo: 0, hi: 1, grid: [1]}\n";
   for (const Case& c : {Case{"joint: {design_points: 3}\n", "joint.design_points", 2},
                         Case{"joint: {waves: -1}\n", "joint.waves", 2},
                         Case{"joint: {implausibility: 0.5}\n", "joint.implausibility", 2},
                         Case{"joint: {design_points: 8, dsign: 1}\n", "joint.dsign", 2},
                         Case{"joint: {}\ndesign: {diameters_m: [0.015], speeds_m_s: [20]}\n", "design", 3}}) {
-    const auto h = write("crushlab_loop_bad_joint.yaml", std::string("schema: 1\n") + c.text + two);
-    try {
-      load_loop_settings(h);
-      ADD_FAILURE() << "accepted: " << c.text;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.key(), c.key) << c.text << " -> " << e.what();
-      EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.what();
-    }
+    expect_settings_refused(write("crushlab_loop_bad_joint.yaml", std::string("schema: 1\n") + c.text + two), c.text, c.key, c.line);
   }
   // Below 0 only for the log factors and only jointly; the rate law's threshold only beside its slope.
   for (const auto& [text, key] : {std::pair<std::string, std::string>{"candidates:\n  strength_scale: {lo: -0.5, hi: 1, grid: [1]}\n", "candidates.strength_scale.lo"},
