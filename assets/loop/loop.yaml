@@ -39,7 +39,7 @@ reference_diameter_m: 0.015  # size_strength: D_ref, where the bond strengths ho
 design:                      # the grid searched for the shot to make next (a candidate the measured conditions cannot reveal)
   diameters_m: [0.010, 0.015, 0.022]
   speeds_m_s: [20, 35, 50]
-candidates:                  # one fitted parameter each; 0 is the base model
+candidates:                  # one fitted parameter each; 0 is the base model; a simulated one may add keys: {KEY: VALUE}, the effect's other parameters held fixed
   size_strength: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 0.9, 1.2]}  # theta = 3 / m: strength ~ D^-theta
   rate_strength: {lo: 0.0, hi: 1.0, grid: [0.1, 0.3, 0.6, 1.0]}  # theta = a, DIF = min(4, 1 + a log10(eps_dot / 10 /s)) above 10 /s
   bond_friction: {lo: 0.0, hi: 1.2, grid: [0.3, 0.6, 1.2]}       # theta = tan(phi_b): tau_c = c + sigma tan(phi_b) under compression

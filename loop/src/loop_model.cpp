@@ -40,6 +40,26 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
   return m;
 }
 
+// candidates.NAME.keys: the simulated effect's other parameters (sim's effect library), held fixed; not the
+// ones its parameter sets.
+void read_fixed_keys(const Reader& r, const YAML::Node& fk, const std::string& path, const LoopSettings& s, LoopCandidate& k) {
+  const auto& lib = sim::effect_library();
+  const auto e = std::find_if(lib.begin(), lib.end(), [&k](const sim::EffectInfo& x) { return x.name == k.name; });
+  if (!k.simulated || e == lib.end())
+    r.fail(fk, path + ".keys", "expected keys only on a simulated effect of the scenario (its other parameters, held fixed)");
+  if (!fk.IsMap() || fk.size() == 0) r.fail(fk, path + ".keys", "expected a map of the effect's parameters and their values");
+  const std::vector<std::string> own = detail::candidate_overrides_plain(s, k.name, 0.5 * (k.lo + k.hi) == 0.0 ? k.hi : 0.5 * (k.lo + k.hi));
+  for (const auto& kv : fk) {
+    const std::string key = kv.first.as<std::string>(), kpath = path + ".keys." + key;
+    const bool known = std::any_of(e->parameters.begin(), e->parameters.end(), [&key](const sim::EffectParameter& p) { return p.key == key; });
+    if (!known) r.fail(kv.first, kpath, fmt::format("expected a parameter of effects.{} (sim/bond/effects.hpp; `crushlab effects` lists them)", k.name));
+    for (const auto& o : own)
+      if (o.find("{" + key + ":") != std::string::npos || o.find(" " + key + ":") != std::string::npos)
+        r.fail(kv.first, kpath, fmt::format("expected a key the candidate's parameter does not set ({} is its theta)", key));
+    k.fixed_keys.emplace_back(key, r.number(kv.second, kpath, nullptr, ""));
+  }
+}
+
 }  // namespace
 
 LoopSettings load_loop_settings(const std::filesystem::path& file) {
@@ -121,7 +141,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
   for (const auto& kv : c) {
     const std::string name = kv.first.as<std::string>(), path = "candidates." + name;
     const YAML::Node n = kv.second;
-    r.keys(n, path, {"lo", "hi", "grid"});
+    r.keys(n, path, {"lo", "hi", "grid", "keys"});
     LoopCandidate k;
     k.name = name;
     k.lo = r.number(n, path, "lo", 0.0, nullptr, "");
@@ -184,11 +204,16 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     } else if (n["grid"]) {
       r.fail(n["grid"], path + ".grid", "expected no grid: a post-run effect is evaluated at any parameter");
     }
+    if (const YAML::Node fk = n["keys"]) read_fixed_keys(r, fk, path, s, k);
     s.candidates.push_back(k);
   }
   const auto has = [&s](const char* n) { return std::any_of(s.candidates.begin(), s.candidates.end(), [n](const LoopCandidate& k) { return k.name == n; }); };
   if (has("rate_threshold") && !(s.joint.on && has("rate_strength")))
     r.fail(c["rate_threshold"], "candidates.rate_threshold", "expected it in a joint calibration beside rate_strength (it sets that law's threshold)");
+  for (const auto& k : s.candidates)
+    for (const auto& [key, value] : k.fixed_keys)
+      if (k.name == "rate_strength" && key == "threshold_rate_s" && has("rate_threshold"))
+        r.fail(c["rate_strength"]["keys"]["threshold_rate_s"], "candidates.rate_strength.keys.threshold_rate_s", "expected no fixed threshold beside the rate_threshold candidate (it fits it)");
   if (s.joint.on) {
     if (s.candidates.size() > 6) r.fail(root["joint"], "joint", fmt::format("expected at most 6 candidates in a joint calibration (every candidate is one of its parameters; {} given)", s.candidates.size()));
     const int d = static_cast<int>(s.candidates.size());
@@ -208,8 +233,23 @@ std::vector<std::string> resolution_overrides(const std::filesystem::path& scena
 
 namespace detail {
 
+// The effect's override with the candidate's fixed keys added inside its braces.
+std::string with_fixed_keys(const LoopSettings& st, const std::string& name, std::string o) {
+  const auto k = std::find_if(st.candidates.begin(), st.candidates.end(), [&name](const LoopCandidate& c) { return c.name == name; });
+  if (k == st.candidates.end() || k->fixed_keys.empty() || o.empty() || o.back() != '}') return o;
+  o.pop_back();
+  for (const auto& [key, value] : k->fixed_keys) o += fmt::format(", {}: {:.17g}", key, value);
+  return o + "}";
+}
+
 std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::string& name, double theta) {
   if (theta == 0.0) return {};
+  std::vector<std::string> o = candidate_overrides_plain(st, name, theta);
+  for (auto& x : o) x = with_fixed_keys(st, name, std::move(x));
+  return o;
+}
+
+std::vector<std::string> candidate_overrides_plain(const LoopSettings& st, const std::string& name, double theta) {
   if (name == "size_strength")
     return {fmt::format("effects.size_strength={{weibull_modulus: {:.17g}, reference_diameter_m: {:.17g}}}", 3.0 / theta, st.reference_diameter_m)};
   if (name == "rate_strength") return {fmt::format("effects.rate_strength={{slope_per_decade: {:.17g}}}", theta)};
@@ -229,7 +269,8 @@ std::vector<std::string> set_overrides(const LoopSettings& st, const std::vector
   for (size_t j = 0; j < names.size(); ++j) {
     if (names[j] == "rate_strength" && thetas[j] != 0.0 && threshold_log10 != 0.0) {
       // Zhang & Zhao 2014's threshold is a specimen's rate; a failing bond's normal rate lies below it (docs/loop.md).
-      o.push_back(fmt::format("effects.rate_strength={{slope_per_decade: {:.17g}, threshold_rate_s: {:.17g}}}", thetas[j], 10.0 * std::pow(10.0, threshold_log10)));
+      o.push_back(with_fixed_keys(st, "rate_strength", fmt::format("effects.rate_strength={{slope_per_decade: {:.17g}, threshold_rate_s: {:.17g}}}", thetas[j],
+                                                                  10.0 * std::pow(10.0, threshold_log10))));
       continue;
     }
     for (const auto& x : candidate_overrides(st, names[j], thetas[j])) o.push_back(x);

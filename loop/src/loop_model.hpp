@@ -20,6 +20,8 @@ struct PostParams {
 
 // A candidate at parameter theta: scenario overrides (simulated effects) or post-run parameters.
 std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::string& name, double theta);
+// The same without the candidate's fixed keys (candidates.NAME.keys).
+std::vector<std::string> candidate_overrides_plain(const LoopSettings& st, const std::string& name, double theta);
 // The overrides of candidates set together (names[i] at thetas[i]; post-run ones add none): each one's own,
 // and the rate law's threshold (rate_threshold) merged into rate_strength's (alone it changes nothing).
 std::vector<std::string> set_overrides(const LoopSettings& st, const std::vector<std::string>& names, const std::vector<double>& thetas);

@@ -217,6 +217,31 @@ TEST(Loop_Settings, JointKeysAreCheckedWithTheirLine) {
   }
 }
 
+// candidates.NAME.keys: a simulated effect's other parameters held fixed, in every override of it (alone
+// and with the rate threshold merged in); a key the effect lacks, one its theta sets, or keys on a
+// post-run effect are refused with their line.
+TEST(Loop_Settings, CandidateKeysAreHeldFixedInItsRuns) {
+  const std::string two = "schema: 1\njoint: {}\ncandidates:\n  rate_strength: {lo: 0, hi: 0.3, grid: [0.1], keys: {averaging_time_s: 5.0e-6, max_factor: 2}}\n"
+                          "  rate_threshold: {lo: -6, hi: 0, grid: [-2]}\n";
+  const LoopSettings st = load_loop_settings(write("crushlab_loop_keys.yaml", two));
+  ASSERT_EQ(st.candidates[0].fixed_keys.size(), 2u);
+  EXPECT_EQ(detail::candidate_overrides(st, "rate_strength", 0.1),
+            (std::vector<std::string>{"effects.rate_strength={slope_per_decade: 0.10000000000000001, averaging_time_s: 5.0000000000000004e-06, max_factor: 2}"}));
+  const std::vector<std::string> both = detail::set_overrides(st, {"rate_strength", "rate_threshold"}, {0.1, -2.0});
+  ASSERT_EQ(both.size(), 1u);
+  EXPECT_NE(both[0].find("threshold_rate_s: 0.1"), std::string::npos) << both[0];
+  EXPECT_NE(both[0].find("averaging_time_s: 5.0000000000000004e-06, max_factor: 2}"), std::string::npos) << both[0];
+  const sim::Scenario sc = sim::load_scenario(std::string(CRUSHLAB_ASSETS_DIR) + "/scenarios/impact.yaml", both, std::nullopt, false);
+  EXPECT_DOUBLE_EQ(sc.effects.rate_strength.averaging_time_s, 5.0e-6);
+  EXPECT_DOUBLE_EQ(sc.effects.rate_strength.max_factor, 2.0);
+  EXPECT_DOUBLE_EQ(sc.effects.rate_strength.threshold_rate_s, 0.1);
+  for (const Case& c : {Case{"  rate_strength: {lo: 0, hi: 1, grid: [1], keys: {averaging_tme_s: 1.0e-6}}\n", "candidates.rate_strength.keys.averaging_tme_s", 3},
+                        Case{"  rate_strength: {lo: 0, hi: 1, grid: [1], keys: {slope_per_decade: 0.2}}\n", "candidates.rate_strength.keys.slope_per_decade", 3},
+                        Case{"  rate_strength: {lo: 0, hi: 1, grid: [1], keys: {max_factor: fast}}\n", "candidates.rate_strength.keys.max_factor", 3},
+                        Case{"  velocity_bias: {lo: -0.1, hi: 0.1, keys: {max_factor: 2}}\n", "candidates.velocity_bias.keys", 3}})
+    expect_settings_refused(write("crushlab_loop_bad_keys.yaml", std::string("schema: 1\ncandidates:\n") + c.text), c.text, c.key, c.line);
+}
+
 TEST(Loop_Settings, ResolutionScaleKeepsBulkStiffnessAndStrength) {
   // Radii x 2, stiffness per area / 2: a bond's stiffness k A / (r_a + r_b) grows with r like E r,
   // the same as a continuum's over a piece of that size; strengths (Pa) stay.

@@ -40,9 +40,10 @@ std::string shpb_yaml(const std::string& loading) {
 }
 
 // The 8 x 12 mm simple-cubic lattice of one class, no defects, for test `test` (the closed-form checks).
-std::filesystem::path lattice_test_file(const std::string& test, const std::string& specimen_extra, const std::string& loading, bool platens) {
+std::filesystem::path lattice_test_file(const std::string& test, const std::string& specimen_extra, const std::string& loading, bool platens,
+                                        const std::string& file = "") {
   const std::string a = CRUSHLAB_ASSETS_DIR;
-  return write_test_file(test + "_cubic.yaml", "schema: 1\ntest: " + test + "\nmaterial_from: " + a + "/scenarios/impact.yaml\n"
+  return write_test_file(file.empty() ? test + "_cubic.yaml" : file, "schema: 1\ntest: " + test + "\nmaterial_from: " + a + "/scenarios/impact.yaml\n"
                          "specimen: {diameter_m: 0.008, length_m: 0.012, packing: cubic, lattice_spacing: 1.02, classes: [red_dark_green], defect_fraction: 0" +
                          specimen_extra + "}\nloading: " + loading + "\n" +
                          (platens ? "platens: {file: " + a + "/meshes/plate.obj, scale: 0.001, material: steel}\n" : ""));
@@ -106,6 +107,48 @@ TEST(Sim_MaterialTest, TensionOfACubicLatticeIsTheClosedForm) {
   EXPECT_NEAR(m["direct_tensile_strength_pa"].get<double>(), st, 0.02 * st);
   EXPECT_GE(c.broken_tension, 21);
   EXPECT_EQ(c.broken_shear, 0);
+}
+
+// The rate law in a quasi-static test that stands for a slower lab test (loading.physical_rate_s): the
+// lattice's columns pulled apart, each bond of a column opening at the same rate, 2 v / ((layers - 1) 2 r)
+// over r_a + r_b = 2 r; the law (eps_dot_t = 1e-3 /s, a = 0.5) sees that rate times physical / nominal
+// (nominal: 2 v over the length between the grips), and every bond breaks at DIF sigma_c together.
+TEST(Sim_MaterialTest, RateLawSeesThePhysicalRateOfAQuasiStaticTest) {
+  // Averaged over 2 ms (35 periods of the columns' vibration, a sixth of the 13 ms to failure): at the step's own
+  // rate a vibrating bond peaks where its elongation turns, at ~5e-4 /s here, and the law would not act.
+  const std::string law = "effects.rate_strength={threshold_rate_s: 1.0e-3, slope_per_decade: 0.5, averaging_time_s: 2.0e-3}";
+  const auto f = lattice_test_file("tension", ", grip_length_m: 0.0013",
+                                    "{grip_speed_m_s: 0.01, ramp_s: 1.0e-4, max_strain: 0.06, samples: 400, stop_below_peak: 0.5, quasi_static_check: false}", false,
+                                    "tension_rate_cubic.yaml");
+  auto strength = [&](const std::vector<std::string>& test_set, const std::vector<std::string>& material_set, double speed_m_s, double* scale) {
+    const MaterialTestSpec t = load_material_test(f, test_set, material_set);
+    *scale = material_test_scenario(t, speed_m_s).effects.rate_strength.rate_scale;
+    return material_macro_values(t, load_specimen(t, speed_m_s, 2))["direct_tensile_strength_pa"].get<double>();
+  };
+  double scale_plain, scale_law, scale_slow, scale_fast;
+  const double plain = strength({}, {}, 0.01, &scale_plain);
+  const double law_sim = strength({}, {law}, 0.01, &scale_law);                                  // the simulated rate
+  const double law_slow = strength({"loading.physical_rate_s=1.0e-5"}, {law}, 0.01, &scale_slow);  // a lab test at 1e-5 /s
+  const double law_fast = strength({"loading.physical_rate_s=20"}, {law}, 0.005, &scale_fast);     // at 20 /s, run at half speed
+  const MaterialTestSpec t = load_material_test(f);
+  const Scenario s = material_test_scenario(t, 0.01);
+  int layers = 0;
+  for (const auto& sp : s.spheres) layers += std::abs(sp.position_m.x()) < 1e-9 && std::abs(sp.position_m.y()) < 1e-9;
+  const double r = t.material.particle.spec.sub_radii_m[0];
+  double lo = 1e300, hi = -1e300;
+  for (const auto& sp : s.spheres) lo = std::min(lo, sp.position_m.z() - r), hi = std::max(hi, sp.position_m.z() + r);
+  const double nominal_s = 2.0 * 0.01 / (hi - lo - 2.0 * 0.0013), bond_rate_s = 2.0 * 0.01 / ((layers - 1) * 2.0 * r);
+  auto dif = [](double rate_s) { return 1.0 + 0.5 * std::log10(rate_s / 1.0e-3); };
+  std::printf("[physical rate] %d layers, bond rate %.4g /s (nominal %.4g): sigma_t %.4g MPa plain, x%.4f at the simulated rate (DIF %.4f), "
+              "x%.6f as a 1e-5 /s test, x%.4f as a 20 /s test (DIF %.4f)\n", layers, bond_rate_s, nominal_s, 1e-6 * plain, law_sim / plain,
+              dif(bond_rate_s), law_slow / plain, law_fast / plain, dif(bond_rate_s * 20.0 / nominal_s));
+  EXPECT_EQ(scale_plain, 1.0);
+  EXPECT_EQ(scale_law, 1.0);
+  EXPECT_NEAR(scale_slow, 1.0e-5 / nominal_s, 1e-12 / nominal_s);
+  EXPECT_NEAR(scale_fast, 20.0 / (0.5 * nominal_s), 1e-9);
+  EXPECT_NEAR(law_sim / plain, dif(bond_rate_s), 0.01 * dif(bond_rate_s));
+  EXPECT_EQ(law_slow, plain);  // every bond's rate seen below the threshold: the law's factor is exactly 1
+  EXPECT_NEAR(law_fast / plain, dif(bond_rate_s * 20.0 / nominal_s), 0.01 * dif(bond_rate_s * 20.0 / nominal_s));
 }
 
 // SHPB on the lattice: the far platen feels the load once the elastic wave has crossed the specimen,
@@ -177,6 +220,9 @@ TEST(Sim_MaterialTest, ImpossibleSetUpsAreRefused) {
       {"shpb_no_rates", shpb_yaml("{static_rate_s: 5}"), "loading.strain_rates_s"},
       {"shpb_decreasing", shpb_yaml("{strain_rates_s: [100, 50]}"), "loading.strain_rates_s"},
       {"shpb_static_fast", shpb_yaml("{strain_rates_s: [50], static_rate_s: 80}"), "loading.static_rate_s"},
+      {"physical_rate_zero", test_yaml(spec, "{platen_speed_m_s: 0.05, physical_rate_s: 0}"), "loading.physical_rate_s"},
+      {"shpb_physical_rate", shpb_yaml("{strain_rates_s: [50], physical_rate_s: 1.0e-5}"), "loading"},
+      {"shpb_static_physical_fast", shpb_yaml("{strain_rates_s: [50], static_rate_s: 2, static_physical_rate_s: 3}"), "loading.static_physical_rate_s"},
       {"shpb_bad_measured", shpb_yaml("{strain_rates_s: [50]}") + "measured: " + bad_table().string() + "\n", "strength_mpa"},
   };
   for (const Case& c : cases) {

@@ -56,6 +56,7 @@ void Engine::init_bonds() {
     b.flaw.resize(nb);
     for (size_t k = 0; k < nb; ++k) b.flaw[k] = f[b.scenario_index[k]];
   }
+  if (s.effects.rate_strength.on && s.effects.rate_strength.averaging_time_s > 0.0) b.rate_avg.assign(nb, 0.0);
   b.intact.assign(nb, 1);
   b.state.assign(nb, BondForceState{});
   b.history.assign(nb * static_cast<size_t>(b.history_stride), 0.0);

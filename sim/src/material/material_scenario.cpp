@@ -172,6 +172,7 @@ Scenario with_platen_speed(const Scenario& set_up, const MaterialTestSpec& t, do
     for (auto& sp : s.spheres)
       sp.velocity_m_s = sp.fixed ? Eigen::Vector3d(0.0, 0.0, sp.position_m.z() < mid ? -speed_m_s : speed_m_s) : Eigen::Vector3d::Zero();
     s.time.duration_s = t.max_strain * (hi - lo - 2.0 * t.grip_length_m) / (2.0 * speed_m_s) + 0.5 * t.ramp_s;
+    set_physical_rate(s, 2.0 * speed_m_s / (hi - lo - 2.0 * t.grip_length_m), t.physical_rate_s);
     return s;
   }
   const bool shpb = t.kind == MaterialTestKind::Shpb;  // the far platen at rest (the transmitter bar)
@@ -179,7 +180,12 @@ Scenario with_platen_speed(const Scenario& set_up, const MaterialTestSpec& t, do
   s.walls[1].velocity_m_s = Eigen::Vector3d(0.0, 0.0, -speed_m_s);              // top platen
   s.time.duration_s = shpb ? t.max_strain * (hi - lo) / speed_m_s + 0.5 * t.ramp_s + t.gap_m / speed_m_s
                            : t.max_strain * (hi - lo) / (2.0 * speed_m_s) + 0.5 * t.ramp_s + t.gap_m / speed_m_s;
+  if (!shpb) set_physical_rate(s, 2.0 * speed_m_s / (hi - lo), t.physical_rate_s);  // shpb: its static reference only (run_shpb_series)
   return s;
+}
+
+void set_physical_rate(Scenario& s, double simulated_rate_s, double physical_rate_s) {
+  if (physical_rate_s > 0.0) s.effects.rate_strength.rate_scale = physical_rate_s / simulated_rate_s;
 }
 
 }  // namespace crushlab::sim

@@ -147,9 +147,10 @@ MaterialCurve load_specimen(const MaterialTestSpec& t, const Scenario& s, int th
   Gauge gauge;
   if (gauged) gauge.init(s, sim, 0.5 * length);
   Grips grips;
+  double driven = 1.0;  // tension: the share of the grips' speed they are driven at
   if (tension) {
     grips.init(s, sim);
-    if (t.ramp_s > 0.0) grips.drive(sim, 0.0);
+    if (t.ramp_s > 0.0) grips.drive(sim, driven = 0.0);
   }
   const double t_end = s.time.duration_s;
   const long every = std::max(1L, std::lround(t_end / t.samples / ts.step_s));
@@ -158,8 +159,8 @@ MaterialCurve load_specimen(const MaterialTestSpec& t, const Scenario& s, int th
   size_t peak_at = 0;
   const int bottom = 0, top = 1;
   for (;;) {
-    if (tension && t.ramp_s > 0.0 && sim.time_s() < t.ramp_s)  // a staircase ramp, one stair per sample
-      grips.drive(sim, std::min(1.0, (sim.time_s() + 0.5 * every * ts.step_s) / t.ramp_s));
+    if (tension && driven < 1.0)  // a staircase ramp, one stair per sample, up to the full speed (however long a sample)
+      grips.drive(sim, driven = sim.time_s() < t.ramp_s ? std::min(1.0, (sim.time_s() + 0.5 * every * ts.step_s) / t.ramp_s) : 1.0);
     sim.run_steps(every);
     double strain = 0.0, near = 0.0, far = 0.0;
     if (tension) {
@@ -298,6 +299,8 @@ MaterialTestResult run_material_test(const MaterialTestSpec& t, const MaterialTe
   j["loading"] = {{t.kind == MaterialTestKind::Tension ? "grip_speed_m_s" : "platen_speed_m_s", t.platen_speed_m_s}, {"ramp_s", t.ramp_s}, {"stop_below_peak", t.stop_below_peak},
                   {"max_strain", t.max_strain}, {"time_step_s", ts.step_s}, {"bond_bound_s", ts.bond_bound_s},
                   {"rayleigh_time_s", ts.rayleigh_time_s}};
+  if (t.physical_rate_s > 0.0 && t.kind != MaterialTestKind::Shpb)
+    j["loading"]["physical_rate_s"] = t.physical_rate_s;  // the lab's rate: the rate law sees bond rates x physical / simulated
   j["macro"] = material_macro_values(t, res.curve);
   j["curve"] = {{"rows", res.curve.t_s.size()}, {"file", "stress_strain.csv"}, {"bonds_broken_at_end", res.curve.broken_tension + res.curve.broken_shear},
                 {"broken_in_tension_bending", res.curve.broken_tension}, {"broken_in_shear_twist", res.curve.broken_shear}};

@@ -84,9 +84,9 @@ void read_loading(const core::SettingsReader& r, const YAML::Node& root, Materia
   const bool shpb = t.kind == MaterialTestKind::Shpb, tension = t.kind == MaterialTestKind::Tension;
   const char* speed_key = tension ? "grip_speed_m_s" : "platen_speed_m_s";
   if (shpb)
-    r.keys(n, "loading", {"strain_rates_s", "static_rate_s", "ramp_s", "gap_m", "max_strain", "samples", "stop_below_peak"});
+    r.keys(n, "loading", {"strain_rates_s", "static_rate_s", "static_physical_rate_s", "ramp_s", "gap_m", "max_strain", "samples", "stop_below_peak"});
   else
-    r.keys(n, "loading", {speed_key, "ramp_s", "gap_m", "stop_below_peak", "max_strain", "samples", "quasi_static_check"});
+    r.keys(n, "loading", {speed_key, "physical_rate_s", "ramp_s", "gap_m", "stop_below_peak", "max_strain", "samples", "quasi_static_check"});
   if (shpb) {
     const YAML::Node rates = r.child(n, "loading", "strain_rates_s", true);
     if (!rates.IsSequence() || rates.size() == 0) r.fail(rates, "loading.strain_rates_s", "expected a list of strain rates (1/s)");
@@ -98,12 +98,16 @@ void read_loading(const core::SettingsReader& r, const YAML::Node& root, Materia
     t.static_rate_s = r.number(n, "loading", "static_rate_s", 5.0, [](double x) { return x > 0.0 && x <= 100.0; }, "in (0, 100] (1/s)");
     if (!(t.static_rate_s < t.strain_rates_s.front()))
       r.fail(n["static_rate_s"] ? n["static_rate_s"] : n, "loading.static_rate_s", "expected a rate below the first of strain_rates_s");
+    t.physical_rate_s = r.number(n, "loading", "static_physical_rate_s", 0.0, [&t](double x) { return x > 0.0 && x <= t.static_rate_s; },
+                                 "in (0, static_rate_s] (1/s): the lab's quasi-static rate the static reference stands for");
     t.platen_speed_m_s = shpb_platen_speed_m_s(t, t.strain_rates_s.front());
     t.quasi_static_check = false;  // its own static reference instead
   } else {
     t.platen_speed_m_s = r.number(n, "loading", speed_key, std::nullopt, [](double v) { return v > 0.0 && v <= 10.0; },
                                   tension ? "in (0, 10] (m/s, each grip away from the other)" : "in (0, 10] (m/s, each platen towards the other)");
     t.quasi_static_check = r.flag(n, "loading", "quasi_static_check", true);
+    t.physical_rate_s = r.number(n, "loading", "physical_rate_s", 0.0, [](double x) { return x > 0.0 && x <= 100.0; },
+                                 "in (0, 100] (1/s): the lab test's strain rate this quasi-static run stands for");
   }
   t.ramp_s = r.number(n, "loading", "ramp_s", shpb ? 5.0e-6 : 2.0e-4, core::kNonNegative, ">= 0 (s)");
   t.gap_m = r.number(n, "loading", "gap_m", 1.0e-5, kPositive, "> 0 (m): the platens start clear of the specimen");

@@ -141,12 +141,14 @@ void read_effects(const Reader& r, const YAML::Node& root, Scenario& s) {
     }
   }
   if (YAML::Node n = e["rate_strength"]; n.IsDefined() && !n.IsNull()) {
-    r.keys(n, "effects.rate_strength", {"threshold_rate_s", "slope_per_decade", "max_factor"});
+    r.keys(n, "effects.rate_strength", {"threshold_rate_s", "slope_per_decade", "max_factor", "averaging_time_s"});
     auto& x = s.effects.rate_strength;
     x.on = true;
     x.threshold_rate_s = r.number(n, "effects.rate_strength", "threshold_rate_s", 10.0, kPositive, "> 0 (1/s)");
     x.slope_per_decade = r.number(n, "effects.rate_strength", "slope_per_decade", 0.5, kNonNegative, ">= 0 (DIF per decade of rate)");
     x.max_factor = r.number(n, "effects.rate_strength", "max_factor", 4.0, [](double v) { return v >= 1.0 && v <= 100.0; }, "in [1, 100]");
+    x.averaging_time_s = r.number(n, "effects.rate_strength", "averaging_time_s", 0.0, [](double v) { return v >= 0.0 && v <= 1.0; },
+                                  "in [0, 1] (s; 0: the step's own rate)");
   }
   if (YAML::Node n = e["comminution"]; n.IsDefined() && !n.IsNull()) {
     r.keys(n, "effects.comminution", {"threshold_j_kg", "energy_scale_j_kg", "t10"});

@@ -66,6 +66,8 @@ struct LoopCandidate {
   // there it is a model discrepancy, not a lab effect. NaN: none.
   double wholesale_at = std::numeric_limits<double>::quiet_NaN();
   std::string wholesale_means;        // what it deletes, in words
+  // keys: the simulated effect's other parameters (sim's effect library), held at these values in its runs.
+  std::vector<std::pair<std::string, double>> fixed_keys;
 };
 
 struct ModeSettings {

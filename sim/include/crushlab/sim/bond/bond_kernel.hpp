@@ -4,6 +4,7 @@
 // thread of the engine's team on its own block [k0, k1) of a law's bonds (the engine's cost-balanced
 // partition, engine/partition.cpp); bonds are independent, so the result does not depend on the
 // partition. Instantiated once per law by BondLawRegistry::add.
+#include <algorithm>
 #include <cmath>
 
 #include "crushlab/sim/bond/bond_set.hpp"
@@ -16,6 +17,8 @@ void bond_kernel(BondSet& b, const BondStepInput& in, int k0, int k1) {
   const double *wx = in.wx, *wy = in.wy, *wz = in.wz, *r = in.radius;
   const bool rate_on = in.rate->on;
   const double* const flaw = b.flaw.empty() ? nullptr : b.flaw.data();  // bond_flaws: each bond's own factor
+  double* const rate_avg = b.rate_avg.empty() ? nullptr : b.rate_avg.data();  // rate_strength averaged over its time
+  const double rate_alpha = rate_avg ? std::min(1.0, in.dt_s / in.rate->averaging_time_s) : 1.0;
   double* const hist = b.history.data();
   for (int k = k0; k < k1; ++k) {
     if (!b.intact[k]) continue;
@@ -34,7 +37,13 @@ void bond_kernel(BondSet& b, const BondStepInput& in, int k0, int k1) {
     q.w_rel[0] = wx[i] - wx[j]; q.w_rel[1] = wy[i] - wy[j]; q.w_rel[2] = wz[i] - wz[j];
     q.w_mean[0] = 0.5 * (wx[i] + wx[j]); q.w_mean[1] = 0.5 * (wy[i] + wy[j]); q.w_mean[2] = 0.5 * (wz[i] + wz[j]);
     q.dt_s = in.dt_s;
-    q.strength_factor = rate_on ? rate_strength_factor(*in.rate, (q.u[0] * n[0] + q.u[1] * n[1] + q.u[2] * n[2]) / (r[i] + r[j])) : 1.0;
+    if (rate_on) {
+      double rate_s = (q.u[0] * n[0] + q.u[1] * n[1] + q.u[2] * n[2]) / (r[i] + r[j]);
+      if (rate_avg) rate_s = rate_avg[k] += rate_alpha * (rate_s - rate_avg[k]);
+      q.strength_factor = rate_strength_factor(*in.rate, rate_s);
+    } else {
+      q.strength_factor = 1.0;
+    }
     if (flaw) q.strength_factor *= flaw[k];
     const int c = b.cls[k];
     BondForceState& st = b.state[k];

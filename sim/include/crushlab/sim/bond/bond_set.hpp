@@ -18,6 +18,7 @@ struct BondSet {
   std::vector<int> slot;                    // Scenario::bonds -> storage
   std::vector<std::uint8_t> intact;
   std::vector<BondForceState> state;
+  std::vector<double> rate_avg;             // per bond: its averaged normal strain rate (1/s; rate_strength's averaging_time_s); empty when off
   std::vector<double> flaw;                 // per bond: its strengths' factor (effects.hpp, bond_flaws); empty when off
   std::vector<double> history;              // history_stride doubles per bond (the laws' own history)
   int history_stride = 0;

@@ -10,6 +10,7 @@
 //                  eps_dot = |closing speed| / (r_a + r_b) (the log-linear rock fits reviewed by Zhang &
 //                  Zhao 2014, Rock Mech. Rock Eng. 47, 1411; rock data: DIF ~ 1-2 up to a few
 //                  hundred 1/s, 2-4 at 1e3-1e4 1/s). It replaces the unbounded DIF = 1 + eps_dot / eps_dot_0.
+//                  eps_dot may be averaged over a time tau per bond (averaging_time_s).
 //   comminution    Crushing below the sub-sphere size (a BPM cannot make fragments smaller than one
 //                  sub-sphere, nor the crushed zone under the contact): a sub-sphere whose specific
 //                  contact loading energy e (J/kg, the Hertz strain energy taken up while its contacts
@@ -65,6 +66,14 @@ struct RateStrengthEffect {
   double threshold_rate_s = 10.0;        // eps_dot_t (1/s): no increase below it
   double slope_per_decade = 0.5;         // a: DIF rises by a per decade of rate above the threshold
   double max_factor = 4.0;               // DIF_max: the bound
+  // tau (s): the law's rate is each bond's normal strain rate averaged over tau (exponential, per bond:
+  // r += min(1, dt / tau) (eps_dot - r)); 0: the rate of the step. A bond under vibration reaches its
+  // peak stress where its elongation turns (rate ~ 0): the averaged rate is the loading's.
+  double averaging_time_s = 0.0;
+  // Physical rate per simulated rate: 1 for a run in real time (impacts, SHPB); a quasi-static material
+  // test run faster than the lab test it stands for sets it to physical / simulated rate
+  // (loading.physical_rate_s), so the law sees the lab's rates. Not a scenario key.
+  double rate_scale = 1.0;
 };
 
 struct ComminutionEffect {
@@ -130,10 +139,10 @@ inline double size_strength_factor(const SizeStrengthEffect& e, double diameter_
   return e.on ? std::pow(diameter_m / e.reference_diameter_m, -3.0 / e.weibull_modulus) : 1.0;
 }
 
-// The dynamic increase factor at a strain rate (1/s); exactly 1 when off (Zhang & Zhao 2014's
+// The dynamic increase factor at a simulated strain rate (1/s); exactly 1 when off (Zhang & Zhao 2014's
 // log-linear form above the threshold, bounded by DIF_max).
 inline double rate_strength_factor(const RateStrengthEffect& e, double strain_rate_s) {
-  const double rate = std::abs(strain_rate_s);
+  const double rate = std::abs(strain_rate_s) * e.rate_scale;  // the physical rate (x 1 in real time)
   if (!e.on || !(rate > e.threshold_rate_s)) return 1.0;
   const double dif = 1.0 + e.slope_per_decade * std::log10(rate / e.threshold_rate_s);
   return dif < e.max_factor ? dif : e.max_factor;

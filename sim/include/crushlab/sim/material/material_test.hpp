@@ -78,6 +78,10 @@ struct MaterialTestSpec {
   double grip_length_m = 0.0;         // tension: sub-spheres whose centres lie this close to an end grip it
   std::vector<double> strain_rates_s; // shpb: the nominal strain rates, one run each (1/s)
   double static_rate_s = 5.0;         // shpb: the quasi-static reference's rate (1/s)
+  // The lab test's strain rate (1/s) that the quasi-static run stands for (ucs, brazilian, tension,
+  // platen: loading.physical_rate_s; shpb's static reference: loading.static_physical_rate_s); the rate
+  // law sees each bond's rate x physical / nominal simulated rate. 0: the run's own rate.
+  double physical_rate_s = 0.0;
   std::filesystem::path measured_file;  // shpb: measured strengths (CSV: method, strength_mpa, strain_rate_s, ...), optional ...
   std::vector<MeasuredStrength> measured;  // ... as read (and checked) with the test file
   // Platens.
@@ -99,7 +103,12 @@ MaterialTestSpec load_material_test(const std::filesystem::path& file, const std
 Scenario material_test_scenario(const MaterialTestSpec& t, double speed_m_s, PackCache* packs = nullptr);
 // The same set-up with the platens at another speed (each), the run's duration to max_strain with it;
 // tension: the grips at that speed (each), shpb: the near platen at that speed, the far one at rest.
+// A quasi-static run (not shpb) with physical_rate_s set: the rate law's rate_scale = physical_rate_s /
+// the nominal rate, 2 v / (the specimen's extent along the load, less the grips).
 Scenario with_platen_speed(const Scenario& s, const MaterialTestSpec& t, double speed_m_s);
+// The rate law of `s` seeing `physical_rate_s` where the run loads at `simulated_rate_s` (nothing when
+// physical_rate_s is 0).
+void set_physical_rate(Scenario& s, double simulated_rate_s, double physical_rate_s);
 // shpb: the near platen's speed for a nominal strain rate, v = eps_dot L (L the specimen's length).
 double shpb_platen_speed_m_s(const MaterialTestSpec& t, double strain_rate_s);
 
