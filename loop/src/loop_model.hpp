@@ -26,6 +26,10 @@ std::vector<std::string> candidate_overrides_plain(const LoopSettings& st, const
 // and the rate law's threshold (rate_threshold) merged into rate_strength's (alone it changes nothing).
 std::vector<std::string> set_overrides(const LoopSettings& st, const std::vector<std::string>& names, const std::vector<double>& thetas);
 PostParams candidate_post(const LoopSettings& st, const std::string& name, double theta);
+// A measurement effect fitted at (within tol), or with its chi2 + 1 interval [lo, hi] reaching, the value
+// that deletes model output wholesale (fines_lost = 1): the model discrepancy, in words; empty otherwise
+// (loop_verdict.cpp).
+std::string wholesale_discrepancy(const LoopCandidate& c, double theta, double lo, double hi, double tol);
 // Adds a post-run candidate at theta to p (several post-run effects compose); simulated ones add nothing.
 void apply_post(const std::string& name, double theta, PostParams& p);
 

@@ -35,6 +35,23 @@ constexpr double kBoundShare = 0.01;  // within 1 % of the range's width of a bo
 constexpr int kResidualsNamed = 3;
 }  // namespace
 
+namespace detail {
+
+// Wholesale: fitted there, or its chi2 + 1 interval reaching it (the data cannot exclude deleting all).
+std::string wholesale_discrepancy(const LoopCandidate& c, double theta, double lo, double hi, double tol) {
+  if (std::isnan(c.wholesale_at)) return {};
+  if (std::abs(theta - c.wholesale_at) <= tol)
+    return fmt::format("{} = {:.4g} removes model output wholesale ({}): a model discrepancy — the model makes what the data do not show — not a lab effect",
+                       c.name, theta, c.wholesale_means);
+  if (lo - tol <= c.wholesale_at && c.wholesale_at <= hi + tol)
+    return fmt::format("{} = {:.4g}, its interval reaching {:g} ({}): the data cannot exclude deleting it wholesale — a model discrepancy, "
+                       "the model making what the data do not show, more than a lab effect",
+                       c.name, theta, c.wholesale_at, c.wholesale_means);
+  return {};
+}
+
+}  // namespace detail
+
 // The largest |z| of the fit with the adopted set: condition, observable, sieve class, model and measured.
 nlohmann::json Loop::largest_residuals(const Preds& after, int count) const {
   struct Z {
@@ -124,15 +141,9 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     const double theta = fit.theta[j], tol = kBoundShare * (p.hi - p.lo);
     const bool at_lo = p.lo != 0.0 && theta - p.lo <= tol, at_hi = p.hi != 0.0 && p.hi - theta <= tol;
     v.at_bound.push_back(at_lo || at_hi);
-    // Wholesale: fitted there, or its chi2 + 1 interval reaching it (the data cannot exclude deleting all).
-    const bool reaches = j < fit.intervals.size() && fit.intervals[j].lo - tol <= c.wholesale_at && c.wholesale_at <= fit.intervals[j].hi + tol;
-    if (!std::isnan(c.wholesale_at) && (std::abs(theta - c.wholesale_at) <= tol || reaches)) {
-      const std::string d = std::abs(theta - c.wholesale_at) <= tol
-                                ? fmt::format("{} = {:.4g} removes model output wholesale ({}): a model discrepancy — the model makes what the data do not show — not a lab effect",
-                                              c.name, theta, c.wholesale_means)
-                                : fmt::format("{} = {:.4g}, its interval reaching {:g} ({}): the data cannot exclude deleting it wholesale — a model discrepancy, "
-                                              "the model making what the data do not show, more than a lab effect",
-                                              c.name, theta, c.wholesale_at, c.wholesale_means);
+    const bool has_interval = j < fit.intervals.size();
+    if (const std::string d = detail::wholesale_discrepancy(c, theta, has_interval ? fit.intervals[j].lo : theta, has_interval ? fit.intervals[j].hi : theta, tol);
+        !d.empty()) {
       v.discrepancies.push_back(d);
       v.partial_reasons.push_back(d);
     } else if (at_lo || at_hi) {

@@ -2,6 +2,7 @@
 // effects against their closed forms.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -240,6 +241,20 @@ TEST(Loop_Settings, CandidateKeysAreHeldFixedInItsRuns) {
                         Case{"  rate_strength: {lo: 0, hi: 1, grid: [1], keys: {max_factor: fast}}\n", "candidates.rate_strength.keys.max_factor", 3},
                         Case{"  velocity_bias: {lo: -0.1, hi: 0.1, keys: {max_factor: 2}}\n", "candidates.velocity_bias.keys", 3}})
     expect_settings_refused(write("crushlab_loop_bad_keys.yaml", std::string("schema: 1\ncandidates:\n") + c.text), c.text, c.key, c.line);
+}
+
+// The verdict's wholesale rule (loop_verdict.cpp): fines_lost fitted at 1, or its interval reaching 1, is a
+// model discrepancy; an interval short of 1 is a lab effect; a candidate without a wholesale value never is.
+TEST(Loop_Verdict, MeasurementEffectReachingItsWholesaleValueIsAModelDiscrepancy) {
+  const LoopSettings st = load_loop_settings(std::string(CRUSHLAB_ASSETS_DIR) + "/loop/loop.yaml");
+  const auto find = [&st](const std::string& n) { return *std::find_if(st.candidates.begin(), st.candidates.end(), [&n](const LoopCandidate& c) { return c.name == n; }); };
+  const LoopCandidate fines = find("fines_lost"), bias = find("velocity_bias");
+  EXPECT_EQ(fines.wholesale_at, 1.0);
+  EXPECT_NE(detail::wholesale_discrepancy(fines, 0.997, 0.99, 1.0, 0.01).find("removes model output wholesale"), std::string::npos);
+  EXPECT_NE(detail::wholesale_discrepancy(fines, 0.912, 0.688, 1.0, 0.01).find("its interval reaching 1"), std::string::npos);  // the paper's stepwise fit
+  EXPECT_EQ(detail::wholesale_discrepancy(fines, 0.30, 0.20, 0.40, 0.01), "");
+  EXPECT_EQ(detail::wholesale_discrepancy(fines, 0.90, 0.80, 0.985, 0.01), "");  // short of 1 by more than the tolerance
+  EXPECT_EQ(detail::wholesale_discrepancy(bias, 0.1, -0.2, 1.0, 0.01), "");
 }
 
 TEST(Loop_Settings, ResolutionScaleKeepsBulkStiffnessAndStrength) {
