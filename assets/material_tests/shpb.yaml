@@ -18,6 +18,7 @@ specimen:
 loading:
   strain_rates_s: [60, 150, 350]
   static_rate_s: 2       # the quasi-static reference
+  static_physical_rate_s: 1.0e-5  # ... standing for the lab's UCS tests at 1e-5 /s (a rate law sees bond rates x 1e-5 / 2)
   ramp_s: 2.0e-5         # the incident pulse's rise (pulse shaping): 2.5 elastic transits of the specimen
   stop_below_peak: 0.7
   max_strain: 0.03

@@ -13,6 +13,7 @@ specimen:
   packing: random
 loading:
   platen_speed_m_s: 0.05 # each platen; strain rate 2 v / L = 5 /s
+  physical_rate_s: 1.0e-5  # the lab test it stands for (Savonnieres' UCS tests, ISRM's ~1e-5 /s): a rate law sees bond rates x 1e-5 / 5
   ramp_s: 2.0e-4         # the speed is reached linearly over this time
   gap_m: 1.0e-5
   stop_below_peak: 0.7
