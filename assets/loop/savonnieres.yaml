@@ -19,7 +19,6 @@ decision:
 null_calibration: {floor_sets: 200, decision_sets: 50, seed: 7, min_floor_scale: 1.0}
 joint: {design_points: 16, waves: 2, wave_points: 6, implausibility: 3.0, seed: 11}
 candidates:                  # every one a parameter of the joint calibration (0 is the model as given; grid: the signature's points)
-  strength_scale: {lo: -1.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x0.5 .. x1.52: room for a rate law that also raises the static UCS)
+  strength_scale: {lo: -1.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x0.5 .. x1.52)
   stiffness_scale: {lo: -0.3, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}   # theta = log2 k: the moduli and bond stiffness x k
-  rate_strength: {lo: 0.0, hi: 0.3, grid: [0.03, 0.1, 0.2, 0.3], keys: {averaging_time_s: 5.0e-6}}  # theta = a: DIF = min(4, 1 + a log10(eps_dot / eps_dot_t)) per bond, eps_dot averaged over 5 us (about one bond's natural period at the quick resolution)
-  rate_threshold: {lo: -6.0, hi: 0.0, grid: [-6.0, -4.0, -2.0]}      # theta = log10(eps_dot_t / 10 /s): the law's threshold, 1e-5 .. 10 /s (the static tests stand for the lab's 1e-5 /s: physical_rate_s)
+  rate_strength: {lo: 0.0, hi: 0.15, grid: [0.02, 0.05, 0.1, 0.15], keys: {threshold_rate_s: 1.0e-5, averaging_time_s: 5.0e-6}}  # theta = a: DIF = min(4, 1 + a log10(eps_dot / 1e-5 /s)) per bond, from the lab's quasi-static rate up (the static tests stand for it: physical_rate_s); eps_dot averaged over 5 us (about one bond's natural period at the quick resolution)

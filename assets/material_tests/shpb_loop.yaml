@@ -21,7 +21,7 @@ loading:
   strain_rates_s: [50, 140, 400]   # the loop's points: the measured rates (57.8-345.5 /s) lie between them
   static_rate_s: 2       # the quasi-static reference
   static_physical_rate_s: 1.0e-5  # ... standing for the lab's UCS tests at 1e-5 /s (a rate law sees bond rates x 1e-5 / 2)
-  ramp_s: 2.0e-5         # the incident pulse's rise (pulse shaping): 2.5 elastic transits of the specimen
+  ramp_s: 6.0e-5         # the incident pulse's rise (pulse shaping, as the lab's): 7.5 elastic transits; at 2e-5 the specimen was out of equilibrium at its peak (R 0.49 at 140 /s, now 0.14) and a rate law hardly moved the 140 /s strength
   stop_below_peak: 0.7
   max_strain: 0.03
   samples: 400

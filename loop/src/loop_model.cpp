@@ -156,6 +156,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       def("slope_per_decade", "-", "DIF = min(4, 1 + theta log10(eps_dot / 10 /s)) above 10 /s (a bounded log-linear rate law)",
            "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411", true);
     } else if (name == "rate_threshold") {
+      k.acts_alone = false;
       def("log10_threshold_factor", "-", "the rate law's threshold eps_dot_t = 10 /s x 10^theta (acts with rate_strength in a joint calibration)",
           "Zhang & Zhao 2014, Rock Mech. Rock Eng. 47, 1411 (the DIF's threshold rate)", true);
     } else if (name == "bond_friction") {

@@ -177,7 +177,9 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
         "| candidate | share | fitted parameter (chi2 + 1 interval) | error in sample | error held out | largest signature (chi2) | note |\n|---|---|---|---|---|---|---|\n";
   for (const auto& c : out["candidates"]) {
     const std::string sig = fmt::format("{:.1f}{}", c["largest_signature_chi2"].get<double>(),
-                                        c["identifiable_at_these_conditions"].get<bool>() ? "" : " (below the threshold: not identifiable at these conditions)");
+                                        !c.value("acts_alone", true)                       ? " (acts only beside another candidate)"
+                                        : c["identifiable_at_these_conditions"].get<bool>() ? ""
+                                                                                            : " (below the threshold: not identifiable at these conditions)");
     if (c["fitted"].get<bool>()) {
       const auto& p = c["parameters"][c["parameter"].get<std::string>()];
       md += fmt::format("| {} | {:.2f} | {} = {:.4g} {} ({}) | {:.3f} | {:.3f} | {} | {} |\n", c["name"].get<std::string>(), c["residual_share"].get<double>(),

@@ -100,6 +100,10 @@ nlohmann::json Loop::run() {
   const nlohmann::json next = next_shots(unseen);
   for (int c : unseen) {
     const std::string& n = st_.candidates[c].name;
+    if (!st_.candidates[c].acts_alone) {  // its signature alone is nil by construction, not a finding
+      reason += fmt::format("; {}: acts only beside another candidate (its signature alone, chi2 {:.1f}, says nothing of it)", n, signature[c]);
+      continue;
+    }
     reason += fmt::format("; {}: not identifiable at these conditions (its largest signature, chi2 {:.1f}, is below {:g}){}", n, signature[c], st_.min_improvement,
                           !next.contains(n) ? std::string()
                           : next[n]["reveals"].get<bool>()
@@ -285,6 +289,7 @@ nlohmann::json Loop::candidate_json(const select::Try& t, double sig, const Err&
   // What the measured conditions can reveal: the largest residual change over the evaluated range.
   j["largest_signature_chi2"] = sig;
   j["identifiable_at_these_conditions"] = sig > st_.min_improvement;
+  j["acts_alone"] = c.acts_alone;  // false: its signature alone is nil by construction
   if (t.fitted) {
     nlohmann::json iv = interval_json(t.own);
     iv["value"] = t.fit.theta.back();

@@ -113,7 +113,7 @@ std::vector<Kind> kinds() {
        [](const Sandbox&, const fs::path& f) { imaging::load_sizing_params(f); }},
       {"loop settings", {"loop/loop.yaml", "loop/joint.yaml", "loop/paper_joint.yaml", "loop/savonnieres.yaml"}, "fuzz_loop.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { loop::load_loop_settings(f); }},
-      {"measured data", {"measured/paper.yaml", "measured/limestone.yaml", "measured/savonnieres.yaml"}, "fuzz_measured.yaml", TextKind::Yaml,
+      {"measured data", {"measured/paper.yaml", "measured/limestone.yaml", "measured/savonnieres.yaml", "measured/savonnieres_rate_bands.yaml"}, "fuzz_measured.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { loop::load_measured(f); }},
       {"material test", {"material_tests/ucs.yaml", "material_tests/brazilian.yaml", "material_tests/tension.yaml", "material_tests/shpb.yaml"},
        "fuzz_material_test.yaml", TextKind::Yaml, [](const Sandbox&, const fs::path& f) { sim::load_material_test(f); }},

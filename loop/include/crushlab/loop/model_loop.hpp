@@ -62,6 +62,7 @@ struct LoopCandidate {
   double lo = 0.0, hi = 0.0;          // the fitted parameter's range (0 = off lies inside)
   std::vector<double> grid;           // simulated effects: the parameter values run (besides 0)
   bool simulated = false;             // true: needs new runs; false: applied to kept records
+  bool acts_alone = true;             // false: changes nothing without another candidate (rate_threshold without rate_strength)
   // A measurement effect that at this value deletes model output wholesale (fines_lost = 1): fitted
   // there it is a model discrepancy, not a lab effect. NaN: none.
   double wholesale_at = std::numeric_limits<double>::quiet_NaN();
