@@ -234,20 +234,28 @@ std::vector<std::string> resolution_overrides(const std::filesystem::path& scena
 
 namespace detail {
 
-// The effect's override with the candidate's fixed keys added inside its braces.
-std::string with_fixed_keys(const LoopSettings& st, const std::string& name, std::string o) {
-  const auto k = std::find_if(st.candidates.begin(), st.candidates.end(), [&name](const LoopCandidate& c) { return c.name == name; });
-  if (k == st.candidates.end() || k->fixed_keys.empty() || o.empty() || o.back() != '}') return o;
+using Keys = std::vector<std::pair<std::string, double>>;  // an effect's keys and values
+
+// An effect's override "effects.NAME={...}" with more keys added inside its braces.
+std::string with_keys(std::string o, const Keys& keys) {
+  if (keys.empty() || o.empty() || o.back() != '}') return o;
   o.pop_back();
-  for (const auto& [key, value] : k->fixed_keys) o += fmt::format(", {}: {:.17g}", key, value);
+  for (const auto& [key, value] : keys) o += fmt::format(", {}: {:.17g}", key, value);
   return o + "}";
 }
 
-std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::string& name, double theta) {
+// The candidate's override at theta, with any extra keys (another candidate's, merged in) and then its
+// own fixed ones (candidates.NAME.keys).
+std::vector<std::string> overrides_with_keys(const LoopSettings& st, const std::string& name, double theta, const Keys& extra) {
   if (theta == 0.0) return {};
+  const auto k = std::find_if(st.candidates.begin(), st.candidates.end(), [&name](const LoopCandidate& c) { return c.name == name; });
   std::vector<std::string> o = candidate_overrides_plain(st, name, theta);
-  for (auto& x : o) x = with_fixed_keys(st, name, std::move(x));
+  for (auto& x : o) x = with_keys(with_keys(std::move(x), extra), k == st.candidates.end() ? Keys{} : k->fixed_keys);
   return o;
+}
+
+std::vector<std::string> candidate_overrides(const LoopSettings& st, const std::string& name, double theta) {
+  return overrides_with_keys(st, name, theta, {});
 }
 
 std::vector<std::string> candidate_overrides_plain(const LoopSettings& st, const std::string& name, double theta) {
@@ -268,13 +276,10 @@ std::vector<std::string> set_overrides(const LoopSettings& st, const std::vector
     if (names[j] == "rate_threshold") threshold_log10 = thetas[j];
   std::vector<std::string> o;
   for (size_t j = 0; j < names.size(); ++j) {
-    if (names[j] == "rate_strength" && thetas[j] != 0.0 && threshold_log10 != 0.0) {
-      // Zhang & Zhao 2014's threshold is a specimen's rate; a failing bond's normal rate lies below it (docs/loop.md).
-      o.push_back(with_fixed_keys(st, "rate_strength", fmt::format("effects.rate_strength={{slope_per_decade: {:.17g}, threshold_rate_s: {:.17g}}}", thetas[j],
-                                                                  10.0 * std::pow(10.0, threshold_log10))));
-      continue;
-    }
-    for (const auto& x : candidate_overrides(st, names[j], thetas[j])) o.push_back(x);
+    // rate_threshold sets rate_strength's threshold (alone it changes nothing; docs/loop.md).
+    const bool merge = names[j] == "rate_strength" && threshold_log10 != 0.0;
+    for (const auto& x : overrides_with_keys(st, names[j], thetas[j], merge ? Keys{{"threshold_rate_s", 10.0 * std::pow(10.0, threshold_log10)}} : Keys{}))
+      o.push_back(x);
   }
   return o;
 }

@@ -138,11 +138,11 @@ void run_shpb_series(const MaterialTestSpec& t, const MaterialTestOptions& opt, 
   int pass = 0;
   // The rate law lives in the scenario's effects (base_off without it); the spec holds only the loading.
   // The static reference stands for the lab's quasi-static test (static_physical_rate_s, if given).
-  auto load = [&](const Scenario& set_up, double rate_s, const std::string& file) {
+  auto load = [&](const Scenario& set_up, double rate_s, const std::string& file, double physical_rate_s = 0.0) {
     ++pass;
     const int p = pass;
     Scenario s = with_platen_speed(set_up, t, shpb_platen_speed_m_s(t, rate_s));
-    if (rate_s == t.static_rate_s) set_physical_rate(s, rate_s, t.physical_rate_s);
+    set_physical_rate(s, rate_s, physical_rate_s);
     MaterialCurve c = load_specimen(t, s, opt.threads,
                                     [&opt, p](const MaterialTestProgress& q) { return !opt.progress || opt.progress({q.strain, q.fraction, p}); });
     write_file_atomic(opt.out_dir / file, material_curve_csv(c));
@@ -151,13 +151,13 @@ void run_shpb_series(const MaterialTestSpec& t, const MaterialTestOptions& opt, 
   };
   const std::vector<MeasuredStrength>& data = t.measured;
   nlohmann::json j = {{"runs", runs}, {"rate_law", has_rate_law}, {"specimen_length_m", t.length_m}, {"specimen_diameter_m", t.diameter_m}};
-  const nlohmann::json static_macro = material_macro_values(t, load(base, t.static_rate_s, "stress_strain_static.csv"));
+  const nlohmann::json static_macro = material_macro_values(t, load(base, t.static_rate_s, "stress_strain_static.csv", t.physical_rate_s));
   const double s_static = static_macro["peak_stress_pa"].get<double>();
   j["static"] = {{"strain_rate_s", t.static_rate_s}, {"macro", static_macro}, {"file", "stress_strain_static.csv"}};
   if (t.physical_rate_s > 0.0) j["static"]["physical_rate_s"] = t.physical_rate_s;  // what the rate law sees it as
   double s_static_off = s_static;
   if (has_rate_law && res.complete) {
-    s_static_off = material_macro_values(t, load(base_off, t.static_rate_s, "stress_strain_static_no_rate_law.csv"))["peak_stress_pa"].get<double>();
+    s_static_off = material_macro_values(t, load(base_off, t.static_rate_s, "stress_strain_static_no_rate_law.csv", t.physical_rate_s))["peak_stress_pa"].get<double>();
     j["static"]["peak_stress_no_rate_law_pa"] = s_static_off;
   }
   if (!data.empty()) j["measured"] = {{"file", t.measured_file.string()}, {"static", measured_static(data)}};
