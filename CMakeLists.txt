@@ -33,6 +33,8 @@ if(CRUSHLAB_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(cmake/pch.cmake)
+
 set(CRUSHLAB_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
 add_subdirectory(core)

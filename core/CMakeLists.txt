@@ -5,3 +5,4 @@ target_include_directories(crushlab_core PUBLIC include)
 target_link_libraries(crushlab_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp
   PRIVATE crushlab_warnings fmt::fmt OpenMP::OpenMP_CXX)
+crushlab_pch(crushlab_core <fmt/format.h>)

@@ -13,3 +13,4 @@ target_include_directories(crushlab_imaging PUBLIC include ${OpenCV_INCLUDE_DIRS
 target_link_libraries(crushlab_imaging
   PUBLIC crushlab_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   PRIVATE crushlab_warnings fmt::fmt)
+crushlab_pch(crushlab_imaging <fmt/format.h> <opencv2/core.hpp> <opencv2/imgproc.hpp>)

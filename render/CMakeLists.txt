@@ -30,3 +30,4 @@ target_link_libraries(crushlab_render
   PUBLIC crushlab_sim Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE crushlab_warnings PkgConfig::OSMESA fmt::fmt assimp::assimp ${VOROPP_LIBRARY})
 target_include_directories(crushlab_render SYSTEM PRIVATE ${VOROPP_INCLUDE_DIR})
+crushlab_pch(crushlab_render <fmt/format.h> <opencv2/core.hpp> <opencv2/imgproc.hpp>)

@@ -43,3 +43,4 @@ target_link_libraries(crushlab_sim
          OpenMP::OpenMP_CXX  # public: the law kernels are templates compiled where a law is registered
   PRIVATE crushlab_warnings yaml-cpp assimp::assimp fmt::fmt)
 target_compile_definitions(crushlab_sim PUBLIC CRUSHLAB_VERSION="${PROJECT_VERSION}")
+crushlab_pch(crushlab_sim <fmt/format.h>)

@@ -13,6 +13,7 @@ add_executable(crushlab_unit_tests
   core/test_core.cpp
 )
 target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_render crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt)
+crushlab_pch(crushlab_unit_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_unit_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -33,6 +34,7 @@ add_executable(crushlab_verification_tests
   sim/test_end_state.cpp
 )
 target_link_libraries(crushlab_verification_tests PRIVATE crushlab_sim crushlab_warnings GTest::gtest_main fmt::fmt)
+crushlab_pch(crushlab_verification_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_verification_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
   CRUSHLAB_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 gtest_discover_tests(crushlab_verification_tests PROPERTIES LABELS verification DISCOVERY_TIMEOUT 60)
@@ -40,6 +42,9 @@ gtest_discover_tests(crushlab_verification_tests PROPERTIES LABELS verification 
 # End-to-end: the CLI on small scenarios, files checked.
 add_executable(crushlab_e2e_tests cli/test_cli.cpp cli/test_cli_render_imaging.cpp cli/test_cli_inputs.cpp)
 target_link_libraries(crushlab_e2e_tests PRIVATE crushlab_warnings GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+if(CRUSHLAB_PCH)  # no Eigen or yaml-cpp here: the executable is tested from outside
+  target_precompile_headers(crushlab_e2e_tests PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <filesystem> <string> <vector>)
+endif()
 target_include_directories(crushlab_e2e_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(crushlab_e2e_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
   CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
@@ -49,6 +54,7 @@ gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 
 # Fuzzing: seeded mutations of every input kind, each read or refused in one line (also in the sanitizer stage).
 add_executable(crushlab_fuzz_tests fuzz/test_fuzz.cpp fuzz/fuzz_mutate.cpp)
 target_link_libraries(crushlab_fuzz_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
+crushlab_pch(crushlab_fuzz_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_fuzz_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
 add_dependencies(crushlab_fuzz_tests crushlab)
 gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600 DISCOVERY_TIMEOUT 60)
@@ -56,18 +62,21 @@ gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600 DISC
 # Renderer (OSMesa/llvmpipe; not in the sanitizer stage: Mesa's own allocations are not ours).
 add_executable(crushlab_render_tests render/test_render.cpp render/test_sensor.cpp render/test_rock.cpp)
 target_link_libraries(crushlab_render_tests PRIVATE crushlab_render crushlab_warnings GTest::gtest_main ${OpenCV_LIBS} assimp::assimp)
+crushlab_pch(crushlab_render_tests <gtest/gtest.h> <opencv2/core.hpp>)
 target_compile_definitions(crushlab_render_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
 # Imaging against closed form and real photos (OpenCV's chessboards, scikit-image's coins).
 add_executable(crushlab_imaging_tests imaging/test_imaging.cpp imaging/test_split_touching.cpp imaging/test_lab_psd.cpp)
 target_link_libraries(crushlab_imaging_tests PRIVATE crushlab_imaging crushlab_warnings GTest::gtest_main ${OpenCV_LIBS})
+crushlab_pch(crushlab_imaging_tests <gtest/gtest.h> <opencv2/core.hpp>)
 target_compile_definitions(crushlab_imaging_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_TIMEOUT 60)
 
 # loop/: measured data and the measurement chain's effects.
 add_executable(crushlab_loop_tests loop/test_loop.cpp loop/test_select.cpp loop/test_emulator.cpp)
 target_link_libraries(crushlab_loop_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main Eigen3::Eigen)
+crushlab_pch(crushlab_loop_tests <gtest/gtest.h>)
 target_include_directories(crushlab_loop_tests PRIVATE ${CMAKE_SOURCE_DIR}/loop/src)  # the selection's private header
 target_compile_definitions(crushlab_loop_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_loop_tests PROPERTIES LABELS loop DISCOVERY_TIMEOUT 60)
@@ -75,10 +84,13 @@ gtest_discover_tests(crushlab_loop_tests PROPERTIES LABELS loop DISCOVERY_TIMEOU
 # The loop on synth-lab data with hidden effects (quick sizes; a shared run cache in the build tree).
 add_executable(crushlab_identify_tests loop/test_identify.cpp)
 target_link_libraries(crushlab_identify_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
+crushlab_pch(crushlab_identify_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_identify_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
-                           CRUSHLAB_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/identify")
-# The identify cases share the lab's shots and the model's runs: the `none` case builds both caches (a
-# fixture), the size case the size effect's shots for the case with comminution added.
+                           CRUSHLAB_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/identify"
+                           CRUSHLAB_IDENTIFY_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/loop/identify_fixtures")
+# The identify cases read the lab's data sets from tests/loop/identify_fixtures (committed; made again
+# with CRUSHLAB_REGENERATE_FIXTURES=1) and share the model's runs: the `none` case builds the run cache (a
+# ctest fixture), the size case the runs the case with comminution added reuses.
 function(crushlab_identify_test test timeout)
   add_test(NAME ${test} COMMAND crushlab_identify_tests --gtest_filter=${test})
   set_tests_properties(${test} PROPERTIES LABELS identify TIMEOUT ${timeout} ${ARGN})

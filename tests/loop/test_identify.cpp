@@ -10,9 +10,14 @@
 // (1 - f)(1 - f0); size and comminution exponents add. The tests assert the composed value lies within
 // 3 sigma of the fit, sigma the two chi2 + 1 half-widths in quadrature.
 //
-// The data sets share the lab's shots (the measurement effects act after the shots, and every data set
-// at seed 1 draws the same shots: `synth-lab --cache`) and the model's runs (`loop --cache`); the first
-// test (`none`) builds both caches afresh as a ctest fixture (tests/CMakeLists.txt).
+// The lab's data sets are committed fixtures (tests/loop/identify_fixtures: each measured file and its
+// truth), so the test command does not render and size synth-lab's 20 shots per set each time; the
+// loop's model runs are made afresh. CRUSHLAB_REGENERATE_FIXTURES=1 makes the data sets again through
+// the whole chain (`bash scripts/regenerate_fixtures.sh`; needed when the simulation at the lab's
+// resolution, the renderer or the sizing changes). The data sets share the model's runs (`loop
+// --cache`) and, when regenerated, the lab's shots (the measurement effects act after the shots, and
+// every data set at seed 1 draws the same shots: `synth-lab --cache`); the first test (`none`) builds
+// the caches afresh as a ctest fixture (tests/CMakeLists.txt).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -32,6 +37,7 @@ namespace {
 
 const std::string kAssets = CRUSHLAB_ASSETS_DIR;
 const fs::path kWork = CRUSHLAB_TEST_WORK_DIR;
+const fs::path kFixtures = CRUSHLAB_IDENTIFY_FIXTURES;
 
 int threads() {
   const char* t = std::getenv("CRUSHLAB_TEST_THREADS");
@@ -68,10 +74,32 @@ fs::path fit_every_candidate(const fs::path& dir) {
   return f;
 }
 
-nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
-  const fs::path dir = kWork / dir_name(spec);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+bool regenerating() {
+  const char* r = std::getenv("CRUSHLAB_REGENERATE_FIXTURES");
+  return r != nullptr && std::string(r) == "1";
+}
+
+// The committed fixture's truth holds no path of the machine that made it: the model relative to the
+// assets, the measured file by name, the shots (not kept) without their run folders.
+nlohmann::json portable_truth(nlohmann::json truth) {
+  truth["measured"] = "measured.yaml";
+  truth["model"] = fs::path(truth["model"].get<std::string>()).lexically_relative(kAssets).generic_string();
+  for (auto& shot : truth["shots"]) shot.erase("run");
+  return truth;
+}
+
+// The lab's data set for a spec, in `dir`: the committed fixture (tests/loop/identify_fixtures), or,
+// with CRUSHLAB_REGENERATE_FIXTURES=1, made afresh by synth-lab through the whole chain (simulation at
+// the lab's resolution, rendering, image sizing, sieving) and written back as the fixture.
+nlohmann::json lab_data(const std::string& spec, const fs::path& dir) {
+  const fs::path fixture = kFixtures / dir_name(spec);
+  if (!regenerating()) {
+    if (!fs::exists(fixture / "measured.yaml") || !fs::exists(fixture / "measured.truth.json"))
+      throw std::runtime_error(fixture.string() + ": no fixture for " + spec + "; make it with CRUSHLAB_REGENERATE_FIXTURES=1 ctest -L identify");
+    fs::copy_file(fixture / "measured.yaml", dir / "measured.yaml");
+    fs::copy_file(fixture / "measured.truth.json", dir / "measured.truth.json");
+    return nlohmann::json::parse(std::ifstream(dir / "measured.truth.json"));
+  }
   loop::SynthOptions so;
   so.effect = spec;
   so.seed = 1;
@@ -84,12 +112,25 @@ nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
   so.sizing_file = kAssets + "/imaging/sizing.yaml";
   so.cache_dir = kWork / "lab_cache";
   so.threads = threads();
-  truth = loop::synth_lab(so);
+  const nlohmann::json truth = portable_truth(loop::synth_lab(so));
+  fs::create_directories(fixture);
+  fs::copy_file(dir / "measured.yaml", fixture / "measured.yaml", fs::copy_options::overwrite_existing);
+  std::ofstream(fixture / "measured.truth.json") << truth.dump(2) << "\n";
+  std::printf("[identify] regenerated the fixture %s\n", fixture.string().c_str());
+  return truth;
+}
+
+nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
+  const fs::path dir = kWork / dir_name(spec);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  truth = lab_data(spec, dir);
+  const fs::path measured = dir / "measured.yaml", model = kAssets + "/scenarios/impact.yaml", settings = kAssets + "/loop/loop.yaml";
   loop::LoopOptions lo;
-  lo.measured = {so.out_file};
+  lo.measured = {measured};
   lo.out_dir = dir / "loop";
-  lo.model = so.model;
-  lo.settings = so.settings;
+  lo.model = model;
+  lo.settings = settings;
   if (spec == "none") lo.settings = fit_every_candidate(dir);  // the known bias of every candidate
   lo.cache_dir = kWork / "loop_cache";
   lo.quick = true;
@@ -106,7 +147,7 @@ nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
     std::printf("[identify]   fitted %s = %.4g (%.4g .. %.4g)\n", name.c_str(), p["value"].get<double>(), p["lo"].get<double>(), p["hi"].get<double>());
   EXPECT_TRUE(fs::exists(lo.out_dir / "loop.json"));
   EXPECT_TRUE(fs::exists(lo.out_dir / "report.md"));
-  std::ifstream in(so.out_file);  // the measured file names no effect
+  std::ifstream in(measured);  // the measured file names no effect
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const auto& e : truth["effects"]) EXPECT_EQ(text.find(e["effect"].get<std::string>()), std::string::npos);
   return r;
@@ -191,7 +232,7 @@ void expect_identified(const nlohmann::json& r, const nlohmann::json& truth, boo
 TEST(Loop_Identify, AnswersNoneWithoutAHiddenEffect) {
   // The fixture: both caches made afresh, so a changed simulation, renderer or sizing is never read
   // from an earlier build's shots or runs.
-  fs::remove_all(kWork / "lab_cache");
+  if (regenerating()) fs::remove_all(kWork / "lab_cache");
   fs::remove_all(kWork / "loop_cache");
   nlohmann::json truth;
   const nlohmann::json r = synth_and_loop("none", truth);
