@@ -33,7 +33,7 @@ if(CRUSHLAB_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-include(cmake/pch.cmake)
+include(cmake/build_time.cmake)
 
 set(CRUSHLAB_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 

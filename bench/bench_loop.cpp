@@ -1,7 +1,8 @@
 // The model-measurement loop's wall time (`crushlab loop --quick`), each iteration from an empty run
 // cache, and how it grows with the number of measured conditions and of candidate effects. The
 // measured data are made once per process by synth-lab (quick, a hidden velocity bias) in the
-// bench's scratch folder.
+// bench's scratch folder; the smoke run reads the identification cases' velocity-bias data set
+// instead (tests/loop/identify_fixtures: synth-lab at seed 1, where the benchmark uses seed 7).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -30,7 +31,9 @@ const fs::path& work(const Context& ctx) {
 const fs::path& measured(const Context& ctx) {
   static const fs::path m = [&] {
     const fs::path f = work(ctx) / "measured.yaml";
-    {
+    if (ctx.smoke) {  // the smoke run checks the loop runs, not synth-lab: a committed data set of the same kind
+      fs::copy_file(fs::path(CRUSHLAB_IDENTIFY_FIXTURES) / "identify_velocity_bias" / "measured.yaml", f);
+    } else {
       crushlab::loop::SynthOptions so;
       so.effect = "velocity_bias";
       so.seed = 7;

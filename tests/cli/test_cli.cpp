@@ -310,16 +310,26 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_NE(a["reason"].get<std::string>().find("comminution: not identifiable at these conditions"), std::string::npos);
   EXPECT_TRUE(a["next_shot"]["comminution"]["reveals"].get<bool>());
   EXPECT_GT(a["next_shot"]["comminution"]["speed_m_s"].get<double>(), 20.0);
-  const auto m = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " + std::string(CRUSHLAB_BIN) +
-                       " loop --measured " + (dir / "m.yaml").string() + " --out " + (dir / "b").string() + " --quick --threads 1 --quiet");
-  ASSERT_EQ(m.code, 0) << m.output;
-  auto b = nlohmann::json::parse(std::ifstream(dir / "b" / "loop.json"));
-  for (auto* j : {&a, &b}) {
+  // The same under MPI, on a smaller candidate set (one simulated effect beside two measurement
+  // effects: a pair of small loops, not of full ones): 1 rank with 2 threads and 2 ranks with 1
+  // thread each, both from an empty cache.
+  { std::ofstream(dir / "mpi.yaml") << "schema: 1\ncandidates: {material_scale: {lo: 0, hi: 6, grid: [1, 2]}, velocity_bias: {lo: -0.2, hi: 0.2}, "
+                                       "fines_lost: {lo: 0, hi: 1}}\n"; }
+  const std::string small = " loop --measured " + (dir / "m.yaml").string() + " --settings " + (dir / "mpi.yaml").string() + " --quick --quiet --out ";
+  const auto ranks1 = crushlab(small + (dir / "b1").string() + " --threads 2");
+  ASSERT_EQ(ranks1.code, 0) << ranks1.output;
+  const auto ranks2 = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " + std::string(CRUSHLAB_BIN) + small +
+                            (dir / "b2").string() + " --threads 1");
+  ASSERT_EQ(ranks2.code, 0) << ranks2.output;
+  auto b1 = nlohmann::json::parse(std::ifstream(dir / "b1" / "loop.json")), b2 = nlohmann::json::parse(std::ifstream(dir / "b2" / "loop.json"));
+  EXPECT_GT(b1["runs"]["simulated_or_cached"].get<int>(), 1) << "the pair must run the model";
+  EXPECT_EQ(b1["runs"]["simulated_or_cached"], b2["runs"]["simulated_or_cached"]);
+  for (auto* j : {&b1, &b2}) {
     j->erase("performance");
     j->erase("runs");
     j->erase("plots");
   }
-  EXPECT_EQ(a, b);
+  EXPECT_EQ(b1, b2);
   // Honest verdicts (the same runs, from the cache): the velocity bias's range ending at +5 % leaves it
   // at its bound — partial, the bound named; no fines in the measured sand ratio drive fines_lost to 1,
   // deleting every model fine — partial, a model discrepancy, not a lab effect.

@@ -7,6 +7,7 @@
 // CRUSHLAB_FUZZ_CASES changes the count per kind (default 1,000), CRUSHLAB_FUZZ_SEED the mutations.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -155,6 +156,7 @@ TEST(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
   std::set<std::string> distinct_total;
   for (size_t k = 0; const Kind& kind : kinds()) {
     std::mt19937_64 rng(0xC0FFEE + 7919 * k++ + seed_offset());
+    const auto started = std::chrono::steady_clock::now();
     int refused = 0, must = 0;
     std::set<std::string> distinct;
     std::vector<std::string> bad;
@@ -185,8 +187,8 @@ TEST(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
     }
     total += n;
     refused_total += refused;
-    std::printf("[fuzz] %-16s %d cases: %d refused (%d had to be), %d read; %zu distinct errors\n", kind.name.c_str(), n, refused, must, n - refused,
-                distinct.size());
+    std::printf("[fuzz] %-16s %d cases: %d refused (%d had to be), %d read; %zu distinct errors; %.1f s\n", kind.name.c_str(), n, refused, must, n - refused,
+                distinct.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     for (size_t i = 0; i < bad.size() && i < 15; ++i) ADD_FAILURE() << bad[i];
     EXPECT_TRUE(bad.empty()) << kind.name << ": " << bad.size() << " of " << n << " cases failed";
   }

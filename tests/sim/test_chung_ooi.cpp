@@ -109,11 +109,11 @@ TEST(Sim_ChungOoi, Test3_RestitutionAtTheAutomaticStep) {
 }
 
 namespace {
-struct Oblique {
+struct ObliqueRebound {
   double et, omega;
   ProbeSummary p;
 };
-Oblique oblique4(const std::string& mat, double theta_deg, double steps_per_contact) {
+ObliqueRebound oblique4(const std::string& mat, double theta_deg, double steps_per_contact) {
   const double th = theta_deg * kPi / 180.0, v = 3.9;
   const auto f = run_scenario_file("verification/chung_ooi_4_oblique.yaml",
                                    {"spheres.0.material=" + mat, vec_set("spheres.0.velocity_m_s", v * std::sin(th), 0, -v * std::cos(th)),
@@ -131,7 +131,7 @@ TEST(Sim_ChungOoi, Test4_ObliqueImpactConstantSpeed) {
   for (const std::string mat : {"aluminium_oxide", "aluminium_alloy"}) {
     for (double theta = 5.0; theta <= 85.0; theta += 5.0) {
       const double th = theta * kPi / 180.0;
-      const Oblique o = oblique4(mat, theta, 50);
+      const ObliqueRebound o = oblique4(mat, theta, 50);
       const bool sliding = std::tan(th) > 3.5 * mu * (1 + e) * 1.05;  // clear of the transition
       if (sliding) {
         const double et = 1.0 - mu * (1.0 + e) / std::tan(th), om = 2.5 * mu * (1.0 + e) * v * std::cos(th) / r;
@@ -140,7 +140,7 @@ TEST(Sim_ChungOoi, Test4_ObliqueImpactConstantSpeed) {
         EXPECT_NEAR(o.et, et, 0.005 * std::abs(et)) << theta;
         EXPECT_NEAR(o.omega, om, 0.005 * om) << theta;
       } else {
-        const Oblique a = oblique4(mat, theta, 200), b = oblique4(mat, theta, 800);
+        const ObliqueRebound a = oblique4(mat, theta, 200), b = oblique4(mat, theta, 800);
         std::printf("[chung-ooi 4 %s] theta %4.1f  sticking: e_t %.5f / %.5f / %.5f, omega' %.3f / %.3f / %.3f rad/s at 50 / 200 / 800 "
                     "steps per contact (200 -> 800: %+.1e)\n", mat.c_str(), theta, o.et, a.et, b.et, o.omega, a.omega, b.omega,
                     rel(a.omega, b.omega));
