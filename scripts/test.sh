@@ -15,10 +15,11 @@ if [ "${1:-}" != "--no-sanitize" ]; then
   CRUSHLAB_TARGETS="crushlab crushlab_unit_tests crushlab_fuzz_tests crushlab_e2e_tests" \
     bash "$root/scripts/build.sh" "$root/build-asan" Debug -DCRUSHLAB_SANITIZE=ON
   # Unit tests and the fuzzing suite, then the command line end to end on its input handling (the
-  # executable itself built with the sanitizers). The fuzzing suite here draws 300 other mutations per
-  # input kind (seed 1) beside the Release stage's 1,000: under the sanitizers a case costs ~20x more.
+  # executable itself built with the sanitizers). The fuzzing suite here draws other mutations (seed 1)
+  # than the Release stage, fewer of them: 300 per input kind beside its 1,000, 6 refused inputs per
+  # kind through the executable beside its 12 (under the sanitizers a case costs ~20x more).
   (cd "$root/build-asan" && export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-     CRUSHLAB_FUZZ_CASES=300 CRUSHLAB_FUZZ_SEED=1 &&
+     CRUSHLAB_FUZZ_CASES=300 CRUSHLAB_FUZZ_CLI_CASES=6 CRUSHLAB_FUZZ_SEED=1 &&
      ctest --output-on-failure -j"$(nproc)" -L "unit|fuzz" &&
      ctest --output-on-failure -j"$(nproc)" -R "Cli_Inputs|Cli_Help|Cli_Run.UnknownKey|Cli_Run.MissingFile|Cli_Campaign.BadCampaign")
   echo "crushlab: sanitizer test log in $root/build-asan/Testing/Temporary/LastTest.log"

@@ -4,7 +4,8 @@
 // exception, a crash under the sanitizers); a mutation that must be refused (NaN or infinity, a
 // duplicated key, binary junk, a word in a table of numbers) must not be read. The CLI case runs
 // the executable on refused inputs: exit code 2, one line naming the file, nothing written.
-// CRUSHLAB_FUZZ_CASES changes the count per kind (default 1,000), CRUSHLAB_FUZZ_SEED the mutations.
+// CRUSHLAB_FUZZ_CASES changes the count per kind (default 1,000), CRUSHLAB_FUZZ_CLI_CASES the
+// executable's runs per kind (default 12), CRUSHLAB_FUZZ_SEED the mutations.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -45,6 +46,12 @@ void write(const fs::path& p, const std::string& s) {
 int cases() {
   const char* v = std::getenv("CRUSHLAB_FUZZ_CASES");
   return v ? std::max(1, std::atoi(v)) : 1000;
+}
+
+// CRUSHLAB_FUZZ_CLI_CASES: refused inputs run through the executable per kind (default 12).
+int cli_cases() {
+  const char* v = std::getenv("CRUSHLAB_FUZZ_CLI_CASES");
+  return v ? std::max(1, std::atoi(v)) : 12;
 }
 
 // CRUSHLAB_FUZZ_SEED: another set of mutations (the suite's own is 0).
@@ -215,7 +222,7 @@ TEST(Fuzz_Cli, RefusedInOneLineExitTwoAndNothingWritten) {
     std::mt19937_64 rng(0xBADC0DE + k + seed_offset());
     const fs::path seed = box.assets / cli[k].seed, file = seed.parent_path() / cli[k].mutated, out = box.root / "cli_out";
     const std::string base = cli[k].text == TextKind::Binary ? read(seed) : crushlab::fuzz::strip_comments(read(seed));
-    for (int found = 0, tries = 0; found < 12 && tries < 2000; ++tries) {
+    for (int found = 0, tries = 0; found < cli_cases() && tries < 2000; ++tries) {
       const Mutation m = crushlab::fuzz::mutate(base, cli[k].text, rng);
       if (!m.must_refuse) continue;
       ++found;
