@@ -10,9 +10,10 @@ bash "$root/scripts/build.sh" "$root/build" Release
 (cd "$root/build" && ctest --output-on-failure -j"$(nproc)")
 echo "crushlab: Release test log in $root/build/Testing/Temporary/LastTest.log"
 if [ "${1:-}" != "--no-sanitize" ]; then
-  # Only what the stage runs (the command line and the unit, fuzzing and end-to-end test programs):
-  # the verification, render, imaging, loop and identify programs and the benchmarks are not run here.
-  CRUSHLAB_TARGETS="crushlab crushlab_unit_tests crushlab_fuzz_tests crushlab_e2e_tests" \
+  # Only what the stage runs (the command line and the unit and fuzzing test programs): the
+  # end-to-end cases run from the Release build against this executable (CRUSHLAB_TEST_BIN); the
+  # verification, render, imaging, loop and identify programs and the benchmarks are not run here.
+  CRUSHLAB_TARGETS="crushlab crushlab_unit_tests crushlab_fuzz_tests" \
     bash "$root/scripts/build.sh" "$root/build-asan" Debug -DCRUSHLAB_SANITIZE=ON
   # Unit tests and the fuzzing suite, then the command line end to end on its input handling (the
   # executable itself built with the sanitizers). The fuzzing suite here draws other mutations (seed 1)
@@ -21,6 +22,8 @@ if [ "${1:-}" != "--no-sanitize" ]; then
   (cd "$root/build-asan" && export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
      CRUSHLAB_FUZZ_CASES=300 CRUSHLAB_FUZZ_CLI_CASES=6 CRUSHLAB_FUZZ_SEED=1 &&
      ctest --output-on-failure -j"$(nproc)" -L "unit|fuzz" &&
-     ctest --output-on-failure -j"$(nproc)" -R "Cli_Inputs|Cli_Help|Cli_Run.UnknownKey|Cli_Run.MissingFile|Cli_Campaign.BadCampaign")
-  echo "crushlab: sanitizer test log in $root/build-asan/Testing/Temporary/LastTest.log"
+     CRUSHLAB_TEST_BIN="$root/build-asan/crushlab" "$root/build/tests/crushlab_e2e_tests" \
+       --gtest_filter="Cli_Inputs.*:Cli_Help.*:Cli_Run.UnknownKey*:Cli_Run.MissingFile*:Cli_Campaign.BadCampaign*" > cli_cases.log 2>&1 ||
+     { cat cli_cases.log; false; })
+  echo "crushlab: sanitizer test logs in $root/build-asan/Testing/Temporary/LastTest.log and $root/build-asan/cli_cases.log"
 fi

@@ -1,6 +1,7 @@
 #pragma once
 // The end-to-end tests' helpers: run the crushlab executable, fresh scratch folders, asset paths.
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -24,7 +25,14 @@ inline Result shell(const std::string& command) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
-inline Result crushlab(const std::string& args) { return shell(std::string(CRUSHLAB_BIN) + " " + args); }
+// The executable under test: the build's own, or CRUSHLAB_TEST_BIN (the sanitizer stage runs these
+// tests against its ASan/UBSan executable without building them again).
+inline std::string bin() {
+  const char* other = std::getenv("CRUSHLAB_TEST_BIN");
+  return other != nullptr && *other != '\0' ? std::string(other) : std::string(CRUSHLAB_BIN);
+}
+
+inline Result crushlab(const std::string& args) { return shell(bin() + " " + args); }
 
 inline fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("crushlab_e2e_" + name);

@@ -143,7 +143,7 @@ TEST(Cli_Run, ThreadCountDoesNotChangeResults) {
 TEST(Cli_Run, InterruptLeavesMarkedPartialResult) {
   const auto out = fresh_dir("interrupt");
   // SIGINT after one second of a run that would take far longer.
-  const auto r = shell("timeout --preserve-status -s INT 1 " + std::string(CRUSHLAB_BIN) + " run " +
+  const auto r = shell("timeout --preserve-status -s INT 1 " + bin() + " run " +
                        asset("scenarios/default.yaml") + " --out " + out.string() + " --quiet --set time.duration_s=1.0");
   EXPECT_EQ(r.code, 130) << r.output;
   std::ifstream status(out / "run.status");
@@ -250,7 +250,7 @@ TEST(Cli_Campaign, PaperCampaignWithPlotsAndComparison) {
   // Under mpirun with 2 ranks the results are the same.
   const auto out2 = fresh_dir("campaign_mpi");
   const auto m = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " +
-                       std::string(CRUSHLAB_BIN) + " campaign " + asset("campaigns/paper.yaml") + " --out " + out2.string() +
+                       bin() + " campaign " + asset("campaigns/paper.yaml") + " --out " + out2.string() +
                        " --repeats 1 --threads 1 --quiet");
   ASSERT_EQ(m.code, 0) << m.output;
   const auto j2 = nlohmann::json::parse(std::ifstream(out2 / "campaign.json"));
@@ -318,7 +318,7 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   const std::string small = " loop --measured " + (dir / "m.yaml").string() + " --settings " + (dir / "mpi.yaml").string() + " --quick --quiet --out ";
   const auto ranks1 = crushlab(small + (dir / "b1").string() + " --threads 2");
   ASSERT_EQ(ranks1.code, 0) << ranks1.output;
-  const auto ranks2 = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " + std::string(CRUSHLAB_BIN) + small +
+  const auto ranks2 = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 2 " + bin() + small +
                             (dir / "b2").string() + " --threads 1");
   ASSERT_EQ(ranks2.code, 0) << ranks2.output;
   auto b1 = nlohmann::json::parse(std::ifstream(dir / "b1" / "loop.json")), b2 = nlohmann::json::parse(std::ifstream(dir / "b2" / "loop.json"));
