@@ -28,6 +28,7 @@
 #include <sstream>
 #include <string>
 
+#include "crushlab/core.hpp"
 #include "crushlab/loop.hpp"
 
 using namespace crushlab;
@@ -114,8 +115,9 @@ nlohmann::json lab_data(const std::string& spec, const fs::path& dir) {
   so.threads = threads();
   const nlohmann::json truth = portable_truth(loop::synth_lab(so));
   fs::create_directories(fixture);
-  fs::copy_file(dir / "measured.yaml", fixture / "measured.yaml", fs::copy_options::overwrite_existing);
-  std::ofstream(fixture / "measured.truth.json") << truth.dump(2) << "\n";
+  std::ifstream made(dir / "measured.yaml");
+  write_file_atomic(fixture / "measured.yaml", std::string((std::istreambuf_iterator<char>(made)), std::istreambuf_iterator<char>()));
+  write_file_atomic(fixture / "measured.truth.json", truth.dump(2) + "\n");
   std::printf("[identify] regenerated the fixture %s\n", fixture.string().c_str());
   return truth;
 }
@@ -230,8 +232,8 @@ void expect_identified(const nlohmann::json& r, const nlohmann::json& truth, boo
 }
 
 TEST(Loop_Identify, AnswersNoneWithoutAHiddenEffect) {
-  // The fixture: both caches made afresh, so a changed simulation, renderer or sizing is never read
-  // from an earlier build's shots or runs.
+  // The ctest fixture: the model's run cache made afresh (and the lab's shots, when regenerating), so
+  // a changed simulation is never read from an earlier build's runs.
   if (regenerating()) fs::remove_all(kWork / "lab_cache");
   fs::remove_all(kWork / "loop_cache");
   nlohmann::json truth;
