@@ -1,6 +1,6 @@
 # Build time only: precompiled headers and unity builds.
 #
-# Precompiled headers (build time only; the code is the same with CRUSHLAB_PCH=OFF). Nearly every
+# Precompiled headers (the code is the same with CRUSHLAB_PCH=OFF). Nearly every
 # translation unit reaches Eigen, yaml-cpp and nlohmann/json through core's settings reader, the command
 # line CLI11 and the tests GoogleTest: parsed once per target instead of once per file. A target's
 # headers are those it links (an include path it lacks would fail its build).

@@ -43,15 +43,10 @@ void write(const fs::path& p, const std::string& s) {
   out << s;
 }
 
-int cases() {
-  const char* v = std::getenv("CRUSHLAB_FUZZ_CASES");
-  return v ? std::max(1, std::atoi(v)) : 1000;
-}
-
-// CRUSHLAB_FUZZ_CLI_CASES: refused inputs run through the executable per kind (default 12).
-int cli_cases() {
-  const char* v = std::getenv("CRUSHLAB_FUZZ_CLI_CASES");
-  return v ? std::max(1, std::atoi(v)) : 12;
+// A count from the environment (at least 1), or its default.
+int env_count(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v ? std::max(1, std::atoi(v)) : fallback;
 }
 
 // CRUSHLAB_FUZZ_SEED: another set of mutations (the suite's own is 0).
@@ -158,7 +153,7 @@ std::string error_kind(const InputError& e) {
 
 TEST(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
   const Sandbox box;
-  const int n = cases();
+  const int n = env_count("CRUSHLAB_FUZZ_CASES", 1000);
   int total = 0, refused_total = 0;
   std::set<std::string> distinct_total;
   for (size_t k = 0; const Kind& kind : kinds()) {
@@ -217,12 +212,13 @@ TEST(Fuzz_Cli, RefusedInOneLineExitTwoAndNothingWritten) {
        TextKind::Yaml},
       {"scenarios/tray.png", "fuzz_image.png", "size %F --scale-mm-per-px 0.1 --out %O", TextKind::Binary},
   };
+  const int per_kind = env_count("CRUSHLAB_FUZZ_CLI_CASES", 12);
   int runs = 0;
   for (size_t k = 0; k < cli.size(); ++k) {
     std::mt19937_64 rng(0xBADC0DE + k + seed_offset());
     const fs::path seed = box.assets / cli[k].seed, file = seed.parent_path() / cli[k].mutated, out = box.root / "cli_out";
     const std::string base = cli[k].text == TextKind::Binary ? read(seed) : crushlab::fuzz::strip_comments(read(seed));
-    for (int found = 0, tries = 0; found < cli_cases() && tries < 2000; ++tries) {
+    for (int found = 0, tries = 0; found < per_kind && tries < 2000; ++tries) {
       const Mutation m = crushlab::fuzz::mutate(base, cli[k].text, rng);
       if (!m.must_refuse) continue;
       ++found;
