@@ -74,7 +74,7 @@ target_compile_definitions(crushlab_imaging_tests PRIVATE CRUSHLAB_ASSETS_DIR="$
 gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_TIMEOUT 60)
 
 # loop/: measured data and the measurement chain's effects.
-add_executable(crushlab_loop_tests loop/test_loop.cpp loop/test_select.cpp loop/test_emulator.cpp)
+add_executable(crushlab_loop_tests loop/test_loop.cpp loop/test_select.cpp loop/test_emulator.cpp loop/test_floors.cpp)
 target_link_libraries(crushlab_loop_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main Eigen3::Eigen)
 crushlab_pch(crushlab_loop_tests <gtest/gtest.h>)
 target_include_directories(crushlab_loop_tests PRIVATE ${CMAKE_SOURCE_DIR}/loop/src)  # the selection's private header

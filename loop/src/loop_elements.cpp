@@ -17,7 +17,8 @@ using detail::Shot;
 // A number's floor at a measured value: the larger of the settings' (psd: abs + rel x value; relative
 // groups: rel x |value|) and the measured resolution floor of its group (relative groups x |value|).
 double Loop::floor_of(const Elem& e, double value) const {
-  const double v = std::abs(value), res = relative_group(e.group) ? resolution_floor_[e.group] * v : resolution_floor_[e.group];
+  const double v = std::abs(value), group_floor = e.resolution_free ? 0.0 : resolution_floor_[e.group];
+  const double res = relative_group(e.group) ? group_floor * v : group_floor;
   double set = 0.0;
   switch (e.group) {
     case kPsd: set = st_.floor_psd_abs + st_.floor_psd_rel * v; break;
@@ -90,29 +91,48 @@ void Loop::build_elements() {
 // the excess of the difference over its noise. Each number's floor becomes the larger of the
 // settings' and the measured one: the discrepancy is stated and widens the errors, no effect absorbs it.
 // Both resolutions run the same seeds: a number's difference and its noise from the paired shots.
+// A number that is zero in every shot at both resolutions (a sieve class below the sub-spheres' sizes:
+// no fines without comminution) has no resolution discrepancy: it gets no measured floor and does not
+// dilute its group's (a group floor spread over such numbers would hide a real lab's fines behind the
+// coarse classes' discrepancy).
 Stat stats::paired_difference(const std::vector<Shot>& a, const std::vector<Shot>& b, const Elem& e) {
   std::vector<double> d;
   for (size_t r = 0; r < a.size(); ++r) d.push_back(value(a[r], e) - value(b[r], e));
   return Stat::of(d);
 }
 
-std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParams& post, std::array<int, kGroups>& n) const {
+std::array<double, kGroups> stats::resolution_discrepancy(const std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a,
+                                                          const std::vector<std::vector<Shot>>& b, std::array<int, kGroups>& n) {
   std::array<double, kGroups> sum{}, out{};
   n = {};
-  for (int k : all_) {
-    const std::vector<Shot> sa = shots("base", k, post), sb = shots(kReference, k, post);
-    for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
-      const Elem& e = elems_[k].elems[i];
-      if (!e.informative) continue;
-      const Stat st = paired_difference(sa, sb, e);
+  for (size_t k = 0; k < elems.size(); ++k)
+    for (const Elem& e : elems[k].elems) {
+      if (!e.informative || e.resolution_free) continue;
+      const Stat st = paired_difference(a[k], b[k], e);
       const double d = st.mean, var = st.sem() * st.sem();
       const double scale = relative_group(e.group) ? std::max(std::abs(e.data_mean), 1e-12) : 1.0;
       sum[e.group] += (d * d - var) / (scale * scale);
       ++n[e.group];
     }
-  }
   for (int g = 0; g < kGroups; ++g) out[g] = n[g] > 0 ? std::sqrt(std::max(0.0, sum[g] / n[g])) : 0.0;
   return out;
+}
+
+int stats::mark_resolution_free(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b) {
+  int count = 0;
+  for (size_t k = 0; k < elems.size(); ++k)
+    for (Elem& e : elems[k].elems) {
+      auto zero = [&](const Shot& s) { return value(s, e) == 0.0; };
+      e.resolution_free = std::all_of(a[k].begin(), a[k].end(), zero) && std::all_of(b[k].begin(), b[k].end(), zero);
+      count += e.resolution_free;
+    }
+  return count;
+}
+
+std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParams& post, std::array<int, kGroups>& n) const {
+  std::vector<std::vector<Shot>> a, b;
+  for (int k : all_) a.push_back(shots("base", k, post)), b.push_back(shots(kReference, k, post));
+  return stats::resolution_discrepancy(elems_, a, b, n);
 }
 
 nlohmann::json Loop::measure_resolution_floors() {
@@ -121,8 +141,12 @@ nlohmann::json Loop::measure_resolution_floors() {
     out["measured"] = false;
     return out;
   }
+  const detail::PostParams base = detail::candidate_post(st_, "", 0.0);
+  std::vector<std::vector<Shot>> a, b;
+  for (int k : all_) a.push_back(shots("base", k, base)), b.push_back(shots(kReference, k, base));
+  const int free = mark_resolution_free(elems_, a, b);  // no resolution discrepancy by construction
   std::array<int, kGroups> n{};
-  resolution_floor_ = resolution_discrepancy(detail::candidate_post(st_, "", 0.0), n);
+  resolution_floor_ = stats::resolution_discrepancy(elems_, a, b, n);
   nlohmann::json groups = nlohmann::json::object();
   for (int g = 0; g < kGroups; ++g)
     if (n[g] > 0) groups[kGroupName[g]] = {{"floor", resolution_floor_[g]}, {"relative", relative_group(g)}, {"numbers", n[g]}};
@@ -130,9 +154,10 @@ nlohmann::json Loop::measure_resolution_floors() {
     for (Elem& e : elems_[k].elems) e.floor = floor_of(e, e.data_mean);
   out["measured"] = true;
   out["groups"] = groups;
+  out["numbers_without_floor"] = free;  // zero in every base-model shot at both resolutions
   out["definition"] = "floor^2 = mean over the group's informative numbers of (d^2 - sem_d^2), at least 0; d = base model at resolution_scale minus at reference_scale, "
                       "the mean of the per-seed differences (the same seeds at both), sem_d its standard error (relative groups: d / measured); each number's floor is "
-                      "the larger of this and the settings' floor";
+                      "the larger of this and the settings' floor; a number zero in every base-model shot at both resolutions has no measured floor and is not in its group's mean";
   return out;
 }
 

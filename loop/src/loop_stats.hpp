@@ -24,6 +24,7 @@ struct Elem {
   double data_mean = 0.0, data_sem = 0.0, floor = 0.0;
   double weight = 1.0;              // the element's weight in chi2
   bool informative = true;          // counts in N (see model_loop.cpp, mark_informative)
+  bool resolution_free = false;     // zero in every base-model shot at both resolutions: no resolution floor (loop_elements.cpp)
   double at_rate_s = 0.0;           // dynamic: the test's strain rate
 };
 struct CondElems {
@@ -75,6 +76,14 @@ inline Pred predict(const std::vector<Shot>& shots, const CondElems& ce) {
 // The per-seed differences of a number between two sets of shots run with the same seeds
 // (loop_elements.cpp): their mean and standard error.
 Stat paired_difference(const std::vector<Shot>& a, const std::vector<Shot>& b, const Elem& e);
+
+// The model's resolution discrepancy per observable group (loop_elements.cpp): condition k's shots at
+// the mode's resolution a[k] and at the finer reference b[k] (the same seeds), over the informative
+// numbers not marked resolution_free; n: the numbers per group.
+std::array<double, kGroups> resolution_discrepancy(const std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a,
+                                                   const std::vector<std::vector<Shot>>& b, std::array<int, kGroups>& n);
+// Marks the numbers that are zero in every shot at both resolutions (resolution_free); returns how many.
+int mark_resolution_free(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b);
 
 // Weighted residuals sqrt(w) z of one condition: their squares sum to its chi2.
 inline std::vector<double> residuals(const Pred& p, const CondElems& ce) {

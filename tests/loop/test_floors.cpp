@@ -1,0 +1,74 @@
+// The loop's measured resolution floors (loop/src/loop_elements.cpp) on hand-made shots with closed
+// forms: floor^2 = mean over a group's numbers of (d^2 - sem_d^2), d the mean per-seed difference
+// between the two resolutions; numbers zero in every shot at both resolutions carry no floor and do
+// not dilute their group's.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "loop_stats.hpp"
+
+using namespace crushlab::loop;
+using namespace crushlab::loop::stats;
+
+namespace {
+
+Shot shot(std::vector<double> psd, double crushing_ratio = 0.0) {
+  Shot s;
+  s.psd = std::move(psd);
+  s.crushing_ratio = crushing_ratio;
+  return s;
+}
+
+Elem psd_class(int cls) {
+  Elem e;
+  e.group = kPsd, e.cls = e.cls_last = cls;
+  return e;
+}
+
+TEST(Loop_ResolutionFloors, EmptyClassesCarryNoFloorAndDoNotDiluteTheGroup) {
+  // Class 0 differs by exactly 0.03 in every seed; class 1 is empty in every shot at both resolutions.
+  const std::vector<std::vector<Shot>> a{{shot({0.53, 0.0, 0.47}), shot({0.63, 0.0, 0.37}), shot({0.43, 0.0, 0.57})}};
+  const std::vector<std::vector<Shot>> b{{shot({0.50, 0.0, 0.50}), shot({0.60, 0.0, 0.40}), shot({0.40, 0.0, 0.60})}};
+  std::vector<CondElems> elems{{{psd_class(0), psd_class(1), psd_class(2)}, 3}};
+  EXPECT_EQ(mark_resolution_free(elems, a, b), 1);
+  EXPECT_FALSE(elems[0].elems[0].resolution_free);
+  EXPECT_TRUE(elems[0].elems[1].resolution_free);
+  std::array<int, kGroups> n{};
+  const auto floors = resolution_discrepancy(elems, a, b, n);
+  EXPECT_EQ(n[kPsd], 2);
+  EXPECT_NEAR(floors[kPsd], 0.03, 1e-12);  // both counted classes differ by 0.03 (not 0.03 sqrt(2/3) over all three)
+  // Not marked, the empty class would count as a zero difference.
+  elems[0].elems[1].resolution_free = false;
+  EXPECT_NEAR(resolution_discrepancy(elems, a, b, n)[kPsd], 0.03 * std::sqrt(2.0 / 3.0), 1e-12);
+}
+
+TEST(Loop_ResolutionFloors, NoiseOfTheDifferenceIsSubtracted) {
+  // Per-seed differences 0.01, 0.03, 0.05: mean 0.03, sd 0.02, sem^2 = 0.0004 / 3.
+  const std::vector<std::vector<Shot>> a{{shot({0.51, 0.49}), shot({0.53, 0.47}), shot({0.55, 0.45})}};
+  const std::vector<std::vector<Shot>> b{{shot({0.50, 0.50}), shot({0.50, 0.50}), shot({0.50, 0.50})}};
+  std::vector<CondElems> elems{{{psd_class(0)}, 1}};
+  EXPECT_EQ(mark_resolution_free(elems, a, b), 0);
+  std::array<int, kGroups> n{};
+  EXPECT_NEAR(resolution_discrepancy(elems, a, b, n)[kPsd], std::sqrt(0.0009 - 0.0004 / 3.0), 1e-12);
+  // All noise, no mean difference: no floor (clipped at zero).
+  const std::vector<std::vector<Shot>> c{{shot({0.49, 0.51}), shot({0.50, 0.50}), shot({0.51, 0.49})}};
+  EXPECT_DOUBLE_EQ(resolution_discrepancy(elems, c, b, n)[kPsd], 0.0);
+}
+
+TEST(Loop_ResolutionFloors, ZeroAtOneResolutionOnlyCountsAndRelativeGroupsScaleByTheData) {
+  // A class empty at the reference but not at the mode's resolution is a discrepancy, not empty.
+  const std::vector<std::vector<Shot>> a{{shot({0.02, 0.98}, 4.4), shot({0.02, 0.98}, 4.4)}};
+  const std::vector<std::vector<Shot>> b{{shot({0.0, 1.0}, 4.0), shot({0.0, 1.0}, 4.0)}};
+  Elem ratio;
+  ratio.group = kCrushingRatio, ratio.data_mean = 5.0;
+  std::vector<CondElems> elems{{{psd_class(0), ratio}, 2}};
+  EXPECT_EQ(mark_resolution_free(elems, a, b), 0);
+  std::array<int, kGroups> n{};
+  const auto floors = resolution_discrepancy(elems, a, b, n);
+  EXPECT_NEAR(floors[kPsd], 0.02, 1e-12);
+  EXPECT_NEAR(floors[kCrushingRatio], 0.4 / 5.0, 1e-12);  // relative to the measured value
+}
+
+}  // namespace
