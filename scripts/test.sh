@@ -13,8 +13,10 @@ if [ "${1:-}" != "--no-sanitize" ]; then
   # Only what the stage runs (the command line and the unit and fuzzing test programs): the
   # end-to-end cases run from the Release build against this executable (CRUSHLAB_TEST_BIN); the
   # verification, render, imaging, loop and identify programs and the benchmarks are not run here.
+  # -g1: line tables only (the sanitizers' reports keep functions and file:line); 236 s against 261 s
+  # with -g for these targets (AMD EPYC VM, 2 cores, one after the other, 2026-12-24).
   CRUSHLAB_TARGETS="crushlab crushlab_unit_tests crushlab_fuzz_tests" \
-    bash "$root/scripts/build.sh" "$root/build-asan" Debug -DCRUSHLAB_SANITIZE=ON
+    bash "$root/scripts/build.sh" "$root/build-asan" Debug -DCRUSHLAB_SANITIZE=ON -DCMAKE_CXX_FLAGS_DEBUG=-g1
   # Unit tests and the fuzzing suite, then the command line end to end on its input handling (the
   # executable itself built with the sanitizers). The fuzzing suite here draws other mutations (seed 1)
   # than the Release stage, fewer of them: 300 per input kind beside its 1,000, 6 refused inputs per
