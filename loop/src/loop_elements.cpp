@@ -129,9 +129,14 @@ int stats::mark_resolution_free(std::vector<CondElems>& elems, const std::vector
   return count;
 }
 
+void Loop::resolution_shots(const detail::PostParams& post, std::vector<std::vector<Shot>>& a, std::vector<std::vector<Shot>>& b) const {
+  a.clear(), b.clear();
+  for (int k : all_) a.push_back(shots("base", k, post)), b.push_back(shots(kReference, k, post));
+}
+
 std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParams& post, std::array<int, kGroups>& n) const {
   std::vector<std::vector<Shot>> a, b;
-  for (int k : all_) a.push_back(shots("base", k, post)), b.push_back(shots(kReference, k, post));
+  resolution_shots(post, a, b);
   return stats::resolution_discrepancy(elems_, a, b, n);
 }
 
@@ -143,7 +148,7 @@ nlohmann::json Loop::measure_resolution_floors() {
   }
   const detail::PostParams base = detail::candidate_post(st_, "", 0.0);
   std::vector<std::vector<Shot>> a, b;
-  for (int k : all_) a.push_back(shots("base", k, base)), b.push_back(shots(kReference, k, base));
+  resolution_shots(base, a, b);  // observed once: marked and measured on the same shots
   const int free = mark_resolution_free(elems_, a, b);  // no resolution discrepancy by construction
   std::array<int, kGroups> n{};
   resolution_floor_ = stats::resolution_discrepancy(elems_, a, b, n);

@@ -67,6 +67,8 @@ class Loop {
   // Per group, the resolution discrepancy beyond its noise with post-run effects `post` on both
   // resolutions' records (n: the numbers per group).
   std::array<double, stats::kGroups> resolution_discrepancy(const detail::PostParams& post, std::array<int, stats::kGroups>& n) const;
+  // Every condition's base-model shots at the mode's resolution (a) and at the reference (b), with `post`.
+  void resolution_shots(const detail::PostParams& post, std::vector<std::vector<detail::Shot>>& a, std::vector<std::vector<detail::Shot>>& b) const;
   // The discrepancy at the fit (Kennedy & O'Hagan 2001: the model's discrepancy in the likelihood where
   // the fit moves it): the adopted simulated effects run at both resolutions at their fitted values, the
   // post-run ones on both's records; floors raised where it exceeds the base's, the set refitted.
