@@ -21,10 +21,14 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(assimp REQUIRED)
 find_package(NLopt REQUIRED)
+find_package(hwy REQUIRED)  # Google Highway: the vector kernels
 
 # Warnings for our code only.
 add_library(crushlab_warnings INTERFACE)
 target_compile_options(crushlab_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unknown-pragmas)
+# No fused multiply-add anywhere: a vector kernel gives the scalar code's bits on every target only if
+# neither contracts a*b + c (GCC does by default where the target has FMA).
+add_compile_options(-ffp-contract=off)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
 endif()

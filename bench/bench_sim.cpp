@@ -49,11 +49,23 @@ void build_pairs_of_ball(benchmark::State& state, const Context&) {
 
 // The default cohesive impact (assets/scenarios/impact.yaml: 15 mm, ~1,500 bonded sub-spheres,
 // 40 m/s) from t = 0 to settled fragmentation, outputs included; the packing is timed apart.
-// Argument: threads. Each run writes to a new folder. Smoke: the first 20 us.
+// Arguments: threads, kernels (1: the laws' vector loops, as runs use them; 0: their scalar loops,
+// the same bits: the vector loops' speed-up in one run). Each run writes to a new folder. Smoke: the
+// first 20 us.
 void cohesive_impact_to_settled(benchmark::State& state, const Context& ctx) {
   const int threads = static_cast<int>(state.range(0));
+  ContactLawRegistry contact = builtin_contact_laws();
+  BondLawRegistry bond = builtin_bond_laws();
+  if (state.range(1) == 0) {
+    contact.use_scalar_kernels();
+    bond.use_scalar_kernels();
+  }
+  LawRegistries laws;
+  laws.contact = &contact;
+  laws.bond = &bond;
   const Scenario s = load_scenario(asset("scenarios/impact.yaml"), ctx.smoke ? std::vector<std::string>{"time.duration_s=2e-5"}
-                                                                             : std::vector<std::string>{});
+                                                                             : std::vector<std::string>{},
+                                   std::nullopt, true, laws);
   double steps = 0.0, wall = 0.0;
   for (auto _ : state) {
     RunOptions ro;
@@ -67,6 +79,7 @@ void cohesive_impact_to_settled(benchmark::State& state, const Context& ctx) {
   state.counters["particle_steps_per_s"] = static_cast<double>(s.spheres.size()) * steps / wall;
   state.counters["steps"] = steps / static_cast<double>(state.iterations());
   state.counters["threads"] = threads;
+  state.counters["vector_kernels"] = static_cast<double>(state.range(1));
 }
 
 // Building (packing + bonding) a cohesive particle of D mm at the default resolution.
@@ -101,7 +114,7 @@ void material_test_ucs(benchmark::State& state, const Context& ctx) {
 void register_sim(const Context& ctx) {
   add(ctx, "BM_UnbondedBallImpact", unbonded_ball_impact, {{1}, {2}}, {.min_time_s = 2.0})->Unit(benchmark::kMillisecond)->UseRealTime();
   add(ctx, "BM_BuildPairs", build_pairs_of_ball, {})->Unit(benchmark::kMicrosecond);
-  add(ctx, "BM_CohesiveImpactToSettled", cohesive_impact_to_settled, {{1}, {2}}, {.min_time_s = 3.0})->Unit(benchmark::kMillisecond)->UseRealTime();
+  add(ctx, "BM_CohesiveImpactToSettled", cohesive_impact_to_settled, {{1, 1}, {2, 1}, {1, 0}, {2, 0}}, {.min_time_s = 3.0})->Unit(benchmark::kMillisecond)->UseRealTime();
   add(ctx, "BM_BuildCohesiveParticle", build_cohesive_particle, {{10}, {15}, {22}})->Unit(benchmark::kMillisecond)->UseRealTime();
   add(ctx, "BM_MaterialTestUcs", material_test_ucs, {{1}, {2}}, {.iterations = 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 }

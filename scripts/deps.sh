@@ -5,6 +5,7 @@ set -euo pipefail
 PKGS=(
   cmake g++ make pkg-config          # toolchain
   libeigen3-dev                      # small linear algebra (mesh geometry, fitting)
+  libhwy-dev                         # Google Highway: vector kernels (contact and bond loops), one source for SSE2/AVX2/AVX-512
   libnlopt-dev                       # optimisation: the loop's emulator hyperparameters and joint fits (BOBYQA)
   libyaml-cpp-dev                    # scenario files
   nlohmann-json3-dev                 # results (summary.json)

@@ -3,9 +3,11 @@
 add_library(crushlab_sim
   src/contact/material.cpp
   src/contact/hertz_mindlin.cpp
+  src/contact/hertz_mindlin_vector.cpp
   src/contact/contact_registry.cpp
   src/bond/effects.cpp
   src/bond/bond_registry.cpp
+  src/bond/parallel_bond_vector.cpp
   src/wall/wall_contacts.cpp
   src/wall/mesh.cpp
   src/engine/neighbor_list.cpp
@@ -38,9 +40,13 @@ add_library(crushlab_sim
   src/scenario/particle_bonds.cpp
 )
 target_include_directories(crushlab_sim PUBLIC include)
+# The vector kernels (Google Highway's dynamic dispatch) include themselves once per target, by a
+# path from sim/: compiled alone, without the precompiled headers.
+target_include_directories(crushlab_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(src/contact/hertz_mindlin_vector.cpp src/bond/parallel_bond_vector.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON SKIP_PRECOMPILE_HEADERS ON)
 target_link_libraries(crushlab_sim
   PUBLIC crushlab_core Eigen3::Eigen nlohmann_json::nlohmann_json
          OpenMP::OpenMP_CXX  # public: the law kernels are templates compiled where a law is registered
-  PRIVATE crushlab_warnings yaml-cpp assimp::assimp fmt::fmt)
+  PRIVATE crushlab_warnings yaml-cpp assimp::assimp fmt::fmt hwy::hwy)
 target_compile_definitions(crushlab_sim PUBLIC CRUSHLAB_VERSION="${PROJECT_VERSION}")
 crushlab_pch(crushlab_sim <fmt/format.h>)

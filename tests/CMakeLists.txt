@@ -6,13 +6,16 @@ include(GoogleTest)
 add_executable(crushlab_unit_tests
   sim/test_scenario.cpp
   sim/test_hertz_mindlin.cpp
+  sim/test_pair_kernel_vector.cpp
+  sim/test_bond_kernel_vector.cpp
   sim/test_mesh.cpp
   sim/test_neighbor_list.cpp
   render/test_rigid_settle.cpp
   render/test_pile_settle.cpp
   core/test_core.cpp
 )
-target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_render crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt)
+target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_render crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt
+                      hwy::hwy)  # the vector kernels checked on every target
 crushlab_pch(crushlab_unit_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_unit_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
 gtest_discover_tests(crushlab_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
@@ -57,7 +60,9 @@ target_link_libraries(crushlab_fuzz_tests PRIVATE crushlab_loop crushlab_warning
 crushlab_pch(crushlab_fuzz_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_fuzz_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
 add_dependencies(crushlab_fuzz_tests crushlab)
-gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+# COST: the two fuzzing tests are the sanitizer stage's longest (89 and 38 s there): started first on a
+# clean clone, where ctest has no record of the tests' times yet.
+gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600 COST 100 DISCOVERY_TIMEOUT 60)
 
 # Renderer (OSMesa/llvmpipe; not in the sanitizer stage: Mesa's own allocations are not ours).
 add_executable(crushlab_render_tests render/test_render.cpp render/test_sensor.cpp render/test_rock.cpp)
@@ -95,7 +100,8 @@ function(crushlab_identify_test test timeout)
   add_test(NAME ${test} COMMAND crushlab_identify_tests --gtest_filter=${test})
   set_tests_properties(${test} PROPERTIES LABELS identify TIMEOUT ${timeout} ${ARGN})
 endfunction()
-crushlab_identify_test(Loop_Identify.AnswersNoneWithoutAHiddenEffect 1800 FIXTURES_SETUP identify_caches)
+# COST: the fixture starts first (every identify case waits for it).
+crushlab_identify_test(Loop_Identify.AnswersNoneWithoutAHiddenEffect 1800 FIXTURES_SETUP identify_caches COST 1000)
 crushlab_identify_test(Loop_Identify.VelocityBiasWithItsClosedFormInterval 600 FIXTURES_REQUIRED identify_caches)
 foreach(case fines_lost comminution velocity_bias_fines_lost)
   crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/${case} 600 FIXTURES_REQUIRED identify_caches)

@@ -29,4 +29,5 @@
 #include "crushlab/sim/particle/pack_cache.hpp"
 #include "crushlab/sim/particle/packing.hpp"
 #include "crushlab/sim/scenario/scenario.hpp"
+#include "crushlab/sim/vector_kernels.hpp"
 #include "crushlab/sim/wall/mesh.hpp"

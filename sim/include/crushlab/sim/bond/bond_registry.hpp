@@ -17,7 +17,8 @@ struct BondLawEntry {
   std::string_view name, source;
   std::vector<BondLawProperty> properties;
   int history_doubles = 0;
-  void (*kernel)(BondSet&, const BondStepInput&, int k0, int k1) = nullptr;
+  void (*kernel)(BondSet&, const BondStepInput&, int k0, int k1) = nullptr;         // the bond loop the engine runs
+  void (*scalar_kernel)(BondSet&, const BondStepInput&, int k0, int k1) = nullptr;  // bond_kernel<Law>: the reference a vector loop matches bit for bit
   double (*energy)(const BondClass&, const BondGeometry&, const BondForceState&, const double* history) = nullptr;
   BondStiffness (*stiffness)(const BondClass&, const BondGeometry&) = nullptr;
   // The value of each declared property when a class sets none of them (NaN where required).
@@ -34,12 +35,23 @@ struct BondLawEntry {
   }
 };
 
+// A law may bring its own bond loop (a vector one), `static void vector_kernel(BondSet&, const
+// BondStepInput&, int, int)`, giving the same bits as bond_kernel<Law>; the engine then runs it.
+template <class Law>
+concept HasVectorBondKernel = requires(BondSet& b, const BondStepInput& in) { Law::vector_kernel(b, in, 0, 0); };
+
 class BondLawRegistry : public core::NamedRegistry<BondLawEntry> {
  public:
   template <class Law>
   void add() {
+    void (*kernel)(BondSet&, const BondStepInput&, int, int) = &bond_kernel<Law>;
+    if constexpr (HasVectorBondKernel<Law>) kernel = &Law::vector_kernel;
     entries_.push_back({Law::kName, Law::kSource, std::vector<BondLawProperty>(Law::kProperties.begin(), Law::kProperties.end()),
-                        Law::kHistoryDoubles, &bond_kernel<Law>, &Law::energy, &Law::stiffness});
+                        Law::kHistoryDoubles, kernel, &bond_kernel<Law>, &Law::energy, &Law::stiffness});
+  }
+  // Every law on its scalar loop (benchmarks: the vector loops' speed-up measured in one run).
+  void use_scalar_kernels() {
+    for (auto& e : entries_) e.kernel = e.scalar_kernel;
   }
 };
 

@@ -28,6 +28,9 @@
 
 namespace crushlab::sim {
 
+struct BondSet;        // bond_set.hpp
+struct BondStepInput;  // bond_set.hpp
+
 class ParallelBond {
  public:
   static constexpr std::string_view kName = "parallel_bond";
@@ -35,6 +38,10 @@ class ParallelBond {
   static constexpr std::array<BondLawProperty, 1> kProperties{
       BondLawProperty{"moment_contribution", 1.0, 0.0, 1.0, "beta: the share of the bending stress in the tension/bending failure rule (PFC's pb_mcf)"}};
   static constexpr int kHistoryDoubles = 0;
+
+  // The bond loop the engine runs for this law (parallel_bond_vector.cpp): bond_kernel<ParallelBond>
+  // on vectors, bit for bit the same results on every target (Google Highway, chosen at run time).
+  static void vector_kernel(BondSet& b, const BondStepInput& in, int k0, int k1);
 
   static double area(const BondClass& c) { return BondGeometry::of(c).area_m2; }
   static double polar(const BondClass& c) { return BondGeometry::of(c).polar_m4; }

@@ -22,18 +22,30 @@ struct ContactLawEntry {
   void (*evaluate)(const ContactCoefficients&, const ContactKinematics&, double history[3], ContactResult&) = nullptr;
   double (*energy)(const ContactCoefficients&, double r_eff, double overlap) = nullptr;
   ContactTimeScales (*time_scales)(const ContactCoefficients&, double r_eff, double m_eff, double v) = nullptr;
-  void (*pair_kernel)(const PairStepInput&) = nullptr;
+  void (*pair_kernel)(const PairStepInput&) = nullptr;         // the pair loop the engine runs
+  void (*scalar_pair_kernel)(const PairStepInput&) = nullptr;  // pair_kernel<Law>: the reference a law's vector loop matches bit for bit
 };
+
+// A law may bring its own pair loop (a vector one), `static void vector_pair_kernel(const PairStepInput&)`,
+// giving the same bits as pair_kernel<Law>; the engine then runs it.
+template <class Law>
+concept HasVectorPairKernel = requires(const PairStepInput& in) { Law::vector_pair_kernel(in); };
 
 class ContactLawRegistry : public core::NamedRegistry<ContactLawEntry> {
  public:
   template <class Law>
   void add() {
     static_assert(Law::kHistoryDoubles >= 0 && Law::kHistoryDoubles <= 3, "the engine keeps three history doubles per contact");
+    void (*kernel)(const PairStepInput&) = &pair_kernel<Law>;
+    if constexpr (HasVectorPairKernel<Law>) kernel = &Law::vector_pair_kernel;
     entries_.push_back({Law::kName, Law::kSource,
                         std::vector<std::string_view>(Law::kMaterialProperties.begin(), Law::kMaterialProperties.end()),
                         std::vector<std::string_view>(Law::kPairProperties.begin(), Law::kPairProperties.end()), Law::kHistoryDoubles,
-                        &Law::coefficients, &Law::evaluate, &Law::energy, &Law::time_scales, &pair_kernel<Law>});
+                        &Law::coefficients, &Law::evaluate, &Law::energy, &Law::time_scales, kernel, &pair_kernel<Law>});
+  }
+  // Every law on its scalar loop (benchmarks: the vector loop's speed-up measured in one run).
+  void use_scalar_kernels() {
+    for (auto& e : entries_) e.pair_kernel = e.scalar_pair_kernel;
   }
 };
 

@@ -47,6 +47,8 @@
 
 namespace crushlab::sim {
 
+struct PairStepInput;  // pair_kernel.hpp
+
 // Hertz-Mindlin reads the common coefficients and returns the common result (contact_law.hpp).
 using HertzMindlinCoefficients = ContactCoefficients;
 using HertzMindlinResult = ContactResult;
@@ -91,6 +93,10 @@ class HertzMindlin {
     const double dmax = hertz_max_overlap(c.e_star_pa, r_eff, m_eff, v);
     return {hertz_contact_time(c.e_star_pa, r_eff, m_eff, v), 2.0 * c.e_star_pa * std::sqrt(r_eff * dmax)};
   }
+
+  // The pair loop the engine runs for this law (hertz_mindlin_vector.cpp): pair_kernel<HertzMindlin>
+  // on vectors, bit for bit the same results on every target (Google Highway, chosen at run time).
+  static void vector_pair_kernel(const PairStepInput& in);
 
   // One contact evaluation (contact_law.hpp: ContactKinematics); xi: the history F_s (in/out).
   [[gnu::always_inline]] static inline void evaluate(const HertzMindlinCoefficients& c, const ContactKinematics& k, double xi[3],
