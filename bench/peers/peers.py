@@ -56,11 +56,12 @@ def yade_case(run_dir, out):
 
 
 def bench_rates(path):
-    """particle-steps/s per (benchmark, threads) of a crushlab_bench JSON file."""
+    """particle-steps/s per (benchmark, threads) of a crushlab_bench JSON file (the laws' vector loops,
+    as runs use them; the scalar loops' rows, vector_kernels = 0, are left out)."""
     out = {}
     for b in json.load(open(path))['benchmarks']:
         m = re.match(r'BM_(\w+)/(\d+)', b['name'])
-        if m and 'particle_steps_per_s' in b:
+        if m and 'particle_steps_per_s' in b and b.get('vector_kernels', 1) != 0:
             out[(m.group(1), int(m.group(2)))] = b['particle_steps_per_s']
     return out
 
