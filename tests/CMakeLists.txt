@@ -60,9 +60,7 @@ target_link_libraries(crushlab_fuzz_tests PRIVATE crushlab_loop crushlab_warning
 crushlab_pch(crushlab_fuzz_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_fuzz_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
 add_dependencies(crushlab_fuzz_tests crushlab)
-# COST: the two fuzzing tests are the sanitizer stage's longest (89 and 38 s there): started first on a
-# clean clone, where ctest has no record of the tests' times yet.
-gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600 COST 100 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
 # Renderer (OSMesa/llvmpipe; not in the sanitizer stage: Mesa's own allocations are not ours).
 add_executable(crushlab_render_tests render/test_render.cpp render/test_sensor.cpp render/test_rock.cpp)

@@ -352,18 +352,33 @@ void ratios(const std::vector<double>& sieve_mm, const std::vector<double>& w, d
   s.sand_ratio = a.sand_ratio;
 }
 
-Shot observe(const sim::BreakageRecord& r, double speed_m_s, const MeasuredCondition& c, const PostParams& p) {
+sim::SieveAnalysis sieve_shot(const sim::BreakageRecord& r, const MeasuredCondition& c, const PostParams& p) {
   std::vector<sim::SizedMass> pieces;
   std::vector<sim::Progeny> fines;
   sim::comminute(r, p.comminution, pieces, fines);
   sim::SieveAnalysis a;
+  measured_psd(sieve_series(c), pieces, fines, r.feed_diameter_m, p.measurement, &a);
+  return a;
+}
+
+Shot observe_sieved(const sim::SieveAnalysis& a, double feed_diameter_m, double speed_m_s, const MeasuredCondition& c, const PostParams& p) {
   Shot s;
-  s.psd = measured_psd(sieve_series(c), pieces, fines, r.feed_diameter_m, p.measurement, &a);
+  s.psd = lose_fines(a.sieve_mm, a.retained_mass_fraction, p.measurement);
   s.pieces = a.pieces;
-  ratios(a.sieve_mm, s.psd, r.feed_diameter_m, s);
+  ratios(a.sieve_mm, s.psd, feed_diameter_m, s);
   s.velocity_mps = measured_velocity(speed_m_s, p.measurement);
   s.mass_share = c.mass_share ? mass_share(a.sieve_mm, s.psd, c.mass_share_lo_mm, c.mass_share_hi_mm) : 0.0;
   return s;
+}
+
+Shot observe(const sim::BreakageRecord& r, double speed_m_s, const MeasuredCondition& c, const PostParams& p) {
+  return observe_sieved(sieve_shot(r, c, p), r.feed_diameter_m, speed_m_s, c, p);
+}
+
+std::string sieve_key(const PostParams& p) {
+  const sim::ComminutionEffect& m = p.comminution;
+  return fmt::format("{}|{:.17g}|{:.17g}|{:.17g}|{:.17g}|{:.17g}", m.on ? 1 : 0, m.threshold_j_kg, m.energy_scale_j_kg, m.t10,
+                     p.measurement.sizing_bias, p.measurement.optical_above_mm);
 }
 
 }  // namespace detail

@@ -60,6 +60,13 @@ double mass_share(const std::vector<double>& sieve_mm, const std::vector<double>
 // A model shot: the record's fragments after comminution, sized with the sizing bias, sieved on the
 // series, fines lost, the velocity as measured.
 Shot observe(const sim::BreakageRecord& r, double speed_m_s, const MeasuredCondition& c, const PostParams& p);
+// observe in its two parts: the record comminuted, its optical sizes biased and sieved (what depends on
+// the comminution and the sizing bias only: the loop keeps it per record and those parameters,
+// Loop::shots), then the fines lost, the ratios and the velocity (cheap; every other parameter).
+sim::SieveAnalysis sieve_shot(const sim::BreakageRecord& r, const MeasuredCondition& c, const PostParams& p);
+Shot observe_sieved(const sim::SieveAnalysis& a, double feed_diameter_m, double speed_m_s, const MeasuredCondition& c, const PostParams& p);
+// What sieve_shot depends on in p, as a key ("on|e_0|e_c|t10|sizing_bias|optical_above_mm").
+std::string sieve_key(const PostParams& p);
 
 // Ratios (paper eqs. 10, 11) from fractions on a series.
 void ratios(const std::vector<double>& sieve_mm, const std::vector<double>& fraction, double feed_diameter_m, Shot& s);
