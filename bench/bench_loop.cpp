@@ -1,5 +1,5 @@
 // The model-measurement loop's wall time (`crushlab loop --quick`), each iteration from an empty run
-// cache, and how it grows with the number of measured conditions and of candidate effects. The
+// cache (the smoke run: one shared cache, so its second case runs from the first's runs), and how it grows with the number of measured conditions and of candidate effects. The
 // measured data are made once per process by synth-lab (quick, a hidden velocity bias) in the
 // bench's scratch folder; the smoke run reads the identification cases' velocity-bias data set
 // instead (tests/loop/identify_fixtures: synth-lab at seed 1, where the benchmark uses seed 7).
@@ -91,6 +91,7 @@ void run_loop(benchmark::State& state, const Context& ctx, const fs::path& m, co
     lo.settings = settings;
     lo.quick = true;
     lo.threads = 2;
+    if (ctx.smoke) lo.cache_dir = work(ctx) / "smoke_cache";  // smoke: the second case reads the first's runs (the cached path)
     const auto r = crushlab::loop::run_loop(lo);
     state.counters["runs"] = r["runs"]["simulated_or_cached"].get<int>();
   }
@@ -102,7 +103,8 @@ void loop_quick_conditions(benchmark::State& state, const Context& ctx) {
 }
 
 void loop_quick_candidates(benchmark::State& state, const Context& ctx) {
-  run_loop(state, ctx, measured(ctx), first_candidates(ctx, static_cast<int>(state.range(0))));
+  const fs::path m = ctx.smoke ? first_conditions(ctx, 1) : measured(ctx);  // smoke: its smallest size, one condition
+  run_loop(state, ctx, m, first_candidates(ctx, static_cast<int>(state.range(0))));
 }
 
 }  // namespace

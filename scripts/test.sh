@@ -3,9 +3,8 @@
 # AddressSanitizer + UndefinedBehaviorSanitizer running the unit tests, the fuzzing suite and the
 # command line's input-handling cases.
 # The sanitizer build runs beside the Release stage at idle CPU priority (SCHED_IDLE, or nice 19
-# where chrt is missing): it takes only the cores the Release build and ctest leave idle (ctest keeps
-# both busy 70 % of its time), so the Release stage's times are those of a quiet machine and no
-# ctest timeout is touched.
+# where chrt is missing): it takes only the cores the Release build and ctest leave idle, so the
+# Release stage's times are those of a quiet machine and no ctest timeout is touched.
 # Usage: bash scripts/test.sh [--no-sanitize]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,13 +17,15 @@ if ((sanitize)); then
   # verification, render, imaging, loop and identify programs and the benchmarks are not run here.
   # -g1: line tables only (the sanitizers' reports keep functions and file:line); 236 s against 261 s
   # with -g for these targets (AMD EPYC VM, 2 cores, one after the other, 2026-12-24).
-  idle=(nice -n 19); chrt --idle 0 true 2>/dev/null && idle=(chrt --idle 0)
+  idle="nice -n 19"; chrt --idle 0 true 2>/dev/null && idle="chrt --idle 0"
   mkdir -p "$root/build-asan"
-  CRUSHLAB_TARGETS="crushlab crushlab_unit_tests crushlab_fuzz_tests" setsid "${idle[@]}" \
-    bash "$root/scripts/build.sh" "$root/build-asan" Debug -DCRUSHLAB_SANITIZE=ON -DCMAKE_CXX_FLAGS_DEBUG=-g1 \
-    > "$root/build-asan/build.log" 2>&1 &
+  # Its own session and process group (setsid: a failing Release stage stops the whole build). Where the
+  # kernel groups a session's tasks (sched_autogroup), a new session would get an equal share of the
+  # CPU whatever its tasks' priority: its group is set to nice 19 first.
+  CRUSHLAB_TARGETS="crushlab crushlab_unit_tests crushlab_fuzz_tests" setsid bash -c \
+    '{ echo 19 > /proc/self/autogroup; } 2>/dev/null; exec '"$idle"' bash "$0" "$1" Debug -DCRUSHLAB_SANITIZE=ON -DCMAKE_CXX_FLAGS_DEBUG=-g1' \
+    "$root/scripts/build.sh" "$root/build-asan" > "$root/build-asan/build.log" 2>&1 &
   asan_pid=$!
-  # Its own process group (setsid): a failing Release stage stops the whole build.
   trap '[ -n "$asan_pid" ] && kill -- "-$asan_pid" 2>/dev/null || true' EXIT
 fi
 bash "$root/scripts/build.sh" "$root/build" Release
@@ -38,11 +39,16 @@ if ((sanitize)); then
   # executable itself built with the sanitizers). The fuzzing suite here draws other mutations (seed 1)
   # than the Release stage, fewer of them: 300 per input kind beside its 1,000, 6 refused inputs per
   # kind through the executable beside its 12 (under the sanitizers a case costs ~20x more).
-  (cd "$root/build-asan" && export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-     CRUSHLAB_FUZZ_CASES=300 CRUSHLAB_FUZZ_CLI_CASES=6 CRUSHLAB_FUZZ_SEED=1 &&
-     ctest --output-on-failure -j"$(nproc)" -L "unit|fuzz" &&
-     CRUSHLAB_TEST_BIN="$root/build-asan/crushlab" "$root/build/tests/crushlab_e2e_tests" \
-       --gtest_filter="Cli_Inputs.*:Cli_Help.*:Cli_Run.UnknownKey*:Cli_Run.MissingFile*:Cli_Campaign.BadCampaign*" > cli_cases.log 2>&1 ||
-     { cat cli_cases.log; false; })
+  # The CLI cases (one process) run beside ctest's two: no core idles while they run.
+  cd "$root/build-asan"
+  export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    CRUSHLAB_FUZZ_CASES=300 CRUSHLAB_FUZZ_CLI_CASES=6 CRUSHLAB_FUZZ_SEED=1
+  CRUSHLAB_TEST_BIN="$root/build-asan/crushlab" "$root/build/tests/crushlab_e2e_tests" \
+    --gtest_filter="Cli_Inputs.*:Cli_Help.*:Cli_Run.UnknownKey*:Cli_Run.MissingFile*:Cli_Campaign.BadCampaign*" > cli_cases.log 2>&1 &
+  cli_pid=$!
+  ctest_rc=0; ctest --output-on-failure -j"$(nproc)" -L "unit|fuzz" || ctest_rc=$?
+  cli_rc=0; wait "$cli_pid" || cli_rc=$?
+  ((cli_rc == 0)) || { cat cli_cases.log; echo "crushlab: the CLI's input cases failed under the sanitizers" >&2; }
+  ((ctest_rc == 0 && cli_rc == 0)) || exit 1
   echo "crushlab: sanitizer test logs in $root/build-asan/Testing/Temporary/LastTest.log and $root/build-asan/cli_cases.log"
 fi

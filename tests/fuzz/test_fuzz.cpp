@@ -151,19 +151,13 @@ std::string error_kind(const InputError& e) {
 
 }  // namespace
 
-// One test per input kind (ctest runs them side by side; each kind draws the same mutations as when
-// they ran in one test: its stream depends on its index alone).
-class Fuzz_Inputs : public ::testing::TestWithParam<int> {};
-constexpr int kKinds = 12;  // kinds().size(), checked by the test (not called before main: static initialisation)
-
-TEST_P(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
+TEST(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
   const Sandbox box;
   const int n = env_count("CRUSHLAB_FUZZ_CASES", 1000);
-  const size_t k = static_cast<size_t>(GetParam());
-  ASSERT_EQ(kinds().size(), static_cast<size_t>(kKinds)) << "kKinds: one test per input kind";
-  const Kind kind = kinds().at(k);
-  {
-    std::mt19937_64 rng(0xC0FFEE + 7919 * k + seed_offset());
+  int total = 0, refused_total = 0;
+  std::set<std::string> distinct_total;
+  for (size_t k = 0; const Kind& kind : kinds()) {
+    std::mt19937_64 rng(0xC0FFEE + 7919 * k++ + seed_offset());
     const auto started = std::chrono::steady_clock::now();
     int refused = 0, must = 0;
     std::set<std::string> distinct;
@@ -182,6 +176,7 @@ TEST_P(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
       } catch (const InputError& e) {
         ++refused;
         distinct.insert(error_kind(e));
+        distinct_total.insert(kind.name + " " + error_kind(e));
         const std::string msg = e.what();
         if (msg.find('\n') != std::string::npos) bad.push_back(where + "a message of several lines: " + msg);
         if (!fs::path(e.file()).is_absolute() && e.file().rfind("--", 0) != 0 && e.file().find(box.root.string()) == std::string::npos)
@@ -192,19 +187,15 @@ TEST_P(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
         bad.push_back(where + "not an InputError: " + e.what());
       }
     }
+    total += n;
+    refused_total += refused;
     std::printf("[fuzz] %-16s %d cases: %d refused (%d had to be), %d read; %zu distinct errors; %.1f s\n", kind.name.c_str(), n, refused, must, n - refused,
                 distinct.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     for (size_t i = 0; i < bad.size() && i < 15; ++i) ADD_FAILURE() << bad[i];
     EXPECT_TRUE(bad.empty()) << kind.name << ": " << bad.size() << " of " << n << " cases failed";
   }
+  std::printf("[fuzz] all kinds: %d cases, %d refused, %zu distinct errors\n", total, refused_total, distinct_total.size());
 }
-
-INSTANTIATE_TEST_SUITE_P(Kinds, Fuzz_Inputs, ::testing::Range(0, kKinds), [](const ::testing::TestParamInfo<int>& i) {
-  const std::string kind = kinds().at(static_cast<size_t>(i.param)).name;  // a copy: kinds() is a temporary
-  std::string name;
-  for (const char c : kind) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  return name;
-});
 
 // The executable on inputs that must be refused: exit code 2, one line naming the file, nothing written.
 TEST(Fuzz_Cli, RefusedInOneLineExitTwoAndNothingWritten) {

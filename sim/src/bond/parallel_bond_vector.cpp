@@ -24,6 +24,8 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include "src/engine/lanes-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace crushlab::sim {
 namespace HWY_NAMESPACE {
@@ -39,7 +41,6 @@ enum BondRow : int {
   kN0 = kInputs, kN1, kN2, kU0, kU1, kU2, kOv, kArmI, kUn, kStrength,  // kinematics, strength factor
   kSigma, kTau, kMode, kOutF0, kOutF1, kOutF2, kOutT0, kOutT1, kOutT2, kOutM0, kOutM1, kOutM2, kRows
 };
-constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(double);
 
 struct BondBlock {
   HWY_ALIGN double row[kRows][kMaxLanes];
@@ -70,27 +71,6 @@ void gather(const BondSet& b, const BondStepInput& in, int k, int beta_index, si
   r[kFlaw][l] = b.flaw.empty() ? 1.0 : b.flaw[k];
 }
 
-using D = hn::ScalableTag<double>;
-using V = hn::Vec<D>;
-struct Vec3 {
-  V x, y, z;
-};
-HWY_INLINE V dot(const Vec3& a, const Vec3& b) {
-  return hn::Add(hn::Add(hn::Mul(a.x, b.x), hn::Mul(a.y, b.y)), hn::Mul(a.z, b.z));
-}
-HWY_INLINE Vec3 load3(const BondBlock& b, int row) {
-  const D d;
-  return {hn::Load(d, b.row[row]), hn::Load(d, b.row[row + 1]), hn::Load(d, b.row[row + 2])};
-}
-HWY_INLINE void store3(const Vec3& v, BondBlock& b, int row) {
-  const D d;
-  hn::Store(v.x, d, b.row[row]); hn::Store(v.y, d, b.row[row + 1]); hn::Store(v.z, d, b.row[row + 2]);
-}
-HWY_INLINE Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {hn::Sub(hn::Mul(a.y, b.z), hn::Mul(a.z, b.y)), hn::Sub(hn::Mul(a.z, b.x), hn::Mul(a.x, b.z)),
-          hn::Sub(hn::Mul(a.x, b.y), hn::Mul(a.y, b.x))};
-}
-
 // bond_kernel's kinematics: the normal, the overlap and arm, the contact point's relative velocity
 // and its normal part (the rate law's input).
 void kinematics(BondBlock& b) {
@@ -103,11 +83,7 @@ void kinematics(BondBlock& b) {
   const V ov = hn::Sub(hn::Add(ri, rj), dist);
   const V arm_i = hn::Sub(ri, hn::Mul(half, ov)), arm_j = hn::Sub(rj, hn::Mul(half, ov));
   const Vec3 wi = load3(b, kWxi), wj = load3(b, kWxj), vi = load3(b, kVxi), vj = load3(b, kVxj);
-  const Vec3 s{hn::Add(hn::Mul(arm_i, wi.x), hn::Mul(arm_j, wj.x)), hn::Add(hn::Mul(arm_i, wi.y), hn::Mul(arm_j, wj.y)),
-               hn::Add(hn::Mul(arm_i, wi.z), hn::Mul(arm_j, wj.z))};
-  const Vec3 u{hn::Add(hn::Sub(vi.x, vj.x), hn::Sub(hn::Mul(s.y, n.z), hn::Mul(s.z, n.y))),
-               hn::Add(hn::Sub(vi.y, vj.y), hn::Sub(hn::Mul(s.z, n.x), hn::Mul(s.x, n.z))),
-               hn::Add(hn::Sub(vi.z, vj.z), hn::Sub(hn::Mul(s.x, n.y), hn::Mul(s.y, n.x)))};
+  const Vec3 u = point_velocity(vi, vj, wi, wj, arm_i, arm_j, n);
   store3(n, b, kN0);
   store3(u, b, kU0);
   hn::Store(ov, d, b.row[kOv]);

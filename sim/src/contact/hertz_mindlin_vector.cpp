@@ -29,6 +29,8 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include "src/engine/lanes-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace crushlab::sim {
 namespace HWY_NAMESPACE {
@@ -44,7 +46,6 @@ enum Row : int {
   // outputs
   kFx = kInputs, kFy, kFz, kTx, kTy, kTz, kOverlap, kRoll, kFn, kRows
 };
-constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(double);
 
 struct LaneBlock {
   HWY_ALIGN double row[kRows][kMaxLanes];
@@ -52,11 +53,11 @@ struct LaneBlock {
 };
 
 // Lane l of the block: contact k between particles i and j, as the scalar loop reads it.
-void gather(const PairStepInput& in, int k, double dx, double dy, double dz, double d2, double rs, size_t l, LaneBlock& b) {
-  const int i = in.first[k], j = in.second[k];
+void gather(const PairStepInput& in, int k, const PairGap& g, size_t l, LaneBlock& b) {
+  const int i = g.i, j = g.j;
   double(&r)[kRows][kMaxLanes] = b.row;
   b.pair[l] = k;
-  r[kDx][l] = dx; r[kDy][l] = dy; r[kDz][l] = dz; r[kD2][l] = d2; r[kRs][l] = rs;
+  r[kDx][l] = g.dx; r[kDy][l] = g.dy; r[kDz][l] = g.dz; r[kD2][l] = g.d2; r[kRs][l] = g.rs;
   r[kRi][l] = in.radius[i]; r[kRj][l] = in.radius[j]; r[kMi][l] = in.mass[i];
   r[kImi][l] = in.inv_mass[i]; r[kImj][l] = in.inv_mass[j];
   r[kVxi][l] = in.vx[i]; r[kVyi][l] = in.vy[i]; r[kVzi][l] = in.vz[i];
@@ -90,30 +91,6 @@ void scatter(const PairStepInput& in, const LaneBlock& b, size_t n) {
     in.active[k] = 1;
   }
 }
-
-using D = hn::ScalableTag<double>;
-using V = hn::Vec<D>;
-
-struct Vec3 {
-  V x, y, z;
-};
-HWY_INLINE V dot(const Vec3& a, const Vec3& b) {
-  return hn::Add(hn::Add(hn::Mul(a.x, b.x), hn::Mul(a.y, b.y)), hn::Mul(a.z, b.z));
-}
-HWY_INLINE Vec3 load3(const LaneBlock& b, int row) {
-  const D d;
-  return {hn::Load(d, b.row[row]), hn::Load(d, b.row[row + 1]), hn::Load(d, b.row[row + 2])};
-}
-// u = v_a - v_b + s x n (contact_point_velocity with lever 1), s = arm_a w_a + arm_b w_b.
-HWY_INLINE Vec3 point_velocity(const Vec3& va, const Vec3& vb, const Vec3& wa, const Vec3& wb, V arm_a, V arm_b, const Vec3& n) {
-  const Vec3 s{hn::Add(hn::Mul(arm_a, wa.x), hn::Mul(arm_b, wb.x)), hn::Add(hn::Mul(arm_a, wa.y), hn::Mul(arm_b, wb.y)),
-               hn::Add(hn::Mul(arm_a, wa.z), hn::Mul(arm_b, wb.z))};
-  return {hn::Add(hn::Sub(va.x, vb.x), hn::Sub(hn::Mul(s.y, n.z), hn::Mul(s.z, n.y))),
-          hn::Add(hn::Sub(va.y, vb.y), hn::Sub(hn::Mul(s.z, n.x), hn::Mul(s.x, n.z))),
-          hn::Add(hn::Sub(va.z, vb.z), hn::Sub(hn::Mul(s.x, n.y), hn::Mul(s.y, n.x)))};
-}
-// std::max(a, b) as the scalar code has it: (a < b) ? b : a.
-HWY_INLINE V max_of(V a, V b) { return hn::IfThenElse(hn::Lt(a, b), b, a); }
 
 // The tangential force (HertzMindlin::evaluate's friction part) and the spring's new force, written
 // to the block's history rows.
@@ -217,20 +194,10 @@ void HertzMindlinPairs(const PairStepInput& in) {
   const size_t lanes = hn::Lanes(dd);
   LaneBlock b;
   size_t n = 0;
-  const double *x = in.x, *y = in.y, *z = in.z, *r = in.radius;
   for (int k = in.pair_begin; k < in.pair_end; ++k) {
-    const int i = in.first[k], j = in.second[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    const double rs = r[i] + r[j];
-    if (d2 >= rs * rs) {
-      if (in.active[k]) {  // contact just ended: forget its history
-        in.active[k] = 0;
-        in.hx[k] = in.hy[k] = in.hz[k] = 0.0;
-      }
-      continue;
-    }
-    gather(in, k, dx, dy, dz, d2, rs, n, b);
+    PairGap g;
+    if (!pair_in_contact(in, k, g)) continue;
+    gather(in, k, g, n, b);
     if (++n == lanes) {
       evaluate(b, in.dt_s);
       scatter(in, b, n);

@@ -41,25 +41,38 @@ struct PairStepInput {
   PairOut* out;
 };
 
+// Pair k's separation (from its first sphere to its second) and sum of radii; false when the spheres
+// are apart, the pair's history then dropped if its contact just ended. The first part of every pair
+// loop (pair_kernel, a law's vector loop).
+struct PairGap {
+  int i, j;
+  double dx, dy, dz, d2, rs;
+};
+[[gnu::always_inline]] inline bool pair_in_contact(const PairStepInput& in, int k, PairGap& g) {
+  const int i = in.first[k], j = in.second[k];
+  const double dx = in.x[j] - in.x[i], dy = in.y[j] - in.y[i], dz = in.z[j] - in.z[i];
+  const double d2 = dx * dx + dy * dy + dz * dz;
+  const double rs = in.radius[i] + in.radius[j];
+  g = {i, j, dx, dy, dz, d2, rs};
+  if (d2 < rs * rs) return true;
+  if (in.active[k]) {  // contact just ended: forget its history
+    in.active[k] = 0;
+    in.hx[k] = in.hy[k] = in.hz[k] = 0.0;
+  }
+  return false;
+}
+
 template <class Law>
 void pair_kernel(const PairStepInput& in) {
-  const double *x = in.x, *y = in.y, *z = in.z, *vx = in.vx, *vy = in.vy, *vz = in.vz;
+  const double *vx = in.vx, *vy = in.vy, *vz = in.vz;
   const double *wx = in.wx, *wy = in.wy, *wz = in.wz, *r = in.radius, *m = in.mass, *im = in.inv_mass;
   const int* mat = in.material;
-  const int *fi = in.first, *se = in.second;
   for (int k = in.pair_begin; k < in.pair_end; ++k) {
-    const int i = fi[k], j = se[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    const double rs = r[i] + r[j];
-    if (d2 >= rs * rs) {
-      if (in.active[k]) {  // contact just ended: forget its history
-        in.active[k] = 0;
-        in.hx[k] = in.hy[k] = in.hz[k] = 0.0;
-      }
-      continue;
-    }
-    const double d = std::sqrt(d2), inv = 1.0 / d;
+    PairGap g;
+    if (!pair_in_contact(in, k, g)) continue;
+    const int i = g.i, j = g.j;
+    const double dx = g.dx, dy = g.dy, dz = g.dz, rs = g.rs;
+    const double d = std::sqrt(g.d2), inv = 1.0 / d;
     const double n[3] = {dx * inv, dy * inv, dz * inv};
     const double ov = rs - d;
     const double arm_i = r[i] - 0.5 * ov, arm_j = r[j] - 0.5 * ov;
