@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <cstdlib>
 #include <random>
 
 #include "crushlab/render/pile_settle.hpp"
@@ -141,6 +142,9 @@ TEST(Render_PileSettle, PourEndsAtRestWithoutOverlapAndRepeats) {
     leaning += a.bodies_touching[i] > 0 ? 1 : 0;
   }
   EXPECT_GT(leaning, 4);  // a pour, not a spread: some lean on others
+  // The sanitizer stage (scripts/test.sh) checks the pour's memory, not its repeatability: the Release
+  // stage pours again (the same seed, then another); under ASan each pour takes ~19 s.
+  if (std::getenv("CRUSHLAB_SANITIZER_STAGE")) return;
   const PileResult b = pour_pile(bodies, rest, area, 0.6, 11, SettleParams{}, 0.6);
   ASSERT_EQ(a.steps, b.steps);
   for (size_t i = 0; i < bodies.size(); ++i) {
