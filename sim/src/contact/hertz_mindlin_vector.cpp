@@ -1,5 +1,5 @@
-// Hertz-Mindlin's pair loop on vectors (Google Highway, dynamic dispatch: AVX-512, AVX2 or 128-bit
-// emulation, chosen at run time). Bit for bit the scalar loop pair_kernel<HertzMindlin>
+// Hertz-Mindlin's pair loop on vectors (Google Highway, dynamic dispatch: AVX-512, AVX2 or one lane,
+// chosen at run time). Bit for bit the scalar loop pair_kernel<HertzMindlin>
 // (pair_kernel.hpp with HertzMindlin::evaluate): each lane does the scalar code's operations in its
 // order (+, -, *, /, sqrt and comparisons only, which IEEE 754 rounds the same in a lane as in a
 // scalar register; no fused multiply-add: the project compiles with -ffp-contract=off), and each

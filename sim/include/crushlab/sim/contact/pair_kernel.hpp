@@ -54,7 +54,7 @@ struct PairGap {
   const double d2 = dx * dx + dy * dy + dz * dz;
   const double rs = in.radius[i] + in.radius[j];
   g = {i, j, dx, dy, dz, d2, rs};
-  if (d2 < rs * rs) return true;
+  if (!(d2 >= rs * rs)) return true;  // as the scalar loop always had it (a NaN distance counts as contact)
   if (in.active[k]) {  // contact just ended: forget its history
     in.active[k] = 0;
     in.hx[k] = in.hy[k] = in.hz[k] = 0.0;
