@@ -43,7 +43,10 @@ target_include_directories(crushlab_sim PUBLIC include)
 # The vector kernels (Google Highway's dynamic dispatch) include themselves once per target, by a
 # path from sim/: compiled alone, without the precompiled headers.
 target_include_directories(crushlab_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-set_source_files_properties(src/contact/hertz_mindlin_vector.cpp src/bond/parallel_bond_vector.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON SKIP_PRECOMPILE_HEADERS ON)
+# One set of targets for both (vector_kernel_targets() lists it): AVX-512, AVX2 and the baseline; SSSE3 and
+# SSE4 would add compile time for machines that have AVX2 anyway.
+set_source_files_properties(src/contact/hertz_mindlin_vector.cpp src/bond/parallel_bond_vector.cpp PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON SKIP_PRECOMPILE_HEADERS ON COMPILE_DEFINITIONS "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4)")
 target_link_libraries(crushlab_sim
   PUBLIC crushlab_core Eigen3::Eigen nlohmann_json::nlohmann_json
          OpenMP::OpenMP_CXX  # public: the law kernels are templates compiled where a law is registered

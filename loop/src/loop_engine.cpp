@@ -85,19 +85,17 @@ const MeasuredCondition& Loop::condition(int k) const {
 
 std::vector<Shot> Loop::shots(const std::string& key, int k, const detail::PostParams& p) const {
   if (condition(k).is_material()) return material_.at(key)[k];  // no post-run effect acts on a rock test
-  // Each record's sieving kept per (record, comminution, sizing bias): the fit's other parameters
+  // The condition's records sieved once per (comminution, sizing bias): the fit's other parameters
   // (velocity bias, fines lost) reuse it; a record, once run, never changes (simulate skips it). The
   // same bits as observe.
-  std::vector<Shot> s;
   const std::vector<sim::BreakageRecord>& recs = records_.at(key)[k];
-  const std::string post = detail::sieve_key(p);
   if (sieved_memo_.size() > kSievedMemoMax) sieved_memo_.clear();
-  for (size_t r = 0; r < recs.size(); ++r) {
-    const std::string id = fmt::format("{}#{}#{}#{}", key, k, r, post);
-    auto it = sieved_memo_.find(id);
-    if (it == sieved_memo_.end()) it = sieved_memo_.emplace(id, detail::sieve_shot(recs[r], condition(k), p)).first;
-    s.push_back(detail::observe_sieved(it->second, recs[r].feed_diameter_m, condition(k).speed_m_s, condition(k), p));
-  }
+  auto [it, fresh] = sieved_memo_.try_emplace(fmt::format("{}#{}#{}", key, k, detail::sieve_key(p)));
+  if (fresh)
+    for (const auto& rec : recs) it->second.push_back(detail::sieve_shot(rec, condition(k), p));
+  std::vector<Shot> s;
+  for (size_t r = 0; r < recs.size(); ++r)
+    s.push_back(detail::observe_sieved(it->second[r], recs[r].feed_diameter_m, condition(k).speed_m_s, condition(k), p));
   return s;
 }
 

@@ -171,11 +171,11 @@ class Loop {
   std::vector<JointPoint> joint_points_;
   std::vector<emu::Gp> gps_;      // per measured number: condition k's at gp_offset_[k] + i
   std::vector<int> gp_offset_;
-  mutable std::map<std::string, stats::Preds> preds_memo_;
-  // shots(): each kept record sieved, by record and the parameters sieving depends on (detail::sieve_key);
-  // emptied past kSievedMemoMax entries (a few hundred bytes each).
-  mutable std::map<std::string, sim::SieveAnalysis> sieved_memo_;
-  static constexpr size_t kSievedMemoMax = 200000;  // preds() by set and parameters (the null sets revisit them)
+  mutable std::map<std::string, stats::Preds> preds_memo_;  // preds() by set and parameters (the null sets revisit them)
+  // shots(): a condition's kept records sieved, by configuration, condition and the parameters sieving
+  // depends on (detail::sieve_key); emptied past kSievedMemoMax entries.
+  mutable std::map<std::string, std::vector<sim::SieveAnalysis>> sieved_memo_;
+  static constexpr size_t kSievedMemoMax = 50000;
 };
 
 }  // namespace crushlab::loop

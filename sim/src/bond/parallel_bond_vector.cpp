@@ -16,9 +16,6 @@
 #include "crushlab/sim/bond/parallel_bond.hpp"
 #include "crushlab/sim/bond/bond_set.hpp"
 
-#ifndef HWY_DISABLED_TARGETS
-#define HWY_DISABLED_TARGETS (HWY_SSSE3 | HWY_SSE4)  // as hertz_mindlin_vector.cpp
-#endif
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "src/bond/parallel_bond_vector.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep

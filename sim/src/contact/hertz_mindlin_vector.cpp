@@ -19,11 +19,6 @@
 #include "crushlab/sim/contact/pair_kernel.hpp"
 #include "crushlab/sim/vector_kernels.hpp"
 
-// Targets: AVX-512 (AVX3), AVX2 and the baseline; SSSE3/SSE4 add compile time for machines that
-// have AVX2 anyway.
-#ifndef HWY_DISABLED_TARGETS
-#define HWY_DISABLED_TARGETS (HWY_SSSE3 | HWY_SSE4)
-#endif
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "src/contact/hertz_mindlin_vector.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
