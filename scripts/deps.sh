@@ -18,6 +18,7 @@ PKGS=(
   gnuplot-nox                        # PNG plots of campaigns
   libosmesa6-dev                     # headless OpenGL (Mesa llvmpipe) for render/
   libopencv-dev                      # images, camera files, video (render/, imaging/)
+  libpng-dev libjpeg-dev             # PNG and JPEG checked whole before OpenCV reads them: their warnings are errors (imaging/)
   opencv-doc python3-skimage         # real test photos: OpenCV's chessboards (left01-14.jpg), scikit-image's coins.png
   voro++-dev                         # radical Voronoi cells: the photo look's rock pieces (render/)
 )

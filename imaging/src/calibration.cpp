@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "crushlab/core/error.hpp"
+#include "crushlab/imaging/image_file.hpp"
 
 namespace crushlab::imaging {
 
@@ -21,8 +22,7 @@ CalibrationResult calibrate_chessboard(const std::vector<std::filesystem::path>&
     for (int x = 0; x < inner.width; ++x) board.emplace_back(static_cast<float>(x * square_m), static_cast<float>(y * square_m), 0.0f);
   cv::Size size;
   for (const auto& f : images) {
-    const cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
-    if (img.empty()) throw InputError(f.string(), 0, "", "expected a readable image");
+    const cv::Mat img = read_image_file(f, cv::IMREAD_GRAYSCALE);
     if (size.area() == 0) size = img.size();
     if (img.size() != size) throw InputError(f.string(), 0, "", "expected all calibration images of one size");
     std::vector<cv::Point2f> corners;

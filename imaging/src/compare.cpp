@@ -10,6 +10,7 @@
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/run_dir.hpp"
 #include "crushlab/core/gnuplot.hpp"
+#include "crushlab/imaging/image_file.hpp"
 
 namespace crushlab::imaging {
 
@@ -39,12 +40,10 @@ struct Sized {
 
 Sized size_one(const fs::path& frame, const fs::path& bg, const fs::path& calib, std::optional<double> mm, const SizingParams& sp) {
   Sized s;
-  s.image = cv::imread(frame.string(), cv::IMREAD_UNCHANGED);
-  if (s.image.empty()) throw InputError(frame.string(), 0, "", "expected a readable image");
+  s.image = read_image_file(frame, cv::IMREAD_UNCHANGED);
   cv::Mat b;
   if (!bg.empty()) {
-    b = cv::imread(bg.string(), cv::IMREAD_UNCHANGED);
-    if (b.empty()) throw InputError(bg.string(), 0, "", "expected a readable background image");
+    b = read_image_file(bg, cv::IMREAD_UNCHANGED);
   }
   PlaneScale scale = PlaneScale::uniform(1.0);
   if (mm) scale = PlaneScale::uniform(*mm);

@@ -16,6 +16,7 @@
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/gnuplot.hpp"
 #include "crushlab/core/run_dir.hpp"
+#include "crushlab/imaging/image_file.hpp"
 
 namespace crushlab::imaging {
 
@@ -55,9 +56,7 @@ bool video_content(const std::filesystem::path& p) {
 }
 
 cv::Mat read_image(const std::filesystem::path& p) {
-  if (!image_content(p)) throw InputError(p.string(), 0, "", "expected an image (PNG, JPEG, TIFF, BMP, ...): its content is no image format OpenCV reads");
-  const cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw InputError(p.string(), 0, "", "expected a readable image: its decoder failed (truncated or damaged?)");
+  const cv::Mat m = read_image_file(p, cv::IMREAD_UNCHANGED);
   if ((m.depth() != CV_8U && m.depth() != CV_16U) || (m.channels() != 1 && m.channels() != 3 && m.channels() != 4))
     throw InputError(p.string(), 0, "", fmt::format("expected an 8- or 16-bit image with 1, 3 or 4 channels, got depth {} with {} channels "
                                                     "(convert float or 2-channel images first)", m.depth(), m.channels()));

@@ -162,10 +162,21 @@ namespace {
 // 6 standard deviations above the median and classes closer than 3.5 sigma of the pixel noise seen
 // between neighbours, which is what Gaussian noise alone gives (a split at the mean puts the halves
 // 2.65 pooled sigma, 1.6 sigma apart) and no image with an object does.
-std::string no_contrast(const cv::Mat& g8, const SizingParams& p, double otsu_dn) {
+// The uniform case names the input's own grey levels (g8 is inverted for dark objects, or a
+// difference to the background).
+std::string no_contrast(const cv::Mat& g8, const cv::Mat& image, bool with_background, const SizingParams& p, double otsu_dn) {
   double lo = 0.0, hi = 0.0;
   cv::minMaxLoc(g8, &lo, &hi);
-  if (hi - lo <= 1.0) return fmt::format("the image is uniform (grey levels {:g} to {:g})", lo, hi);
+  if (hi - lo <= 1.0) {
+    if (with_background) return fmt::format("the image differs from the background frame by {:g} to {:g} grey levels everywhere", lo, hi);
+    cv::Mat grey = image;
+    if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
+    double in_lo = 0.0, in_hi = 0.0;
+    cv::minMaxLoc(grey, &in_lo, &in_hi);
+    return in_lo == in_hi ? fmt::format("the image is uniform (grey level {:g} everywhere)", in_lo)
+                          : fmt::format("the image is uniform (grey levels {:g} to {:g})", in_lo, in_hi);
+  }
   if (p.threshold != "otsu") return "";
   std::array<double, 256> h{};
   for (int y = 0; y < g8.rows; ++y)
@@ -266,7 +277,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   } else {
     res.threshold_dn = cv::threshold(g8, mask, p.fixed_threshold, 255, cv::THRESH_BINARY);
   }
-  res.no_object = no_contrast(g8, p, res.threshold_dn);
+  res.no_object = no_contrast(g8, image, !background.empty(), p, res.threshold_dn);
   if (!res.no_object.empty()) mask.setTo(0);
   if (p.open_radius_px > 0) {
     const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * p.open_radius_px + 1, 2 * p.open_radius_px + 1));

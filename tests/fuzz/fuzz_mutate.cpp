@@ -117,6 +117,7 @@ Mutation mutate(const std::string& text, TextKind kind, std::mt19937_64& rng) {
       const size_t at = std::uniform_int_distribution<size_t>(0, text.size())(rng);
       m.text.resize(at);
       m.what = "truncated at byte " + std::to_string(at);
+      m.must_refuse = kind == TextKind::Binary && at < text.size();  // an image cut short: its decoder's warning is an error
       return m;
     }
     if (op == 1) {  // bytes overwritten
@@ -124,6 +125,7 @@ Mutation mutate(const std::string& text, TextKind kind, std::mt19937_64& rng) {
       for (int k = 0; k < n && !m.text.empty(); ++k)
         m.text[std::uniform_int_distribution<size_t>(0, m.text.size() - 1)(rng)] = static_cast<char>(rng() & 0xFF);
       m.what = std::to_string(n) + " bytes overwritten";
+      m.must_refuse = kind == TextKind::Binary && m.text != text;  // a PNG's CRCs, a JPEG's entropy code
       return m;
     }
     if (op == 2) {  // binary junk or nothing
@@ -140,6 +142,8 @@ Mutation mutate(const std::string& text, TextKind kind, std::mt19937_64& rng) {
       const size_t n = std::uniform_int_distribution<size_t>(0, std::min<size_t>(200, text.size() - a))(rng);
       m.text.insert(a, text.substr(a, n));
       m.what = "bytes " + std::to_string(a) + "+" + std::to_string(n) + " repeated";
+      // Bytes repeated at the very end are trailing data after a whole file (after PNG's IEND): readable.
+      m.must_refuse = kind == TextKind::Binary && n > 0 && a + n < text.size();
       return m;
     }
     if ((op >= 4 && op <= 6) && !num.empty()) {

@@ -5,6 +5,7 @@
 #include "crushlab/imaging/calibration.hpp"
 #include "crushlab/imaging/camera_model.hpp"
 #include "crushlab/imaging/compare.hpp"
+#include "crushlab/imaging/image_file.hpp"
 #include "crushlab/imaging/lab_chain.hpp"
 #include "crushlab/imaging/lab_psd.hpp"
 #include "crushlab/imaging/size_command.hpp"
