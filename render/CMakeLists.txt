@@ -11,6 +11,7 @@ add_library(crushlab_render
   src/shaders.cpp
   src/render_run.cpp
   src/run_parts.cpp
+  src/coco_annotations.cpp
   src/flight_scene.cpp
   src/tray_scene.cpp
   src/camera_rig.cpp

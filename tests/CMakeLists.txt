@@ -14,6 +14,7 @@ add_executable(crushlab_unit_tests
   render/test_rigid_settle.cpp
   render/test_pile_settle.cpp
   core/test_core.cpp
+  core/test_coco_rle.cpp
 )
 target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_render crushlab_warnings GTest::gtest_main assimp::assimp fmt::fmt
                       hwy::hwy)  # the vector kernels checked on every target

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "crushlab/core/atomic_write.hpp"
+#include "coco_annotations.hpp"
 #include "crushlab/core/error.hpp"
 #include "crushlab/render/rigid_settle.hpp"
 #include "crushlab/render/scene_renderer.hpp"
@@ -113,6 +114,7 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
     }
     return at;
   };
+  CocoAnnotations coco("crushlab render: flight frames of " + opt.run_dir.string());
   for (size_t k = 0; k < times_us.size(); ++k) {
     const double t = t_contact + 1e-6 * times_us[k];
     // Motion blur: renders sampled over the exposure, averaged; truth (mask, depth) at t itself.
@@ -162,9 +164,11 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
                                   {"mask", "mask_" + stem + ".png"}, {"depth", "depth_" + stem + ".tiff"},
                                   {"depth_unit", "m along the camera axis, 0 = nothing"}, {"fragments", in_view}};
     write_json_atomic(opt.out_dir / ("frame_" + stem + ".json"), truth);
+    coco.add_image("frame_" + stem + ".png", "mask_" + stem + ".png", id, in_view, {{"time_after_contact_us", times_us[k]}});
     frames.push_back({{"index", k}, {"time_after_contact_us", times_us[k]}, {"fragments_in_view", in_view.size()}});
     images.push_back(view8(image, rig.sensor.bits));
   }
+  coco.write(opt.out_dir / "annotations.coco.json");
   // The empty scene (as a lab records before the shot), for background subtraction; its own noise.
   {
     const Frame empty = renderer.render(rig.camera, SphereInstances{}, rig.light);
@@ -202,6 +206,7 @@ nlohmann::json render_flight(const RenderRunOptions& opt, const sim::Scenario& s
           {"frames", frames},
           {"contact_sheet", "contact_sheet.png"},
           {"background", "background.png"},
+          {"coco", "annotations.coco.json"},
           {"video", std::filesystem::exists(opt.out_dir / "impact.avi") ? "impact.avi" : ""},
           {"gl", ctx->description()}};
 }

@@ -17,6 +17,7 @@
 #include "crushlab/render/scene_renderer.hpp"
 #include "crushlab/render/scenery.hpp"
 #include "crushlab/sim.hpp"
+#include "coco_annotations.hpp"
 #include "run_parts.hpp"
 
 namespace crushlab::render::run_parts {
@@ -308,9 +309,12 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
                                 {"fragments_on_tray", t.kept.size()}, {"fragments_settled", settled},
                                 {"layout_m", {layout_box.width, layout_box.height}}, {"fragments", list}};
   write_json_atomic(opt.out_dir / "tray.json", truth);
+  CocoAnnotations coco("crushlab render: tray photo of " + opt.run_dir.string());
+  coco.add_image("tray.png", "tray_mask.png", id, list);
+  coco.write(opt.out_dir / "annotations.coco.json");
   return {{"schema", 1}, {"scene", "tray"}, {"look", opt.look}, {"run", opt.run_dir.string()}, {"camera", "camera.yaml"},
           {"frames", nlohmann::json::array({{{"index", 0}, {"frame", "tray.png"}, {"fragments_in_view", t.kept.size()}}})},
-          {"truth", "tray.json"}, {"read_run_s", read_s}, {"tray_s", tray_s}, {"tray_phases_s", phase_s}, {"gl", ctx->description()}};
+          {"truth", "tray.json"}, {"coco", "annotations.coco.json"}, {"read_run_s", read_s}, {"tray_s", tray_s}, {"tray_phases_s", phase_s}, {"gl", ctx->description()}};
 }
 
 }  // namespace crushlab::render::run_parts

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "cli_util.hpp"
+#include "coco_check.hpp"
 
 using namespace e2e;
 
@@ -37,6 +38,7 @@ TEST(Cli_Render, DefaultFramesMasksTruthSheetAndVideo) {
       EXPECT_TRUE(f.contains(k)) << k;
   }
   EXPECT_GT(area, 1000);
+  EXPECT_GE(check_coco(out), 4u);  // annotations.coco.json: every RLE is its mask's fragment exactly
   // The same run and seed render to the same bytes (noise included).
   const auto again = fresh_dir("render_again");
   ASSERT_EQ(crushlab("render " + run.string() + " --out " + again.string() + " --times 78").code, 0);
@@ -87,6 +89,7 @@ TEST(Cli_Render, TrayPhotoSettlesEveryFragmentApart) {
   ASSERT_GT(n, 2u);
   EXPECT_EQ(j["fragments"].size(), n);  // everything collected lies on the tray ...
   EXPECT_EQ(j["fragments_settled"].get<size_t>(), n);
+  EXPECT_EQ(check_coco(out), n);
   EXPECT_GT(j["mm_per_px_at_tray"].get<double>(), 0.0);
   for (const auto& f : j["fragments"]) {
     EXPECT_GT(f["projected_area_px"].get<long>(), 0) << f["id"];  // ... in view,
@@ -107,6 +110,7 @@ TEST(Cli_Render, TrayPhotoSettlesEveryFragmentApart) {
   EXPECT_EQ(pj["layout"], "scattered");
   EXPECT_TRUE(pj["pile"]["settled"].get<bool>());
   EXPECT_EQ(pj["fragments"].size(), n);
+  check_coco(pour);  // pieces lying on others: each annotation its visible pixels only
   size_t in_view = 0, leaning = 0;
   for (const auto& f : pj["fragments"]) {
     in_view += f["projected_area_px"].get<long>() > 0 ? 1 : 0;
@@ -162,7 +166,9 @@ TEST(Cli_Imaging, ValidateSizingMeetsItsTargetsOnABrokenImpact) {
   const auto& psd = v["psd"];
   const double undetected = psd["image_undetected"].get<double>(), mass_fraction = v["photo_mass_fraction"].get<double>();
   EXPECT_GT(mass_fraction, 0.0);
-  if (mass_fraction <= 1.0) EXPECT_NEAR(mass_fraction, 1.0 - undetected, 1e-9);
+  if (mass_fraction <= 1.0) {
+    EXPECT_NEAR(mass_fraction, 1.0 - undetected, 1e-9);
+  }
   double d = 0.0;
   for (size_t k = 0; k < psd["truth"].size(); ++k)
     d += std::abs(psd["image"][k].get<double>() / (1.0 - undetected) - psd["truth"][k].get<double>());
