@@ -10,6 +10,7 @@ std::unique_ptr<Command> make_calibrate_command(CLI::App& app);
 std::unique_ptr<Command> make_size_command(CLI::App& app);
 std::unique_ptr<Command> make_validate_command(CLI::App& app);
 std::unique_ptr<Command> make_compare_command(CLI::App& app);
+std::unique_ptr<Command> make_score_command(CLI::App& app);
 std::unique_ptr<Command> make_loop_command(CLI::App& app);
 std::unique_ptr<Command> make_synth_lab_command(CLI::App& app);
 std::unique_ptr<Command> make_effects_command(CLI::App& app);
@@ -24,6 +25,7 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   c.push_back(make_size_command(app));
   c.push_back(make_validate_command(app));
   c.push_back(make_compare_command(app));
+  c.push_back(make_score_command(app));
   c.push_back(make_loop_command(app));
   c.push_back(make_synth_lab_command(app));
   c.push_back(make_effects_command(app));

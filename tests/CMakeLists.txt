@@ -72,8 +72,8 @@ target_compile_definitions(crushlab_render_tests PRIVATE CRUSHLAB_ASSETS_DIR="${
 gtest_discover_tests(crushlab_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
 
 # Imaging against closed form and real photos (OpenCV's chessboards, scikit-image's coins).
-add_executable(crushlab_imaging_tests imaging/test_imaging.cpp imaging/test_image_file.cpp imaging/test_split_touching.cpp imaging/test_lab_psd.cpp)
-target_link_libraries(crushlab_imaging_tests PRIVATE crushlab_imaging crushlab_warnings GTest::gtest_main ${OpenCV_LIBS} ZLIB::ZLIB)
+add_executable(crushlab_imaging_tests imaging/test_imaging.cpp imaging/test_image_file.cpp lab/test_score.cpp imaging/test_split_touching.cpp imaging/test_lab_psd.cpp)
+target_link_libraries(crushlab_imaging_tests PRIVATE crushlab_imaging crushlab_lab crushlab_warnings GTest::gtest_main ${OpenCV_LIBS} ZLIB::ZLIB)
 crushlab_pch(crushlab_imaging_tests <gtest/gtest.h> <opencv2/core.hpp>)
 target_compile_definitions(crushlab_imaging_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(crushlab_imaging_tests PROPERTIES LABELS imaging DISCOVERY_TIMEOUT 60)

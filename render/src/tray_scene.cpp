@@ -310,7 +310,7 @@ nlohmann::json render_tray(const RenderRunOptions& opt, const sim::Scenario& s, 
                                 {"layout_m", {layout_box.width, layout_box.height}}, {"fragments", list}};
   write_json_atomic(opt.out_dir / "tray.json", truth);
   CocoAnnotations coco("crushlab render: tray photo of " + opt.run_dir.string());
-  coco.add_image("tray.png", "tray_mask.png", id, list);
+  coco.add_image("tray.png", "tray_mask.png", id, list, {{"crushlab_mm_per_px", truth["mm_per_px_at_tray"]}});
   coco.write(opt.out_dir / "annotations.coco.json");
   return {{"schema", 1}, {"scene", "tray"}, {"look", opt.look}, {"run", opt.run_dir.string()}, {"camera", "camera.yaml"},
           {"frames", nlohmann::json::array({{{"index", 0}, {"frame", "tray.png"}, {"fragments_in_view", t.kept.size()}}})},

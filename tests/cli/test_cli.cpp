@@ -22,7 +22,7 @@ TEST(Cli_Help, EveryCommandHasHelp) {
   EXPECT_EQ(run.code, 0);
   EXPECT_NE(run.output.find("--set"), std::string::npos);
   EXPECT_NE(run.output.find("--out"), std::string::npos);
-  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "effects", "loop", "synth-lab", "material-test"}) {
+  for (const char* cmd : {"campaign", "render", "calibrate", "size", "validate-sizing", "compare", "score", "effects", "loop", "synth-lab", "material-test"}) {
     const auto h = crushlab(std::string(cmd) + " --help");
     EXPECT_EQ(h.code, 0) << cmd;
     if (std::string(cmd) != "effects") {

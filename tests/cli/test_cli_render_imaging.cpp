@@ -90,6 +90,33 @@ TEST(Cli_Render, TrayPhotoSettlesEveryFragmentApart) {
   EXPECT_EQ(j["fragments"].size(), n);  // everything collected lies on the tray ...
   EXPECT_EQ(j["fragments_settled"].get<size_t>(), n);
   EXPECT_EQ(check_coco(out), n);
+  {  // crushlab score: the truth's own mask scores 1; a results file missing one piece recalls (n - 1) / n
+    const std::string coco = (out / "annotations.coco.json").string();
+    const auto self = fresh_dir("tray_score_self");
+    const auto sr = crushlab("score --truth " + coco + " --masks " + (out / "tray_mask.png").string() + " --out " + self.string());
+    ASSERT_EQ(sr.code, 0) << sr.output;
+    const auto sj = nlohmann::json::parse(std::ifstream(self / "score.json"));
+    EXPECT_DOUBLE_EQ(sj["ap"].get<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(sj["count_recall"].get<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(sj["psd_agreement"].get<double>(), 1.0);  // the tray's scale from the truth
+    nlohmann::json results = nlohmann::json::array();
+    const auto cj = nlohmann::json::parse(std::ifstream(coco));
+    for (const auto& a : cj["annotations"])
+      results.push_back({{"image_id", a["image_id"]}, {"category_id", 1}, {"segmentation", a["segmentation"]}, {"score", 0.5}});
+    results.erase(results.begin());
+    std::ofstream(self.string() + ".results.json") << results.dump();
+    const auto part = fresh_dir("tray_score_part");
+    ASSERT_EQ(crushlab("score --truth " + coco + " --results " + self.string() + ".results.json --out " + part.string()).code, 0);
+    const auto pj = nlohmann::json::parse(std::ifstream(part / "score.json"));
+    EXPECT_NEAR(pj["count_recall"].get<double>(), (static_cast<double>(n) - 1.0) / static_cast<double>(n), 1e-12);
+    EXPECT_DOUBLE_EQ(pj["count_precision"].get<double>(), 1.0);
+    EXPECT_NEAR(pj["ar"].get<double>(), (static_cast<double>(n) - 1.0) / static_cast<double>(n), 1e-12);
+    results[0]["segmentation"] = nlohmann::json::array({nlohmann::json::array({1.0, 2.0, 3.0, 4.0, 5.0, 1.0})});  // a polygon
+    std::ofstream(self.string() + ".polygon.json") << results.dump();
+    const auto bad = crushlab("score --truth " + coco + " --results " + self.string() + ".polygon.json --out " + fresh_dir("tray_score_bad").string());
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.output.find("key '[0].segmentation': expected an RLE mask"), std::string::npos) << bad.output;
+  }
   EXPECT_GT(j["mm_per_px_at_tray"].get<double>(), 0.0);
   for (const auto& f : j["fragments"]) {
     EXPECT_GT(f["projected_area_px"].get<long>(), 0) << f["id"];  // ... in view,
