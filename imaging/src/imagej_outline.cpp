@@ -1,6 +1,7 @@
 #include "imagej_outline.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 
 namespace crushlab::imaging {
@@ -51,6 +52,12 @@ std::vector<cv::Point> traced_outline(const cv::Mat& mask, cv::Point offset) {
     x += dx[d];
     y += dy[d];
   }
+  // ImageJ's polygon starts elsewhere (ij/gui/Wand.java, 2009 version, autoOutline + traceEdge): from
+  // the first pixel it moves right to the end of that run and walks down its right edge, recording
+  // the first turn from the run's bottom-right corner on. This walk reaches that corner right after
+  // poly[1] (the run's top-right corner), so ImageJ's polygon is this one begun at poly[2] — the same
+  // cycle, but getTracedPerimeter's corner count depends on where it begins.
+  if (poly.size() > 2) std::rotate(poly.begin(), poly.begin() + 2, poly.end());
   return poly;
 }
 

@@ -11,7 +11,8 @@ namespace crushlab::imaging {
 
 // The outer boundary of the 8-connected region of non-zero pixels that holds the first non-zero pixel
 // in raster order of `mask` (CV_8U); corner coordinates (pixel (x, y) spans x..x+1, y..y+1), in the
-// mask's frame plus `offset`. Empty for an empty mask.
+// mask's frame plus `offset`, in ImageJ's order: clockwise as seen, from the first turn at or after
+// the bottom-right corner of the first pixel's run (imagej_outline.cpp). Empty for an empty mask.
 std::vector<cv::Point> traced_outline(const cv::Mat& mask, cv::Point offset = {0, 0});
 
 // ImageJ's perimeter of a traced polygon (pixels).

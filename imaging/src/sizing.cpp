@@ -315,11 +315,13 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
       sxy(count + 1, 0.0);
   std::vector<cv::Rect> box(count + 1);
   std::vector<int> x0(count + 1, labels.cols), y0(count + 1, labels.rows), x1(count + 1, -1), y1(count + 1, -1);
+  std::vector<long> first(count + 1, -1);  // raster index of each label's first pixel
   for (int y = 0; y < labels.rows; ++y) {
     const int* row = labels.ptr<int>(y);
     for (int x = 0; x < labels.cols; ++x) {
       const int l = row[x];
       if (l <= 0) continue;
+      if (first[l] < 0) first[l] = static_cast<long>(y) * labels.cols + x;
       n[l] += 1;
       sx[l] += x;
       sy[l] += y;
@@ -335,9 +337,12 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   const double kappa = p.thickness_ratio;
   res.labels = cv::Mat::zeros(labels.size(), CV_32S);
   // Descriptors per blob in parallel, numbered afterwards in label order (thread-count independent).
+  // Numbered as ImageJ's Analyze Particles numbers them: by the first pixel in raster order (OpenCV's
+  // block-based labelling numbers by pairs of rows).
   std::vector<int> kept;
   for (int l = 1; l <= count; ++l)
     if (n[l] >= p.min_area_px) kept.push_back(l);
+  std::sort(kept.begin(), kept.end(), [&](int a, int b) { return first[a] < first[b]; });
   std::vector<Particle> out(kept.size());
   cv::parallel_for_(cv::Range(0, static_cast<int>(kept.size())), [&](const cv::Range& range) {
   for (int j = range.start; j < range.end; ++j) {

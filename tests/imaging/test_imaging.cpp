@@ -354,6 +354,48 @@ TEST(Imaging_ImageJ, ResultsMatchAnalyzeParticles) {
   }
 }
 
+// Per particle, on many irregular outlines: the fragments of a rendered tray (rows.png: 194 apart;
+// pour.png: the poured tray, touching pieces merged into 57 blobs), binarised, measured by ImageJ
+// 1.53t itself (README.md beside them). Perim. depends on where ImageJ's traced polygon starts (its
+// corner count does), so it and Circ. must agree on every particle, not on average.
+TEST(Imaging_ImageJ, EveryParticleMatchesOnTrayFragments) {
+  const fs::path dir = fs::path(CRUSHLAB_TESTS_DIR) / "imaging/imagej";
+  SizingParams p = plain();
+  p.threshold = "fixed";
+  p.fixed_threshold = 128;
+  p.min_area_px = 1;
+  p.fill_holes = "none";
+  for (const char* name : {"rows", "pour"}) {
+    const cv::Mat img = cv::imread((dir / (std::string(name) + ".png")).string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(img.empty()) << name;
+    const SizingResult r = size_particles(img, {}, PlaneScale::uniform(1.0), p);
+    std::ifstream in(dir / (std::string(name) + ".csv"));
+    std::string row;
+    std::getline(in, row);  // header: ,Area,Perim.,Major,Minor,Angle,Circ.,Feret,FeretX,FeretY,FeretAngle,MinFeret,AR,Round,Solidity
+    std::vector<std::vector<double>> ij;
+    while (std::getline(in, row)) {
+      std::vector<double> v;
+      std::stringstream rs(row);
+      for (std::string c; std::getline(rs, c, ',');) v.push_back(std::atof(c.c_str()));
+      ij.push_back(v);
+    }
+    ASSERT_EQ(r.particles.size(), ij.size()) << name;  // both number particles in raster order of their first pixel
+    int perim_off = 0;
+    for (size_t k = 0; k < ij.size(); ++k) {
+      const Particle& q = r.particles[k];
+      EXPECT_EQ(q.area_px, ij[k][1]) << name << " particle " << k + 1;
+      perim_off += std::abs(q.perimeter_mm - ij[k][2]) > 1e-6 ? 1 : 0;
+      EXPECT_NEAR(q.perimeter_mm, ij[k][2], 1e-6) << name << " particle " << k + 1;
+      EXPECT_NEAR(q.circularity, ij[k][6], 1e-6) << name << " particle " << k + 1;
+      EXPECT_NEAR(q.feret_max_mm, ij[k][7], 1e-6 * ij[k][7]) << name << " particle " << k + 1;
+      EXPECT_NEAR(q.feret_min_mm, ij[k][11], 1e-3 * ij[k][11]) << name << " particle " << k + 1;
+      EXPECT_NEAR(q.major_mm, ij[k][3], 1e-6 * ij[k][3]) << name << " particle " << k + 1;
+      EXPECT_NEAR(q.solidity, ij[k][14], 1e-6) << name << " particle " << k + 1;
+    }
+    std::printf("[imagej] %s: %zu particles, Perim. off on %d\n", name, ij.size(), perim_off);
+  }
+}
+
 // Polarity without settings on real photos (scikit-image's data, Debian python3-skimage): the coins and
 // the Hubble deep field are bright on dark, the horse silhouette dark on white, the gravel (stones filling
 // the border) bright on shadowed gaps. Forcing the wrong polarity on the horse takes its white

@@ -59,7 +59,7 @@ struct SizingParams {
 SizingParams load_sizing_params(const std::filesystem::path& file);
 
 struct Particle {
-  int id = 0;                       // 1.. in raster order of the first pixel
+  int id = 0;                       // 1.. in raster order of the first pixel (as ImageJ numbers particles)
   double area_px = 0.0;
   cv::Point2d centroid_px;
   cv::Rect bbox;
