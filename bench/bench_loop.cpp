@@ -43,7 +43,7 @@ const fs::path& measured(const Context& ctx) {
       so.settings = kAssets + "/loop/loop.yaml";
       so.flight_camera = kAssets + "/cameras/highspeed.yaml";
       so.tray_camera = kAssets + "/cameras/tray.yaml";
-      so.sizing_file = kAssets + "/imaging/sizing.yaml";
+      so.sizing_file = kAssets + "/imaging/lab_chain.yaml";
       so.threads = 2;
       crushlab::loop::synth_lab(so);
     }

@@ -31,7 +31,7 @@ class LoopCommand final : public Command {
     lo.model = !model_.empty() ? model_ : asset("scenarios/impact.yaml");
     lo.settings = !settings_.empty() ? settings_ : asset("loop/loop.yaml");
     lo.cache_dir = cache_;
-    lo.sizing_file = asset("imaging/sizing.yaml");
+    lo.sizing_file = asset("imaging/lab_chain.yaml");
     lo.quick = quick_;
     lo.threads = threads_or_default(threads_);
     lo.mpi_rank = mpi.rank();

@@ -39,7 +39,7 @@ class SynthLabCommand final : public Command {
   syo.settings = !settings_.empty() ? settings_ : asset("loop/loop.yaml");
   syo.flight_camera = asset("cameras/highspeed.yaml");
   syo.tray_camera = asset("cameras/tray.yaml");
-  syo.sizing_file = asset("imaging/sizing.yaml");
+  syo.sizing_file = asset("imaging/lab_chain.yaml");
   syo.threads = threads_or_default(threads_);
   syo.progress = stage_progress("synth-lab", !quiet_, "");
   stop_on_signals();

@@ -11,6 +11,9 @@ background_radius_px: 0    # > 0: uneven light removed first by a top-hat with a
 open_radius_px: 1          # morphological opening against noise specks (0 = none)
 close_radius_px: 0         # morphological closing before hole filling: mends broken outlines (0 = none)
 min_area_px: 6             # smaller blobs are noise, not fragments
+speck_area_rel: 0.05       # blobs under this share of the median blob's area are specks (shadows, dust), not objects;
+                           # 0 = off. OpenCV's smarties.png: 16 -> 14 (its two shadow specks, 49 and 72 px beside
+                           # candies of ~2,200); any value in 0.035-0.3 gives 14. The lab chain (lab_chain.yaml) keeps 0.
 fill_holes: auto           # auto: holes filled but those showing the background (>= min_area_px, mean under half the
                            # threshold, Otsu's for adaptive: gaps ringed by touching fragments) | all (ImageJ's "include holes") | none
 seam_radius_px: 0          # > 0: dark seams between stones pressed together cut (after hole filling) where the black

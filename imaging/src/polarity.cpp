@@ -36,11 +36,11 @@ bool objects_dark(const cv::Mat& grey8, std::string& how, bool* border_filled) {
   if (border_filled) *border_filled = guess;
   how = fmt::format("{} objects: {:.0f} % of the border band ({} px) lies above Otsu's level {:.0f}, so {}", dark ? "dark" : "bright",
                     100.0 * share, band_px, level,
-                    dark ? "the background is bright" : guess ? "objects fill the border, bright on shadowed gaps (set polarity if not)" : "the background is dark");
+                    dark ? "the background is bright" : guess ? "objects fill the border, bright on shadowed gaps (polarity: dark in a sizing file if not)" : "the background is dark");
   return dark;
 }
 
-std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int count) {
+std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int count, const std::string& remedy) {
   int largest = 0;
   for (int id = 1; id <= count; ++id)
     if (largest == 0 || stats.at<int>(id, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = id;
@@ -57,8 +57,8 @@ std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int c
   const double share = cv::contourArea(hull) / static_cast<double>(blobs.total());
   if (share <= 0.5) return "";
   return fmt::format("an object touches the border and its convex hull spans {:.0f} % of the image: the background may have been "
-                     "taken for an object (check polarity in the sizing file, or give a background frame)",
-                     std::min(100.0, 100.0 * share));
+                     "taken for an object ({})",
+                     std::min(100.0, 100.0 * share), remedy);
 }
 
 }  // namespace crushlab::imaging

@@ -22,7 +22,8 @@ namespace crushlab::imaging {
 bool objects_dark(const cv::Mat& grey8, std::string& how, bool* border_filled = nullptr);
 
 // Empty, or the warning that the largest blob looks like the background: `blobs` the connected
-// components of the threshold (CV_32S, 1..count) and `stats` theirs (cv::connectedComponentsWithStats).
-std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int count);
+// components of the threshold (CV_32S, 1..count) and `stats` theirs (cv::connectedComponentsWithStats);
+// `remedy` what to do, in the warning's parentheses (the sizing key and value to set).
+std::string background_warning(const cv::Mat& blobs, const cv::Mat& stats, int count, const std::string& remedy);
 
 }  // namespace crushlab::imaging

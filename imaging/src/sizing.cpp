@@ -90,6 +90,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
                                           {"seam_radius_px", StorageKind::Integer}, {"seam_depth_dn", StorageKind::Number},
                                           {"open_radius_px", StorageKind::Integer}, {"close_radius_px", StorageKind::Integer},
                                           {"background_radius_px", StorageKind::Integer}, {"min_area_px", StorageKind::Integer},
+                                          {"speck_area_rel", StorageKind::Number},
                                           {"split_method", StorageKind::Text}, {"split_level", StorageKind::Number},
                                           {"split_dynamic_px", StorageKind::Number}, {"split_merge_ratio", StorageKind::Number},
                                           {"split_edge_ratio", StorageKind::Number},
@@ -118,6 +119,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("background_radius_px", p.background_radius_px);
   get("min_area_px", p.min_area_px);
   get("seam_radius_px", p.seam_radius_px);
+  get("speck_area_rel", p.speck_area_rel);
   get("seam_depth_dn", p.seam_depth_dn);
   get("split_level", p.split_level);
   get("split_dynamic_px", p.split_dynamic_px);
@@ -138,6 +140,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
     if (v < 0 || v > 1000) throw InputError(file.string(), line(key), key, "expected a radius in [0, 1000] (px)");
   if (!(p.seam_depth_dn > 0.0 && p.seam_depth_dn <= 255.0)) throw InputError(file.string(), line("seam_depth_dn"), "seam_depth_dn", "expected a depth in (0, 255] (DN, 8-bit)");
   if (p.min_area_px < 1 || p.min_area_px > 100000000) throw InputError(file.string(), line("min_area_px"), "min_area_px", "expected an area in [1, 1e8] (px)");
+  if (!(p.speck_area_rel >= 0.0 && p.speck_area_rel < 1.0)) throw InputError(file.string(), line("speck_area_rel"), "speck_area_rel", "expected a share in [0, 1) of the median blob's area (0 = off)");
   if (!(p.fixed_threshold >= 0.0 && p.fixed_threshold <= 255.0)) throw InputError(file.string(), line("fixed_threshold"), "fixed_threshold", "expected a level in [0, 255] (DN, 8-bit)");
   for (size_t k = 0; k < p.sieve_mm.size(); ++k)
     if (!(p.sieve_mm[k] > 0.0) || (k > 0 && !(p.sieve_mm[k] < p.sieve_mm[k - 1])))
@@ -235,6 +238,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   cv::Mat g;
   SizingResult res;
   bool polarity_guessed = false;  // auto, and the objects fill the border
+  bool dark_used = false;         // without a background frame: the objects taken as dark
   if (image.depth() == CV_8U && (background.empty() || background.depth() == CV_8U)) {  // 8-bit: no float copies
     auto grey8 = [](const cv::Mat& m) {
       cv::Mat out = m;
@@ -244,7 +248,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     };
     const cv::Mat gi = grey8(image);  // may share the caller's pixels: never written
     if (!background.empty()) cv::absdiff(gi, grey8(background), g);
-    else if (dark_objects(gi, p, res.polarity, polarity_guessed)) g = 255 - gi;
+    else if ((dark_used = dark_objects(gi, p, res.polarity, polarity_guessed))) g = 255 - gi;
     else g = gi;
   } else {
     g = grey_dn(image);
@@ -253,7 +257,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
     } else {
       cv::Mat g8;
       g.convertTo(g8, CV_8U);
-      if (dark_objects(g8, p, res.polarity, polarity_guessed)) g = 255.0 - g;
+      if ((dark_used = dark_objects(g8, p, res.polarity, polarity_guessed))) g = 255.0 - g;
     }
   }
   if (!background.empty()) res.polarity = "difference to the background frame";
@@ -303,10 +307,15 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   }
   cv::Mat labels, stats, centroids;
   int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
-  res.warning = background_warning(labels, stats, count);
+  // The warnings name the sizing key and the value that would turn the choice round.
+  const std::string other = dark_used ? "polarity: bright" : "polarity: dark";
+  res.warning = background_warning(labels, stats, count,
+                                   background.empty() ? "set " + other + " in a sizing file given with --sizing, or give a background frame"
+                                                      : "check the background frame: it should show the scene without the objects");
   if (polarity_guessed && res.no_object.empty())
     res.warning += std::string(res.warning.empty() ? "" : "; ") +
-                   "the objects fill the image border, so polarity auto took them as brighter than their gaps (set polarity in the sizing file if not)";
+                   "the objects fill the image border, so polarity auto took them as brighter than their gaps (if they are darker, set "
+                   "polarity: dark in a sizing file given with --sizing)";
   if (p.split_touching)
     split_touching(labels, count, stats, {p.split_method, p.split_level, p.split_dynamic_px, p.split_merge_ratio, p.split_edge_ratio, p.min_area_px}, g8);
 
@@ -342,6 +351,13 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   std::vector<int> kept;
   for (int l = 1; l <= count; ++l)
     if (n[l] >= p.min_area_px) kept.push_back(l);
+  if (p.speck_area_rel > 0.0 && !kept.empty()) {  // specks (shadows, dust): small beside the typical blob
+    std::vector<double> areas;
+    for (int l : kept) areas.push_back(n[l]);
+    std::nth_element(areas.begin(), areas.begin() + static_cast<long>(areas.size() / 2), areas.end());
+    const double least = p.speck_area_rel * areas[areas.size() / 2];
+    std::erase_if(kept, [&](int l) { return n[l] < least; });
+  }
   std::sort(kept.begin(), kept.end(), [&](int a, int b) { return first[a] < first[b]; });
   std::vector<Particle> out(kept.size());
   cv::parallel_for_(cv::Range(0, static_cast<int>(kept.size())), [&](const cv::Range& range) {

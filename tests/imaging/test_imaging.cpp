@@ -245,6 +245,22 @@ TEST(Imaging_Coins, FindsTheTwentyFourCoinsAndTheirSizes) {
   EXPECT_GT(row4 / n4, 1.1 * row2 / n2);
 }
 
+// The defaults (assets/imaging/sizing.yaml, what `crushlab size` uses with no --sizing) on real photos:
+// OpenCV's smarties.png holds 14 candies and two shadow specks (49 and 72 px beside ~2,200): the
+// speck rule drops them; detect_blob.png's shapes (572 px and up) all stay. Without the rule, 16.
+TEST(Imaging_Sizing, DefaultsDropSpecksBesideTheObjects) {
+  const SizingParams p = load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml");
+  const fs::path data = "/usr/share/doc/opencv-doc/examples/data";
+  const cv::Mat smarties = cv::imread((data / "smarties.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(smarties.empty());
+  EXPECT_NEAR(static_cast<double>(size_particles(smarties, {}, PlaneScale::uniform(0.1), p).particles.size()), 14.0, 1.0);
+  SizingParams off = p;
+  off.speck_area_rel = 0.0;
+  EXPECT_EQ(size_particles(smarties, {}, PlaneScale::uniform(0.1), off).particles.size(), 16u);
+  const cv::Mat blobs = cv::imread((data / "detect_blob.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(size_particles(blobs, {}, PlaneScale::uniform(0.1), p).particles.size(), size_particles(blobs, {}, PlaneScale::uniform(0.1), off).particles.size());
+}
+
 TEST(Imaging_Sizing, ResultsDoNotDependOnTheThreadCount) {
   cv::Mat img = cv::Mat::zeros(512, 512, CV_8UC1);
   cv::RNG rng(11);
@@ -421,7 +437,14 @@ TEST(Imaging_Polarity, AutoIsRightOnRealPhotosAndTheWrongOneIsFlagged) {
   wrong.polarity = "bright";
   const SizingResult w = size_particles(cv::imread((data / "horse.png").string(), cv::IMREAD_GRAYSCALE), {}, PlaneScale::uniform(0.1), wrong);
   std::printf("[polarity] horse.png forced bright: %s\n", w.warning.c_str());
-  EXPECT_FALSE(w.warning.empty()) << "the white background taken for an object must be flagged";
+  EXPECT_NE(w.warning.find("set polarity: dark in a sizing file"), std::string::npos) << "the white background taken for an object: " << w.warning;
+  // Photos where auto guesses wrong (OpenCV's stuff.jpg: objects on a wooden table; scikit-image's
+  // microaneurysms.png: dark vessels and spots on bright tissue): the warning names the key and the value to set.
+  for (const fs::path& f : {fs::path("/usr/share/doc/opencv-doc/examples/data/stuff.jpg"), data / "microaneurysms.png"}) {
+    const SizingResult r = size_particles(cv::imread(f.string(), cv::IMREAD_GRAYSCALE), {}, PlaneScale::uniform(0.1), p);
+    std::printf("[polarity] %s: %s; %s\n", f.filename().c_str(), r.polarity.c_str(), r.warning.c_str());
+    EXPECT_NE(r.warning.find("polarity: dark"), std::string::npos) << f << ": " << r.warning;
+  }
   // Dark discs on white covering 30 % of the border: the lit-pile guess (bright objects) is wrong
   // here, and said so.
   cv::Mat half(200, 200, CV_8UC1, cv::Scalar(230));

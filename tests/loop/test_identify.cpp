@@ -110,7 +110,7 @@ nlohmann::json lab_data(const std::string& spec, const fs::path& dir) {
   so.settings = kAssets + "/loop/loop.yaml";
   so.flight_camera = kAssets + "/cameras/highspeed.yaml";
   so.tray_camera = kAssets + "/cameras/tray.yaml";
-  so.sizing_file = kAssets + "/imaging/sizing.yaml";
+  so.sizing_file = kAssets + "/imaging/lab_chain.yaml";
   so.cache_dir = kWork / "lab_cache";
   so.threads = threads();
   const nlohmann::json truth = portable_truth(loop::synth_lab(so));

@@ -38,6 +38,8 @@ struct SizingParams {
   int open_radius_px = 1;           // morphological opening (0 = none)
   int close_radius_px = 0;          // morphological closing before hole filling: mends broken outlines (0 = none)
   int min_area_px = 6;              // smaller blobs are noise: not fragments
+  double speck_area_rel = 0.0;      // > 0: blobs under this share of the median blob's area (of those >= min_area_px)
+                                    // are specks — shadows, dust — not objects; 0 = off
   int seam_radius_px = 0;           // > 0: dark seams cut from the mask after hole filling: pixels whose black top-hat (closing
   double seam_depth_dn = 20.0;      // with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
   std::string fill_holes = "auto";  // auto: holes filled but those showing the background (>= min_area_px, mean
