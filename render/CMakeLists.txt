@@ -9,6 +9,7 @@ add_library(crushlab_render
   src/osmesa_context.cpp
   src/scene_renderer.cpp
   src/shaders.cpp
+  src/shadow_map.cpp
   src/render_run.cpp
   src/run_parts.cpp
   src/coco_annotations.cpp

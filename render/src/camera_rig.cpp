@@ -27,8 +27,8 @@ core::StorageKeys rig_keys() {
                         "ambient", "rock_variation", "scenery_scale", "fit_margin", "tray_gap_m", "tray_friction",
                         "fragment_friction", "pour_coverage"})
     k.push_back({n, StorageKind::Number});
-  for (const char* n : {"blur_samples", "bits", "noise_seed"}) k.push_back({n, StorageKind::Integer});
-  for (const char* n : {"noise", "monochrome", "fit_view"}) k.push_back({n, StorageKind::Flag});
+  for (const char* n : {"blur_samples", "bits", "noise_seed", "shadow_map_px"}) k.push_back({n, StorageKind::Integer});
+  for (const char* n : {"noise", "monochrome", "fit_view", "shadows"}) k.push_back({n, StorageKind::Flag});
   for (const char* n : {"background", "eye_m", "target_m", "up", "lamp_direction", "rock_albedo", "tray_albedo"}) k.push_back({n, StorageKind::Vec3});
   k.push_back({"scenery_file", StorageKind::Text});
   return k;
@@ -96,6 +96,12 @@ CameraRig load_camera_rig(const std::filesystem::path& file) {
   if (!fs["background"].empty()) rig.light.background = vec3(fs["background"], {0, 0, 0}).cast<float>();
   if (!fs["rock_albedo"].empty()) rig.light.rock_albedo = vec3(fs["rock_albedo"], {0, 0, 0}).cast<float>();
   num("rock_variation", rig.light.rock_variation);
+  flag = rig.light.shadows ? 1 : 0;
+  num("shadows", flag);
+  rig.light.shadows = flag != 0;
+  num("shadow_map_px", rig.light.shadow_map_px);
+  if (rig.light.shadow_map_px < 256 || rig.light.shadow_map_px > 8192)
+    throw InputError(file.string(), core::line_of_key(file, "shadow_map_px"), "shadow_map_px", "expected a side in [256, 8192] (texels)");
   if (!fs["scenery_file"].empty()) {
     const std::string f = core::storage_text(file, "scenery_file", "");
     rig.scenery_file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : file.parent_path() / f;

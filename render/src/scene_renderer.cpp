@@ -8,6 +8,7 @@
 #include <string>
 
 #include "shaders.hpp"
+#include "shadow_map.hpp"
 
 namespace crushlab::render {
 
@@ -67,12 +68,17 @@ struct RockGl {
   std::vector<RockCells::Face> faces;
   std::vector<std::uint32_t> indices;
   std::vector<std::uint32_t> visible;  // this frame's indices
+  std::vector<Eigen::Vector3f> position_m;  // body-frame vertices and their cells: the shadow map's extent
+  std::vector<std::uint32_t> vertex_cell;
   bool ready = false;
 };
 
 struct SceneRenderer::Gl {
   bool float_light = false;
   GLuint program = 0, mesh_program = 0, rock_program = 0, vao = 0, quad = 0, inst[5] = {0, 0, 0, 0, 0};
+  GLuint shadow_sphere_program = 0, shadow_rock_program = 0;
+  std::unique_ptr<ShadowMap> shadow;  // made at the first frame with shadows, of that frame's size
+  LampView lamp;                      // this frame's view from the lamp (empty: no shadows)
   RockGl rock;
   std::vector<MeshGl> meshes;
   GLuint fbo = 0, tex_color = 0, tex_id = 0, tex_depth = 0, rb_depth = 0;
@@ -122,6 +128,8 @@ SceneRenderer::SceneRenderer(GlContext& ctx, bool float_light) : ctx_(ctx), gl_(
   g.program = link(shaders::kVertex, shaders::kFragment);
   g.mesh_program = link(shaders::kMeshVertex, shaders::kMeshFragment);
   g.rock_program = link(shaders::kRockVertex, shaders::kRockFragment);
+  g.shadow_sphere_program = link(shaders::kShadowSphereVertex, shaders::kShadowSphereFragment);
+  g.shadow_rock_program = link(shaders::kRockVertex, shaders::kDepthOnlyFragment);
   glGenVertexArrays(1, &g.vao);
   glBindVertexArray(g.vao);
   const float corners[8] = {-1, -1, 1, -1, -1, 1, 1, 1};
@@ -152,9 +160,13 @@ SceneRenderer::~SceneRenderer() {
   try {
     ctx_.make_current();
   } catch (...) {
-    return;  // the context is gone: its objects went with it
+    (void)gl_->shadow.release();  // the context is gone: its objects went with it
+    return;
   }
   Gl& g = *gl_;
+  g.shadow.reset();
+  glDeleteProgram(g.shadow_sphere_program);
+  glDeleteProgram(g.shadow_rock_program);
   for (auto& m : g.meshes) {
     glDeleteBuffers(1, &m.vbo);
     glDeleteVertexArrays(1, &m.vao);
@@ -200,9 +212,25 @@ void SceneRenderer::begin_frame(const Camera& camera, const Lighting& light) {
 }
 
 namespace {
-void set_common_uniforms(GLuint program, const Camera& camera, const Lighting& light) {
+// The lamp's shadow map on texture unit 2 (the rock's texture buffers hold 0 and 1).
+void set_shadow_uniforms(GLuint program, const Eigen::Matrix4f& view, const LampView& lamp, const ShadowMap* map) {
+  const bool on = map != nullptr && !lamp.empty;
+  glUniform1i(glGetUniformLocation(program, "shadows"), on ? 1 : 0);
+  glUniform1i(glGetUniformLocation(program, "shadow_map"), 2);
+  if (!on) return;
+  const Eigen::Matrix4f lamp_from_view = lamp.proj * lamp.view * view.inverse();
+  glUniformMatrix4fv(glGetUniformLocation(program, "lamp_from_view"), 1, GL_FALSE, lamp_from_view.data());
+  // Three texels of depth: the 3 x 3 filter's neighbours on a surface sloping up to ~55 degrees to the map.
+  glUniform1f(glGetUniformLocation(program, "shadow_bias"), 3.0f * lamp.texel_m / std::max(lamp.depth_m, 1e-9f));
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, map->texture());
+  glActiveTexture(GL_TEXTURE0);
+}
+
+void set_common_uniforms(GLuint program, const Camera& camera, const Lighting& light, const LampView& lamp_view, const ShadowMap* map) {
   glUseProgram(program);
   const Eigen::Matrix4f view = camera.gl_view(), proj = camera.gl_projection();
+  set_shadow_uniforms(program, view, lamp_view, map);
   glUniformMatrix4fv(glGetUniformLocation(program, "view"), 1, GL_FALSE, view.data());
   glUniformMatrix4fv(glGetUniformLocation(program, "proj"), 1, GL_FALSE, proj.data());
   const Eigen::Vector3f lamp = (view.topLeftCorner<3, 3>() * light.direction_to_lamp).normalized();
@@ -215,7 +243,7 @@ void set_common_uniforms(GLuint program, const Camera& camera, const Lighting& l
 void SceneRenderer::draw_meshes(const Camera& camera, const Lighting& light) {
   Gl& g = *gl_;
   if (g.meshes.empty()) return;
-  set_common_uniforms(g.mesh_program, camera, light);
+  set_common_uniforms(g.mesh_program, camera, light, g.lamp, g.shadow.get());
   for (const auto& m : g.meshes) {
     glUniform3f(glGetUniformLocation(g.mesh_program, "albedo"), m.albedo.x(), m.albedo.y(), m.albedo.z());
     glBindVertexArray(m.vao);
@@ -244,10 +272,28 @@ Frame SceneRenderer::read_frame() {
   return f;
 }
 
-Frame SceneRenderer::render(const Camera& camera, const SphereInstances& s, const Lighting& light) {
-  begin_frame(camera, light);
+// The lamp's view of this frame's casters and, with shadows on, the map made ready for them.
+bool SceneRenderer::begin_shadow(const Lighting& light, const std::vector<Eigen::Vector3f>& centre_m, const std::vector<float>& radius_m) {
   Gl& g = *gl_;
-  set_common_uniforms(g.program, camera, light);
+  g.lamp = LampView{};
+  if (!light.shadows || centre_m.empty()) return false;
+  if (!g.shadow || g.shadow->px() != light.shadow_map_px) g.shadow = std::make_unique<ShadowMap>(light.shadow_map_px);
+  g.lamp = fit_lamp_view(light.direction_to_lamp, centre_m, radius_m, light.shadow_map_px);
+  g.shadow->begin();
+  return true;
+}
+
+namespace {
+void set_lamp_matrices(GLuint program, const LampView& lamp) {
+  glUseProgram(program);
+  glUniformMatrix4fv(glGetUniformLocation(program, "view"), 1, GL_FALSE, lamp.view.data());
+  glUniformMatrix4fv(glGetUniformLocation(program, "proj"), 1, GL_FALSE, lamp.proj.data());
+}
+}  // namespace
+
+Frame SceneRenderer::render(const Camera& camera, const SphereInstances& s, const Lighting& light) {
+  ctx_.make_current();
+  Gl& g = *gl_;
   const GLsizei n = static_cast<GLsizei>(s.centre_m.size());
   glBindVertexArray(g.vao);
   auto upload = [&](int slot, GLuint buf, const void* data, size_t bytes, int comps, GLenum type, bool integer) {
@@ -258,6 +304,13 @@ Frame SceneRenderer::render(const Camera& camera, const SphereInstances& s, cons
   upload(2, g.inst[1], s.radius_m.data(), n * sizeof(float), 1, GL_FLOAT, false);
   upload(3, g.inst[2], s.albedo.data(), n * sizeof(Eigen::Vector3f), 3, GL_FLOAT, false);
   upload(4, g.inst[3], s.id.data(), n * sizeof(std::uint16_t), 1, GL_UNSIGNED_SHORT, true);
+  if (begin_shadow(light, s.centre_m, s.radius_m)) {
+    set_lamp_matrices(g.shadow_sphere_program, g.lamp);
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, n);
+  }
+  begin_frame(camera, light);
+  set_common_uniforms(g.program, camera, light, g.lamp, g.shadow.get());
+  glBindVertexArray(g.vao);
   if (n > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, n);
   draw_meshes(camera, light);
   return read_frame();
@@ -283,11 +336,27 @@ void SceneRenderer::set_rock(const RockCells& cells) {
   attrib(0, cells.position_m.data(), cells.position_m.size() * sizeof(Eigen::Vector3f), 3, false);
   attrib(1, cells.normal.data(), cells.normal.size() * sizeof(Eigen::Vector3f), 3, false);
   attrib(2, cells.vertex_cell.data(), cells.vertex_cell.size() * sizeof(std::uint32_t), 1, true);
+  r.position_m = cells.position_m;
+  r.vertex_cell = cells.vertex_cell;
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.ebo);
   r.cells = cells.site_m.size();
   r.faces = cells.faces;
   r.indices = cells.indices;
 }
+
+namespace {
+// The shown cells' vertices in the world: the casters' extent for the lamp's view.
+std::vector<Eigen::Vector3f> cell_vertices_world(const RockGl& r, const RockPose& pose) {
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(r.position_m.size());
+  for (size_t i = 0; i < r.position_m.size(); ++i) {
+    const std::uint32_t c = r.vertex_cell[i];
+    if (pose.group[c] < 0) continue;
+    out.push_back(pose.rotation[c] * r.position_m[i] + pose.translation_m[c]);
+  }
+  return out;
+}
+}  // namespace
 
 Frame SceneRenderer::render_rock(const Camera& camera, const RockPose& pose, const Lighting& light) {
   Gl& g = *gl_;
@@ -296,7 +365,7 @@ Frame SceneRenderer::render_rock(const Camera& camera, const RockPose& pose, con
   if (pose.rotation.size() != r.cells || pose.translation_m.size() != r.cells || pose.group.size() != r.cells ||
       pose.mask_id.size() != r.cells)
     throw std::invalid_argument("render_rock: the pose does not match the rock's cells");
-  begin_frame(camera, light);
+  ctx_.make_current();
   // Faces between two cells of one fragment are inside it.
   r.visible.clear();
   for (const auto& f : r.faces) {
@@ -310,27 +379,37 @@ Frame SceneRenderer::render_rock(const Camera& camera, const RockPose& pose, con
       for (int col = 0; col < 3; ++col) xf[12 * c + 4 * row + col] = pose.rotation[c](row, col);
       xf[12 * c + 4 * row + 3] = pose.translation_m[c][row];
     }
-  set_common_uniforms(g.rock_program, camera, light);
-  glUniform3f(glGetUniformLocation(g.rock_program, "rock_albedo"), light.rock_albedo.x(), light.rock_albedo.y(), light.rock_albedo.z());
-  glUniform1f(glGetUniformLocation(g.rock_program, "variation"), light.rock_variation);
+  glUseProgram(g.rock_program);
   glActiveTexture(GL_TEXTURE0);
   glBindBuffer(GL_TEXTURE_BUFFER, r.xform_buf);
   glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(xf.size() * sizeof(float)), xf.data(), GL_STREAM_DRAW);
   glBindTexture(GL_TEXTURE_BUFFER, r.xform_tex);
   glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, r.xform_buf);
-  glUniform1i(glGetUniformLocation(g.rock_program, "xform"), 0);
   glActiveTexture(GL_TEXTURE1);
   glBindBuffer(GL_TEXTURE_BUFFER, r.id_buf);
   glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(pose.mask_id.size() * sizeof(std::uint16_t)), pose.mask_id.data(),
                GL_STREAM_DRAW);
   glBindTexture(GL_TEXTURE_BUFFER, r.id_tex);
   glTexBuffer(GL_TEXTURE_BUFFER, GL_R16UI, r.id_buf);
-  glUniform1i(glGetUniformLocation(g.rock_program, "cell_id"), 1);
   glBindVertexArray(r.vao);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.ebo);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(r.visible.size() * sizeof(std::uint32_t)), r.visible.data(),
                GL_STREAM_DRAW);
-  if (!r.visible.empty()) glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(r.visible.size()), GL_UNSIGNED_INT, nullptr);
+  const auto draw_cells = [&](GLuint program) {
+    glUniform1i(glGetUniformLocation(program, "xform"), 0);
+    glUniform1i(glGetUniformLocation(program, "cell_id"), 1);
+    glBindVertexArray(r.vao);
+    if (!r.visible.empty()) glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(r.visible.size()), GL_UNSIGNED_INT, nullptr);
+  };
+  if (begin_shadow(light, cell_vertices_world(r, pose), {})) {
+    set_lamp_matrices(g.shadow_rock_program, g.lamp);
+    draw_cells(g.shadow_rock_program);
+  }
+  begin_frame(camera, light);
+  set_common_uniforms(g.rock_program, camera, light, g.lamp, g.shadow.get());
+  glUniform3f(glGetUniformLocation(g.rock_program, "rock_albedo"), light.rock_albedo.x(), light.rock_albedo.y(), light.rock_albedo.z());
+  glUniform1f(glGetUniformLocation(g.rock_program, "variation"), light.rock_variation);
+  draw_cells(g.rock_program);
   glActiveTexture(GL_TEXTURE0);
   draw_meshes(camera, light);
   return read_frame();

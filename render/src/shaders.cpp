@@ -35,14 +35,31 @@ void main() {
 }
 )";
 
-// What every fragment shader shares: the lamp and the three outputs (colour, id, depth).
+// What every fragment shader shares: the lamp, its shadow map and the three outputs (colour, id,
+// depth). lamp_visible: the share of the lamp a view-space point sees — shadow mapping (Williams
+// 1978) with 3 x 3 percentage-closer filtering (Reeves, Salesin & Cook 1987): the point's depth from
+// the lamp against the nearest caster's, less a bias; outside the map, lit.
 #define CRUSHLAB_FRAGMENT_COMMON \
   "uniform vec3 lamp_view;\n"     \
   "uniform float intensity;\n"    \
   "uniform float ambient;\n"      \
+  "uniform int shadows;\n"        \
+  "uniform sampler2D shadow_map;\n" \
+  "uniform mat4 lamp_from_view;\n" \
+  "uniform float shadow_bias;\n"  \
   "layout(location = 0) out vec4 out_color;\n" \
   "layout(location = 1) out uint out_id;\n"    \
-  "layout(location = 2) out float out_depth;\n"
+  "layout(location = 2) out float out_depth;\n" \
+  "float lamp_visible(vec3 p) {\n" \
+  "  if (shadows == 0) return 1.0;\n" \
+  "  vec3 s = (lamp_from_view * vec4(p, 1.0)).xyz * 0.5 + 0.5;\n" \
+  "  if (s.x < 0.0 || s.x > 1.0 || s.y < 0.0 || s.y > 1.0) return 1.0;\n" \
+  "  vec2 texel = 1.0 / vec2(textureSize(shadow_map, 0));\n" \
+  "  float depth = min(s.z, 1.0) - shadow_bias, seen = 0.0;\n" \
+  "  for (int i = -1; i <= 1; ++i)\n" \
+  "    for (int j = -1; j <= 1; ++j) seen += depth > texture(shadow_map, s.xy + vec2(i, j) * texel).r ? 0.0 : 1.0;\n" \
+  "  return seen / 9.0;\n" \
+  "}\n"
 
 // Fragment shader: the ray through the pixel centre meets the sphere exactly; depth written from the hit.
 const char* const kFragment = "#version 330 core\n" CRUSHLAB_FRAGMENT_COMMON R"(
@@ -63,7 +80,7 @@ void main() {
   vec3 n = (hit - v_centre) / v_radius;
   vec4 clip = proj * vec4(hit, 1.0);
   gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
-  float light = ambient + intensity * max(dot(n, lamp_view), 0.0);
+  float light = ambient + intensity * max(dot(n, lamp_view), 0.0) * lamp_visible(hit);
   out_color = vec4(clamp(v_albedo * light, 0.0, 1.0), 1.0);
   out_id = v_id;
   out_depth = -hit.z;
@@ -87,7 +104,7 @@ uniform vec3 albedo;
 void main() {
   vec3 n = normalize(cross(dFdx(v_pos), dFdy(v_pos)));
   if (dot(n, v_pos) > 0.0) n = -n;  // face the camera
-  out_color = vec4(clamp(albedo * (ambient + intensity * max(dot(n, lamp_view), 0.0)), 0.0, 1.0), 1.0);
+  out_color = vec4(clamp(albedo * (ambient + intensity * max(dot(n, lamp_view), 0.0) * lamp_visible(v_pos)), 0.0, 1.0), 1.0);
   out_id = 0u;
   out_depth = -v_pos.z;
 }
@@ -161,10 +178,48 @@ void main() {
     float alpha = max(ti, tr), beta = min(ti, tr);
     diffuse = nl * (A + B * cphi * sin(alpha) * tan(beta));
   }
-  out_color = vec4(clamp(albedo * (ambient + intensity * diffuse), 0.0, 1.0), 1.0);
+  out_color = vec4(clamp(albedo * (ambient + intensity * diffuse * lamp_visible(v_pos)), 0.0, 1.0), 1.0);
   out_id = v_id;
   out_depth = -v_pos.z;
 }
+)";
+
+// The shadow pass (depth from the lamp, an orthographic view along its direction). Spheres: a quad of
+// the radius about each centre, facing the lamp; the front point's depth written.
+const char* const kShadowSphereVertex = R"(#version 330 core
+layout(location = 0) in vec2 corner;
+layout(location = 1) in vec3 centre;
+layout(location = 2) in float radius;
+uniform mat4 view;
+uniform mat4 proj;
+out vec2 v_offset;
+flat out vec3 v_centre;
+flat out float v_radius;
+void main() {
+  vec3 c = (view * vec4(centre, 1.0)).xyz;
+  v_offset = corner * radius;
+  v_centre = c;
+  v_radius = radius;
+  gl_Position = proj * vec4(c + vec3(v_offset, 0.0), 1.0);
+}
+)";
+
+const char* const kShadowSphereFragment = R"(#version 330 core
+in vec2 v_offset;
+flat in vec3 v_centre;
+flat in float v_radius;
+uniform mat4 proj;
+void main() {
+  float r2 = v_radius * v_radius - dot(v_offset, v_offset);
+  if (r2 < 0.0) discard;
+  vec4 clip = proj * vec4(v_centre + vec3(v_offset, sqrt(r2)), 1.0);
+  gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
+}
+)";
+
+// Rock cells in the shadow pass: kRockVertex with the lamp's view; depth only.
+const char* const kDepthOnlyFragment = R"(#version 330 core
+void main() {}
 )";
 
 }  // namespace crushlab::render::shaders

@@ -8,5 +8,8 @@ extern const char* const kMeshVertex;
 extern const char* const kMeshFragment;
 extern const char* const kRockVertex;
 extern const char* const kRockFragment;
+extern const char* const kShadowSphereVertex;
+extern const char* const kShadowSphereFragment;
+extern const char* const kDepthOnlyFragment;
 
 }  // namespace crushlab::render::shaders

@@ -132,3 +132,47 @@ TEST(Render_Camera, FileStorageRoundTrip) {
   fs["camera_matrix"] >> k;
   EXPECT_DOUBLE_EQ(k.at<double>(0, 0), c.fx_px);
 }
+
+// Cast shadows against the closed form: a sphere of radius R at height h over the plane z = 0, lit by
+// a lamp in direction L (to the lamp), throws the cylinder of radius R along L onto the plane: an
+// ellipse centred at the sphere's foot less h L_xy / L_z, of area pi R^2 / L_z. Seen from straight
+// above by a pinhole camera at height H, the plane maps at H / f metres per pixel. The mask and depth
+// (the truth) do not depend on shadows.
+TEST(Render_Shadow, SphereOverPlaneCastsItsEllipse) {
+  auto ctx = make_osmesa_context(2);
+  SceneRenderer renderer(*ctx);
+  const double H = 0.3, R = 0.01, h = 0.06;
+  const Camera cam = Camera::look_at(640, 480, 0.035, 20e-6, Eigen::Vector3d(0, 0, H), Eigen::Vector3d(0, 0, 0), Eigen::Vector3d::UnitY());
+  const float big = 0.2f;
+  renderer.add_mesh({{-big, -big, 0}, {big, -big, 0}, {big, big, 0}, {-big, -big, 0}, {big, big, 0}, {-big, big, 0}}, Eigen::Vector3f(0.5f, 0.5f, 0.5f));
+  Lighting light;
+  light.direction_to_lamp = Eigen::Vector3f(0.5f, 0.0f, 1.0f).normalized();
+  const Frame lit = renderer.render(cam, one_sphere(Eigen::Vector3d(0, 0, h), R), light);
+  Lighting off = light;
+  off.shadows = false;
+  const Frame unshadowed = renderer.render(cam, one_sphere(Eigen::Vector3d(0, 0, h), R), off);
+  const double lz = light.direction_to_lamp.z(), m_per_px = H / cam.fx_px;
+  // Plane pixels (id 0, depth H) darker than halfway between lit (albedo (ambient + L_z)) and ambient only.
+  const double level = 0.5 * 0.5 * (2.0 * light.ambient + lz) * 255.0;
+  const auto shadow = [&](const Frame& f) {
+    double n = 0, sx = 0, sy = 0;
+    for (int v = 0; v < f.id.rows; ++v)
+      for (int u = 0; u < f.id.cols; ++u)
+        if (f.id.at<std::uint16_t>(v, u) == 0 && std::abs(f.depth.at<float>(v, u) - H) < 1e-4 && f.color.at<cv::Vec3b>(v, u)[1] < level) {
+          ++n;
+          sx += u;
+          sy += v;
+        }
+    return Eigen::Vector3d(n, n > 0 ? sx / n : 0.0, n > 0 ? sy / n : 0.0);
+  };
+  const Eigen::Vector3d s = shadow(lit);
+  const double area = s.x() * m_per_px * m_per_px, exact = M_PI * R * R / lz;
+  const Eigen::Vector2d centre = cam.project(Eigen::Vector3d(-h * light.direction_to_lamp.x() / lz, 0, 0));
+  std::printf("[render] shadow: area %.4e m^2 vs pi R^2 / L_z %.4e (%+.2e); centre (%.2f, %.2f) px vs (%.2f, %.2f)\n", area, exact, area / exact - 1,
+              s.y(), s.z(), centre.x(), centre.y());
+  EXPECT_NEAR(area, exact, 0.02 * exact);
+  EXPECT_LT((Eigen::Vector2d(s.y(), s.z()) - centre).norm(), 0.5);
+  EXPECT_EQ(shadow(unshadowed).x(), 0.0) << "shadows off: the plane is lit everywhere";
+  EXPECT_EQ(cv::norm(lit.id, unshadowed.id, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(lit.depth, unshadowed.depth, cv::NORM_INF), 0.0);
+}

@@ -39,6 +39,8 @@ struct Lighting {
   Eigen::Vector3f background = Eigen::Vector3f(0.02f, 0.02f, 0.02f);
   Eigen::Vector3f rock_albedo = Eigen::Vector3f(0.62f, 0.60f, 0.56f);  // limestone, linear RGB
   float rock_variation = 0.25f;                                       // relative albedo variation
+  bool shadows = true;    // the lamp's cast shadows (shadow mapping, shadow_map.hpp): fragments on the tray, plate and each other
+  int shadow_map_px = 2048;  // the shadow map's side (texels over the casters' extent as the lamp sees it)
 };
 
 class SceneRenderer {
@@ -62,6 +64,7 @@ class SceneRenderer {
  private:
   struct Gl;
   void begin_frame(const Camera& camera, const Lighting& light);
+  bool begin_shadow(const Lighting& light, const std::vector<Eigen::Vector3f>& centre_m, const std::vector<float>& radius_m);
   void draw_meshes(const Camera& camera, const Lighting& light);
   Frame read_frame();
   GlContext& ctx_;
