@@ -1,6 +1,8 @@
 #include "crushlab/core/gnuplot.hpp"
 #include "crushlab/core/run_dir.hpp"
 #include "crushlab/lab/validate_sizing.hpp"
+#include "crushlab/lab/score.hpp"
+#include "crushlab/core/coco_rle.hpp"
 
 #include <fmt/format.h>
 
@@ -92,7 +94,29 @@ struct TrayScore {
   double feed_kg = 0.0;
   size_t in_view = 0, matched = 0;
   std::vector<double> size_err, mass_err;
+  nlohmann::json coco;  // COCO's mask AP of the detections against the truth mask (score.hpp)
 };
+
+// COCO's scores of a label image against the truth mask: every detection scores 1 (label order).
+nlohmann::json coco_scores(const cv::Mat& labels32, const cv::Mat& truth16) {
+  double hi = 0.0;
+  cv::minMaxLoc(labels32, nullptr, &hi);
+  if (hi > 65535) return nullptr;
+  cv::Mat det16;
+  labels32.convertTo(det16, CV_16U);
+  const auto instances = [](const cv::Mat& m) {
+    double top = 0.0;
+    cv::minMaxLoc(m, nullptr, &top);
+    const std::vector<core::coco::Rle> rle = core::coco::encode_labels(m.ptr<std::uint16_t>(), m.rows, m.cols, static_cast<int>(top));
+    std::vector<CocoInstance> out;
+    for (size_t k = 1; k < rle.size(); ++k)
+      if (core::coco::area(rle[k]) > 0) out.push_back({1, 1, rle[k], 1.0, false, static_cast<long>(k)});
+    return out;
+  };
+  const CocoScore c = coco_evaluate(instances(truth16), instances(det16));
+  return {{"ap", c.ap}, {"ap50", c.ap50}, {"ap75", c.ap75}, {"ar", c.ar},
+          {"definition", "COCOeval mask AP@[.5:.95], AP50, AP75, AR, every detection counted (crushlab score)"}};
+}
 
 TrayScore score_tray(const render::RenderRunOptions& to, const fs::path& size_dir, const fs::path& matches_csv, const ValidateOptions& opt) {
   render::render_run(to);
@@ -125,6 +149,7 @@ TrayScore score_tray(const render::RenderRunOptions& to, const fs::path& size_di
   write_file_atomic(matches_csv, mcsv);
   ts.in_view = truth_area.size();
   ts.matched = matches.size();
+  ts.coco = coco_scores(ts.det.labels, truth_mask);
   return ts;
 }
 
@@ -223,7 +248,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
                       {"fragments_detected", sc.det.particles.size()}, {"fragments_matched", sc.matched},
                       {"fragments_touching_another", leaning}, {"median_size_rel_error", median(sc.size_err)},
                       {"median_mass_rel_error", median(sc.mass_err)},
-                      {"pile", sc.truth["pile"]},
+                      {"pile", sc.truth["pile"]}, {"coco", sc.coco},
                       {"files", {{"tray", "tray_scattered/"}, {"tray_size", "tray_scattered_size/"}, {"matches", "matches_scattered.csv"}}}};
     scattered_json.update(photo_psd_scores(st, si, sc.feed_kg));
   }
@@ -270,6 +295,7 @@ nlohmann::json validate_sizing(const ValidateOptions& opt) {
       {"fragments_matched", tray.matched},
       {"median_size_rel_error", median(tray.size_err)},
       {"median_mass_rel_error", median(tray.mass_err)},
+      {"coco", tray.coco},
       {"psd_agreement", imaging::psd_agreement(lab, pt.retained_fraction)},
       {"psd_note", coarse_kg <= 0.0 ? "no fragment is retained on the 4.75 mm sieve: psd_agreement then compares sieve-weighed fines with themselves; "
                                       "psd_agreement_image_only is the photo's own score"

@@ -185,6 +185,9 @@ TEST(Cli_Imaging, ValidateSizingMeetsItsTargetsOnABrokenImpact) {
   EXPECT_LE(v["velocity_rel_error"].get<double>(), 0.005);
   EXPECT_GE(v["count_recall"].get<double>(), 0.95);
   EXPECT_GE(v["count_precision"].get<double>(), 0.95);
+  // COCO's AP50 counts a detection at IoU 0.5 as the count recall does, with the ranking on top.
+  EXPECT_GE(v["coco"]["ap50"].get<double>(), 0.9);
+  EXPECT_LE(v["coco"]["ap"].get<double>(), v["coco"]["ap50"].get<double>());
   EXPECT_LE(v["median_size_rel_error"].get<double>(), 0.15);
   EXPECT_GE(v["psd_agreement"].get<double>(), 0.95);
   EXPECT_GT(v["psd_agreement_image_only"].get<double>(), 0.5);
