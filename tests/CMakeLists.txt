@@ -58,7 +58,7 @@ gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 
 
 # Fuzzing: seeded mutations of every input kind, each read or refused in one line (also in the sanitizer stage).
 add_executable(crushlab_fuzz_tests fuzz/test_fuzz.cpp fuzz/fuzz_mutate.cpp)
-target_link_libraries(crushlab_fuzz_tests PRIVATE crushlab_loop crushlab_warnings GTest::gtest_main)
+target_link_libraries(crushlab_fuzz_tests PRIVATE crushlab_loop crushlab_lab crushlab_warnings GTest::gtest_main)
 crushlab_pch(crushlab_fuzz_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_fuzz_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
 add_dependencies(crushlab_fuzz_tests crushlab)

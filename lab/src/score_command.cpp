@@ -44,7 +44,10 @@ const nlohmann::json& member(const nlohmann::json& j, const std::string& key, co
 }
 
 int integer(const nlohmann::json& j, const std::string& key, const std::filesystem::path& file, const std::string& where) {
-  return member(j, key, file, where, &nlohmann::json::is_number_integer, "an integer").get<int>();
+  const nlohmann::json& v = member(j, key, file, where, &nlohmann::json::is_number_integer, "an integer");
+  const long long x = v.is_number_unsigned() && v.get<unsigned long long>() > 0x7FFFFFFFULL ? -1LL - 0x7FFFFFFFLL : v.get<long long>();
+  if (x < -0x7FFFFFFFLL || x > 0x7FFFFFFFLL) throw InputError(file.string(), 0, where + key, "expected an integer of at most 2^31 - 1 in size");
+  return static_cast<int>(x);
 }
 
 // An RLE segmentation, compressed (counts a string) or not (counts integers), of the image's size.
@@ -66,7 +69,8 @@ core::coco::Rle segmentation(const nlohmann::json& a, const TruthImage& im, cons
     }
   } else if (s["counts"].is_array()) {
     for (const auto& c : s["counts"]) {
-      if (!c.is_number_unsigned()) throw InputError(file.string(), 0, where + "segmentation.counts", "expected run lengths >= 0");
+      if (!c.is_number_unsigned() || c.get<unsigned long long>() > 0xFFFFFFFFULL)
+        throw InputError(file.string(), 0, where + "segmentation.counts", "expected run lengths in [0, 2^32)");
       r.counts.push_back(c.get<std::uint32_t>());
     }
   } else {

@@ -19,7 +19,9 @@
 
 #include "../cli/cli_util.hpp"
 #include "crushlab/core/error.hpp"
+#include "crushlab/core/coco_rle.hpp"
 #include "crushlab/imaging.hpp"
+#include "crushlab/lab/score.hpp"
 #include "crushlab/loop/measured.hpp"
 #include "crushlab/loop/model_loop.hpp"
 #include "crushlab/render.hpp"
@@ -79,6 +81,20 @@ struct Sandbox {
     std::vector<unsigned char> png;
     cv::imencode(".png", img, png);
     write(assets / "scenarios/tray.png", std::string(png.begin(), png.end()));
+    // Its two discs as a label image and as COCO ground truth (what render writes beside a tray photo).
+    cv::Mat labels(90, 120, CV_16UC1, cv::Scalar(0));
+    cv::circle(labels, {30, 40}, 12, cv::Scalar(1), -1);
+    cv::circle(labels, {80, 50}, 9, cv::Scalar(2), -1);
+    cv::imencode(".png", labels, png);
+    write(assets / "scenarios/tray_labels.png", std::string(png.begin(), png.end()));
+    const auto rle = crushlab::core::coco::encode_labels(labels.ptr<std::uint16_t>(), labels.rows, labels.cols, 2);
+    nlohmann::json anns = nlohmann::json::array();
+    for (int k = 1; k <= 2; ++k)
+      anns.push_back({{"id", k}, {"image_id", 1}, {"category_id", 1}, {"iscrowd", 0}, {"area", crushlab::core::coco::area(rle[k])},
+                      {"segmentation", {{"size", {90, 120}}, {"counts", crushlab::core::coco::to_string(rle[k].counts)}}}});
+    const nlohmann::json coco = {{"images", {{{"id", 1}, {"file_name", "tray.png"}, {"width", 120}, {"height", 90}, {"crushlab_mm_per_px", 0.1}}}},
+                                 {"categories", {{{"id", 1}, {"name", "fragment"}}}}, {"annotations", anns}};
+    write(assets / "scenarios/tray.coco.json", coco.dump(1));
     // A camera file as calibrate and render write it (OpenCV matrices).
     write(assets / "cameras/camera.yaml",
           "%YAML:1.0\n---\nimage_width: 1024\nimage_height: 768\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
@@ -126,6 +142,15 @@ std::vector<Kind> kinds() {
        [](const Sandbox& b, const fs::path&) { sim::load_scenario(b.assets / "scenarios/sphere_file.yaml", {}, std::nullopt, false); }},
       {"mesh", {"meshes/plate.obj"}, "../scenarios/fuzz_mesh.obj", TextKind::Table,
        [](const Sandbox& b, const fs::path&) { sim::load_scenario(b.assets / "scenarios/mesh_file.yaml", {}, std::nullopt, false); }},
+      {"coco truth", {"scenarios/tray.coco.json"}, "fuzz_coco.json", TextKind::Yaml,
+       [](const Sandbox& b, const fs::path& f) {
+         lab::ScoreOptions so;
+         so.truth = f;
+         so.masks = b.assets / "scenarios/tray_labels.png";
+         so.out_dir = b.root / "score_out";
+         so.replace_outputs = true;
+         lab::score_command(so);
+       }},
       {"image", {"scenarios/tray.png"}, "fuzz_image.png", TextKind::Binary,
        [](const Sandbox& b, const fs::path& f) {
          imaging::SizeOptions so;
@@ -211,6 +236,8 @@ TEST(Fuzz_Cli, RefusedInOneLineExitTwoAndNothingWritten) {
       {"imaging/sizing.yaml", "fuzz_sizing.yaml", "size " + (box.assets / "scenarios/tray.png").string() + " --scale-mm-per-px 0.1 --sizing %F --out %O",
        TextKind::Yaml},
       {"scenarios/tray.png", "fuzz_image.png", "size %F --scale-mm-per-px 0.1 --out %O", TextKind::Binary},
+      {"scenarios/tray.coco.json", "fuzz_coco.json", "score --truth %F --masks " + (box.assets / "scenarios/tray_labels.png").string() + " --out %O",
+       TextKind::Yaml},
   };
   const int per_kind = env_count("CRUSHLAB_FUZZ_CLI_CASES", 12);
   int runs = 0;
