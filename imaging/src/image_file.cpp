@@ -7,12 +7,15 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
+#include <new>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 // jpeglib.h needs FILE and size_t declared before it (libjpeg's own usage notes).
 #include <jpeglib.h>
+#include <jerror.h>
 
 #include "crushlab/core/error.hpp"
 
@@ -64,6 +67,8 @@ int decode_png(std::FILE* in, PngState& st, png_uint_32& width, png_uint_32& hei
   }
   if (!info || !end) png_error(png, "out of memory");
   png_init_io(png, in);
+  // An sRGB profile libpng knows to be off (old Photoshop and ImageMagick files) says nothing of damage.
+  png_set_option(png, PNG_SKIP_sRGB_CHECK_PROFILE, PNG_OPTION_ON);
   png_read_info(png, info);
   width = png_get_image_width(png, info), height = png_get_image_height(png, info);
   if (static_cast<std::int64_t>(width) * height > kMaxImagePixels) {
@@ -72,7 +77,11 @@ int decode_png(std::FILE* in, PngState& st, png_uint_32& width, png_uint_32& hei
   }
   const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
-  st.row.resize(png_get_rowbytes(png, info));
+  try {
+    st.row.resize(png_get_rowbytes(png, info));
+  } catch (const std::bad_alloc&) {
+    png_error(png, "out of memory for one row");
+  }
   for (int pass = 0; pass < passes; ++pass)
     for (png_uint_32 y = 0; y < height; ++y) png_read_row(png, st.row.data(), nullptr);
   png_read_end(png, end);
@@ -80,13 +89,19 @@ int decode_png(std::FILE* in, PngState& st, png_uint_32& width, png_uint_32& hei
   return 0;
 }
 
-void check_png(const std::filesystem::path& file) {
-  std::FILE* in = std::fopen(file.string().c_str(), "rb");
+using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
+
+File open_file(const std::filesystem::path& file) {
+  File in(std::fopen(file.string().c_str(), "rb"), &std::fclose);
   if (!in) throw InputError(file.string(), 0, "", "expected a readable file");
+  return in;
+}
+
+void check_png(const std::filesystem::path& file) {
+  const File in = open_file(file);
   PngState st{};
   png_uint_32 w = 0, h = 0;
-  const int rc = decode_png(in, st, w, h);
-  std::fclose(in);
+  const int rc = decode_png(in.get(), st, w, h);
   if (rc == 1) throw InputError(file.string(), 0, "", fmt::format("expected a whole, undamaged PNG: libpng: {}", st.message));
   if (rc == 2) throw InputError(file.string(), 0, "", too_large(w, h));
 }
@@ -94,10 +109,12 @@ void check_png(const std::filesystem::path& file) {
 // libjpeg's error manager with warnings (emit_message level -1: "Premature end of JPEG file",
 // "Corrupt JPEG data: ...") made fatal, as its own example.c shows for errors (setjmp/longjmp: the
 // library is C and must not be unwound through).
+// Everything the jump crosses lives here, the caller's: no local of the setjmp frame changes after it.
 struct JpegErrors {
   jpeg_error_mgr mgr;
   std::jmp_buf jump;
   char message[JMSG_LENGTH_MAX];
+  jpeg_decompress_struct cinfo;
 };
 
 void jpeg_fatal(j_common_ptr c) {
@@ -107,13 +124,13 @@ void jpeg_fatal(j_common_ptr c) {
 }
 
 void jpeg_message(j_common_ptr c, int level) {
-  if (level < 0) jpeg_fatal(c);  // a warning; levels >= 0 are trace messages
+  // A warning (levels >= 0 are trace messages), but an unknown JFIF revision, which says nothing of damage.
+  if (level < 0 && c->err->msg_code != JWRN_JFIF_MAJOR) jpeg_fatal(c);
 }
 
 // 0: fine; 1: libjpeg's message in `message`; 2: too large (width, height set).
 int decode_jpeg(std::FILE* in, JpegErrors& err, JDIMENSION& width, JDIMENSION& height) {
-  jpeg_decompress_struct cinfo;
-  std::memset(&cinfo, 0, sizeof cinfo);
+  jpeg_decompress_struct& cinfo = err.cinfo;
   cinfo.err = jpeg_std_error(&err.mgr);
   err.mgr.error_exit = jpeg_fatal;
   err.mgr.emit_message = jpeg_message;
@@ -139,14 +156,12 @@ int decode_jpeg(std::FILE* in, JpegErrors& err, JDIMENSION& width, JDIMENSION& h
 }
 
 void check_jpeg(const std::filesystem::path& file) {
-  std::FILE* in = std::fopen(file.string().c_str(), "rb");
-  if (!in) throw InputError(file.string(), 0, "", "expected a readable file");
-  JpegErrors err;
-  std::memset(&err, 0, sizeof err);
+  const File in = open_file(file);
+  auto err = std::make_unique<JpegErrors>();
+  std::memset(err.get(), 0, sizeof(JpegErrors));
   JDIMENSION w = 0, h = 0;
-  const int rc = decode_jpeg(in, err, w, h);
-  std::fclose(in);
-  if (rc == 1) throw InputError(file.string(), 0, "", fmt::format("expected a whole, undamaged JPEG: libjpeg: {}", err.message));
+  const int rc = decode_jpeg(in.get(), *err, w, h);
+  if (rc == 1) throw InputError(file.string(), 0, "", fmt::format("expected a whole, undamaged JPEG: libjpeg: {}", err->message));
   if (rc == 2) throw InputError(file.string(), 0, "", too_large(w, h));
 }
 

@@ -127,8 +127,10 @@ CocoScore coco_evaluate(const std::vector<CocoInstance>& truth, const std::vecto
   const std::array<double, 10> thr = coco_iou_thresholds();
   std::map<int, std::map<int, std::pair<std::vector<const CocoInstance*>, std::vector<const CocoInstance*>>>> by;  // category -> image
   for (const CocoInstance& g : truth) by[g.category_id][g.image_id].first.push_back(&g);
-  for (const CocoInstance& d : detections)
-    if (by.count(d.category_id)) by[d.category_id][d.image_id].second.push_back(&d);  // cocoeval: truth's categories only
+  // Detections of a category the truth holds no piece of are false positives (they count in the
+  // detections; that category has no AP, as in cocoeval). The readers refuse categories the truth
+  // does not name.
+  for (const CocoInstance& d : detections) by[d.category_id][d.image_id].second.push_back(&d);
   CocoScore s;
   double ap_sum = 0.0, ap50_sum = 0.0, ap75_sum = 0.0, ar_sum = 0.0;
   long ap_n = 0, ap50_n = 0, ap75_n = 0, ar_n = 0;

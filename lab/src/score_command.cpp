@@ -2,8 +2,10 @@
 // sets of masks sized alike, and the outputs (score.hpp).
 #include <fmt/format.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <opencv2/imgcodecs.hpp>
 
 #include "crushlab/core/atomic_write.hpp"
@@ -90,15 +92,24 @@ Truth read_truth(const std::filesystem::path& file) {
     TruthImage im{integer(images[i], "id", file, where), integer(images[i], "width", file, where), integer(images[i], "height", file, where),
                   member(images[i], "file_name", file, where, &nlohmann::json::is_string, "a file name").get<std::string>(), std::nullopt};
     if (im.width <= 0 || im.height <= 0) throw InputError(file.string(), 0, where + "width", "expected a width and height > 0");
-    if (images[i].contains("crushlab_mm_per_px")) im.mm_per_px = member(images[i], "crushlab_mm_per_px", file, where, &nlohmann::json::is_number, "a scale").get<double>();
+    if (static_cast<std::int64_t>(im.width) * im.height > imaging::kMaxImagePixels)
+      throw InputError(file.string(), 0, where + "width", fmt::format("expected an image of at most {} pixels", imaging::kMaxImagePixels));
+    if (images[i].contains("crushlab_mm_per_px")) {
+      im.mm_per_px = member(images[i], "crushlab_mm_per_px", file, where, &nlohmann::json::is_number, "a scale").get<double>();
+      if (!(*im.mm_per_px > 0.0 && std::isfinite(*im.mm_per_px))) throw InputError(file.string(), 0, where + "crushlab_mm_per_px", "expected a scale > 0 (mm per pixel)");
+    }
     if (!t.images.emplace(im.id, im).second) throw InputError(file.string(), 0, where + "id", "expected each image id once");
   }
   for (const auto& c : member(j, "categories", file, "", &nlohmann::json::is_array, "a list of categories")) t.categories.push_back(integer(c, "id", file, "categories[]."));
   const nlohmann::json& anns = member(j, "annotations", file, "", &nlohmann::json::is_array, "a list of annotations");
+  std::set<long> ids;
   for (size_t i = 0; i < anns.size(); ++i) {
     const std::string where = fmt::format("annotations[{}].", i);
     CocoInstance g;
     g.id = integer(anns[i], "id", file, where);
+    // COCO's evaluation keys its matches by annotation id, 0 meaning none: an id 0 or one given twice
+    // would be scored differently there than here.
+    if (g.id <= 0 || !ids.insert(g.id).second) throw InputError(file.string(), 0, where + "id", "expected each annotation's id once, > 0");
     g.image_id = integer(anns[i], "image_id", file, where);
     g.category_id = integer(anns[i], "category_id", file, where);
     if (!t.images.count(g.image_id)) throw InputError(file.string(), 0, where + "image_id", "expected the id of an image in the file");

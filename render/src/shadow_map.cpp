@@ -59,7 +59,11 @@ ShadowMap::ShadowMap(int px) : px_(px) {
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, tex_, 0);
   glDrawBuffer(GL_NONE);
   glReadBuffer(GL_NONE);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) throw std::runtime_error("render: incomplete shadow-map framebuffer");
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    glDeleteFramebuffers(1, &fbo_);
+    glDeleteTextures(1, &tex_);
+    throw std::runtime_error("render: incomplete shadow-map framebuffer");
+  }
 }
 
 ShadowMap::~ShadowMap() {

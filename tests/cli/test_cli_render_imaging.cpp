@@ -116,6 +116,13 @@ TEST(Cli_Render, TrayPhotoSettlesEveryFragmentApart) {
     const auto bad = crushlab("score --truth " + coco + " --results " + self.string() + ".polygon.json --out " + fresh_dir("tray_score_bad").string());
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.output.find("key '[0].segmentation': expected an RLE mask"), std::string::npos) << bad.output;
+    auto dup = cj;  // two annotations with one id: COCO's evaluation would score them otherwise
+    dup["annotations"][1]["id"] = dup["annotations"][0]["id"];
+    std::ofstream(self.string() + ".dup.json") << dup.dump();
+    const auto twice = crushlab("score --truth " + self.string() + ".dup.json --masks " + (out / "tray_mask.png").string() + " --out " +
+                                fresh_dir("tray_score_dup").string());
+    EXPECT_EQ(twice.code, 2);
+    EXPECT_NE(twice.output.find("key 'annotations[1].id': expected each annotation's id once"), std::string::npos) << twice.output;
   }
   EXPECT_GT(j["mm_per_px_at_tray"].get<double>(), 0.0);
   for (const auto& f : j["fragments"]) {

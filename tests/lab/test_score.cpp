@@ -82,3 +82,16 @@ TEST(Lab_Score, ThresholdsAsNumpyLinspace) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Lab_Score, DetectionsWithoutTruthAreFalsePositivesAndNoAp) {
+  // cocoeval: a category with no ground truth has no AP (-1); its detections are still unmatched.
+  const CocoScore s = coco_evaluate({}, {det(1, 0, 5, 0.9), det(2, 40, 50, 0.8)});
+  EXPECT_EQ(s.ap, -1.0);
+  EXPECT_EQ(s.detection_count, 2);
+  EXPECT_EQ(s.matched_at_50, 0);
+  EXPECT_EQ(s.count_precision, 0.0);
+}
+
+}  // namespace

@@ -2,8 +2,9 @@
 // Reading an image file with no silent wrong answer. OpenCV's imread decodes a JPEG cut short with
 // a grey fill (libjpeg's warning "Premature end of JPEG file" goes to stderr, the pixels look
 // valid), and refuses an oversized header with a raw assertion. Here a PNG or JPEG is first decoded
-// whole by its reference library (libpng 1.6's simplified reader, libjpeg-turbo), every warning of
-// theirs an error, and its header's size checked against kMaxImagePixels before any pixel is
+// whole by its reference library (libpng 1.6's sequential reader to IEND, libjpeg-turbo to EOI),
+// every warning of theirs an error (but libpng's known-wrong sRGB profile and libjpeg's unknown JFIF
+// revision, which say nothing of damage), and its header's size checked against kMaxImagePixels before any pixel is
 // decoded; then OpenCV reads it. Other formats (TIFF, BMP, WebP, ...) go to OpenCV alone, with its
 // exceptions turned into the same one-line error.
 #include <cstdint>
