@@ -334,12 +334,20 @@ TEST(Imaging_LabChain, WeighedCoarseMassIsSplitAsThePhotoShowsIt) {
 
 // ImageJ 1.53t's Analyze Particles on five shapes (tests/imaging/imagej/: the shapes, ImageJ's Results
 // tables and the macro that made them): the columns of the same name within 0.5 % (angles 0.5 deg).
-TEST(Imaging_ImageJ, ResultsMatchAnalyzeParticles) {
-  const fs::path dir = fs::path(CRUSHLAB_TESTS_DIR) / "imaging/imagej";
+namespace {
+const fs::path kImageJ = fs::path(CRUSHLAB_TESTS_DIR) / "imaging/imagej";
+SizingParams imagej_params() {  // the binary images as ImageJ's macro thresholds them (128-255), every particle kept
   SizingParams p = plain();
   p.threshold = "fixed";
   p.fixed_threshold = 128;
   p.min_area_px = 1;
+  return p;
+}
+}  // namespace
+
+TEST(Imaging_ImageJ, ResultsMatchAnalyzeParticles) {
+  const fs::path& dir = kImageJ;
+  const SizingParams p = imagej_params();
   for (const char* name : {"disk", "square", "ellipse", "lshape", "diagonal"}) {
     const cv::Mat img = cv::imread((dir / (std::string(name) + ".pgm")).string(), cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(img.empty()) << name;
@@ -375,11 +383,8 @@ TEST(Imaging_ImageJ, ResultsMatchAnalyzeParticles) {
 // 1.53t itself (README.md beside them). Perim. depends on where ImageJ's traced polygon starts (its
 // corner count does), so it and Circ. must agree on every particle, not on average.
 TEST(Imaging_ImageJ, EveryParticleMatchesOnTrayFragments) {
-  const fs::path dir = fs::path(CRUSHLAB_TESTS_DIR) / "imaging/imagej";
-  SizingParams p = plain();
-  p.threshold = "fixed";
-  p.fixed_threshold = 128;
-  p.min_area_px = 1;
+  const fs::path& dir = kImageJ;
+  SizingParams p = imagej_params();
   p.fill_holes = "none";
   for (const char* name : {"rows", "pour"}) {
     const cv::Mat img = cv::imread((dir / (std::string(name) + ".png")).string(), cv::IMREAD_GRAYSCALE);
