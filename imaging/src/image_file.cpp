@@ -67,8 +67,11 @@ int decode_png(std::FILE* in, PngState& st, png_uint_32& width, png_uint_32& hei
   }
   if (!info || !end) png_error(png, "out of memory");
   png_init_io(png, in);
-  // An sRGB profile libpng knows to be off (old Photoshop and ImageMagick files) says nothing of damage.
-  png_set_option(png, PNG_SKIP_sRGB_CHECK_PROFILE, PNG_OPTION_ON);
+  // Colour-management chunks are not interpreted (OpenCV applies none of them either): a profile
+  // libpng finds odd — scikit-image's page.png, "invalid rendering intent"; old Photoshop and
+  // ImageMagick sRGB profiles — says nothing of damage. Their CRCs are still checked.
+  static const png_byte colour_chunks[] = "iCCP\0sRGB\0cHRM\0gAMA\0";
+  png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, colour_chunks, 4);
   png_read_info(png, info);
   width = png_get_image_width(png, info), height = png_get_image_height(png, info);
   if (static_cast<std::int64_t>(width) * height > kMaxImagePixels) {

@@ -66,6 +66,14 @@ TEST(Imaging_ImageFile, WholeFilesReadAsOpenCvReadsThem) {
   }
 }
 
+// scikit-image ships a truncated JPEG of its own (truncated.jpg), refused; and page.png, whose iCCP
+// profile libpng finds odd ("invalid rendering intent"): a colour profile, not damage, so it is read.
+TEST(Imaging_ImageFile, RealFilesTruncatedOrWithOddProfiles) {
+  const fs::path data = kPng.parent_path();
+  EXPECT_NE(refusal(data / "truncated.jpg").find("Premature end of JPEG file"), std::string::npos) << refusal(data / "truncated.jpg");
+  EXPECT_EQ(refusal(data / "page.png"), "");
+}
+
 TEST(Imaging_ImageFile, TruncatedJpegIsRefusedWithLibjpegsWarning) {
   const std::vector<char> all = bytes(kJpeg);
   ASSERT_GT(all.size(), 2000u);

@@ -3,8 +3,8 @@
 // a grey fill (libjpeg's warning "Premature end of JPEG file" goes to stderr, the pixels look
 // valid), and refuses an oversized header with a raw assertion. Here a PNG or JPEG is first decoded
 // whole by its reference library (libpng 1.6's sequential reader to IEND, libjpeg-turbo to EOI),
-// every warning of theirs an error (but libpng's known-wrong sRGB profile and libjpeg's unknown JFIF
-// revision, which say nothing of damage), and its header's size checked against kMaxImagePixels before any pixel is
+// every warning of theirs an error (PNG colour-profile chunks are not interpreted, only CRC-checked,
+// and libjpeg's unknown JFIF revision passes: neither says anything of damage), and its header's size checked against kMaxImagePixels before any pixel is
 // decoded; then OpenCV reads it. Other formats (TIFF, BMP, WebP, ...) go to OpenCV alone, with its
 // exceptions turned into the same one-line error.
 #include <cstdint>
