@@ -15,14 +15,25 @@ namespace {
 constexpr int kThresholds = 10, kRecallPoints = 101;
 constexpr double kSpacing1 = std::numeric_limits<double>::epsilon();  // np.spacing(1)
 
+// An instance's box and area, found once per image (the IoU of every pair reads them).
+struct Extent {
+  std::array<double, 4> box;
+  double area;
+};
+
+std::vector<Extent> extents(const std::vector<const CocoInstance*>& v) {
+  std::vector<Extent> out;
+  for (const CocoInstance* i : v) out.push_back({core::coco::bbox(i->rle), static_cast<double>(core::coco::area(i->rle))});
+  return out;
+}
+
 // maskApi.c rleIou: crowd ground truth -> intersection over the detection's area.
-double mask_iou(const CocoInstance& d, const CocoInstance& g) {
-  const std::array<double, 4> a = core::coco::bbox(d.rle), b = core::coco::bbox(g.rle);
+double mask_iou(const CocoInstance& d, const Extent& de, const CocoInstance& g, const Extent& ge) {
+  const std::array<double, 4>&a = de.box, &b = ge.box;
   const bool apart = a[0] >= b[0] + b[2] || b[0] >= a[0] + a[2] || a[1] >= b[1] + b[3] || b[1] >= a[1] + a[3];
   if (apart) return 0.0;
   const double inter = static_cast<double>(core::coco::intersection(d.rle, g.rle));
-  const double da = static_cast<double>(core::coco::area(d.rle)), ga = static_cast<double>(core::coco::area(g.rle));
-  const double u = g.iscrowd ? da : da + ga - inter;
+  const double u = g.iscrowd ? de.area : de.area + ge.area - inter;
   return u > 0.0 ? inter / u : 0.0;
 }
 
@@ -43,9 +54,10 @@ ImageEval evaluate_image(std::vector<const CocoInstance*> gt, std::vector<const 
   std::stable_sort(dt.begin(), dt.end(), [](const CocoInstance* a, const CocoInstance* b) { return a->score > b->score; });
   e.truth = gt, e.dets = dt;
   for (const CocoInstance* g : gt) e.truth_ignored.push_back(g->iscrowd ? 1 : 0);
+  const std::vector<Extent> de = extents(dt), ge = extents(gt);
   std::vector<std::vector<double>> iou(dt.size(), std::vector<double>(gt.size(), 0.0));
   for (size_t d = 0; d < dt.size(); ++d)
-    for (size_t g = 0; g < gt.size(); ++g) iou[d][g] = mask_iou(*dt[d], *gt[g]);
+    for (size_t g = 0; g < gt.size(); ++g) iou[d][g] = mask_iou(*dt[d], de[d], *gt[g], ge[g]);
   e.det_match.assign(dt.size(), {});
   e.det_ignored.assign(dt.size(), {});
   e.det_iou50.assign(dt.size(), 0.0);
@@ -114,6 +126,17 @@ bool accumulate(const std::vector<ImageEval>& evals, std::array<std::array<doubl
 }
 
 }  // namespace
+
+std::vector<CocoInstance> label_instances(const std::uint16_t* labels, int height, int width, int image_id, int category_id) {
+  const std::uint16_t top = height > 0 && width > 0
+                                ? *std::max_element(labels, labels + static_cast<std::ptrdiff_t>(height) * static_cast<std::ptrdiff_t>(width))
+                                : std::uint16_t{0};
+  const std::vector<core::coco::Rle> rle = core::coco::encode_labels(labels, height, width, top);
+  std::vector<CocoInstance> out;
+  for (size_t k = 1; k < rle.size(); ++k)
+    if (core::coco::area(rle[k]) > 0) out.push_back({image_id, category_id, rle[k], 1.0, false, static_cast<long>(k)});
+  return out;
+}
 
 std::array<double, 10> coco_iou_thresholds() {
   std::array<double, 10> t{};

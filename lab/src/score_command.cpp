@@ -157,7 +157,7 @@ const TruthImage& chosen_image(const Truth& t, const ScoreOptions& opt) {
   throw InputError("--image", 0, "", "expected a file_name or id of an image in " + opt.truth.string());
 }
 
-// Every label of the image an instance, score 1 (ties: label order), id = the label's value.
+// The user's label image, checked, as detections (label_instances).
 std::vector<CocoInstance> read_label_image(const ScoreOptions& opt, const TruthImage& im, int category) {
   const cv::Mat m = imaging::read_image_file(opt.masks, cv::IMREAD_UNCHANGED);
   if (m.channels() != 1 || (m.depth() != CV_8U && m.depth() != CV_16U))
@@ -166,13 +166,7 @@ std::vector<CocoInstance> read_label_image(const ScoreOptions& opt, const TruthI
     throw InputError(opt.masks.string(), 0, "", fmt::format("expected {} x {} px, the size of {}: got {} x {}", im.width, im.height, im.file_name, m.cols, m.rows));
   cv::Mat l16;
   m.convertTo(l16, CV_16U);
-  double hi = 0.0;
-  cv::minMaxLoc(l16, nullptr, &hi);
-  const std::vector<core::coco::Rle> rle = core::coco::encode_labels(l16.ptr<std::uint16_t>(), l16.rows, l16.cols, static_cast<int>(hi));
-  std::vector<CocoInstance> out;
-  for (size_t k = 1; k < rle.size(); ++k)
-    if (core::coco::area(rle[k]) > 0) out.push_back({im.id, category, rle[k], 1.0, false, static_cast<long>(k)});
-  return out;
+  return label_instances(l16.ptr<std::uint16_t>(), l16.rows, l16.cols, im.id, category);
 }
 
 // The instance's pixels in its box, 1 px of background around (so the crop is never uniform).

@@ -2,7 +2,6 @@
 #include "crushlab/core/run_dir.hpp"
 #include "crushlab/lab/validate_sizing.hpp"
 #include "crushlab/lab/score.hpp"
-#include "crushlab/core/coco_rle.hpp"
 
 #include <fmt/format.h>
 
@@ -104,15 +103,7 @@ nlohmann::json coco_scores(const cv::Mat& labels32, const cv::Mat& truth16) {
   if (hi > 65535) return nullptr;
   cv::Mat det16;
   labels32.convertTo(det16, CV_16U);
-  const auto instances = [](const cv::Mat& m) {
-    double top = 0.0;
-    cv::minMaxLoc(m, nullptr, &top);
-    const std::vector<core::coco::Rle> rle = core::coco::encode_labels(m.ptr<std::uint16_t>(), m.rows, m.cols, static_cast<int>(top));
-    std::vector<CocoInstance> out;
-    for (size_t k = 1; k < rle.size(); ++k)
-      if (core::coco::area(rle[k]) > 0) out.push_back({1, 1, rle[k], 1.0, false, static_cast<long>(k)});
-    return out;
-  };
+  const auto instances = [](const cv::Mat& m) { return label_instances(m.ptr<std::uint16_t>(), m.rows, m.cols, 1, 1); };
   const CocoScore c = coco_evaluate(instances(truth16), instances(det16));
   return {{"ap", c.ap}, {"ap50", c.ap50}, {"ap75", c.ap75}, {"ar", c.ar},
           {"definition", "COCOeval mask AP@[.5:.95], AP50, AP75, AR, every detection counted (crushlab score)"}};

@@ -13,6 +13,7 @@
 // an image counts (COCO's maxDets 100 would drop pieces from a tray of hundreds); pycocotools with
 // params.maxDets = [N] for N at least the largest detection count per image gives the same numbers.
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -45,6 +46,10 @@ struct CocoScore {
   double count_recall = 0.0, count_precision = 0.0;              // at IoU 0.5
   std::vector<CocoMatch> matches;                                 // every scored detection, at IoU 0.5
 };
+
+// Every label of a row-major label image (0 = background) as a detection: score 1 (ties: label order),
+// id the label's value.
+std::vector<CocoInstance> label_instances(const std::uint16_t* labels, int height, int width, int image_id, int category_id);
 
 // The thresholds as COCOeval builds them (np.linspace(.5, .95, 10)).
 std::array<double, 10> coco_iou_thresholds();
