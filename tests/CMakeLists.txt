@@ -93,9 +93,10 @@ crushlab_pch(crushlab_identify_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_identify_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
                            CRUSHLAB_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/identify"
                            CRUSHLAB_IDENTIFY_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/loop/identify_fixtures")
-# The identify cases read the lab's data sets from tests/loop/identify_fixtures (committed; made again
-# with CRUSHLAB_REGENERATE_FIXTURES=1) and share the model's runs: the `none` case builds the run cache (a
-# ctest fixture), the size case the runs the case with comminution added reuses.
+# The identify cases read the lab's data sets and the model's runs from tests/loop/identify_fixtures
+# (committed; made again by scripts/regenerate_fixtures.sh): the `none` case seeds the shared run cache
+# (a ctest fixture; a sample of the runs simulated again and compared), the size case the runs the case
+# with comminution added reuses.
 function(crushlab_identify_test test timeout)
   add_test(NAME ${test} COMMAND crushlab_identify_tests --gtest_filter=${test})
   set_tests_properties(${test} PROPERTIES LABELS identify TIMEOUT ${timeout} ${ARGN})
@@ -110,7 +111,7 @@ crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFit
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75_comminution 600)
 set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75_comminution PROPERTY FIXTURES_REQUIRED identify_caches identify_size)
 crushlab_identify_test(Loop_Identify.AnswersUnexplainedOrPartialForAnEffectOutsideTheLibrary 1800 FIXTURES_REQUIRED identify_caches)
-# The two cases that render and size new shots use both cores each: one at a time.
+# The cases that render and size new shots when regenerating use both cores each: one at a time.
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/interaction_range_0_2 1800 FIXTURES_REQUIRED identify_caches)
 crushlab_identify_test(HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/material_scale_1_5 1800 FIXTURES_REQUIRED identify_caches)
 set_property(TEST HiddenEffects/Loop_IdentifyOne.NamesTheHiddenEffectAndFitsIt/size_strength_0_75 Loop_Identify.AnswersUnexplainedOrPartialForAnEffectOutsideTheLibrary

@@ -11,13 +11,15 @@
 // 3 sigma of the fit, sigma the two chi2 + 1 half-widths in quadrature.
 //
 // The lab's data sets are committed fixtures (tests/loop/identify_fixtures: each measured file and its
-// truth), so the test command does not render and size synth-lab's 20 shots per set each time; the
-// loop's model runs are made afresh. CRUSHLAB_REGENERATE_FIXTURES=1 makes the data sets again through
+// truth), so the test command does not render and size synth-lab's 20 shots per set each time; so are
+// the loop's model runs, a sample of them simulated again and compared (check_model_runs below).
+// CRUSHLAB_REGENERATE_FIXTURES=1 makes the data sets again through
 // the whole chain (`bash scripts/regenerate_fixtures.sh`; needed when the simulation at the lab's
 // resolution, the renderer or the sizing changes). The data sets share the model's runs (`loop
 // --cache`) and, when regenerated, the lab's shots (the measurement effects act after the shots, and
-// every data set at seed 1 draws the same shots: `synth-lab --cache`); the first test (`none`) builds
-// the caches afresh as a ctest fixture (tests/CMakeLists.txt).
+// every data set at seed 1 draws the same shots: `synth-lab --cache`); the first test (`none`) seeds the
+// model's cache from the committed runs, or builds the caches afresh when regenerating, as a ctest
+// fixture (tests/CMakeLists.txt).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -75,9 +77,59 @@ fs::path fit_every_candidate(const fs::path& dir) {
   return f;
 }
 
-bool regenerating() {
+// CRUSHLAB_REGENERATE_FIXTURES=1: the lab's data sets and the model's runs made afresh; =model_runs: the
+// model's runs only (after a change of the loop's settings or of the simulation at the model's resolution
+// that leaves the lab's data as they are).
+std::string regenerate_mode() {
   const char* r = std::getenv("CRUSHLAB_REGENERATE_FIXTURES");
-  return r != nullptr && std::string(r) == "1";
+  return r == nullptr ? "" : std::string(r);
+}
+bool regenerating() { return regenerate_mode() == "1"; }
+bool regenerating_model_runs() { return regenerating() || regenerate_mode() == "model_runs"; }
+
+// The model's runs the cases share (`loop --cache`, keyed by the resolved scenario) are committed as well
+// (identify_fixtures/model_runs), so the test command does not simulate ~500 quick impacts each time. The
+// guard against a stale fixture (the simulation changed, the keys did not): a fixed sample, every run
+// whose key ends in 0 (1 in 16), is left out of the seeded cache, simulated again by the loop and compared
+// with its committed record (every field but the run's timings: performance, particle.build_s).
+const fs::path kModelRuns = kFixtures / "model_runs";
+bool in_stale_sample(const fs::path& run) { return run.stem().string().back() == '0'; }
+
+void seed_model_cache(const fs::path& cache) {
+  fs::remove_all(cache);
+  fs::create_directories(cache);
+  if (regenerating_model_runs() || !fs::exists(kModelRuns)) return;
+  for (const auto& e : fs::directory_iterator(kModelRuns))
+    if (e.path().extension() == ".json" && !in_stale_sample(e.path())) fs::copy_file(e.path(), cache / e.path().filename());
+}
+
+nlohmann::json without_timing(const fs::path& run) {
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(run));
+  j.erase("performance");
+  if (j.contains("particle")) j["particle"].erase("build_s");  // the particle's build time
+  return j;
+}
+
+// After a loop: every sampled committed run simulated again must equal its record; runs the committed
+// fixture lacks are counted (they were simulated: the fixture wants regenerating to keep the test quick).
+void check_model_runs(const fs::path& cache) {
+  if (regenerating_model_runs()) return;
+  int checked = 0, missing = 0;
+  for (const auto& e : fs::directory_iterator(cache)) {
+    if (e.path().extension() != ".json") continue;
+    const fs::path committed = kModelRuns / e.path().filename();
+    if (!fs::exists(committed)) {
+      ++missing;
+      continue;
+    }
+    if (!in_stale_sample(committed)) continue;
+    ++checked;
+    EXPECT_TRUE(without_timing(e.path()) == without_timing(committed))
+        << committed.string() << ": simulated again, this run differs from its committed record: the simulation changed; make the fixtures again "
+        << "(bash scripts/regenerate_fixtures.sh --model-runs, or without the option when the lab's data change too)";
+  }
+  std::printf("[identify] %d committed model runs simulated again, each identical to its record; %d runs not in the committed fixtures simulated%s\n",
+              checked, missing, missing > 0 ? " (bash scripts/regenerate_fixtures.sh --model-runs adds them)" : "");
 }
 
 // The committed fixture's truth holds no path of the machine that made it: the model relative to the
@@ -138,6 +190,7 @@ nlohmann::json synth_and_loop(const std::string& spec, nlohmann::json& truth) {
   lo.quick = true;
   lo.threads = threads();
   const nlohmann::json r = loop::run_loop(lo);
+  check_model_runs(lo.cache_dir);
   std::printf("[identify] hidden %s -> loop says %s; error %.3f -> %.3f (held out %.3f); %d of %d numbers informative; %s\n", spec.c_str(),
               r["effect"].get<std::string>().c_str(), r["error_before"].get<double>(), r["error_after"].get<double>(), r["error_after_held_out"].get<double>(),
               r["dof"].get<int>(), r["numbers"]["measured"].get<int>(), r["reason"].get<std::string>().c_str());
@@ -232,10 +285,11 @@ void expect_identified(const nlohmann::json& r, const nlohmann::json& truth, boo
 }
 
 TEST(Loop_Identify, AnswersNoneWithoutAHiddenEffect) {
-  // The ctest fixture: the model's run cache made afresh (and the lab's shots, when regenerating), so
-  // a changed simulation is never read from an earlier build's runs.
+  // The ctest fixture: the model's run cache seeded from the committed runs less the stale-check
+  // sample (made afresh when regenerating, and the lab's shots too with =1), so a changed simulation is
+  // never read from an earlier build's runs.
   if (regenerating()) fs::remove_all(kWork / "lab_cache");
-  fs::remove_all(kWork / "loop_cache");
+  seed_model_cache(kWork / "loop_cache");
   nlohmann::json truth;
   const nlohmann::json r = synth_and_loop("none", truth);
   EXPECT_EQ(r["effect"], "none");
