@@ -2,10 +2,10 @@
 # Makes the identification cases' fixtures again (tests/loop/identify_fixtures) and runs the cases on them:
 # - by default the lab's data sets through the whole chain — synth-lab's shots simulated at the lab's
 #   resolution, rendered, sized and sieved — and the loop's model runs (model_runs/); needed when the
-#   simulation, the renderer or the sizing changes what the lab measures. About 12.5 min on 2 cores.
+#   simulation, the renderer or the sizing changes what the lab measures. About 13 min on 2 cores.
 # - with --model-runs only the loop's model runs (the quick impacts the cases share); needed when the
 #   simulation at the model's resolution or the loop's settings change and the lab's data do not. About
-#   2.5 min on 2 cores.
+#   3 min on 2 cores.
 # Commit the new fixtures with the change.
 # Usage: bash scripts/regenerate_fixtures.sh [--model-runs] [BUILD_DIR]
 set -euo pipefail

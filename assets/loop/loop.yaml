@@ -10,8 +10,11 @@ modes:
   # a converged model (and a real lab) it is larger: x1.5 against x1.0 measured psd 0.12 per class, sand
   # ratio 0.15, crushing ratio 17 %, pieces 0.6 on the quick lab's five conditions (2026-12-18), too coarse to resolve
   # measurement effects on the PSD; compare real data in full mode.
-  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3}
-  full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85}
+  # floor_repeats: the seeds of the floors' paired runs (base and reference; 0 = repeats): the floor is an
+  # excess over noise, and from 3 paired seeds a change of the simulation's bits draws it anew (0 on one
+  # draw, crushing ratio 7.7 % on the next; over 10 seeds 3.0-3.8 % at every time step, docs/performance.md).
+  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3, floor_repeats: 10}
+  full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85, floor_repeats: 10}
   lab_quick: {resolution_scale: 1.3, repeats: 4, seed_base: 500000}    # synth-lab --quick
   lab_full:  {resolution_scale: 0.85, repeats: 5, seed_base: 500000}   # synth-lab
 floors:            # added in quadrature to the standard errors: the model's resolution tolerance, the scale's precision

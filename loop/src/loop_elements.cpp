@@ -131,7 +131,8 @@ int stats::mark_resolution_free(std::vector<CondElems>& elems, const std::vector
 
 void Loop::resolution_shots(const detail::PostParams& post, std::vector<std::vector<Shot>>& a, std::vector<std::vector<Shot>>& b) const {
   a.clear(), b.clear();
-  for (int k : all_) a.push_back(shots("base", k, post)), b.push_back(shots(kReference, k, post));
+  const bool extra = extra_floor_seeds();
+  for (int k : all_) a.push_back(shots(extra ? kFloorBase : "base", k, post)), b.push_back(shots(extra ? kFloorReference : kReference, k, post));
 }
 
 std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParams& post, std::array<int, kGroups>& n) const {
@@ -141,7 +142,7 @@ std::array<double, kGroups> Loop::resolution_discrepancy(const detail::PostParam
 }
 
 nlohmann::json Loop::measure_resolution_floors() {
-  nlohmann::json out = {{"reference_scale", mode_.reference_scale}, {"resolution_scale", mode_.resolution_scale}};
+  nlohmann::json out = {{"reference_scale", mode_.reference_scale}, {"resolution_scale", mode_.resolution_scale}, {"seeds", mode_.floor_seeds()}};
   if (mode_.reference_scale <= 0.0) {
     out["measured"] = false;
     return out;

@@ -38,7 +38,7 @@ void Loop::simulate(const std::vector<RunConfig>& all_configs, const std::string
     for (int k : conds) {
       if (records_.count(key) && !records_.at(key)[k].empty()) continue;
       const MeasuredCondition& c = condition(k);
-      for (int r = 0; r < mode_.repeats; ++r) {
+      for (int r = 0; r < repeats_of(rc); ++r) {
         sim::RunJob j;
         j.scenario = model_;
         j.overrides = rc.reference ? reference_ : resolution_;
@@ -67,12 +67,13 @@ void Loop::simulate(const std::vector<RunConfig>& all_configs, const std::string
   const std::vector<nlohmann::json> sums = sim::run_jobs(jobs, jo);
   for (size_t i = 0; i < jobs.size(); ++i) {
     const auto& [key, k, r] = where[i];
+    const int reps = repeats_of(*std::find_if(configs.begin(), configs.end(), [&](const RunConfig& c) { return c.key == key; }));
     if (sums[i].is_null() || !sums[i].contains("breakage_record"))
       throw std::runtime_error(fmt::format("loop: run {} did not complete (interrupted: the completed runs are in the cache, {}; run the loop again to go on)", jobs[i].dir, cache_.string()));
     if (sums[i].value("status", "complete") != "complete") throw std::runtime_error("loop: run " + jobs[i].dir + " was interrupted");
     auto& recs = records_[key];
     if (recs.empty()) recs.resize(data_.conditions.size() + design_.size());
-    if (recs[k].empty()) recs[k].resize(mode_.repeats);
+    if (recs[k].empty()) recs[k].resize(reps);
     recs[k][r] = sim::breakage_record_from_json(sums[i]["breakage_record"]);
   }
   runs_done_ += static_cast<int>(jobs.size());

@@ -37,6 +37,10 @@ class Loop {
  private:
   using Err = std::function<double(double)>;
   static constexpr const char* kReference = "reference";  // the base model at the mode's reference resolution
+  // The floors' paired runs when they take more seeds than the repeats (modes.*.floor_repeats).
+  static constexpr const char* kFloorBase = "floor_base";
+  static constexpr const char* kFloorReference = "floor_reference";
+  bool extra_floor_seeds() const { return mode_.reference_scale > 0.0 && mode_.floor_seeds() > mode_.repeats; }
   static std::string config_key(const std::string& name, double theta);
 
   // loop_engine.cpp
@@ -45,7 +49,9 @@ class Loop {
     std::string key;
     std::vector<std::string> overrides;  // besides the mode's resolution
     bool reference = false;              // at the reference resolution instead
+    int repeats = 0;                     // seeds seed_base .. + repeats - 1; 0: the mode's repeats
   };
+  int repeats_of(const RunConfig& rc) const { return rc.repeats > 0 ? rc.repeats : mode_.repeats; }
   RunConfig run_config(const std::string& name, double theta) const;  // one candidate at theta ("" : the base model)
   // Runs (or reads from the cache) the model for configurations at conditions `conds` (indices into
   // condition()), every repeat.

@@ -108,7 +108,7 @@ void Loop::simulate_material(const std::vector<RunConfig>& configs, const std::s
     if (shots.empty()) shots.resize(n_all);
     for (int k : conds)
       if (shots[k].empty())
-        for (int r = 0; r < mode_.repeats; ++r) todo.push_back({&rc, k, r});
+        for (int r = 0; r < repeats_of(rc); ++r) todo.push_back({&rc, k, r});
   }
   int done = 0;
   const std::string what = stage + " (material tests)";
@@ -141,7 +141,7 @@ void Loop::simulate_material(const std::vector<RunConfig>& configs, const std::s
     }
     if (s.tensile_mpa > 0.0) s.strength_ratio = s.ucs_mpa / s.tensile_mpa;
     auto& shots = material_[key][k];
-    if (shots.empty()) shots.resize(mode_.repeats);
+    if (shots.empty()) shots.resize(repeats_of(*rc));
     shots[r] = s;
     ++done;
     if (opt_.progress && !opt_.progress(what, done, total))

@@ -26,7 +26,7 @@ constexpr double kOpticalAboveMm = imaging::kLabSieveMm;  // the lab sizes optic
 using Reader = core::SettingsReader;
 
 ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& path, ModeSettings m) {
-  r.keys(n, path, {"resolution_scale", "repeats", "seed_base", "reference_scale"});
+  r.keys(n, path, {"resolution_scale", "repeats", "seed_base", "reference_scale", "floor_repeats"});
   m.resolution_scale = r.number(n, path, "resolution_scale", m.resolution_scale, nullptr, "");
   m.repeats = static_cast<int>(r.integer(n, path, "repeats", m.repeats, 1, 1000000));
   m.seed_base = static_cast<std::uint64_t>(r.integer(n, path, "seed_base", static_cast<long long>(m.seed_base), 0, std::numeric_limits<long long>::max()));
@@ -37,6 +37,13 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
     r.fail(n["reference_scale"], path + ".reference_scale", "expected no reference_scale in a synth-lab mode (the loop's modes measure their floors)");
   if (n["reference_scale"] && m.reference_scale != 0.0 && !(m.reference_scale > 0.2 && m.reference_scale < m.resolution_scale))
     r.fail(n["reference_scale"], path + ".reference_scale", "expected 0 (off) or 0.2 < reference_scale < resolution_scale (a finer resolution)");
+  if (n["floor_repeats"]) {
+    if (path.rfind("modes.lab_", 0) == 0)
+      r.fail(n["floor_repeats"], path + ".floor_repeats", "expected no floor_repeats in a synth-lab mode (the loop's modes measure their floors)");
+    m.floor_repeats = static_cast<int>(r.integer(n, path, "floor_repeats", m.floor_repeats, 0, 1000));
+    if (m.floor_repeats != 0 && m.floor_repeats < m.repeats)
+      r.fail(n["floor_repeats"], path + ".floor_repeats", "expected 0 (the repeats) or at least repeats (" + std::to_string(m.repeats) + ")");
+  }
   return m;
 }
 

@@ -60,6 +60,9 @@ nlohmann::json Loop::run() {
   }
   if (mode_.reference_scale > 0.0) batch.push_back(run_config(kReference, 0.0));
   simulate(batch, st_.joint.on ? "base, joint design and reference" : "base, candidates and reference", all_);
+  // The floors' further seeds, after the batch: their first repeats are the base and reference runs (cached).
+  if (extra_floor_seeds())
+    simulate({{kFloorBase, {}, false, mode_.floor_seeds()}, {kFloorReference, {}, true, mode_.floor_seeds()}}, "the resolution floors' seeds", all_);
   build_elements();
   const nlohmann::json resolution = measure_resolution_floors();
   const nlohmann::json joint = st_.joint.on ? joint_waves() : nlohmann::json();  // loop_joint.cpp: the waves and the emulator

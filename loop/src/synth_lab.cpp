@@ -216,7 +216,7 @@ std::vector<LabShot> lab_shots(const std::vector<sim::RunJob>& jobs, const fs::p
   for (size_t i = 0; i < jobs.size(); ++i) {
     if (!opt.cache_dir.empty()) {
       const sim::Scenario s = sim::load_scenario(jobs[i].scenario, jobs[i].overrides, jobs[i].seed, true, {}, &packs);
-      cached[i] = opt.cache_dir / ("lab_" + sim::scenario_key(s.resolved_yaml + "\n# synth-lab shot\n" + rigs) + ".json");
+      cached[i] = opt.cache_dir / ("lab_" + sim::scenario_key(sim::run_cache_text(s) + "\n# synth-lab shot\n" + rigs) + ".json");
       if (fs::is_regular_file(cached[i])) {
         shots[i] = from_json(nlohmann::json::parse(detail::file_text(cached[i])));
         continue;

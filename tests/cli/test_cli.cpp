@@ -300,6 +300,10 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_EQ(a["effect"], "velocity_bias");  // 10 % fast against the set 20 m/s
   EXPECT_NEAR(a["parameters"]["velocity_bias"]["value"].get<double>(), 0.10, 0.01);
   for (const char* f : {"report.md", "residuals.csv", "plots/observables.png"}) EXPECT_TRUE(fs::exists(dir / "a" / f)) << f;
+  // The resolution floors from the settings' floor seeds (10 at quick), paired at both resolutions.
+  EXPECT_EQ(a["resolution_floors"]["seeds"].get<int>(), 10);
+  EXPECT_TRUE(fs::exists(dir / "a" / "runs" / "floor_base" / "d10_v20_r9" / "summary.json"));
+  EXPECT_TRUE(fs::exists(dir / "a" / "runs" / "floor_reference" / "d10_v20_r9" / "summary.json"));
   // One slow condition cannot reveal comminution (the walls' loading energy at 20 m/s is below what it
   // needs): the loop says so and names a faster shot of its design grid where its signature exceeds the
   // threshold. (The floors are those the null data measured: x3.1 here, where the x1.5 model and its

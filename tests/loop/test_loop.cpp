@@ -176,6 +176,8 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   const char* cands = "candidates:\n  velocity_bias: {lo: -0.1, hi: 0.1}\n";
   for (const Case& c : {Case{"modes:\n  quick: {resolution_scale: 1.5, repeats: 3, reference_scale: 2.0}\n", "modes.quick.reference_scale", 3},
                         Case{"modes:\n  lab_quick: {resolution_scale: 1.3, repeats: 4, reference_scale: 1.0}\n", "modes.lab_quick.reference_scale", 3},
+                        Case{"modes:\n  quick: {resolution_scale: 1.5, repeats: 3, reference_scale: 1.3, floor_repeats: 2}\n", "modes.quick.floor_repeats", 3},
+                        Case{"modes:\n  lab_quick: {resolution_scale: 1.3, repeats: 4, floor_repeats: 10}\n", "modes.lab_quick.floor_repeats", 3},
                         Case{"decision: {max_effects: 0}\n", "decision.max_effects", 2},
                         Case{"design: {diameters_m: [0.015, 0.010], speeds_m_s: [20]}\n", "design.diameters_m", 2},
                         Case{"design: {diameters_m: [0.015]}\n", "design", 2}}) {
@@ -183,6 +185,7 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   }
   EXPECT_GT(st.quick.reference_scale, 0.0);
   EXPECT_LT(st.quick.reference_scale, st.quick.resolution_scale);
+  EXPECT_GT(st.quick.floor_seeds(), st.quick.repeats);  // the floors from more seeds than the fit's repeats
   EXPECT_FALSE(st.design_diameters_m.empty());
 }
 

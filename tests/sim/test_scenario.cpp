@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "crushlab/sim/campaign/campaign.hpp"
 #include "test_util.hpp"
 
 using crushlab::InputError;
@@ -162,4 +163,26 @@ TEST(Sim_Scenario, CoincidentSpheresAndBadSubRadiiAreRefused) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "cohesive_particle.sub_radii_m");
   }
+}
+
+// The run cache's key text (campaign.hpp): the same scenario in two checkouts gives one key; the mesh
+// it names, edited, gives another.
+TEST(Sim_Scenario, RunCacheKeyHoldsAcrossCheckoutsAndSeesTheMesh) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / "crushlab_cache_key";
+  fs::remove_all(root);
+  const std::string walls = std::string(kGood) + "walls:\n  - {type: mesh, name: plate, file: plate.obj, scale: 0.001, material: rock}\n";
+  std::vector<std::string> keys;
+  for (const char* where : {"a", "b/c"}) {
+    fs::create_directories(root / where);
+    fs::copy_file(fs::path(CRUSHLAB_ASSETS_DIR) / "meshes" / "plate.obj", root / where / "plate.obj");
+    const auto s = load_scenario_text(walls, "t.yaml", root / where);
+    EXPECT_NE(s.resolved_yaml.find((root / where).string()), std::string::npos) << "the record keeps the resolved path";
+    EXPECT_EQ(crushlab::sim::run_cache_text(s).find(root.string()), std::string::npos);
+    keys.push_back(crushlab::sim::scenario_key(crushlab::sim::run_cache_text(s)));
+  }
+  EXPECT_EQ(keys[0], keys[1]);
+  std::ofstream(root / "b/c" / "plate.obj", std::ios::app) << "# edited\n";
+  EXPECT_NE(crushlab::sim::scenario_key(crushlab::sim::run_cache_text(load_scenario_text(walls, "t.yaml", root / "b/c"))), keys[0]);
+  fs::remove_all(root);
 }

@@ -32,6 +32,19 @@ std::string scenario_key(const std::string& resolved_yaml) {
   return fmt::format("{:016x}", h);
 }
 
+std::string run_cache_text(const Scenario& s) {
+  std::string text = s.resolved_yaml;
+  for (const WallSpec& w : s.walls) {
+    if (w.mesh_file.empty()) continue;
+    std::ifstream in(w.mesh_file, std::ios::binary);
+    if (!in) throw std::runtime_error(w.mesh_file + ": cannot read the mesh for the run cache's key");
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string token = fmt::format("{} (content {})", std::filesystem::path(w.mesh_file).filename().string(), scenario_key(bytes));
+    for (size_t at = text.find(w.mesh_file); at != std::string::npos; at = text.find(w.mesh_file, at + token.size())) text.replace(at, w.mesh_file.size(), token);
+  }
+  return text;
+}
+
 std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobOptions& opt) {
   std::vector<int> mine;
   for (int i = 0; i < static_cast<int>(jobs.size()); ++i)
@@ -52,7 +65,7 @@ std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobO
     const RunJob& j = jobs[mine[q]];
     try {  // an exception must not leave the parallel region: keep the first, stop, rethrow after
       const Scenario s = load_scenario(j.scenario, j.overrides, j.seed, true, {}, packs);
-      const std::filesystem::path cached = opt.cache_dir.empty() ? std::filesystem::path() : opt.cache_dir / (scenario_key(s.resolved_yaml + (opt.breakage_record ? "\n# breakage_record" : "")) + ".json");
+      const std::filesystem::path cached = opt.cache_dir.empty() ? std::filesystem::path() : opt.cache_dir / (scenario_key(run_cache_text(s) + (opt.breakage_record ? "\n# breakage_record" : "")) + ".json");
       if (!cached.empty() && std::filesystem::is_regular_file(cached)) {
         std::ifstream in(cached);
         results[mine[q]] = std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

@@ -76,6 +76,8 @@ struct ModeSettings {
   int repeats = 4;
   std::uint64_t seed_base = 1000;
   double reference_scale = 0.0;       // > 0: the base model also runs at this (finer) resolution; the difference sets the floors
+  int floor_repeats = 0;              // seeds of the floors' paired runs (base and reference); 0: repeats
+  int floor_seeds() const { return floor_repeats > repeats ? floor_repeats : repeats; }
 };
 
 // Joint calibration (loop_joint.cpp): every candidate a parameter of one emulated model — a Latin

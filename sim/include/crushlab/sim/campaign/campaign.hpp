@@ -15,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 namespace crushlab::sim {
+struct Scenario;
 
 class PackCache;
 
@@ -85,6 +86,10 @@ std::vector<nlohmann::json> run_jobs(const std::vector<RunJob>& jobs, const JobO
 
 // The cache key of a resolved scenario (FNV-1a 64 of its YAML text, which holds the seed), 16 hex digits.
 std::string scenario_key(const std::string& resolved_yaml);
+// The text a run cache's key hashes: the resolved scenario with each mesh wall's file path replaced by
+// the file's name and the hash of its bytes — a cache made in another checkout (another clone, a
+// committed test fixture) is read, and an edited mesh is not.
+std::string run_cache_text(const Scenario& s);
 
 // Runs the campaign; on rank 0 writes the outputs and returns campaign.json's content.
 nlohmann::json run_campaign(const Campaign& c, const CampaignOptions& opt);
