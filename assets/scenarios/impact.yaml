@@ -38,6 +38,8 @@ settle:
 gravity_m_s2: [0, 0, -9.81]
 time:
   duration_s: 3.0e-3             # the longest a run may take; it ends earlier once settled
+  bond_safety_factor: 0.5        # the step at half the bonded network's true bound (Lanczos) where it binds, not
+                                 # 0.2 x the per-sphere bound: the impact converged in the step (docs/performance.md)
 walls:
   - {type: mesh, name: plate, file: ../meshes/plate.obj, scale: 0.001, material: steel}
 output:
