@@ -47,9 +47,9 @@ const nlohmann::json& member(const nlohmann::json& j, const std::string& key, co
 
 int integer(const nlohmann::json& j, const std::string& key, const std::filesystem::path& file, const std::string& where) {
   const nlohmann::json& v = member(j, key, file, where, &nlohmann::json::is_number_integer, "an integer");
-  const long long x = v.is_number_unsigned() && v.get<unsigned long long>() > 0x7FFFFFFFULL ? -1LL - 0x7FFFFFFFLL : v.get<long long>();
-  if (x < -0x7FFFFFFFLL || x > 0x7FFFFFFFLL) throw InputError(file.string(), 0, where + key, "expected an integer of at most 2^31 - 1 in size");
-  return static_cast<int>(x);
+  const bool fits = v.is_number_unsigned() ? v.get<unsigned long long>() <= 0x7FFFFFFFULL : (v.get<long long>() >= -0x7FFFFFFFLL && v.get<long long>() <= 0x7FFFFFFFLL);
+  if (!fits) throw InputError(file.string(), 0, where + key, "expected an integer of at most 2^31 - 1 in size");
+  return static_cast<int>(v.get<long long>());
 }
 
 // An RLE segmentation, compressed (counts a string) or not (counts integers), of the image's size.

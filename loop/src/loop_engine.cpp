@@ -32,7 +32,7 @@ void Loop::simulate(const std::vector<RunConfig>& all_configs, const std::string
   for (int k : all_conds) (condition(k).is_material() ? material : conds).push_back(k);
   if (!material.empty()) simulate_material(configs, stage, material);
   std::vector<sim::RunJob> jobs;
-  std::vector<std::tuple<std::string, int, int>> where;
+  std::vector<std::tuple<std::string, int, int, int>> where;  // key, condition, repeat, the config's repeats
   for (const RunConfig& rc : configs) {
     const std::string& key = rc.key;
     for (int k : conds) {
@@ -49,7 +49,7 @@ void Loop::simulate(const std::vector<RunConfig>& all_configs, const std::string
         j.dir = fmt::format("runs/{}/{}_r{}", key, c.name, r);
         j.cost = std::pow(c.diameter_m, 3) * c.speed_m_s;
         jobs.push_back(j);
-        where.emplace_back(key, k, r);
+        where.emplace_back(key, k, r, repeats_of(rc));
       }
     }
   }
@@ -66,8 +66,7 @@ void Loop::simulate(const std::vector<RunConfig>& all_configs, const std::string
   if (opt_.progress) jo.progress = [&](int d, int t) { return opt_.progress(stage, d, t); };
   const std::vector<nlohmann::json> sums = sim::run_jobs(jobs, jo);
   for (size_t i = 0; i < jobs.size(); ++i) {
-    const auto& [key, k, r] = where[i];
-    const int reps = repeats_of(*std::find_if(configs.begin(), configs.end(), [&](const RunConfig& c) { return c.key == key; }));
+    const auto& [key, k, r, reps] = where[i];
     if (sums[i].is_null() || !sums[i].contains("breakage_record"))
       throw std::runtime_error(fmt::format("loop: run {} did not complete (interrupted: the completed runs are in the cache, {}; run the loop again to go on)", jobs[i].dir, cache_.string()));
     if (sums[i].value("status", "complete") != "complete") throw std::runtime_error("loop: run " + jobs[i].dir + " was interrupted");
