@@ -14,6 +14,7 @@ decision:
   alpha: 0.01
   min_improvement: 8.6
   penalty_per_parameter: 2.0
+  alternative_margin: 10.0
   fit_leading: 4
   max_effects: 3
 null_calibration: {floor_sets: 200, decision_sets: 50, seed: 7, min_floor_scale: 1.0}

@@ -98,6 +98,8 @@ class Loop {
   Verdict verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof, double p_base) const;
   nlohmann::json largest_residuals(const stats::Preds& after, int count) const;
   nlohmann::json coherent_shifts(const stats::Preds& p) const;
+  // Per observable group, sqrt(n) x the mean z of its informative numbers (n: their count).
+  std::array<double, stats::kGroups> shift_statistics(const stats::Preds& p, const std::vector<stats::CondElems>& elems, std::array<int, stats::kGroups>& n) const;
 
   // loop_null.cpp: the statistics calibrated on null data (scales every floor; returns loop.json's "null")
   std::vector<std::vector<std::vector<double>>> null_data_sets(int count) const;
@@ -106,6 +108,7 @@ class Loop {
     nlohmann::json json;
     double threshold = 0.0;  // the held-out chi2 drop that counts: min_improvement or the null sets' (1 - alpha) quantile
   };
+  void calibrate_shifts(const std::vector<std::vector<stats::CondElems>>& data);
   NullCalibration calibrate_on_null(double chi2_observed, int dof,
                                     const std::function<std::vector<select::Step>(const std::vector<stats::CondElems>&)>& select_on);
 
@@ -174,6 +177,10 @@ class Loop {
   std::map<std::string, std::vector<std::vector<detail::Shot>>> material_;        // config -> [condition][repeat]: material conditions' tests
   int runs_done_ = 0;
   double threshold_ = 0.0;  // the held-out chi2 drop that counts (calibrated on null data)
+  // The coherent-shift statistic's location and spread per group on the null sets (calibrate_on_null);
+  // shift_null_sets_ 0: not calibrated (the independent normal then).
+  std::array<double, stats::kGroups> shift_null_mean_{}, shift_null_sd_{};
+  int shift_null_sets_ = 0;
   std::vector<JointPoint> joint_points_;
   std::vector<emu::Gp> gps_;      // per measured number: condition k's at gp_offset_[k] + i
   std::vector<int> gp_offset_;

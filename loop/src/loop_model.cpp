@@ -101,10 +101,12 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       if (!(v > 0.0)) r.fail(f, "floors", "expected every floor > 0 (a zero scatter must not make a residual infinite)");
   }
   if (const YAML::Node d = root["decision"]) {
-    r.keys(d, "decision", {"alpha", "min_improvement", "penalty_per_parameter", "fit_leading", "max_effects"});
+    r.keys(d, "decision", {"alpha", "min_improvement", "penalty_per_parameter", "alternative_margin", "fit_leading", "max_effects"});
     s.alpha = r.number(d, "decision", "alpha", s.alpha, nullptr, "");
     s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement, nullptr, "");
     s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter, nullptr, "");
+    s.alternative_margin = r.number(d, "decision", "alternative_margin", s.alternative_margin, nullptr, "");
+    if (!(s.alternative_margin >= 0.0)) r.fail(d["alternative_margin"], "decision.alternative_margin", "expected a chi2 difference >= 0");
     s.fit_leading = static_cast<int>(r.integer(d, "decision", "fit_leading", s.fit_leading, 0, 100));
     s.max_effects = static_cast<int>(r.integer(d, "decision", "max_effects", s.max_effects, 1, 10));
     if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");

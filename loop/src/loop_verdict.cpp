@@ -14,8 +14,9 @@
 //                    at 1: every model fragment below the fines sieve deleted): a model discrepancy (the
 //                    model makes what the data do not show), not a lab effect;
 //                  - the fit beyond the noise (p <= alpha): the largest remaining residuals are named;
-//                  - not unique: another candidate fits as well in sample (its chi2 within the
-//                    threshold of the adopted one's at the step it was adopted): both named.
+//                  - not unique: another candidate fits as well in sample (its chi2 within
+//                    alternative_margin of the adopted one's at the step it was adopted — a difference
+//                    of AIC at equal parameter counts, Burnham & Anderson 2002, sec. 2.6): both named.
 //   unexplained  no effect adopted and a significant residual or a coherent shift: no candidate lowers
 //                the held-out chi2 by more than the threshold.
 #include <fmt/format.h>
@@ -78,26 +79,43 @@ nlohmann::json Loop::largest_residuals(const Preds& after, int count) const {
   return out;
 }
 
-// Coherent shifts: per observable group of at least 3 numbers, the mean z of its informative numbers
-// times sqrt(n) — normal under the null if they are independent — and its two-sided p, significant at
+// Coherent shifts: per observable group of at least 3 numbers, t = sqrt(n) x the mean z of its
+// informative numbers — normal under the null if they are independent, which they are not where the
+// model's resolution discrepancy shifts a whole group or one set of runs gives several numbers —, so
+// located and scaled by its mean and spread over the null sets where the loop measured them
+// (calibrate_on_null: the same parametric bootstrap as chi2's p), and its two-sided p, significant at
 // alpha / (groups tested) (Bonferroni). A shift of every number by less than its error hides in chi2
 // (whose power against it is low) and shows here.
-nlohmann::json Loop::coherent_shifts(const Preds& p) const {
+std::array<double, kGroups> Loop::shift_statistics(const Preds& p, const std::vector<CondElems>& elems, std::array<int, kGroups>& n) const {
   std::array<double, kGroups> sum{};
-  std::array<int, kGroups> n{};
+  n = {};
   for (int k : all_) {
-    const std::vector<double> r = residuals(p[k], elems_[k]);
+    const std::vector<double> r = residuals(p[k], elems[k]);
     for (size_t i = 0; i < r.size(); ++i)
-      if (elems_[k].elems[i].informative) sum[elems_[k].elems[i].group] += r[i] / std::sqrt(elems_[k].elems[i].weight), ++n[elems_[k].elems[i].group];
+      if (elems[k].elems[i].informative) sum[elems[k].elems[i].group] += r[i] / std::sqrt(elems[k].elems[i].weight), ++n[elems[k].elems[i].group];
   }
+  for (int g = 0; g < kGroups; ++g) sum[g] = n[g] > 0 ? sum[g] / std::sqrt(static_cast<double>(n[g])) : 0.0;
+  return sum;
+}
+
+nlohmann::json Loop::coherent_shifts(const Preds& p) const {
+  std::array<int, kGroups> n{};
+  const std::array<double, kGroups> t = shift_statistics(p, elems_, n);
   nlohmann::json out = nlohmann::json::array();
   int tested = 0;
   for (int g = 0; g < kGroups; ++g) tested += n[g] >= 3;  // a shift needs a few numbers to be told from one large residual
   for (int g = 0; g < kGroups; ++g) {
     if (n[g] < 3) continue;
-    const double mean = sum[g] / n[g], t = mean * std::sqrt(static_cast<double>(n[g])), pv = std::erfc(std::abs(t) / std::sqrt(2.0));
+    const double p_independent = std::erfc(std::abs(t[g]) / std::sqrt(2.0));
+    const bool calibrated = shift_null_sets_ > 0 && shift_null_sd_[g] > 0.0;
+    const double tc = calibrated ? (t[g] - shift_null_mean_[g]) / shift_null_sd_[g] : t[g];
+    const double pv = std::erfc(std::abs(tc) / std::sqrt(2.0));
     // Bonferroni over the groups tested: each at alpha / groups.
-    if (pv <= st_.alpha / tested) out.push_back({{"observable", kGroupName[g]}, {"numbers", n[g]}, {"mean_z", mean}, {"p", pv}, {"groups_tested", tested}});
+    if (pv > st_.alpha / tested) continue;
+    nlohmann::json s = {{"observable", kGroupName[g]}, {"numbers", n[g]}, {"mean_z", t[g] / std::sqrt(static_cast<double>(n[g]))}, {"p", pv},
+                        {"p_independent", p_independent}, {"groups_tested", tested}, {"calibrated_on_null", calibrated}};
+    if (calibrated) s["null_t"] = {{"mean", shift_null_mean_[g]}, {"sd", shift_null_sd_[g]}, {"sets", shift_null_sets_}};
+    out.push_back(s);
   }
   return out;
 }
@@ -152,7 +170,10 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     }
   }
   // Not unique: at the step an effect was adopted, another candidate that fits the data as well in
-  // sample (chi2 within the threshold of the adopted one's) — the conditions cannot tell them apart.
+  // sample (chi2 within alternative_margin of the adopted one's) — the conditions cannot tell them apart.
+  // (Not the adoption threshold: that guards against the look-elsewhere of many candidates on null data
+  // and grows with the model's own discrepancy, 28-61 at the quick mode, where two fits differing by
+  // that much are not "as good".)
   for (size_t st = 1; st < steps.size(); ++st) {
     const select::Try* chosen = nullptr;
     for (const auto& t : steps[st - 1].tries)
@@ -160,12 +181,12 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     if (!chosen) continue;
     for (const auto& t : steps[st - 1].tries) {
       // (a candidate fitted at 0 is the set before this step, which the adoption was already weighed against)
-      if (&t == chosen || !t.fitted || !t.adoptable || t.fit.chi2 > chosen->fit.chi2 + threshold_ || t.fit.theta.back() == 0.0) continue;
+      if (&t == chosen || !t.fitted || !t.adoptable || t.fit.chi2 > chosen->fit.chi2 + st_.alternative_margin || t.fit.theta.back() == 0.0) continue;
       const LoopCandidate& a = st_.candidates[chosen->cand];
       const LoopCandidate& b = st_.candidates[t.cand];
       v.alternatives.push_back({{"instead_of", a.name}, {"alternative", b.name}, {"parameter", b.parameter}, {"value", t.fit.theta.back()},
                                 {"lo", t.own.lo}, {"hi", t.own.hi}, {"chi2_in_sample", t.fit.chi2}, {"chi2_held_out", t.fit.chi2_held_out},
-                                {"adopted_chi2_in_sample", chosen->fit.chi2}, {"adopted_chi2_held_out", chosen->fit.chi2_held_out}});
+                                {"adopted_chi2_in_sample", chosen->fit.chi2}, {"adopted_chi2_held_out", chosen->fit.chi2_held_out}, {"margin", st_.alternative_margin}});
       v.partial_reasons.push_back(fmt::format("not unique: {} ({} = {:.4g}) fits as well as {} in sample (chi2 {:.1f} against {:.1f}; held out {:.1f} against {:.1f}): "
                                               "these conditions cannot tell them apart",
                                               b.name, b.parameter, t.fit.theta.back(), a.name, t.fit.chi2, chosen->fit.chi2, t.fit.chi2_held_out, chosen->fit.chi2_held_out));

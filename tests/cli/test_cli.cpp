@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -403,6 +404,17 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   ASSERT_EQ(shift["coherent_shifts"].size(), 1u) << shift["reason"];
   EXPECT_EQ(shift["coherent_shifts"][0]["observable"], "velocity");
   EXPECT_LT(shift["coherent_shifts"][0]["mean_z"].get<double>(), -1.0);  // z = (model - measured) / sd: the model slow
+  // Its p from the null sets' location and spread of t = sqrt(n) mean z, not the independent normal's.
+  {
+    const auto& s = shift["coherent_shifts"][0];
+    ASSERT_TRUE(s["calibrated_on_null"].get<bool>()) << s.dump();
+    const auto& nt = shift["null"]["coherent_shift_null"]["velocity"];
+    EXPECT_EQ(nt["t_mean"].get<double>(), s["null_t"]["mean"].get<double>());
+    ASSERT_GT(nt["t_sd"].get<double>(), 0.0);
+    const double t = s["mean_z"].get<double>() * std::sqrt(s["numbers"].get<double>());
+    EXPECT_NEAR(s["p"].get<double>(), std::erfc(std::abs((t - nt["t_mean"].get<double>()) / nt["t_sd"].get<double>()) / std::sqrt(2.0)), 1e-12);
+    EXPECT_NEAR(s["p_independent"].get<double>(), std::erfc(std::abs(t) / std::sqrt(2.0)), 1e-12);
+  }
   // A measured file with a misspelt key: file, line and key, exit code 2.
   { std::ofstream(dir / "bad.yaml") << "schema: 2\nconditions:\n  - name: x\n    diameter_m: 0.01\n    speed_m_s: 20\n    peices: [1]\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "bad.yaml").string() + " --out " + (dir / "c").string() + " --quick");

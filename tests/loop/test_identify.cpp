@@ -255,6 +255,12 @@ void expect_identified(const nlohmann::json& r, const nlohmann::json& truth, boo
     EXPECT_LE(std::abs(v - b0), 3.0 * std::hypot(s, s0)) << name;
   }
   std::printf("[identify]   %zu adopted beyond the hidden effects and their substitutes (known biases of the lab)\n", extra);
+  // An alternative is listed only within the settings' margin of the adopted effect's in-sample chi2.
+  const double margin = loop::load_loop_settings(kAssets + "/loop/loop.yaml").alternative_margin;
+  for (const auto& a : r["alternatives"]) {
+    EXPECT_EQ(a["margin"].get<double>(), margin);
+    EXPECT_LE(a["chi2_in_sample"].get<double>(), a["adopted_chi2_in_sample"].get<double>() + margin) << a.dump();
+  }
   for (const auto& h : truth["effects"]) {
     const std::string name = h["effect"], param = h["parameter"];
     // Named, or — where the conditions cannot tell it from another candidate — reported as the

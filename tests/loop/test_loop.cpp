@@ -179,6 +179,7 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
                         Case{"modes:\n  quick: {resolution_scale: 1.5, repeats: 3, reference_scale: 1.3, floor_repeats: 2}\n", "modes.quick.floor_repeats", 3},
                         Case{"modes:\n  lab_quick: {resolution_scale: 1.3, repeats: 4, floor_repeats: 10}\n", "modes.lab_quick.floor_repeats", 3},
                         Case{"decision: {max_effects: 0}\n", "decision.max_effects", 2},
+                        Case{"decision:\n  alpha: 0.01\n  alternative_margin: -1\n", "decision.alternative_margin", 4},
                         Case{"design: {diameters_m: [0.015, 0.010], speeds_m_s: [20]}\n", "design.diameters_m", 2},
                         Case{"design: {diameters_m: [0.015]}\n", "design", 2}}) {
     expect_settings_refused(write("crushlab_loop_bad3.yaml", std::string("schema: 1\n") + c.text + cands), c.text, c.key, c.line);
@@ -187,6 +188,7 @@ TEST(Loop_Settings, TheAssetLoadsAndBadKeysNameTheirLine) {
   EXPECT_LT(st.quick.reference_scale, st.quick.resolution_scale);
   EXPECT_GT(st.quick.floor_seeds(), st.quick.repeats);  // the floors from more seeds than the fit's repeats
   EXPECT_FALSE(st.design_diameters_m.empty());
+  EXPECT_EQ(st.alternative_margin, 10.0);  // Burnham & Anderson 2002's "essentially no support" beyond
 }
 
 // The joint calibration's keys: the assets load; each refusal names its key and line.

@@ -102,6 +102,10 @@ struct LoopSettings {
   double alpha = 0.01;                // significance level of the chi2 tests
   double min_improvement = 8.6;       // held-out chi2 drop that counts (6.63, chi2_1 at 1 %, + 2 per parameter)
   double penalty_per_parameter = 2.0;
+  // Another candidate "as good" as an adopted one (not unique) when its in-sample chi2 is within this of
+  // the adopted one's at the step (equal parameter counts, so a difference of AIC): Burnham & Anderson
+  // 2002, sec. 2.6, "Delta_i > 10: essentially no support".
+  double alternative_margin = 10.0;
   int fit_leading = 4;                // candidates fitted per step, by projection share
   int max_effects = 3;                // effects adopted at most (forward stepwise selection)
   // The statistics calibrated on null data (loop_null.cpp): null sets for the floors and p, of them the
