@@ -59,6 +59,7 @@ class Loop {
   const MeasuredCondition& condition(int k) const;  // measured, then the design grid's
   // loop_material.cpp: the material conditions among `conds` (simulate() passes them on).
   void simulate_material(const std::vector<RunConfig>& configs, const std::string& stage, const std::vector<int>& conds);
+  nlohmann::json rate_coverage() const;  // the SHPB tests' rates against the base model's rates at failure
   std::vector<detail::Shot> shots(const std::string& key, int k, const detail::PostParams& p) const;
   stats::Preds preds_of(const std::string& key, const detail::PostParams& p) const;
   stats::Preds preds(const std::vector<int>& set, const std::vector<double>& theta) const;  // memoised

@@ -5,8 +5,10 @@
 // test and material, as the impacts are by their scenario.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/error.hpp"
@@ -148,6 +150,33 @@ void Loop::simulate_material(const std::vector<RunConfig>& configs, const std::s
       throw std::runtime_error("loop: interrupted during the material tests (the completed ones are in the cache, " + cache_.string() + "; run the loop again to go on)");
   }
   runs_done_ += total;
+}
+
+// The SHPB strengths' rates against the model's: each material condition's base-model rates at failure
+// (the range every seed covers) and the measured tests outside it, whose strengths the model gives by
+// extrapolation in log rate along its end segment (detail::dynamic_strength_at). The measured file is
+// checked against the test's nominal rates; a rising pulse fails the specimen below them (at 60 us,
+// 400 /s fails near 240 /s), which only the runs show.
+nlohmann::json Loop::rate_coverage() const {
+  nlohmann::json out = {{"conditions", nlohmann::json::array()}, {"extrapolated", nlohmann::json::array()}};
+  const detail::PostParams post = detail::candidate_post(st_, "", 0.0);
+  for (int k : all_) {
+    const MeasuredCondition& c = data_.conditions[k];
+    if (c.dynamic_strength.empty()) continue;
+    double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+    for (const Shot& s : shots("base", k, post)) {
+      if (s.dynamic_rate_s.empty()) continue;
+      lo = std::max(lo, *std::min_element(s.dynamic_rate_s.begin(), s.dynamic_rate_s.end()));
+      hi = std::min(hi, *std::max_element(s.dynamic_rate_s.begin(), s.dynamic_rate_s.end()));
+    }
+    if (!std::isfinite(hi)) continue;
+    out["conditions"].push_back({{"condition", c.name}, {"model_rates_at_failure_s", {lo, hi}}});
+    for (const auto& d : c.dynamic_strength)
+      if (d.strain_rate_s < lo || d.strain_rate_s > hi)
+        out["extrapolated"].push_back({{"condition", c.name}, {"test", d.test}, {"strain_rate_s", d.strain_rate_s}, {"model_rates_at_failure_s", {lo, hi}},
+                                       {"decades_beyond", std::abs(std::log10(d.strain_rate_s / (d.strain_rate_s < lo ? lo : hi)))}});
+  }
+  return out;
 }
 
 }  // namespace crushlab::loop

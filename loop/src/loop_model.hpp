@@ -44,8 +44,8 @@ struct Shot {
 };
 
 // A shot's dynamic strength at a strain rate: piecewise linear in log10 rate between its rates at
-// failure (outside them, the end segment's line: the rates at failure sit within a few % of the nominal
-// ones the measured rates are checked against).
+// failure; outside them, the end segment's line. A rising pulse fails a specimen below its nominal rate,
+// so a measured rate inside the nominal ones may lie outside these: loop.json -> shpb_rates lists them.
 double dynamic_strength_at(const Shot& s, double rate_s);
 
 // A file's bytes ("" when it cannot be read): what the loop's and synth-lab's cache keys hash.

@@ -135,6 +135,13 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
     for (const auto& [w, k] : why) md += fmt::format(" {} {};", k, w);
     md += "\n\n";
   }
+  if (!out["shpb_rates"]["extrapolated"].empty()) {
+    md += "SHPB tests beyond the model's rates at failure (their strengths extrapolated in log rate along the model's end segment; more rates in the shpb test would cover them):";
+    for (const auto& x : out["shpb_rates"]["extrapolated"])
+      md += fmt::format(" {} at {:g} /s (the model's {:.3g}..{:.3g} /s);", x["test"].get<std::string>(), x["strain_rate_s"].get<double>(),
+                        x["model_rates_at_failure_s"][0].get<double>(), x["model_rates_at_failure_s"][1].get<double>());
+    md += "\n\n";
+  }
   if (out["resolution_floors"].value("measured", false)) {
     md += fmt::format("Resolution floors measured (the base model at x{:g} against x{:g}; each number's floor is the larger of this and the settings' floor):",
                       out["resolution_floors"]["resolution_scale"].get<double>(), out["resolution_floors"]["reference_scale"].get<double>());

@@ -87,7 +87,9 @@ constexpr const char* kMaterialKeys[] = {"ucs_mpa", "young_gpa", "poisson_ratio"
 // specimen scatter (specimen_scatter_rel x strength) and its strain rate's spread carried through the
 // data's own log-linear trend (b strain_rate_sd / (strain_rate ln 10), b the least-squares slope of
 // strength against log10 rate over the entries, MPa per decade; 0 with one rate). Every rate must lie
-// within the shpb test's strain_rates_s (the model's points, interpolated in log rate, never extrapolated).
+// within the shpb test's nominal strain_rates_s; the model is interpolated in log rate between its runs'
+// rates at failure, which a rising pulse puts below the nominal ones (the loop lists the tests outside
+// them: loop.json -> shpb_rates).
 void read_dynamic_strengths(const Ctx& c, const YAML::Node& n, const std::string& path, MeasuredCondition& m) {
   const YAML::Node d = n["dynamic_strength_mpa"];
   if (!d) {

@@ -142,6 +142,7 @@ nlohmann::json Loop::run() {
   out["largest_residuals_after"] = v.largest_after;
   out["alternatives"] = v.alternatives;
   out["coherent_shifts"] = v.shifts;
+  out["shpb_rates"] = rate_coverage();
   out["parameters"] = nlohmann::json::object();
   if (named)
     for (size_t j = 0; j < final_fit.set.size(); ++j) {

@@ -467,6 +467,42 @@ double rock_model(const nlohmann::json& j, const char* obs, const char* when) {
 
 }  // namespace
 
+TEST(Cli_Loop, ShpbTestsBeyondTheModelsRatesAtFailureAreListed) {
+  // A small SHPB specimen of the Savonnieres material (8 x 8 mm, x1.5, 3 seeds; about a second): its
+  // pulse rises over 60 us, so at 400 /s nominal it fails during the rise, near 250 /s. A measured test
+  // at 390 /s is inside the nominal rates (accepted) but beyond the model's rates at failure: its
+  // strength is extrapolated, and loop.json and report.md say so; the test at 60 /s is covered.
+  const auto dir = fresh_dir("loop_shpb_rates");
+  fs::create_directories(dir);
+  std::ofstream(dir / "shpb.yaml") << "schema: 1\nname: shpb_small\ntest: shpb\nmaterial_from: " << asset("scenarios/savonnieres.yaml")
+                                   << "\nspecimen: {diameter_m: 0.008, length_m: 0.008, packing: random}\n"
+                                      "loading: {strain_rates_s: [50, 400], static_rate_s: 2, ramp_s: 6.0e-5, stop_below_peak: 0.7, max_strain: 0.08, samples: 200}\n"
+                                      "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n";
+  std::ofstream(dir / "rock.yaml") << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {shpb: shpb.yaml}\n    specimen_scatter_rel: 0.1\n"
+                                      "    dynamic_strength_mpa:\n"
+                                      "      - {test: slow, strain_rate_s: 60, strain_rate_sd_s: 5, strength_mpa: 22, strength_sd_mpa: 0.1}\n"
+                                      "      - {test: fast, strain_rate_s: 390, strain_rate_sd_s: 20, strength_mpa: 30, strength_sd_mpa: 0.1}\n";
+  std::ofstream(dir / "loop.yaml") << "schema: 1\nmodes: {quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000}}\n"
+                                      "design: {diameters_m: [0.01], speeds_m_s: [20]}\ncandidates: {velocity_bias: {lo: -0.2, hi: 0.2}}\n";
+  const auto r = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "loop.yaml").string() + " --model " +
+                          asset("scenarios/savonnieres.yaml") + " --out " + (dir / "out").string() + " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "out" / "loop.json"));
+  const auto& rates = j["shpb_rates"];
+  ASSERT_EQ(rates["conditions"].size(), 1u) << rates.dump();
+  const double lo = rates["conditions"][0]["model_rates_at_failure_s"][0], hi = rates["conditions"][0]["model_rates_at_failure_s"][1];
+  EXPECT_LT(lo, 60.0);
+  EXPECT_LT(hi, 390.0);  // failed during the rise, below the nominal 400 /s
+  EXPECT_GT(hi, 60.0);
+  ASSERT_EQ(rates["extrapolated"].size(), 1u) << rates.dump();
+  EXPECT_EQ(rates["extrapolated"][0]["test"], "fast");
+  EXPECT_NEAR(rates["extrapolated"][0]["decades_beyond"].get<double>(), std::log10(390.0 / hi), 1e-12);
+  std::ifstream md(dir / "out" / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("SHPB tests beyond the model's rates at failure"), std::string::npos) << report;
+  EXPECT_NE(report.find("fast at 390 /s"), std::string::npos) << report;
+}
+
 TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   // A material condition alone: the model's material in a small UCS cylinder (8 x 16 mm, resolution
   // x1.2, 3 seeds), a new specimen per seed. Measured at the base model's own UCS and E the loop finds
