@@ -109,7 +109,9 @@ class Loop {
     nlohmann::json json;
     double threshold = 0.0;  // the held-out chi2 drop that counts: min_improvement or the null sets' (1 - alpha) quantile
   };
-  void calibrate_shifts(const std::vector<std::vector<stats::CondElems>>& data);
+  // The shift statistic on the null sets `data` (floors as calibrated): shift_null_ set, loop.json's
+  // "coherent_shift_null" returned.
+  nlohmann::json calibrate_shifts(const stats::Preds& base, const std::vector<std::vector<stats::CondElems>>& data);
   NullCalibration calibrate_on_null(double chi2_observed, int dof,
                                     const std::function<std::vector<select::Step>(const std::vector<stats::CondElems>&)>& select_on);
 
@@ -178,10 +180,9 @@ class Loop {
   std::map<std::string, std::vector<std::vector<detail::Shot>>> material_;        // config -> [condition][repeat]: material conditions' tests
   int runs_done_ = 0;
   double threshold_ = 0.0;  // the held-out chi2 drop that counts (calibrated on null data)
-  // The coherent-shift statistic's location and spread per group on the null sets (calibrate_on_null);
-  // shift_null_sets_ 0: not calibrated (the independent normal then).
-  std::array<double, stats::kGroups> shift_null_mean_{}, shift_null_sd_{};
-  int shift_null_sets_ = 0;
+  // The coherent-shift statistic's mean and spread per group over the null sets (calibrate_shifts);
+  // n < 2: not calibrated (the independent normal then).
+  std::array<Stat, stats::kGroups> shift_null_{};
   std::vector<JointPoint> joint_points_;
   std::vector<emu::Gp> gps_;      // per measured number: condition k's at gp_offset_[k] + i
   std::vector<int> gp_offset_;

@@ -115,24 +115,19 @@ std::vector<CondElems> Loop::with_data(const std::vector<std::vector<double>>& y
 
 // The coherent-shift statistic on the null sets (their floors as calibrated): its mean and spread per
 // group, which coherent_shifts() uses in place of the independent normal's 0 and 1.
-void Loop::calibrate_shifts(const std::vector<std::vector<CondElems>>& data) {
-  const Preds base = preds({}, {});
-  std::array<double, kGroups> sum{}, sum2{};
+nlohmann::json Loop::calibrate_shifts(const Preds& base, const std::vector<std::vector<CondElems>>& data) {
+  std::array<std::vector<double>, kGroups> t_sets;
+  std::array<int, kGroups> n{};  // the numbers per group: the same in every null set (with_data keeps elems_'s)
   for (const auto& d : data) {
-    std::array<int, kGroups> n{};
     const std::array<double, kGroups> t = shift_statistics(base, d, n);
-    for (int g = 0; g < kGroups; ++g) sum[g] += t[g], sum2[g] += t[g] * t[g];
+    for (int g = 0; g < kGroups; ++g) t_sets[g].push_back(t[g]);
   }
-  shift_null_sets_ = static_cast<int>(data.size());
-  if (shift_null_sets_ < 2) {
-    shift_null_sets_ = 0;
-    return;
-  }
-  const double b = shift_null_sets_;
+  nlohmann::json out = nlohmann::json::object();
   for (int g = 0; g < kGroups; ++g) {
-    shift_null_mean_[g] = sum[g] / b;
-    shift_null_sd_[g] = std::sqrt(std::max(0.0, (sum2[g] - sum[g] * sum[g] / b) / (b - 1.0)));
+    shift_null_[g] = Stat::of(t_sets[g]);
+    if (n[g] >= 3 && shift_null_[g].n >= 2) out[kGroupName[g]] = {{"numbers", n[g]}, {"t_mean", shift_null_[g].mean}, {"t_sd", shift_null_[g].std}};
   }
+  return out;
 }
 
 Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
@@ -175,17 +170,9 @@ Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
     f = 0.5 * (lo + hi);
   }
   const std::vector<double> c = chi2s(f);
-  calibrate_shifts(data);
-  {
-    std::array<int, kGroups> n{};
-    shift_statistics(base, elems_, n);
-    nlohmann::json sh = nlohmann::json::object();
-    for (int g = 0; g < kGroups; ++g)
-      if (n[g] >= 3 && shift_null_sets_ > 0) sh[kGroupName[g]] = {{"numbers", n[g]}, {"t_mean", shift_null_mean_[g]}, {"t_sd", shift_null_sd_[g]}};
-    out["coherent_shift_null"] = sh;
-    out["coherent_shift_note"] = "t = sqrt(n) x the mean z of a group's informative numbers on each null set (floors as calibrated): a coherent shift's p uses (t - t_mean) / t_sd, "
-                                 "not the independent normal's (t - 0) / 1";
-  }
+  out["coherent_shift_null"] = calibrate_shifts(base, data);
+  out["coherent_shift_note"] = "t = sqrt(n) x the mean z of a group's informative numbers on each null set (floors as calibrated): a coherent shift's p uses (t - t_mean) / t_sd, "
+                               "not the independent normal's (t - 0) / 1";
   for (int k : all_)
     for (Elem& e : elems_[k].elems) e.floor = f * floor_of(e, e.data_mean);
   const double chi2_now = chi2_over(base, elems_, all_);

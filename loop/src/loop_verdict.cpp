@@ -107,14 +107,15 @@ nlohmann::json Loop::coherent_shifts(const Preds& p) const {
   for (int g = 0; g < kGroups; ++g) {
     if (n[g] < 3) continue;
     const double p_independent = std::erfc(std::abs(t[g]) / std::sqrt(2.0));
-    const bool calibrated = shift_null_sets_ > 0 && shift_null_sd_[g] > 0.0;
-    const double tc = calibrated ? (t[g] - shift_null_mean_[g]) / shift_null_sd_[g] : t[g];
+    const Stat& null_t = shift_null_[g];
+    const bool calibrated = null_t.n >= 2 && null_t.std > 0.0;
+    const double tc = calibrated ? (t[g] - null_t.mean) / null_t.std : t[g];
     const double pv = std::erfc(std::abs(tc) / std::sqrt(2.0));
     // Bonferroni over the groups tested: each at alpha / groups.
     if (pv > st_.alpha / tested) continue;
     nlohmann::json s = {{"observable", kGroupName[g]}, {"numbers", n[g]}, {"mean_z", t[g] / std::sqrt(static_cast<double>(n[g]))}, {"p", pv},
                         {"p_independent", p_independent}, {"groups_tested", tested}, {"calibrated_on_null", calibrated}};
-    if (calibrated) s["null_t"] = {{"mean", shift_null_mean_[g]}, {"sd", shift_null_sd_[g]}, {"sets", shift_null_sets_}};
+    if (calibrated) s["null_t"] = {{"mean", null_t.mean}, {"sd", null_t.std}, {"sets", null_t.n}};
     out.push_back(s);
   }
   return out;
