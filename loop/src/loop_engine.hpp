@@ -98,7 +98,11 @@ class Loop {
   };
   Verdict verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof, double p_base) const;
   nlohmann::json largest_residuals(const stats::Preds& after, int count) const;
-  nlohmann::json coherent_shifts(const stats::Preds& p) const;
+  nlohmann::json coherent_shifts(const stats::Preds& p) const { return coherent_shifts(p, elems_); }
+  nlohmann::json coherent_shifts(const stats::Preds& p, const std::vector<stats::CondElems>& elems) const;
+  // The selection's targeted test (select::Decision::targeted) against a data set: the current set's
+  // residual shows a coherent shift, the candidate's fit none.
+  std::function<bool(const select::SetFit&, const select::SetFit&)> shift_removed_on(const std::vector<stats::CondElems>& data) const;
   // Per observable group, sqrt(n) x the mean z of its informative numbers (n: their count).
   std::array<double, stats::kGroups> shift_statistics(const stats::Preds& p, const std::vector<stats::CondElems>& elems, std::array<int, stats::kGroups>& n) const;
 
@@ -143,7 +147,7 @@ class Loop {
   nlohmann::json joint_check(const select::SetFit& fit, int dof, bool keep);
   double fit_chi2_z(const stats::Preds& emulated, const stats::Preds& run) const;
   // Sum over a condition's informative numbers of w log(1 + var_emulator / (sem_data^2 + floor^2)).
-  static double emulator_penalty(const stats::Pred& p, const stats::CondElems& ce);
+  static double emulator_penalty(const stats::Pred& p, const stats::CondElems& ce, const std::vector<size_t>& unit);  // over the unit's elements
 
   // model_loop.cpp
   struct Selection {

@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "loop_engine.hpp"
 
@@ -238,17 +239,23 @@ nlohmann::json Loop::joint_waves() {
 
 namespace {
 
-// Over a condition's informative numbers: sum w f(var_emulator / s0), s0 = sem_data^2 + floor^2 the
-// variance without the emulator (numbers with s0 = 0 left out).
+// Over the given numbers of a condition (the informative ones): sum w f(var_emulator / s0), s0 =
+// sem_data^2 + floor^2 the variance without the emulator (numbers with s0 = 0 left out).
 template <class F>
-double emulator_variance_sum(const Pred& p, const CondElems& ce, F f) {
+double emulator_variance_sum(const Pred& p, const CondElems& ce, const std::vector<size_t>& numbers, F f) {
   double sum = 0.0;
-  for (size_t i = 0; i < ce.elems.size(); ++i) {
+  for (size_t i : numbers) {
     const Elem& e = ce.elems[i];
     const double s0 = e.data_sem * e.data_sem + e.floor * e.floor;
     if (e.informative && s0 > 0.0) sum += e.weight * f(p.sem[i] * p.sem[i] / s0);
   }
   return sum;
+}
+
+std::vector<size_t> every_number(const CondElems& ce) {
+  std::vector<size_t> a(ce.elems.size());
+  std::iota(a.begin(), a.end(), size_t{0});
+  return a;
 }
 
 }  // namespace
@@ -257,8 +264,8 @@ double emulator_variance_sum(const Pred& p, const CondElems& ce, F f) {
 // look good by its wide errors alone. The Gaussian deviance, -2 log L = sum z^2 + sum log(s^2) + const
 // (Kennedy & O'Hagan 2001, eq. 10's normalisation), penalises it: relative to the variance without the
 // emulator, each number adds w log(s^2 / s0^2) >= 0, zero at a design point of a noise-free output.
-double Loop::emulator_penalty(const Pred& p, const CondElems& ce) {
-  return emulator_variance_sum(p, ce, [](double x) { return std::log1p(x); });
+double Loop::emulator_penalty(const Pred& p, const CondElems& ce, const std::vector<size_t>& unit) {
+  return emulator_variance_sum(p, ce, unit, [](double x) { return std::log1p(x); });
 }
 
 // How far the run's chi2 lies above what the emulator predicts for it, in standard deviations: with the
@@ -302,7 +309,7 @@ nlohmann::json Loop::joint_check(const select::SetFit& fit, int dof, bool keep) 
   // The emulator's variance at the fit against the data's: above 1 in chi2 units it shapes the answer,
   // and the run belongs in the design even where it agrees.
   double var_share = 0.0;
-  for (int k : all_) var_share += emulator_variance_sum(emulated[k], elems_[k], [](double x) { return x; });
+  for (int k : all_) var_share += emulator_variance_sum(emulated[k], elems_[k], every_number(elems_[k]), [](double x) { return x; });
   const bool joins = (!agrees || var_share > 1.0) && keep && emu::nearest_distance(u, [&] {
                        std::vector<std::vector<double>> us;
                        for (size_t q = 0; q + 1 < joint_points_.size(); ++q) us.push_back(joint_points_[q].u);

@@ -197,6 +197,7 @@ Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
   if (st_.null_decision_sets <= 0 || !select_on) return nc;
   // The selection on null sets: the best candidate's held-out chi2 drop at the first step of each.
   std::vector<double> best_drop;
+  std::vector<std::string> targeted;  // per set: the candidate the targeted test alone adopts ("" none)
   nlohmann::json drops = nlohmann::json::array();
   for (int b = 0; b < st_.null_decision_sets; ++b) {
     const std::vector<select::Step> steps = select_on(with_data(sets[b], f));
@@ -206,14 +207,20 @@ Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
       if (t.fitted && t.adoptable && steps[0].fit.chi2_held_out - t.fit.chi2_held_out > drop)
         drop = steps[0].fit.chi2_held_out - t.fit.chi2_held_out, name = st_.candidates[t.cand].name;
     best_drop.push_back(drop);
-    drops.push_back({{"set", b}, {"best_candidate", name}, {"held_out_chi2_drop", drop}});
+    targeted.push_back(steps.size() > 1 && steps[1].by_targeted_test ? st_.candidates[steps[1].added].name : std::string());
+    drops.push_back({{"set", b}, {"best_candidate", name}, {"held_out_chi2_drop", drop}, {"targeted_test_adopts", targeted.back()}});
   }
   // The threshold that counts: min_improvement, raised to the null sets' (1 - alpha) quantile of the best
   // drop where the model's own discrepancy (resolution, seeds) lets a candidate absorb more than it.
   const double q = quantile(best_drop, 1.0 - st_.alpha);
   nc.threshold = std::max(st_.min_improvement, q);
-  int finds = 0, finds_settings = 0;
-  for (double d : best_drop) finds += d > nc.threshold, finds_settings += d > st_.min_improvement;
+  // A false find: the drop beyond the threshold, or below it the targeted test's adoption (a coherent
+  // shift its fit removes, loop_verdict.cpp) — the selection's whole first step on null data.
+  int finds = 0, finds_settings = 0, finds_targeted = 0;
+  for (size_t b = 0; b < best_drop.size(); ++b) {
+    const bool t_thr = best_drop[b] <= nc.threshold && !targeted[b].empty(), t_set = best_drop[b] <= st_.min_improvement && !targeted[b].empty();
+    finds += best_drop[b] > nc.threshold || t_thr, finds_settings += best_drop[b] > st_.min_improvement || t_set, finds_targeted += t_thr;
+  }
   const double n = st_.null_decision_sets;
   auto rate_json = [&](int k, double threshold) {
     const double rate = k / n, se = std::sqrt(std::max(rate * (1.0 - rate), 1.0 / n) / n);
@@ -222,13 +229,16 @@ Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
   };
   out["at_min_improvement"] = rate_json(finds_settings, st_.min_improvement);
   out["at_threshold"] = rate_json(finds, nc.threshold);
+  out["at_threshold"]["of_them_by_the_targeted_test"] = finds_targeted;
   out["threshold"] = nc.threshold;
   out["threshold_note"] = nc.threshold > st_.min_improvement
                               ? fmt::format("raised from min_improvement {:g} to the null sets' {:g} quantile of the best candidate's held-out chi2 drop: the model's own "
                                             "discrepancy (resolution, seeds) lets a candidate absorb that much without any effect; the rate at it is in-sample (<= alpha by construction)",
                                             st_.min_improvement, 1.0 - st_.alpha)
                               : "min_improvement: the null sets' best drops stay below it";
-  out["false_find_note"] = "a false find: the best candidate's held-out chi2 drop at the first step beyond the threshold on a null set; standard error sqrt(max(r (1 - r), 1 / n) / n)";
+  out["false_find_note"] = "a false find: the best candidate's held-out chi2 drop at the first step beyond the threshold on a null set, or below it a candidate the targeted "
+                           "test adopts (a coherent shift on the null set that its fit removes, with a held-out drop above penalty_per_parameter); standard error "
+                           "sqrt(max(r (1 - r), 1 / n) / n)";
   out["null_sets_best_drop"] = drops;
   return nc;
 }

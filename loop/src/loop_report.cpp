@@ -169,14 +169,15 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
   };
   for (const auto& [name, p] : out["parameters"].items())
     md += fmt::format("Fitted `{}` = {:.4g} {} ({}: {}).\n\n", name, p["value"].get<double>(), p["unit"].get<std::string>(), p["interval"].get<std::string>(), range(p));
-  md += "## Steps (forward selection: adopt the best candidate while it lowers the held-out chi2 by more than the threshold)\n\n"
+  md += "## Steps (forward selection: adopt the best candidate while it lowers the held-out chi2 by more than the threshold, or removes a coherent shift and lowers it by more than its parameter's cost)\n\n"
         "| step | added | effects | parameters | error in sample | error held out | p (in sample, N - k) | p (held out) |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& st : out["steps"]) {
     std::string ps;
     for (const auto& [k, v] : st["parameters"].items()) ps += fmt::format("{}{} = {:.4g}", ps.empty() ? "" : ", ", k, v.get<double>());
     std::string ef;
     for (const auto& e : st["effects"]) ef += (ef.empty() ? "" : " + ") + e.get<std::string>();
-    md += fmt::format("| {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3g} | {:.3g} |\n", st["step"].get<int>(), st["added"].get<std::string>(), ef.empty() ? "-" : ef,
+    md += fmt::format("| {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3g} | {:.3g} |\n", st["step"].get<int>(),
+                      st["added"].get<std::string>() + (st.value("adopted_by", "").rfind("coherent", 0) == 0 ? " (on the coherent shift)" : ""), ef.empty() ? "-" : ef,
                       ps.empty() ? "-" : ps, st["error_in_sample"].get<double>(), st["error_held_out"].get<double>(), st["p"].get<double>(),
                       st["p_held_out"].get<double>());
   }

@@ -275,8 +275,17 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof) {
       if (t.adoptable && (!best || t.fit.chi2_held_out < best->fit.chi2_held_out)) best = &t;
     }
     if (!best || cur.fit.chi2_held_out - best->fit.chi2_held_out <= d.min_improvement) {
-      steps.back().tries = std::move(next.tries);  // what was tried after the last adopted step
-      break;
+      best = nullptr;
+      if (d.targeted)  // the best-predicting candidate that passes the targeted test and pays its parameter
+        for (const Try& t : next.tries)
+          if (t.fitted && t.adoptable && cur.fit.chi2_held_out - t.fit.chi2_held_out > d.penalty_per_parameter &&
+              (!best || t.fit.chi2_held_out < best->fit.chi2_held_out) && d.targeted(cur.fit, t.fit))
+            best = &t;
+      if (!best) {
+        steps.back().tries = std::move(next.tries);  // what was tried after the last adopted step
+        break;
+      }
+      next.by_targeted_test = true;
     }
     next.fit = best->fit;
     next.added = best->cand;

@@ -5,7 +5,8 @@
 //
 //   fit        all parameters of a set jointly: cyclic coordinate descent (Bertsekas 1999, Nonlinear
 //              Programming, sec. 2.7), each coordinate by a scan and golden-section refinement.
-//   held out   leave one condition out: each condition predicted with the set fitted to the others.
+//   held out   leave one unit out: each unit predicted with the set fitted to the others (a unit: a
+//              condition, or an SHPB test alone; stats::held_out_units).
 //   interval   profile likelihood (Venzon & Moolgavkar 1988, Appl. Stat. 37, 87): the range where
 //              chi2 <= chi2_min + 1 with the other parameters of the set refitted, its edges found by
 //              doubling steps from the minimum and bisection until each crossing is resolved to 1e-3 of
@@ -17,7 +18,8 @@
 //              leading ones jointly with the adopted set, adopt the best while it lowers the held-out chi2
 //              by more than the significance threshold (cross-validated evidence that it predicts); stop
 //              when no candidate counts (no gate on the omnibus chi2: a second effect is tried after a fit
-//              within the noise, since the noise model may be wide — loop_null.cpp calibrates it).
+//              within the noise, since the noise model may be wide — loop_null.cpp calibrates it); where
+//              none counts, a targeted test may still adopt one (Decision::targeted).
 #include <functional>
 #include <map>
 #include <string>
@@ -25,7 +27,7 @@
 
 namespace crushlab::loop::select {
 
-// Weighted residuals sqrt(w) z per condition: their squares sum to the condition's chi2.
+// Weighted residuals sqrt(w) z per held-out unit: their squares sum to the unit's chi2.
 using Residuals = std::vector<std::vector<double>>;
 
 struct Param {
@@ -38,7 +40,7 @@ struct Param {
 
 struct Space {
   std::vector<Param> params;
-  int conditions = 0;
+  int conditions = 0;  // the held-out units ("conditions" of the selection)
   // Residuals of the base model with the parameters `set` (indices into params) at theta.
   std::function<Residuals(const std::vector<int>& set, const std::vector<double>& theta)> residuals;
 };
@@ -86,6 +88,12 @@ Interval profile_interval(Objective& o, const SetFit& fit, size_t j);
 struct Decision {
   double alpha = 0.01, min_improvement = 8.6, penalty_per_parameter = 2.0;
   int fit_leading = 4, max_effects = 3;
+  // A targeted test beside the held-out chi2 drop (empty: none): true where the current set's residual
+  // fails it and the candidate's fit passes it. Where no candidate's drop counts, the best-predicting
+  // candidate that passes it and lowers the held-out chi2 by more than penalty_per_parameter (it predicts
+  // better out of sample than its parameter costs: AIC) is adopted. The loop's test: a coherent shift
+  // of a group (loop_verdict.cpp), which chi2 has little power against.
+  std::function<bool(const SetFit& current, const SetFit& candidate)> targeted;
 };
 
 struct Try {
@@ -100,6 +108,7 @@ struct Try {
 struct Step {
   SetFit fit;                           // the adopted set after this step (step 0: the base model)
   int added = -1;
+  bool by_targeted_test = false;        // adopted by Decision::targeted, its drop below min_improvement
   double p = 1.0;                       // goodness of fit: the in-sample chi2 on N - (parameters) degrees of freedom
   double p_held_out = 1.0;              // the held-out chi2 on N
   std::vector<Try> tries;               // the candidates tried at this step (step 0: none)

@@ -96,6 +96,20 @@ inline std::vector<double> residuals(const Pred& p, const CondElems& ce) {
   return r;
 }
 
+// The held-out units of a condition (loop_select.hpp: each unit predicted with the fit to the others):
+// the numbers from one set of shots or one set of rock tests are left out together — they share the
+// shots — but each SHPB strength is a specimen of its own, tested once at its own rate, and is a unit by
+// itself (leave-one-out cross-validation over exchangeable specimens; Stone 1977, J. R. Stat. Soc. B 39,
+// 44: asymptotically AIC). Each unit lists its element indices, in order.
+inline std::vector<std::vector<size_t>> held_out_units(const CondElems& ce) {
+  std::vector<std::vector<size_t>> units(1);
+  for (size_t i = 0; i < ce.elems.size(); ++i)
+    if (ce.elems[i].group == kDynamic) units.push_back({i});
+    else units.front().push_back(i);
+  if (units.front().empty()) units.erase(units.begin());
+  return units;
+}
+
 inline double chi2_of(const Pred& p, const CondElems& ce) {
   double c = 0.0;
   for (double z : residuals(p, ce)) c += z * z;

@@ -98,9 +98,9 @@ std::array<double, kGroups> Loop::shift_statistics(const Preds& p, const std::ve
   return sum;
 }
 
-nlohmann::json Loop::coherent_shifts(const Preds& p) const {
+nlohmann::json Loop::coherent_shifts(const Preds& p, const std::vector<CondElems>& elems) const {
   std::array<int, kGroups> n{};
-  const std::array<double, kGroups> t = shift_statistics(p, elems_, n);
+  const std::array<double, kGroups> t = shift_statistics(p, elems, n);
   nlohmann::json out = nlohmann::json::array();
   int tested = 0;
   for (int g = 0; g < kGroups; ++g) tested += n[g] >= 3;  // a shift needs a few numbers to be told from one large residual
@@ -121,13 +121,22 @@ nlohmann::json Loop::coherent_shifts(const Preds& p) const {
   return out;
 }
 
+// A coherent shift is evidence chi2 has little power against; a candidate whose fit removes it is
+// adopted on it (select::Decision::targeted) where its held-out chi2 drop pays its parameter but stays
+// below the threshold. Its false finds are counted on the null sets with the others (loop_null.cpp).
+std::function<bool(const select::SetFit&, const select::SetFit&)> Loop::shift_removed_on(const std::vector<CondElems>& data) const {
+  return [this, &data](const select::SetFit& current, const select::SetFit& candidate) {
+    return !coherent_shifts(preds(current.set, current.theta), data).empty() && coherent_shifts(preds(candidate.set, candidate.theta), data).empty();
+  };
+}
+
 Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select::Space& space, double chi2_base, int dof, double p_base) const {
   Verdict v;
   const select::SetFit& fit = steps.back().fit;
   for (int c : fit.set) v.adopted.push_back(st_.candidates[c].name);
   const double p_final = steps.back().p;
   const double removed = chi2_base > 0.0 ? 1.0 - fit.chi2_held_out / chi2_base : 0.0;
-  const std::string how = all_.size() < 2 ? "in-sample (one condition: none to hold out)" : "held-out";
+  const std::string how = space.conditions < 2 ? "in-sample (one condition: none to hold out)" : "held-out";
   const std::string residual = fmt::format("chi2 {:.1f} on {} informative numbers, p = {:.2g}", chi2_base, dof, p_base);
   if (v.adopted.empty() && p_base > st_.alpha) {
     v.outcome = "none";
@@ -153,6 +162,12 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
   }
   const Preds after = preds(fit.set, fit.theta);
   v.largest_after = largest_residuals(after, kResidualsNamed);
+  // A coherent shift the fit leaves is a residual beyond the noise that chi2 does not show.
+  v.shifts = coherent_shifts(after);
+  for (const auto& sh : v.shifts)
+    v.partial_reasons.push_back(fmt::format("the fit leaves its {} numbers coherently {} (mean z {:+.2f} over {}, p = {:.2g}, Bonferroni over {} groups)",
+                                            sh["observable"].get<std::string>(), sh["mean_z"].get<double>() < 0.0 ? "low" : "high", sh["mean_z"].get<double>(),
+                                            sh["numbers"].get<int>(), sh["p"].get<double>(), sh["groups_tested"].get<int>()));
   // Parameters at a bound; measurement effects that delete model output wholesale.
   for (size_t j = 0; j < fit.set.size(); ++j) {
     const LoopCandidate& c = st_.candidates[fit.set[j]];
@@ -171,7 +186,8 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     }
   }
   // Not unique: at the step an effect was adopted, another candidate that fits the data as well in
-  // sample (chi2 within alternative_margin of the adopted one's) — the conditions cannot tell them apart.
+  // sample (chi2 within alternative_margin of the adopted one's, and nearer it than the step before's,
+  // which it improves on by more than it trails the adopted) — the conditions cannot tell them apart.
   // (Not the adoption threshold: that guards against the look-elsewhere of many candidates on null data
   // and grows with the model's own discrepancy, 28-61 at the quick mode, where two fits differing by
   // that much are not "as good".)
@@ -182,7 +198,9 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     if (!chosen) continue;
     for (const auto& t : steps[st - 1].tries) {
       // (a candidate fitted at 0 is the set before this step, which the adoption was already weighed against)
-      if (&t == chosen || !t.fitted || !t.adoptable || t.fit.chi2 > chosen->fit.chi2 + st_.alternative_margin || t.fit.theta.back() == 0.0) continue;
+      // Nor one nearer the step before than the adopted fit: the step before would then fit as well.
+      const double gap = t.fit.chi2 - chosen->fit.chi2, own = steps[st - 1].fit.chi2 - t.fit.chi2;
+      if (&t == chosen || !t.fitted || !t.adoptable || gap > st_.alternative_margin || gap > own || t.fit.theta.back() == 0.0) continue;
       const LoopCandidate& a = st_.candidates[chosen->cand];
       const LoopCandidate& b = st_.candidates[t.cand];
       v.alternatives.push_back({{"instead_of", a.name}, {"alternative", b.name}, {"parameter", b.parameter}, {"value", t.fit.theta.back()},
@@ -192,6 +210,20 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
                                               "these conditions cannot tell them apart",
                                               b.name, b.parameter, t.fit.theta.back(), a.name, t.fit.chi2, chosen->fit.chi2, t.fit.chi2_held_out, chosen->fit.chi2_held_out));
     }
+  }
+  // Adopted on the targeted test: which shift, and that its drop alone would not have counted.
+  std::string targeted;
+  for (size_t st = 1; st < steps.size(); ++st) {
+    if (!steps[st].by_targeted_test) continue;
+    const select::SetFit& before = steps[st - 1].fit;
+    double drop = 0.0;  // at the adoption (the step's fit may since carry the discrepancy at the fit)
+    for (const auto& t : steps[st - 1].tries)
+      if (t.cand == steps[st].added) drop = before.chi2_held_out - t.fit.chi2_held_out;
+    for (const auto& sh : coherent_shifts(preds(before.set, before.theta)))
+      targeted += fmt::format("; {} adopted on the coherent shift of the {} numbers (mean z {:+.2f} over {}, p = {:.2g}), which its fit removes: its held-out chi2 drop, "
+                              "{:.1f}, is below the threshold {:.3g} but above its parameter's cost {:g}",
+                              st_.candidates[steps[st].added].name, sh["observable"].get<std::string>(), sh["mean_z"].get<double>(), sh["numbers"].get<int>(),
+                              sh["p"].get<double>(), drop, threshold_, st_.penalty_per_parameter);
   }
   const std::string adopted = fmt::format("{}", fmt::join(v.adopted, " and "));
   const std::string lowers = fmt::format("{} lower{} the {} chi2 from {:.1f} to {:.1f} ({:.0f} % removed)", adopted, v.adopted.size() == 1 ? "s" : "", how, chi2_base,
@@ -206,7 +238,7 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
   if (p_final <= st_.alpha)
     v.partial_reasons.push_back(fmt::format("the fit's residual is beyond the noise (p = {:.2g} <= {:g}); largest remaining residuals: {}", p_final, st_.alpha, named));
   v.outcome = v.partial_reasons.empty() ? fmt::format("{}", fmt::join(v.adopted, "+")) : "partial";
-  v.reason = fmt::format("{}; {}", lowers, fit_p);
+  v.reason = fmt::format("{}{}; {}", lowers, targeted, fit_p);
   if (!v.partial_reasons.empty()) v.reason = fmt::format("not explained in full: {} — {}", fmt::join(v.partial_reasons, "; "), v.reason);
   return v;
 }

@@ -84,9 +84,10 @@ constexpr const char* kMaterialKeys[] = {"ucs_mpa", "young_gpa", "poisson_ratio"
 // strength_sd_mpa}, ...]` (one entry per test, the columns of the source's table) with
 // `specimen_scatter_rel`, the rock's specimen-to-specimen scatter (relative) a single test does not show.
 // Each strength's standard deviation combines in quadrature its gauges' spread (strength_sd_mpa), the
-// specimen scatter (specimen_scatter_rel x strength) and its strain rate's spread carried through the
-// data's own log-linear trend (b strain_rate_sd / (strain_rate ln 10), b the least-squares slope of
-// strength against log10 rate over the entries, MPa per decade; 0 with one rate). Every rate must lie
+// specimen scatter (specimen_scatter_rel x the trend's strength at the test's rate) and its strain rate's
+// spread carried through that trend (b strain_rate_sd / (strain_rate ln 10)); the trend: the data's own
+// least-squares line of strength against log10 rate over the entries (b MPa per decade; 0 with one
+// rate, the mean strength then; the mean too where the line falls to 0 or below). Every rate must lie
 // within the shpb test's nominal strain_rates_s; the model is interpolated in log rate between its runs'
 // rates at failure, which a rising pulse puts below the nominal ones (the loop lists the tests outside
 // them: loop.json -> shpb_rates).
@@ -130,11 +131,15 @@ void read_dynamic_strengths(const Ctx& c, const YAML::Node& n, const std::string
     const double lx = std::log10(x.strain_rate_s), y = x.strength_mpa.mean;
     sx += lx, sy += y, sxx += lx * lx, sxy += lx * y;
   }
-  const double den = k * sxx - sx * sx, slope = den > 1e-12 * k * sxx ? (k * sxy - sx * sy) / den : 0.0;
+  const double den = k * sxx - sx * sx, slope = den > 1e-12 * k * sxx ? (k * sxy - sx * sy) / den : 0.0, intercept = (sy - slope * sx) / k;
   for (size_t i = 0; i < m.dynamic_strength.size(); ++i) {
     DynamicStrength& x = m.dynamic_strength[i];
     const double from_rate = slope * x.strain_rate_sd_s / (x.strain_rate_s * std::log(10.0));
-    x.strength_mpa.std = std::sqrt(sd_given[i] * sd_given[i] + std::pow(rel * x.strength_mpa.mean, 2) + from_rate * from_rate);
+    // The specimen scatter is relative to the strength expected at the test's rate (the trend), not to
+    // the test's own value: an error scaled by the measured number itself gives the low ones the tight
+    // errors and pulls every fit low (Neyman's chi2; Baker & Cousins 1984, Nucl. Instrum. Meth. 221, 437).
+    const double trend = intercept + slope * std::log10(x.strain_rate_s), expected = trend > 0.0 ? trend : sy / k;
+    x.strength_mpa.std = std::sqrt(sd_given[i] * sd_given[i] + std::pow(rel * expected, 2) + from_rate * from_rate);
   }
 }
 

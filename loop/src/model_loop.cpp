@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "crushlab/core/atomic_write.hpp"
 #include "crushlab/core/error.hpp"
@@ -175,7 +176,8 @@ nlohmann::json Loop::run() {
 
 select::Space Loop::selection_space() const {
   select::Space space;
-  space.conditions = static_cast<int>(all_.size());
+  space.conditions = 0;  // the held-out units (stats::held_out_units): a condition, or each SHPB test alone
+  for (int k : all_) space.conditions += static_cast<int>(held_out_units(elems_[k]).size());
   for (const auto& c : st_.candidates) {
     select::Param p{c.name, c.lo, c.hi, c.grid, c.simulated ? c.grid.front() : 0.1 * (c.hi > 0.0 ? c.hi : c.lo), c.simulated};
     if (st_.joint.on) {
@@ -188,16 +190,21 @@ select::Space Loop::selection_space() const {
   return space;
 }
 
-// The residuals against a data set (the measured one, or a null set of the calibration). In a joint
-// calibration each condition's residuals end with the emulator's variance penalty (loop_joint.cpp,
-// emulator_penalty): its chi2 is then the Gaussian deviance.
+// The residuals against a data set (the measured one, or a null set of the calibration), one vector per
+// held-out unit (stats::held_out_units: a condition, or each SHPB test alone). In a joint calibration
+// each unit's residuals end with the emulator's variance penalty (loop_joint.cpp, emulator_penalty): its
+// chi2 is then the Gaussian deviance.
 std::function<select::Residuals(const std::vector<int>&, const std::vector<double>&)> Loop::residuals_against(const std::vector<CondElems>& data) const {
   return [this, &data](const std::vector<int>& set, const std::vector<double>& theta) {
     const Preds p = preds(set, theta);
     select::Residuals r;
     for (int k : all_) {
-      r.push_back(residuals(p[k], data[k]));
-      if (st_.joint.on) r.back().push_back(std::sqrt(emulator_penalty(p[k], data[k])));
+      const std::vector<double> z = residuals(p[k], data[k]);
+      for (const std::vector<size_t>& unit : held_out_units(data[k])) {
+        r.emplace_back();
+        for (size_t i : unit) r.back().push_back(z[i]);
+        if (st_.joint.on) r.back().push_back(std::sqrt(emulator_penalty(p[k], data[k], unit)));
+      }
     }
     return r;
   };
@@ -221,12 +228,15 @@ Loop::Selection Loop::select_effects(select::Space& space, int dof) {
       sp.residuals = residuals_against(data);
       select::Objective o(sp);
       select::Decision one = dec;
-      one.max_effects = 1;  // the first step: the best candidate's drop on null data
+      one.max_effects = 1;  // the first step: the best candidate's drop on null data, and whether the
+      one.min_improvement = std::numeric_limits<double>::infinity();  // targeted test alone would adopt it
+      one.targeted = shift_removed_on(data);
       return select::stepwise(o, one, dof);
     });
     dec.min_improvement = threshold_ = sel.nc.threshold;
     sel.chi2_base = chi2_over(sel.base, elems_, all_);
     space.residuals = residuals_against(elems_);
+    dec.targeted = shift_removed_on(elems_);
     select::Objective first(space);
     sel.steps = select::stepwise(first, dec, dof);
     sel.discrepancy = discrepancy_at_fit(first, sel.steps.back(), dof);
@@ -283,7 +293,8 @@ nlohmann::json Loop::step_json(const select::Step& s, int index, const Err& err)
   for (int c : s.fit.set) names.push_back(st_.candidates[c].name);
   return {{"step", index}, {"added", s.added < 0 ? "base model" : st_.candidates[s.added].name}, {"effects", names}, {"parameters", params},
           {"error_in_sample", err(s.fit.chi2)}, {"error_held_out", err(s.fit.chi2_held_out)}, {"chi2_in_sample", s.fit.chi2},
-          {"chi2_held_out", s.fit.chi2_held_out}, {"score", s.fit.score}, {"p", s.p}, {"p_held_out", s.p_held_out}};
+          {"chi2_held_out", s.fit.chi2_held_out}, {"score", s.fit.score}, {"p", s.p}, {"p_held_out", s.p_held_out},
+          {"adopted_by", s.added < 0 ? "" : s.by_targeted_test ? "coherent shift (targeted test)" : "held-out chi2 drop"}};
 }
 
 nlohmann::json Loop::candidate_json(const select::Try& t, double sig, const Err& err) const {

@@ -72,3 +72,16 @@ TEST(Loop_ResolutionFloors, ZeroAtOneResolutionOnlyCountsAndRelativeGroupsScaleB
 }
 
 }  // namespace
+
+// The held-out units (stats::held_out_units): a condition's numbers from the same shots together, each
+// SHPB strength (a specimen of its own) alone; an SHPB-only condition has no shared unit.
+TEST(Loop_HeldOut, EachShpbTestIsAUnitAndTheRestOne) {
+  using namespace crushlab::loop::stats;
+  CondElems rock;
+  for (int g : {kUcs, kYoung, kDynamic, kPoisson, kDynamic}) rock.elems.push_back(Elem{g});
+  EXPECT_EQ(held_out_units(rock), (std::vector<std::vector<size_t>>{{0, 1, 3}, {2}, {4}}));
+  CondElems shpb, impact;
+  for (int i = 0; i < 3; ++i) shpb.elems.push_back(Elem{kDynamic}), impact.elems.push_back(Elem{i == 0 ? kPsd : kPieces});
+  EXPECT_EQ(held_out_units(shpb), (std::vector<std::vector<size_t>>{{0}, {1}, {2}}));
+  EXPECT_EQ(held_out_units(impact), (std::vector<std::vector<size_t>>{{0, 1, 2}}));
+}

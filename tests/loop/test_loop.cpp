@@ -361,11 +361,16 @@ TEST(Loop_Measured, DynamicStrengthsCarryEveryScatter) {
   for (size_t i = 0; i < s.size(); ++i) sxy += (std::log10(rate[i]) - mx) * (s[i] - my), sxx += std::pow(std::log10(rate[i]) - mx, 2);
   const double b = sxy / sxx;  // MPa per decade
   EXPECT_NEAR(b, 14.01, 0.01);
+  const double a = my - b * mx;  // MPa at 1 /s: the trend of Rae et al.'s strengths, a + b log10 rate
+  EXPECT_NEAR(a, 2.491, 0.01);
   for (size_t i = 0; i < s.size(); ++i) {
     const DynamicStrength& x = dy.dynamic_strength[i];
     EXPECT_DOUBLE_EQ(x.strain_rate_s, rate[i]);
     EXPECT_DOUBLE_EQ(x.strength_mpa.mean, s[i]);
-    const double sd = std::sqrt(s_sd[i] * s_sd[i] + std::pow(0.144 * s[i], 2) + std::pow(b * rate_sd[i] / (rate[i] * std::log(10.0)), 2));
+    // The specimen scatter at the trend's strength, not at the test's own (Neyman's chi2 would weigh
+    // the low tests most).
+    const double trend = a + b * std::log10(rate[i]);
+    const double sd = std::sqrt(s_sd[i] * s_sd[i] + std::pow(0.144 * trend, 2) + std::pow(b * rate_sd[i] / (rate[i] * std::log(10.0)), 2));
     EXPECT_NEAR(x.strength_mpa.sem(), sd, 1e-9 * sd) << x.test;
   }
   // Refusals: a rate outside the shpb test's rates (no extrapolation), no specimen scatter, strengths

@@ -126,4 +126,32 @@ TEST(Loop_Select, StepwiseAdoptsNothingOnNoise) {
   for (const Try& t : steps[0].tries) EXPECT_TRUE(t.fitted);  // the base model's candidates are fitted anyway
 }
 
+// The targeted test (Decision::targeted): where no drop counts (min_improvement out of reach), a
+// candidate is adopted only where the test passes for it and its held-out drop pays its parameter.
+TEST(Loop_Select, TargetedTestAdoptsOnlyWhereItPassesAndThePenaltyIsPaid) {
+  const Linear m(Eigen::Vector3d(0.3, 0.0, 0.0), 1.0);
+  Objective o(m.space);
+  Decision d;
+  d.min_improvement = 1e9;  // no drop counts
+  EXPECT_EQ(stepwise(o, d, 48).size(), 1u);
+  int asked = 0;
+  d.targeted = [&](const SetFit& current, const SetFit& candidate) {
+    ++asked;
+    return current.set.empty() && candidate.set == std::vector<int>{2};  // passes for c alone, not in the data
+  };
+  const std::vector<Step> only_c = stepwise(o, d, 48);
+  EXPECT_GT(asked, 0);
+  // c's fit on noise: adopted only if its held-out drop exceeds the penalty; never a or b.
+  for (const Step& s : only_c) EXPECT_TRUE(s.added < 0 || (s.added == 2 && s.by_targeted_test));
+  d.targeted = [](const SetFit& current, const SetFit&) { return current.set.empty(); };
+  const std::vector<Step> steps = stepwise(o, d, 48);
+  ASSERT_EQ(steps.size(), 2u);  // the first step only: the test fails once a set is adopted
+  EXPECT_TRUE(steps[1].by_targeted_test);
+  EXPECT_EQ(steps[1].fit.set, std::vector<int>{0});  // the best-predicting of those passing
+  EXPECT_NEAR(steps[1].fit.theta[0], 0.3, 0.1);
+  ASSERT_EQ(steps[1].fit.intervals.size(), 1u);
+  d.penalty_per_parameter = 1e8;  // no drop pays it
+  EXPECT_EQ(stepwise(o, d, 48).size(), 1u);
+}
+
 }  // namespace
