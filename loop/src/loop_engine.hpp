@@ -112,6 +112,7 @@ class Loop {
   struct NullCalibration {
     nlohmann::json json;
     double threshold = 0.0;  // the held-out chi2 drop that counts: min_improvement or the null sets' (1 - alpha) quantile
+    bool targeted = false;   // the targeted test may adopt: its false finds measured on null sets, the whole rate within alpha + 2 se
   };
   // The shift statistic on the null sets `data` (floors as calibrated): shift_null_ set, loop.json's
   // "coherent_shift_null" returned.

@@ -230,10 +230,14 @@ Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
   out["at_min_improvement"] = rate_json(finds_settings, st_.min_improvement);
   out["at_threshold"] = rate_json(finds, nc.threshold);
   out["at_threshold"]["of_them_by_the_targeted_test"] = finds_targeted;
+  // The targeted test adopts only where the null sets measured its false finds and the whole rate held.
+  nc.targeted = out["at_threshold"]["within_alpha_plus_2se"].get<bool>();
+  out["targeted_test"] = nc.targeted ? "on: the false-find rate with it within alpha + 2 se"
+                                     : "off: with it the false-find rate exceeds alpha + 2 se on the null sets";
   out["threshold"] = nc.threshold;
   out["threshold_note"] = nc.threshold > st_.min_improvement
                               ? fmt::format("raised from min_improvement {:g} to the null sets' {:g} quantile of the best candidate's held-out chi2 drop: the model's own "
-                                            "discrepancy (resolution, seeds) lets a candidate absorb that much without any effect; the rate at it is in-sample (<= alpha by construction)",
+                                            "discrepancy (resolution, seeds) lets a candidate absorb that much without any effect; the drops' rate at it is in-sample (<= alpha by construction), the targeted test's finds come on top",
                                             st_.min_improvement, 1.0 - st_.alpha)
                               : "min_improvement: the null sets' best drops stay below it";
   out["false_find_note"] = "a false find: the best candidate's held-out chi2 drop at the first step beyond the threshold on a null set, or below it a candidate the targeted "

@@ -276,7 +276,7 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof) {
     }
     if (!best || cur.fit.chi2_held_out - best->fit.chi2_held_out <= d.min_improvement) {
       best = nullptr;
-      if (d.targeted)  // the best-predicting candidate that passes the targeted test and pays its parameter
+      if (d.targeted && steps.size() == 1)  // the first step (as the null sets measure it): the best-predicting candidate passing the test and paying its parameter
         for (const Try& t : next.tries)
           if (t.fitted && t.adoptable && cur.fit.chi2_held_out - t.fit.chi2_held_out > d.penalty_per_parameter &&
               (!best || t.fit.chi2_held_out < best->fit.chi2_held_out) && d.targeted(cur.fit, t.fit))

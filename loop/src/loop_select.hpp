@@ -75,7 +75,7 @@ struct SetFit {
   std::vector<int> set;
   std::vector<double> theta;
   double chi2 = 0.0, chi2_held_out = 0.0, score = 0.0;
-  std::vector<std::vector<double>> theta_held_out;  // per condition left out
+  std::vector<std::vector<double>> theta_held_out;  // per unit left out (Space::conditions)
   std::vector<Interval> intervals;                  // per parameter: profile likelihood
 };
 
@@ -91,8 +91,9 @@ struct Decision {
   // A targeted test beside the held-out chi2 drop (empty: none): true where the current set's residual
   // fails it and the candidate's fit passes it. Where no candidate's drop counts, the best-predicting
   // candidate that passes it and lowers the held-out chi2 by more than penalty_per_parameter (it predicts
-  // better out of sample than its parameter costs: AIC) is adopted. The loop's test: a coherent shift
-  // of a group (loop_verdict.cpp), which chi2 has little power against.
+  // better out of sample than its parameter costs: AIC) is adopted — at the first step only, where the
+  // loop's null sets measure its false finds. The loop's test: a coherent shift of a group
+  // (loop_verdict.cpp), which chi2 has little power against.
   std::function<bool(const SetFit& current, const SetFit& candidate)> targeted;
 };
 

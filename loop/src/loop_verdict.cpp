@@ -219,7 +219,12 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     double drop = 0.0;  // at the adoption (the step's fit may since carry the discrepancy at the fit)
     for (const auto& t : steps[st - 1].tries)
       if (t.cand == steps[st].added) drop = before.chi2_held_out - t.fit.chi2_held_out;
-    for (const auto& sh : coherent_shifts(preds(before.set, before.theta)))
+    const nlohmann::json shifts = coherent_shifts(preds(before.set, before.theta));  // under the floors as they now are
+    if (shifts.empty())
+      targeted += fmt::format("; {} adopted on a coherent shift which its fit removes (under the floors raised at the fit the shift no longer shows): its held-out chi2 "
+                              "drop, {:.1f}, is below the threshold {:.3g} but above its parameter's cost {:g}",
+                              st_.candidates[steps[st].added].name, drop, threshold_, st_.penalty_per_parameter);
+    for (const auto& sh : shifts)
       targeted += fmt::format("; {} adopted on the coherent shift of the {} numbers (mean z {:+.2f} over {}, p = {:.2g}), which its fit removes: its held-out chi2 drop, "
                               "{:.1f}, is below the threshold {:.3g} but above its parameter's cost {:g}",
                               st_.candidates[steps[st].added].name, sh["observable"].get<std::string>(), sh["mean_z"].get<double>(), sh["numbers"].get<int>(),

@@ -214,7 +214,7 @@ std::function<select::Residuals(const std::vector<int>&, const std::vector<doubl
 // with the emulator, the run joins the design, the emulator is refitted and the selection repeated
 // (at most joint.refits times: sequential design where the fit is).
 Loop::Selection Loop::select_effects(select::Space& space, int dof) {
-  const select::Decision dec0{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects};
+  const select::Decision dec0{st_.alpha, st_.min_improvement, st_.penalty_per_parameter, st_.fit_leading, st_.max_effects, {}};
   Selection sel;
   sel.fit_runs = nlohmann::json::array();
   for (int refit = 0;; ++refit) {
@@ -236,7 +236,7 @@ Loop::Selection Loop::select_effects(select::Space& space, int dof) {
     dec.min_improvement = threshold_ = sel.nc.threshold;
     sel.chi2_base = chi2_over(sel.base, elems_, all_);
     space.residuals = residuals_against(elems_);
-    dec.targeted = shift_removed_on(elems_);
+    if (sel.nc.targeted) dec.targeted = shift_removed_on(elems_);  // only where its false finds were measured and held
     select::Objective first(space);
     sel.steps = select::stepwise(first, dec, dof);
     sel.discrepancy = discrepancy_at_fit(first, sel.steps.back(), dof);

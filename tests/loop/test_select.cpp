@@ -103,6 +103,7 @@ TEST(Loop_Select, StepwiseAdoptsBothEffectsAndNotTheThird) {
   Objective o(m.space);
   const std::vector<Step> steps = stepwise(o, Decision{}, 48);
   ASSERT_EQ(steps.size(), 3u);  // base, one effect, two effects
+  EXPECT_FALSE(steps[1].by_targeted_test || steps[2].by_targeted_test);  // adopted on their drops
   std::vector<int> set = steps.back().fit.set;
   std::sort(set.begin(), set.end());
   EXPECT_EQ(set, (std::vector<int>{0, 1}));
@@ -152,6 +153,15 @@ TEST(Loop_Select, TargetedTestAdoptsOnlyWhereItPassesAndThePenaltyIsPaid) {
   ASSERT_EQ(steps[1].fit.intervals.size(), 1u);
   d.penalty_per_parameter = 1e8;  // no drop pays it
   EXPECT_EQ(stepwise(o, d, 48).size(), 1u);
+  // At the first step only (where the null sets measure it): two real effects, the test always passing.
+  const Linear two(Eigen::Vector3d(0.3, 0.25, 0.0), 1.0);
+  Objective o2(two.space);
+  Decision always;
+  always.min_improvement = 1e9;
+  always.targeted = [](const SetFit&, const SetFit&) { return true; };
+  const std::vector<Step> first_only = stepwise(o2, always, 48);
+  ASSERT_EQ(first_only.size(), 2u);
+  EXPECT_TRUE(first_only[1].by_targeted_test);
 }
 
 }  // namespace
