@@ -29,7 +29,7 @@ floors:            # added in quadrature to the standard errors: the model's res
 decision:
   alpha: 0.01                # significance of the chi2 tests (base residual; held-out residual)
   min_improvement: 8.6       # held-out chi2 drop that counts: 6.63 (chi2_1 at 1 %) + 2 per parameter
-  penalty_per_parameter: 2.0 # AIC (Akaike 1974)
+  penalty_per_parameter: 2.0 # AIC (Akaike 1974); also the held-out drop a candidate adopted on a coherent shift (the targeted test) must exceed
   alternative_margin: 10.0   # another candidate "as good" (not unique) when its in-sample chi2 is within this of the adopted one's: Burnham & Anderson 2002, sec. 2.6 (Delta AIC > 10: essentially no support)
   fit_leading: 5             # candidates fitted per step, by the share of the residual their signature explains (5 of 9)
   max_effects: 3             # effects adopted at most (forward stepwise selection)

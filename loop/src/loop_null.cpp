@@ -239,7 +239,7 @@ Loop::NullCalibration Loop::calibrate_on_null(double chi2_observed, int dof,
                               ? fmt::format("raised from min_improvement {:g} to the null sets' {:g} quantile of the best candidate's held-out chi2 drop: the model's own "
                                             "discrepancy (resolution, seeds) lets a candidate absorb that much without any effect; the drops' rate at it is in-sample (<= alpha by construction), the targeted test's finds come on top",
                                             st_.min_improvement, 1.0 - st_.alpha)
-                              : "min_improvement: the null sets' best drops stay below it";
+                              : fmt::format("min_improvement: the null sets' {:g} quantile of the best drop, {:.3g}, stays below it", 1.0 - st_.alpha, q);
   out["false_find_note"] = "a false find: the best candidate's held-out chi2 drop at the first step beyond the threshold on a null set, or below it a candidate the targeted "
                            "test adopts (a coherent shift on the null set that its fit removes, with a held-out drop above penalty_per_parameter); standard error "
                            "sqrt(max(r (1 - r), 1 / n) / n)";
