@@ -34,6 +34,14 @@ using namespace stats;
 namespace {
 constexpr double kBoundShare = 0.01;  // within 1 % of the range's width of a bound
 constexpr int kResidualsNamed = 3;
+
+// A flagged coherent shift (an entry of coherent_shifts()) in words: "OBS numbers VERB low (mean z ...,
+// p = ..., Bonferroni over ... groups)".
+std::string shift_words(const nlohmann::json& sh, const char* verb) {
+  return fmt::format("{} numbers {} {} (mean z {:+.2f} over {}, p = {:.2g}, Bonferroni over {} groups)", sh["observable"].get<std::string>(), verb,
+                     sh["mean_z"].get<double>() < 0.0 ? "low" : "high", sh["mean_z"].get<double>(), sh["numbers"].get<int>(), sh["p"].get<double>(),
+                     sh["groups_tested"].get<int>());
+}
 }  // namespace
 
 namespace detail {
@@ -144,10 +152,9 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     v.shifts = coherent_shifts(preds({}, {}));
     if (!v.shifts.empty()) v.outcome = "unexplained";  // within the noise by chi2, not by its shift
     for (const auto& sh : v.shifts)
-      v.reason += fmt::format("; but its {} numbers sit coherently {} (mean z {:+.2f} over {}, p = {:.2g}, Bonferroni over {} groups): a shift of every number by less "
-                              "than its error, which chi2 has little power against — no candidate lowered the held-out chi2 by more than {:.3g}",
-                              sh["observable"].get<std::string>(), sh["mean_z"].get<double>() < 0.0 ? "low" : "high", sh["mean_z"].get<double>(), sh["numbers"].get<int>(),
-                              sh["p"].get<double>(), sh["groups_tested"].get<int>(), threshold_);
+      v.reason += fmt::format("; but its {}: a shift of every number by less than its error, which chi2 has little power against — no candidate lowered the "
+                              "held-out chi2 by more than {:.3g}",
+                              shift_words(sh, "sit coherently"), threshold_);
     return v;
   }
   if (v.adopted.empty()) {
@@ -164,10 +171,7 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
   v.largest_after = largest_residuals(after, kResidualsNamed);
   // A coherent shift the fit leaves is a residual beyond the noise that chi2 does not show.
   v.shifts = coherent_shifts(after);
-  for (const auto& sh : v.shifts)
-    v.partial_reasons.push_back(fmt::format("the fit leaves its {} numbers coherently {} (mean z {:+.2f} over {}, p = {:.2g}, Bonferroni over {} groups)",
-                                            sh["observable"].get<std::string>(), sh["mean_z"].get<double>() < 0.0 ? "low" : "high", sh["mean_z"].get<double>(),
-                                            sh["numbers"].get<int>(), sh["p"].get<double>(), sh["groups_tested"].get<int>()));
+  for (const auto& sh : v.shifts) v.partial_reasons.push_back("the fit leaves its " + shift_words(sh, "coherently"));
   // Parameters at a bound; measurement effects that delete model output wholesale.
   for (size_t j = 0; j < fit.set.size(); ++j) {
     const LoopCandidate& c = st_.candidates[fit.set[j]];
@@ -219,16 +223,12 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
     double drop = 0.0;  // at the adoption (the step's fit may since carry the discrepancy at the fit)
     for (const auto& t : steps[st - 1].tries)
       if (t.cand == steps[st].added) drop = before.chi2_held_out - t.fit.chi2_held_out;
-    const nlohmann::json shifts = coherent_shifts(preds(before.set, before.theta));  // under the floors as they now are
-    if (shifts.empty())
-      targeted += fmt::format("; {} adopted on a coherent shift which its fit removes (under the floors raised at the fit the shift no longer shows): its held-out chi2 "
-                              "drop, {:.1f}, is below the threshold {:.3g} but above its parameter's cost {:g}",
-                              st_.candidates[steps[st].added].name, drop, threshold_, st_.penalty_per_parameter);
-    for (const auto& sh : shifts)
-      targeted += fmt::format("; {} adopted on the coherent shift of the {} numbers (mean z {:+.2f} over {}, p = {:.2g}), which its fit removes: its held-out chi2 drop, "
-                              "{:.1f}, is below the threshold {:.3g} but above its parameter's cost {:g}",
-                              st_.candidates[steps[st].added].name, sh["observable"].get<std::string>(), sh["mean_z"].get<double>(), sh["numbers"].get<int>(),
-                              sh["p"].get<double>(), drop, threshold_, st_.penalty_per_parameter);
+    std::string which;  // under the floors as they now are (those raised at the fit may hide the shift)
+    for (const auto& sh : coherent_shifts(preds(before.set, before.theta))) which += (which.empty() ? "the " : "; the ") + shift_words(sh, "sitting coherently");
+    targeted += fmt::format("; {} adopted on a coherent shift which its fit removes ({}): its held-out chi2 drop, {:.1f}, is below the threshold {:.3g} but above its "
+                            "parameter's cost {:g}",
+                            st_.candidates[steps[st].added].name, which.empty() ? "under the floors raised at the fit it no longer shows" : which, drop, threshold_,
+                            st_.penalty_per_parameter);
   }
   const std::string adopted = fmt::format("{}", fmt::join(v.adopted, " and "));
   const std::string lowers = fmt::format("{} lower{} the {} chi2 from {:.1f} to {:.1f} ({:.0f} % removed)", adopted, v.adopted.size() == 1 ? "s" : "", how, chi2_base,
