@@ -9,6 +9,7 @@ add_executable(crushlab_unit_tests
   sim/test_hertz_mindlin.cpp
   sim/test_pair_kernel_vector.cpp
   sim/test_bond_kernel_vector.cpp
+  sim/test_kick_vector.cpp
   sim/test_mesh.cpp
   sim/test_neighbor_list.cpp
   render/test_rigid_settle.cpp

@@ -42,6 +42,9 @@ class Gp {
   Prediction predict(const std::vector<double>& x) const;
   // Leave-one-out standardised residuals of the noisy training values (R&W eq. 5.12), the trend held.
   std::vector<double> loo_z() const;
+  // The fitted nugget in the output's units: the variance of a new run's value about the emulated mean
+  // beyond its own sem^2 (R&W eq. 2.24 against 2.26: the predictive distribution of a noisy target).
+  double nugget_var() const { return constant_ ? 0.0 : y_scale_ * y_scale_ * nugget_; }
   double log_marginal_likelihood() const { return lml_; }
   const std::vector<double>& length_scales() const { return length_; }
   bool constant() const { return constant_; }  // every training value equal, no noise: the output is that value

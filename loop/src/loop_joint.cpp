@@ -128,9 +128,13 @@ double Loop::implausibility(const std::vector<double>& u) const {
 }
 
 // The share of the numbers of runs `from`.. within the emulator's 95 % interval as predicted before
-// them (pred: per point, the emulation then), the model's sem^2 added.
+// them (pred: per point, the emulation then, by the emulators still in gps_). A run's number is a noisy
+// value, so its predictive variance is the emulated mean's, the run's own sem^2 and the nugget the
+// emulator fitted to its training values (R&W eq. 2.24; Bastos & O'Hagan 2009, Technometrics 51, 425,
+// sec. 3: a stochastic simulator's validation runs are judged against the noisy predictive
+// distribution, as the leave-one-out residuals are). The share without the nugget is reported beside it.
 nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) const {
-  int in = 0, n = 0;
+  int in = 0, in_mean_only = 0, n = 0;
   double sum_z2 = 0.0;
   for (size_t q = from; q < joint_points_.size(); ++q) {
     const JointPoint& p = joint_points_[q];
@@ -138,13 +142,20 @@ nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) co
     for (int k : all_)
       for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
         if (!elems_[k].elems[i].informative) continue;
-        const double var = pred[q - from][k].sem[i] * pred[q - from][k].sem[i] + run[k].sem[i] * run[k].sem[i];
+        const double var_mean = pred[q - from][k].sem[i] * pred[q - from][k].sem[i] + run[k].sem[i] * run[k].sem[i];
+        const double var = var_mean + emulator_nugget(k, i);
         if (var <= 0.0) continue;
-        const double z = (run[k].mean[i] - pred[q - from][k].mean[i]) / std::sqrt(var);
+        const double dev = run[k].mean[i] - pred[q - from][k].mean[i], z = dev / std::sqrt(var);
         in += std::abs(z) <= 1.959964, ++n, sum_z2 += z * z;
+        in_mean_only += var_mean > 0.0 && std::abs(dev) <= 1.959964 * std::sqrt(var_mean);
       }
   }
-  return {{"numbers", n}, {"coverage_95", n > 0 ? static_cast<double>(in) / n : 1.0}, {"mean_z2", n > 0 ? sum_z2 / n : 0.0}};
+  return {{"numbers", n}, {"coverage_95", n > 0 ? static_cast<double>(in) / n : 1.0}, {"mean_z2", n > 0 ? sum_z2 / n : 0.0},
+          {"coverage_95_without_nugget", n > 0 ? static_cast<double>(in_mean_only) / n : 1.0}};
+}
+
+double Loop::emulator_nugget(int k, size_t i) const {
+  return gps_.empty() ? 0.0 : gps_[gp_offset_[k] + i].nugget_var();
 }
 
 nlohmann::json Loop::loo_coverage() const {
@@ -269,16 +280,16 @@ double Loop::emulator_penalty(const Pred& p, const CondElems& ce, const std::vec
 }
 
 // How far the run's chi2 lies above what the emulator predicts for it, in standard deviations: with the
-// emulator's mean mu, variance v and the run's sem, the run's number m - y ~ N(mu - y, v + sem^2), so
-// each (m - y)^2 / s^2 (s^2 = sem_data^2 + floor^2 + sem^2, as the residual has it) has mean
-// ((mu - y)^2 + v + sem^2) / s^2 and variance (2 (v + sem^2)^2 + 4 (mu - y)^2 (v + sem^2)) / s^4.
+// emulator's mean mu, variance v, its nugget g and the run's sem, the run's number m - y ~ N(mu - y, V),
+// V = v + sem^2 + g (coverage_of), so each (m - y)^2 / s^2 (s^2 = sem_data^2 + floor^2 + sem^2, as the
+// residual has it) has mean ((mu - y)^2 + V) / s^2 and variance (2 V^2 + 4 (mu - y)^2 V) / s^4.
 double Loop::fit_chi2_z(const Preds& emulated, const Preds& run) const {
   double got = 0.0, expect = 0.0, var = 0.0;
   for (int k : all_)
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       const Elem& e = elems_[k].elems[i];
       if (!e.informative) continue;
-      const double sem2 = run[k].sem[i] * run[k].sem[i], v = emulated[k].sem[i] * emulated[k].sem[i] + sem2;
+      const double sem2 = run[k].sem[i] * run[k].sem[i], v = emulated[k].sem[i] * emulated[k].sem[i] + sem2 + emulator_nugget(k, i);
       const double s2 = e.data_sem * e.data_sem + e.floor * e.floor + sem2, a = emulated[k].mean[i] - e.data_mean, m = run[k].mean[i] - e.data_mean;
       if (s2 <= 0.0) continue;
       got += e.weight * m * m / s2;

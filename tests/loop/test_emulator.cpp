@@ -93,6 +93,33 @@ TEST(Loop_Emulator, AveragesKnownNoiseAndItsLeaveOneOutResidualsAreStandard) {
   EXPECT_LT(ms, 1.6);
 }
 
+// Noise the training values do not declare: y = 1 + 2 x + e, sd(e) = 0.1, given as noise-free. The
+// fitted nugget takes it up (R&W eq. 2.24): its variance within a factor 2 of 0.01. New noisy values
+// (fresh draws, as a wave's runs are) fall within the noisy predictive interval, var + nugget, about
+// 95 % of the time, and within the mean's interval alone far less often. Declared exactly, the noise
+// leaves the nugget near zero.
+TEST(Loop_Emulator, NuggetLearnsUndeclaredNoiseAndCoversFreshNoisyRuns) {
+  core::Rng rng(12, core::RngPurpose::Noise);
+  const auto x = latin_hypercube(60, 1, 10, 5);
+  std::vector<double> y, none(x.size(), 0.0), declared(x.size(), 0.01);
+  for (const auto& p : x) y.push_back(1.0 + 2.0 * p[0] + 0.1 * rng.normal());
+  const Gp gp(x, y, none);
+  EXPECT_GT(gp.nugget_var(), 0.005);
+  EXPECT_LT(gp.nugget_var(), 0.02);
+  EXPECT_LT(Gp(x, y, declared).nugget_var(), 0.003);
+  int in_noisy = 0, in_mean = 0;
+  const int n = 400;
+  for (int k = 0; k < n; ++k) {
+    const double t = (k + 0.5) / n, fresh = 1.0 + 2.0 * t + 0.1 * rng.normal();
+    const Prediction pr = gp.predict({t});
+    in_noisy += std::abs(fresh - pr.mean) <= 1.959964 * std::sqrt(pr.var + gp.nugget_var());
+    in_mean += std::abs(fresh - pr.mean) <= 1.959964 * std::sqrt(pr.var);
+  }
+  EXPECT_GE(in_noisy, 0.90 * n);
+  EXPECT_LE(in_noisy, 0.99 * n);
+  EXPECT_LT(in_mean, 0.6 * n);
+}
+
 TEST(Loop_Emulator, ConstantOutputIsThatValue) {
   const auto x = latin_hypercube(5, 2, 1, 1);
   const Gp gp(x, std::vector<double>(5, 4.25), std::vector<double>(5, 0.0));

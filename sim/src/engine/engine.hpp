@@ -12,6 +12,7 @@
 #include "crushlab/sim/engine/neighbor_list.hpp"
 #include "crushlab/sim/engine/simulation.hpp"
 #include "crushlab/sim/wall/mesh.hpp"
+#include "kick_vector.hpp"
 
 namespace crushlab::sim {
 
@@ -79,6 +80,9 @@ class Engine {
   // v_end, w_end: particle i's velocity and spin estimated at the end of the step (contact_law.hpp).
   int wall_contacts(int i, int slot0, const double v_end[3], const double w_end[3]);
   void kick_particle(int i, double half_dt);
+  void finish_rolling(int i);    // the rolling torque's direction (after the gather)
+  ParticleArrays arrays();       // State's arrays for the vector loops (kick_vector.hpp)
+  bool vector_loops_ = true;     // kick_drift and the finish on vectors (false: the scalar code, the same bits)
   // The threads' blocks for a team of `team` (engine/partition.cpp): particles part_[t] .. part_[t+1],
   // their pairs, and per bond law group g its bonds bond_part_[g (team + 1) + t] .. [... + t + 1].
   void partition(int team);

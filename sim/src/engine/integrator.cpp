@@ -1,5 +1,6 @@
 // The step: velocity-Verlet kicks and drift, the per-particle gather of pair, bond, wall and external forces, rolling friction, the team loop.
 #include "engine.hpp"
+#include "kick_vector.hpp"
 
 #include <omp.h>
 
@@ -21,8 +22,9 @@ void Engine::particle_forces(bool then_kick) {
     double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, M = 0.0;
     const double ri = st_.radius[i];
     for (int q = pairs_.inc_offsets[i]; q < pairs_.inc_offsets[i + 1]; ++q) {
+      // No test of pactive_: a pair not in contact has a zero record (PairOut), and F, T and M, which
+      // start at +0 and so never hold -0, are left bit for bit as they are by adding +-0.
       const int e = pairs_.inc[q], k = e >> 1;
-      if (!pactive_[k]) continue;
       const double sign = (e & 1) == 0 ? 1.0 : -1.0;  // force on first, reaction on second
       const PairOut& o = pout_[k];
       F[0] += sign * o.f[0]; F[1] += sign * o.f[1]; F[2] += sign * o.f[2];
@@ -56,17 +58,32 @@ void Engine::particle_forces(bool then_kick) {
       if (e > wall_energy_prev_[i]) wall_work_[i] += e - wall_energy_prev_[i];
       wall_energy_prev_[i] = e;
     }
-    // Rolling torque: -M omega_hat (Ai et al. 2011, model A).
-    M = st_.rx[i];
-    if (M != 0.0) {
-      const double wn = std::sqrt(st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);
-      const double s = wn > 0.0 ? -M / wn : 0.0;
-      st_.rx[i] = s * st_.wx[i]; st_.ry[i] = s * st_.wy[i]; st_.rz[i] = s * st_.wz[i];
-    } else {
-      st_.rx[i] = st_.ry[i] = st_.rz[i] = 0.0;  // no rolling friction on it (the kick skips a zero torque)
-    }
-    if (then_kick) kick_particle(i, 0.5 * dt_);  // second half kick needs only this particle's force
   }
+  // Then, each particle on its own force alone: the rolling torque's direction and the second half
+  // kick, on vectors (kick_vector.cpp) and the block's last few here.
+  const int done = vector_loops_ ? finish_particles_vector(arrays(), part_[tid], part_[tid + 1], 0.5 * dt_, then_kick) : part_[tid];
+  for (int i = done; i < part_[tid + 1]; ++i) {
+    finish_rolling(i);
+    if (then_kick) kick_particle(i, 0.5 * dt_);
+  }
+}
+
+// Rolling torque: -M omega_hat (Ai et al. 2011, model A), M the magnitude the gather left in rx.
+inline void Engine::finish_rolling(int i) {
+  const double M = st_.rx[i];
+  if (M != 0.0) {
+    const double wn = std::sqrt(st_.wx[i] * st_.wx[i] + st_.wy[i] * st_.wy[i] + st_.wz[i] * st_.wz[i]);
+    const double s = wn > 0.0 ? -M / wn : 0.0;
+    st_.rx[i] = s * st_.wx[i]; st_.ry[i] = s * st_.wy[i]; st_.rz[i] = s * st_.wz[i];
+  } else {
+    st_.rx[i] = st_.ry[i] = st_.rz[i] = 0.0;  // no rolling friction on it (the kick skips a zero torque)
+  }
+}
+
+ParticleArrays Engine::arrays() {
+  return {st_.x.data(), st_.y.data(), st_.z.data(), st_.vx.data(), st_.vy.data(), st_.vz.data(), st_.wx.data(), st_.wy.data(), st_.wz.data(),
+          st_.fx.data(), st_.fy.data(), st_.fz.data(), st_.tx.data(), st_.ty.data(), st_.tz.data(), st_.rx.data(), st_.ry.data(), st_.rz.data(),
+          st_.inv_mass.data(), st_.inv_inertia.data()};
 }
 
 // Velocity-Verlet half kick of particle i, translation and rotation.
@@ -91,9 +108,14 @@ inline void Engine::kick_particle(int i, double half_dt) {
 void Engine::kick_drift() {
   const int tid = omp_get_thread_num();
   const double half = 0.5 * dt_;
-  double maxd2 = 0.0, pmax2 = 0.0;
-  double dlo[3] = {kInf, kInf, kInf}, dhi[3] = {-kInf, -kInf, -kInf};
-  for (int i = part_[tid]; i < part_[tid + 1]; ++i) {
+  DriftExtremes v;  // the vector loop's particles (kick_vector.cpp), the block's last few here
+  v.done = part_[tid];
+  if (vector_loops_)
+    kick_drift_vector(arrays(), {vend_.data(), ref_x_.data(), ref_y_.data(), ref_z_.data(), mref_x_.data(), mref_y_.data(), mref_z_.data(), has_mesh_, dt_},
+                      part_[tid], part_[tid + 1], v);
+  double maxd2 = v.mesh_max2, pmax2 = v.pair_max2;
+  double dlo[3] = {v.lo[0], v.lo[1], v.lo[2]}, dhi[3] = {v.hi[0], v.hi[1], v.hi[2]};
+  for (int i = v.done; i < part_[tid + 1]; ++i) {
     kick_particle(i, half);
     // The end-of-step estimate for the contacts' dashpots: the second half kick with this force (the
     // rolling-friction torque, applied separately in the kick, is left out: a small spin excess).

@@ -41,7 +41,7 @@ void Engine::rebuild_pairs() {
     std::swap(pairs_, fresh_);
     std::swap(hx_, nhx_); std::swap(hy_, nhy_); std::swap(hz_, nhz_);
     std::swap(pactive_, nact_);
-    pout_.resize(pairs_.size());
+    pout_.assign(pairs_.size(), PairOut{});  // a pair not in contact has a zero record (PairOut); the others are written before the gather
     ref_x_ = st_.x; ref_y_ = st_.y; ref_z_ = st_.z;
     ++rebuilds_;
   }

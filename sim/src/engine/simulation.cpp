@@ -108,6 +108,7 @@ Engine::Engine(const Scenario& s, double dt, int threads)
   const int law = s.laws.contact->index_of(s.contact_law);
   if (law < 0) throw std::invalid_argument("no contact law " + s.contact_law);
   contact_law_ = &s.laws.contact->at(law);
+  vector_loops_ = !s.laws.contact->scalar_kernels();
   coeffs_.resize(static_cast<size_t>(nmat_ * nmat_));
   for (int a = 0; a < nmat_; ++a)
     for (int b = 0; b < nmat_; ++b)

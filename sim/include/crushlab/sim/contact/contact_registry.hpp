@@ -43,10 +43,16 @@ class ContactLawRegistry : public core::NamedRegistry<ContactLawEntry> {
                         std::vector<std::string_view>(Law::kPairProperties.begin(), Law::kPairProperties.end()), Law::kHistoryDoubles,
                         &Law::coefficients, &Law::evaluate, &Law::energy, &Law::time_scales, kernel, &pair_kernel<Law>});
   }
-  // Every law on its scalar loop (benchmarks: the vector loop's speed-up measured in one run).
+  // Every law on its scalar loop (benchmarks: the vector loop's speed-up measured in one run), and
+  // the engine's own per-particle loops on their scalar code (engine/kick_vector.cpp): the same bits.
   void use_scalar_kernels() {
     for (auto& e : entries_) e.pair_kernel = e.scalar_pair_kernel;
+    scalar_ = true;
   }
+  bool scalar_kernels() const { return scalar_; }
+
+ private:
+  bool scalar_ = false;
 };
 
 // The laws crushlab ships (an immutable registry built once). Its first law is the default of

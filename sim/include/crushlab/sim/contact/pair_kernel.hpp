@@ -12,7 +12,9 @@
 
 namespace crushlab::sim {
 
-// Per-pair results of a step, one record each (the gather reads it as one block).
+// Per-pair results of a step, one record each (the gather reads it as one block). A pair not in
+// contact reads all zeros (pair_in_contact clears it as the contact ends, a rebuild starts from zero):
+// the gather adds every pair's record without a test.
 struct PairOut {
   double f[3];     // force on first (N)
   double t[3];     // n x F_t: torque per unit arm (N)
@@ -55,9 +57,10 @@ struct PairGap {
   const double rs = in.radius[i] + in.radius[j];
   g = {i, j, dx, dy, dz, d2, rs};
   if (!(d2 >= rs * rs)) return true;  // as the scalar loop always had it (a NaN distance counts as contact)
-  if (in.active[k]) {  // contact just ended: forget its history
+  if (in.active[k]) {  // contact just ended: forget its history, and its record reads zero (PairOut)
     in.active[k] = 0;
     in.hx[k] = in.hy[k] = in.hz[k] = 0.0;
+    in.out[k] = PairOut{};
   }
   return false;
 }

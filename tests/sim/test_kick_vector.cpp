@@ -1,0 +1,76 @@
+// The step's per-particle vector loops (engine/kick_vector.cpp: the first half kick and drift with
+// the skin tests' extremes, the rolling torque's direction and the second half kick) against their
+// scalar code, on every Highway target this machine runs: the unbonded default ball (1,500 spheres,
+// rolling friction on every contact, the mesh plate) for 600 steps on two threads, from 12 steps
+// before it meets the plate — every particle's state to the last bit, and the same pair-list
+// rebuilds. The scalar reference runs with the registries on their scalar loops (use_scalar_kernels),
+// which the pair loops match bit for bit on their own (Sim_PairKernelVector).
+#include <gtest/gtest.h>
+#include <hwy/targets.h>
+
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "crushlab/sim/engine/run.hpp"
+#include "crushlab/sim/vector_kernels.hpp"
+#include "test_util.hpp"
+
+namespace crushlab::sim {
+namespace {
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0);
+}
+
+struct Outcome {
+  State state;
+  long rebuilds = 0, mesh_rebuilds = 0, contacts = 0;
+};
+
+Outcome run_ball(bool scalar) {
+  ContactLawRegistry contact = builtin_contact_laws();
+  BondLawRegistry bond = builtin_bond_laws();
+  if (scalar) {
+    contact.use_scalar_kernels();
+    bond.use_scalar_kernels();
+  }
+  LawRegistries laws;
+  laws.contact = &contact;
+  laws.bond = &bond;
+  const Scenario s = load_scenario(crushlab::test::asset("scenarios/default.yaml"), {}, std::nullopt, true, laws);
+  Simulation sim(s, choose_time_step(s).step_s, 2);
+  sim.run_steps(600);
+  return {sim.state(), sim.neighbor_rebuilds(), sim.mesh_rebuilds(), sim.active_contacts()};
+}
+
+TEST(Sim_KickVector, BitIdenticalToTheScalarCodeOnEveryTarget) {
+  const Outcome ref = run_ball(true);
+  ASSERT_GT(ref.contacts, 3000) << "the ball is packed and on the plate";
+  ASSERT_GT(ref.rebuilds, 0) << "the skin test fired";
+  ASSERT_GT(ref.mesh_rebuilds, 0) << "the mesh candidates' skin test fired";
+  const std::vector<std::int64_t> targets = vector_kernel_targets();
+  ASSERT_FALSE(targets.empty());
+  for (const std::int64_t target : targets) {
+    hwy::SetSupportedTargetsForTest(target);
+    const Outcome v = run_ball(false);
+    hwy::SetSupportedTargetsForTest(0);
+    const char* name = hwy::TargetName(target);
+    const State &a = v.state, &b = ref.state;
+    struct Field {
+      const std::vector<double>*got, *want;
+      const char* what;
+    };
+    for (const Field& f : {Field{&a.x, &b.x, "x"}, Field{&a.y, &b.y, "y"}, Field{&a.z, &b.z, "z"}, Field{&a.vx, &b.vx, "vx"},
+                           Field{&a.vy, &b.vy, "vy"}, Field{&a.vz, &b.vz, "vz"}, Field{&a.wx, &b.wx, "wx"}, Field{&a.wy, &b.wy, "wy"},
+                           Field{&a.wz, &b.wz, "wz"}, Field{&a.fx, &b.fx, "fx"}, Field{&a.tz, &b.tz, "tz"}, Field{&a.rx, &b.rx, "rx"},
+                           Field{&a.ry, &b.ry, "ry"}, Field{&a.rz, &b.rz, "rz"}})
+      EXPECT_TRUE(same_bits(*f.got, *f.want)) << name << ": " << f.what;
+    EXPECT_EQ(v.rebuilds, ref.rebuilds) << name;
+    EXPECT_EQ(v.mesh_rebuilds, ref.mesh_rebuilds) << name;
+    EXPECT_EQ(v.contacts, ref.contacts) << name;
+  }
+}
+
+}  // namespace
+}  // namespace crushlab::sim
