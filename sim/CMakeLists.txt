@@ -5,6 +5,7 @@ add_library(crushlab_sim
   src/contact/hertz_mindlin.cpp
   src/contact/hertz_mindlin_vector.cpp
   src/engine/kick_vector.cpp
+  src/engine/pairs_vector.cpp
   src/contact/contact_registry.cpp
   src/bond/effects.cpp
   src/bond/bond_registry.cpp
@@ -46,7 +47,7 @@ target_include_directories(crushlab_sim PUBLIC include)
 target_include_directories(crushlab_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # One set of targets for both (vector_kernel_targets() lists it): AVX-512, AVX2 and the baseline; SSSE3 and
 # SSE4 would add compile time for machines that have AVX2 anyway.
-set_source_files_properties(src/contact/hertz_mindlin_vector.cpp src/bond/parallel_bond_vector.cpp src/engine/kick_vector.cpp PROPERTIES
+set_source_files_properties(src/contact/hertz_mindlin_vector.cpp src/bond/parallel_bond_vector.cpp src/engine/kick_vector.cpp src/engine/pairs_vector.cpp PROPERTIES
   SKIP_UNITY_BUILD_INCLUSION ON SKIP_PRECOMPILE_HEADERS ON COMPILE_DEFINITIONS "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4)")
 target_link_libraries(crushlab_sim
   PUBLIC crushlab_core Eigen3::Eigen nlohmann_json::nlohmann_json

@@ -1,10 +1,15 @@
-// Linked-cell + Verlet-skin pair list against brute force; order independent of thread count.
+// Linked-cell + Verlet-skin pair list against brute force; order independent of thread count; the
+// vector candidate scan against the scalar one.
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 
+#include <cstdint>
 #include <set>
+#include <vector>
 
 #include "crushlab/core/random.hpp"
 #include "crushlab/sim/engine/neighbor_list.hpp"
+#include "crushlab/sim/vector_kernels.hpp"
 
 using namespace crushlab::sim;
 
@@ -40,5 +45,41 @@ TEST(Sim_NeighborList, MatchesBruteForceAndThreadCount) {
     for (int q = one.inc_offsets[p] + 1; q < one.inc_offsets[p + 1]; ++q) EXPECT_LT(one.inc[q - 1] >> 1, one.inc[q] >> 1);
   if (!brute.empty()) {
     EXPECT_GE(one.find(brute.begin()->second, brute.begin()->first), 0);
+  }
+}
+
+// The vector candidate scan (engine/pairs_vector.cpp) against the scalar scan, on every Highway target
+// this machine runs: the same list to the last pair. A lattice at the cut (spacing r_i + r_j + skin,
+// jittered by a few ulps) puts many pairs exactly at the boundary, where a different rounding of the
+// distance test would keep or drop one.
+TEST(Sim_NeighborList, VectorScanGivesTheScalarScansListOnEveryTarget) {
+  crushlab::core::Rng rng(5, crushlab::core::RngPurpose::Cloud);
+  const double r0 = 0.0005, skin = 0.0002, a = 2.0 * r0 + skin;
+  std::vector<double> x, y, z, r;
+  for (int i = 0; i < 14; ++i)
+    for (int j = 0; j < 14; ++j)
+      for (int k = 0; k < 9; ++k) {
+        const double jitter = 1.0 + 4e-16 * (rng.uniform() - 0.5);
+        x.push_back(i * a * jitter); y.push_back(j * a); z.push_back(k * a * (1.0 + 2e-16 * (rng.uniform() - 0.5)));
+        r.push_back((i + j + k) % 5 == 0 ? r0 * (0.9 + 0.2 * rng.uniform()) : r0);
+      }
+  const int n = static_cast<int>(x.size());
+  auto build = [&](bool scalar) {
+    PairBuilder b;
+    if (scalar) b.use_scalar_scan();
+    PairTopology t;
+#pragma omp parallel num_threads(2)
+    b.build(x.data(), y.data(), z.data(), r.data(), n, skin, t);
+    return t;
+  };
+  const PairTopology ref = build(true);
+  EXPECT_GT(ref.size(), 2000u);
+  for (const std::int64_t target : vector_kernel_targets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    const PairTopology v = build(false);
+    hwy::SetSupportedTargetsForTest(0);
+    EXPECT_EQ(v.first, ref.first) << hwy::TargetName(target);
+    EXPECT_EQ(v.second, ref.second) << hwy::TargetName(target);
+    EXPECT_EQ(v.inc, ref.inc) << hwy::TargetName(target);
   }
 }

@@ -1,5 +1,7 @@
 #include "crushlab/sim/engine/neighbor_list.hpp"
 
+#include "src/engine/pairs_vector.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -16,6 +18,8 @@ int PairTopology::find(int i, int j) const {
 }
 
 namespace {
+
+constexpr size_t kScanPad = 16;  // >= the widest vector's lanes of doubles (AVX-512: 8)
 
 // Cells of side `cell` over [lo, hi] per axis; the side grows by 1.25x until there are at most
 // max_cells (a sparse set never allocates a huge empty grid). Returns the side.
@@ -60,8 +64,10 @@ void PairBuilder::make_grid(const double* x, const double* y, const double* z, c
     ++cell_start_[count_[i] + 1];
   }
   for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  items_.resize(n);
-  cx_.resize(n); cy_.resize(n); cz_.resize(n); cr_.resize(n);
+  // Padded by a vector's lanes: the vector scan's last load of a row stays within them (pairs_vector.cpp).
+  const size_t padded = static_cast<size_t>(n) + kScanPad;
+  items_.resize(padded);
+  cx_.resize(padded); cy_.resize(padded); cz_.resize(padded); cr_.resize(padded);
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) {
     const int q = fill[count_[i]]++;
@@ -87,7 +93,10 @@ void PairBuilder::build(const double* x, const double* y, const double* z, const
     std::vector<int>& mine = blocks_[t];
     std::vector<int>& row = scratch_[t];
     mine.clear();
-    for (int i = i0; i < i1; ++i) {
+    if (vector_scan_)
+      find_pairs_vector({cx_.data(), cy_.data(), cz_.data(), cr_.data(), items_.data(), cell_start_.data(), dims_, lo_, h_}, x, y, z, r, skin, i0, i1, row,
+                        mine, count_.data());
+    for (int i = vector_scan_ ? i1 : i0; i < i1; ++i) {
       const double xi = x[i], yi = y[i], zi = z[i], ri = r[i] + skin;
       const int cx = coord(xi, 0), cy = coord(yi, 1), cz = coord(zi, 2);
       int cnt = 0;

@@ -26,8 +26,11 @@ struct PairTopology {
 class PairBuilder {
  public:
   void build(const double* x, const double* y, const double* z, const double* r, int n, double skin, PairTopology& out);
+  // The candidate scan on its scalar code (the vector scan gives the same list: Sim_NeighborList).
+  void use_scalar_scan() { vector_scan_ = false; }
 
  private:
+  bool vector_scan_ = true;
   // Linked cells: particles counting-sorted by cell (stable in index), with their data in cell order.
   double lo_[3] = {0, 0, 0}, h_ = 1.0;
   int dims_[3] = {1, 1, 1};
