@@ -173,6 +173,33 @@ double Loop::emulated_chi2(const std::vector<double>& u) const {
   return chi2_over(emulate(u), elems_, all_);
 }
 
+// Validation (Bastos & O'Hagan 2009, Technometrics 51, 425, sec. 3): a wave's runs go where the emulator
+// says the data are matched, so the numbers it got wrong in the data's favour are chosen more often and
+// their coverage reads low by the choice. `validation_points` points of a Latin hypercube of their own
+// (seed + 1000), chosen by nothing the emulator says, are predicted, run and judged alike, and are not
+// trained on: the emulator and every answer stay as without them.
+nlohmann::json Loop::joint_validation() {
+  const int n = st_.joint.validation_points;
+  if (n == 0) return {{"points", 0}, {"note", "none run (joint.validation_points 0)"}};
+  const auto us = emu::latin_hypercube(n, static_cast<int>(st_.candidates.size()), st_.joint.seed + 1000, 20);
+  std::vector<Preds> predicted;
+  std::vector<RunConfig> configs;
+  const size_t from = joint_points_.size();
+  for (const auto& u : us) {
+    predicted.push_back(emulate(u));
+    const std::vector<double> theta = joint_theta(u);
+    const RunConfig rc = joint_config(theta);
+    joint_points_.push_back({u, theta, rc.key, -2});
+    configs.push_back(rc);
+  }
+  simulate(configs, "joint calibration, validation points", all_);
+  nlohmann::json out = coverage_of(predicted, from);
+  joint_points_.resize(from);  // not trained on
+  out["points"] = n;
+  out["note"] = "a Latin hypercube of its own, predicted before it was run and not trained on: the held-out coverage free of the waves' choice (90-99 % expected)";
+  return out;
+}
+
 // The new points of a wave: the emulated best fit, then the non-implausible points farthest from every
 // run so far (the least implausible ones where too few are left).
 std::vector<std::vector<double>> Loop::wave_points(int wave, nlohmann::json& info) const {
@@ -235,6 +262,7 @@ nlohmann::json Loop::joint_waves() {
     points.push_back({{"theta", p.theta}, {"wave", p.wave}, {"runs", p.key}, {"chi2_simulated", chi2_over(preds_of(p.key, joint_post(p.theta)), elems_, all_)}});
   nlohmann::json params = nlohmann::json::array();
   for (const auto& c : st_.candidates) params.push_back({{"name", c.name}, {"parameter", c.parameter}, {"range", {c.lo, c.hi}}, {"simulated", c.simulated}});
+  const nlohmann::json validation = joint_validation();
   int n_hold = 0;
   double in_hold = 0.0;
   for (size_t w = 1; w < waves.size(); ++w) {
@@ -243,7 +271,7 @@ nlohmann::json Loop::joint_waves() {
   }
   return {{"parameters", params}, {"points", points}, {"waves", waves}, {"configurations", joint_points_.size()},
           {"emulator", "a Gaussian process per measured number (Matern 5/2, one length scale per parameter, linear trend, the repeats' sem^2 as noise plus a fitted nugget)"},
-          {"leave_one_out", loo_coverage()},
+          {"leave_one_out", loo_coverage()}, {"validation", validation},
           {"held_out", {{"numbers", n_hold}, {"coverage_95", n_hold > 0 ? in_hold / n_hold : 1.0},
                         {"note", "each wave's runs predicted before they were made: the share within the emulator's 95 % interval (90-99 % expected)"}}}};
 }

@@ -136,12 +136,13 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
         r.fail(d["speeds_m_s"], "design.speeds_m_s", "expected increasing speeds in m/s, 0 < v < 1000");
   }
   if (const YAML::Node j = root["joint"]) {
-    r.keys(j, "joint", {"design_points", "waves", "wave_points", "implausibility", "refits", "seed"});
+    r.keys(j, "joint", {"design_points", "waves", "wave_points", "implausibility", "refits", "validation_points", "seed"});
     s.joint.on = true;
     s.joint.design_points = static_cast<int>(r.integer(j, "joint", "design_points", s.joint.design_points, 2, 1000));
     s.joint.waves = static_cast<int>(r.integer(j, "joint", "waves", s.joint.waves, 0, 20));
     s.joint.wave_points = static_cast<int>(r.integer(j, "joint", "wave_points", s.joint.wave_points, 1, 1000));
     s.joint.refits = static_cast<int>(r.integer(j, "joint", "refits", s.joint.refits, 0, 20));
+    s.joint.validation_points = static_cast<int>(r.integer(j, "joint", "validation_points", s.joint.validation_points, 0, 1000));
     s.joint.implausibility = r.number(j, "joint", "implausibility", s.joint.implausibility, [](double x) { return x >= 1.0 && x <= 10.0; }, "in [1, 10]");
     s.joint.seed = static_cast<std::uint64_t>(r.integer(j, "joint", "seed", static_cast<long long>(s.joint.seed), 0, 1LL << 62));
   }

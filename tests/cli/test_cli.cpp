@@ -560,7 +560,7 @@ TEST(Cli_Loop, JointCalibrationFitsStiffnessAndStrengthTogether) {
   write_small_ucs(dir);
   const std::string modes = "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 2, seed_base: 1000}}\n";
   { std::ofstream(dir / "probe.yaml") << modes << "candidates: {velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
-  { std::ofstream(dir / "joint.yaml") << modes << "joint: {design_points: 6, waves: 1, wave_points: 3, seed: 11}\n"
+  { std::ofstream(dir / "joint.yaml") << modes << "joint: {design_points: 6, waves: 1, wave_points: 3, validation_points: 2, seed: 11}\n"
                                           "candidates: {strength_scale: {lo: -0.5, hi: 1.2, grid: [0.5, 1.2]}, stiffness_scale: {lo: -1.0, hi: 0.5, grid: [0.5]}}\n"; }
   auto loop = [&](const std::string& settings, const std::string& out, double ucs_mpa, double young_gpa, double poisson) {
     return rock_loop(dir, settings, out, {{"ucs_mpa", ucs_mpa}, {"young_gpa", young_gpa}, {"poisson_ratio", poisson}});
@@ -588,6 +588,12 @@ TEST(Cli_Loop, JointCalibrationFitsStiffnessAndStrengthTogether) {
   EXPECT_NEAR(model(r, "ucs_mpa", "model_after"), 1.6 * ucs, 0.08 * 1.6 * ucs);
   EXPECT_NEAR(model(r, "young_gpa", "model_after"), 0.7 * e, 0.08 * 0.7 * e);
   EXPECT_GT(j["leave_one_out"]["numbers"].get<int>(), 0);
+  // The validation points: predicted, run and scored, never trained on (the configurations above
+  // count only the design, the wave and the fit run).
+  EXPECT_EQ(j["validation"]["points"].get<int>(), 2);
+  EXPECT_GT(j["validation"]["numbers"].get<int>(), 0);
+  EXPECT_GE(j["validation"]["coverage_95"].get<double>(), 0.0);
+  EXPECT_LE(j["validation"]["coverage_95"].get<double>(), 1.0);
   // Bad joint settings are refused with file, line and key.
   { std::ofstream(dir / "bad.yaml") << modes << "joint: {design_points: 2}\ncandidates: {strength_scale: {lo: 0, hi: 1, grid: [1]}, stiffness_scale: {lo: 0, hi: 1, grid: [1]}}\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "bad.yaml").string() + " --out " + (dir / "bad").string() + " --quick");

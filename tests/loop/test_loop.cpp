@@ -203,6 +203,7 @@ TEST(Loop_Settings, JointKeysAreCheckedWithTheirLine) {
   for (const Case& c : {Case{"joint: {design_points: 3}\n", "joint.design_points", 2},
                         Case{"joint: {waves: -1}\n", "joint.waves", 2},
                         Case{"joint: {implausibility: 0.5}\n", "joint.implausibility", 2},
+                        Case{"joint: {validation_points: -1}\n", "joint.validation_points", 2},
                         Case{"joint: {design_points: 8, dsign: 1}\n", "joint.dsign", 2},
                         Case{"joint: {}\ndesign: {diameters_m: [0.015], speeds_m_s: [20]}\n", "design", 3}}) {
     expect_settings_refused(write("crushlab_loop_bad_joint.yaml", std::string("schema: 1\n") + c.text + two), c.text, c.key, c.line);

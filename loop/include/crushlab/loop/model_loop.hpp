@@ -89,6 +89,7 @@ struct JointSettings {
   int wave_points = 6;                // runs per wave: the best fit and maximin points of the non-implausible region
   double implausibility = 3.0;        // a point is implausible where some number's |z| exceeds this (Pukelsheim's 3 sigma)
   int refits = 3;                     // fit runs that may join the design where the emulator missed the fit
+  int validation_points = 0;          // Latin-hypercube points run after the waves, predicted first, never trained on
   std::uint64_t seed = 11;
 };
 
