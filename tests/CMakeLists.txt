@@ -21,6 +21,8 @@ target_link_libraries(crushlab_unit_tests PRIVATE crushlab_sim crushlab_render c
                       hwy::hwy)  # the vector kernels checked on every target
 crushlab_pch(crushlab_unit_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_unit_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}")
+# The engine's private vector loops (sim/src/engine/kick_vector.hpp), tested in closed form.
+target_include_directories(crushlab_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/sim)
 gtest_discover_tests(crushlab_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # Verification tests (scenarios in assets/verification against analytic results).

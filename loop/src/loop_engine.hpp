@@ -147,8 +147,10 @@ class Loop {
   // design and the emulator is refitted.
   nlohmann::json joint_check(const select::SetFit& fit, int dof, bool keep);
   double fit_chi2_z(const stats::Preds& emulated, const stats::Preds& run) const;
-  double emulator_nugget(int k, size_t i) const;
-  nlohmann::json joint_validation();  // validation_points runs, predicted first, not trained on (loop_joint.cpp)  // the fitted nugget of condition k's number i (0 without emulators)
+  double emulator_nugget(int k, size_t i) const;  // the fitted nugget of condition k's number i (0 without emulators)
+  // Points predicted, then run and kept in the design as `wave`: their coverage (loop_joint.cpp).
+  nlohmann::json predict_then_run(const std::vector<std::vector<double>>& us, int wave, const std::string& stage);
+  nlohmann::json joint_validation();  // validation_points runs, predicted first, not trained on (loop_joint.cpp)
   // Sum over a condition's informative numbers of w log(1 + var_emulator / (sem_data^2 + floor^2)).
   static double emulator_penalty(const stats::Pred& p, const stats::CondElems& ce, const std::vector<size_t>& unit);  // over the unit's elements
 

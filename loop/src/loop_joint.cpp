@@ -173,6 +173,23 @@ double Loop::emulated_chi2(const std::vector<double>& u) const {
   return chi2_over(emulate(u), elems_, all_);
 }
 
+// The points us predicted by the emulators as they are, then run (stage), and kept in joint_points_
+// with `wave`: the share of their numbers within the emulator's 95 % intervals (coverage_of).
+nlohmann::json Loop::predict_then_run(const std::vector<std::vector<double>>& us, int wave, const std::string& stage) {
+  std::vector<Preds> predicted;
+  std::vector<RunConfig> configs;
+  const size_t from = joint_points_.size();
+  for (const auto& u : us) {
+    predicted.push_back(emulate(u));
+    const std::vector<double> theta = joint_theta(u);
+    const RunConfig rc = joint_config(theta);
+    joint_points_.push_back({u, theta, rc.key, wave});
+    configs.push_back(rc);
+  }
+  simulate(configs, stage, all_);
+  return coverage_of(predicted, from);
+}
+
 // Validation (Bastos & O'Hagan 2009, Technometrics 51, 425, sec. 3): a wave's runs go where the emulator
 // says the data are matched, so the numbers it got wrong in the data's favour are chosen more often and
 // their coverage reads low by the choice. `validation_points` points of a Latin hypercube of their own
@@ -182,18 +199,8 @@ nlohmann::json Loop::joint_validation() {
   const int n = st_.joint.validation_points;
   if (n == 0) return {{"points", 0}, {"note", "none run (joint.validation_points 0)"}};
   const auto us = emu::latin_hypercube(n, static_cast<int>(st_.candidates.size()), st_.joint.seed + 1000, 20);
-  std::vector<Preds> predicted;
-  std::vector<RunConfig> configs;
   const size_t from = joint_points_.size();
-  for (const auto& u : us) {
-    predicted.push_back(emulate(u));
-    const std::vector<double> theta = joint_theta(u);
-    const RunConfig rc = joint_config(theta);
-    joint_points_.push_back({u, theta, rc.key, -2});
-    configs.push_back(rc);
-  }
-  simulate(configs, "joint calibration, validation points", all_);
-  nlohmann::json out = coverage_of(predicted, from);
+  nlohmann::json out = predict_then_run(us, -2, "joint calibration, validation points");
   joint_points_.resize(from);  // not trained on
   out["points"] = n;
   out["note"] = "a Latin hypercube of its own, predicted before it was run and not trained on: the held-out coverage free of the waves' choice (90-99 % expected)";
@@ -241,19 +248,8 @@ nlohmann::json Loop::joint_waves() {
   for (int w = 1; w <= st_.joint.waves; ++w) {
     nlohmann::json info;
     const std::vector<std::vector<double>> next = wave_points(w, info);
-    std::vector<Preds> predicted;
-    std::vector<RunConfig> configs;
-    const size_t from = joint_points_.size();
-    for (const auto& u : next) {
-      predicted.push_back(emulate(u));
-      const std::vector<double> theta = joint_theta(u);
-      const RunConfig rc = joint_config(theta);
-      joint_points_.push_back({u, theta, rc.key, w});
-      configs.push_back(rc);
-    }
-    simulate(configs, fmt::format("joint calibration, wave {}", w), all_);
-    info["runs"] = configs.size();
-    info["held_out"] = coverage_of(predicted, from);
+    info["runs"] = next.size();
+    info["held_out"] = predict_then_run(next, w, fmt::format("joint calibration, wave {}", w));
     waves.push_back(info);
     fit_emulator();
   }

@@ -589,11 +589,10 @@ TEST(Cli_Loop, JointCalibrationFitsStiffnessAndStrengthTogether) {
   EXPECT_NEAR(model(r, "young_gpa", "model_after"), 0.7 * e, 0.08 * 0.7 * e);
   EXPECT_GT(j["leave_one_out"]["numbers"].get<int>(), 0);
   // The validation points: predicted, run and scored, never trained on (the configurations above
-  // count only the design, the wave and the fit run).
+  // count only the base, the design and the wave: 12 if the two had stayed in the design).
   EXPECT_EQ(j["validation"]["points"].get<int>(), 2);
   EXPECT_GT(j["validation"]["numbers"].get<int>(), 0);
-  EXPECT_GE(j["validation"]["coverage_95"].get<double>(), 0.0);
-  EXPECT_LE(j["validation"]["coverage_95"].get<double>(), 1.0);
+  EXPECT_LE(j["validation"]["numbers"].get<int>(), 2 * 3);  // UCS, E and nu at each point
   // Bad joint settings are refused with file, line and key.
   { std::ofstream(dir / "bad.yaml") << modes << "joint: {design_points: 2}\ncandidates: {strength_scale: {lo: 0, hi: 1, grid: [1]}, stiffness_scale: {lo: 0, hi: 1, grid: [1]}}\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "bad.yaml").string() + " --out " + (dir / "bad").string() + " --quick");

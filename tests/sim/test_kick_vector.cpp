@@ -1,19 +1,22 @@
 // The step's per-particle vector loops (engine/kick_vector.cpp: the first half kick and drift with
 // the skin tests' extremes, the rolling torque's direction and the second half kick) against their
 // scalar code, on every Highway target this machine runs: the unbonded default ball (1,500 spheres,
-// rolling friction on every contact, the mesh plate) for 600 steps on two threads, from 12 steps
-// before it meets the plate — every particle's state to the last bit, and the same pair-list
-// rebuilds. The scalar reference runs with the registries on their scalar loops (use_scalar_kernels),
+// rolling friction on every contact, the mesh plate) for 600 steps (200 under the sanitizers) on two
+// threads, from 12 steps before it meets the plate — every particle's state to the last bit, and the
+// same pair-list rebuilds. The scalar reference runs with the registries on their scalar loops (use_scalar_kernels),
 // which the pair loops match bit for bit on their own (Sim_PairKernelVector).
 #include <gtest/gtest.h>
 #include <hwy/targets.h>
 
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
 #include "crushlab/sim/engine/run.hpp"
 #include "crushlab/sim/vector_kernels.hpp"
+#include "src/engine/kick_vector.hpp"
 #include "test_util.hpp"
 
 namespace crushlab::sim {
@@ -40,7 +43,8 @@ Outcome run_ball(bool scalar) {
   laws.bond = &bond;
   const Scenario s = load_scenario(crushlab::test::asset("scenarios/default.yaml"), {}, std::nullopt, true, laws);
   Simulation sim(s, choose_time_step(s).step_s, 2);
-  sim.run_steps(600);
+  // Under the sanitizers (about 25x slower) 200 steps: past the first pair-list and mesh rebuilds.
+  sim.run_steps(std::getenv("CRUSHLAB_SANITIZER_STAGE") != nullptr ? 200 : 600);
   return {sim.state(), sim.neighbor_rebuilds(), sim.mesh_rebuilds(), sim.active_contacts()};
 }
 
@@ -69,6 +73,47 @@ TEST(Sim_KickVector, BitIdenticalToTheScalarCodeOnEveryTarget) {
     EXPECT_EQ(v.rebuilds, ref.rebuilds) << name;
     EXPECT_EQ(v.mesh_rebuilds, ref.mesh_rebuilds) << name;
     EXPECT_EQ(v.contacts, ref.contacts) << name;
+  }
+}
+
+}  // namespace
+}  // namespace crushlab::sim
+
+namespace crushlab::sim {
+namespace {
+
+// The rolling torque's direction on vectors in closed form (Ai et al. 2011, model A: -M omega_hat), on
+// every target: M = 0 gives +0 exactly, M > 0 gives -M w/|w|, a spin of zero gives zero, and a NaN
+// magnitude stays NaN as the scalar code's M != 0 has it (x86's vector "not equal" is ordered).
+TEST(Sim_KickVector, RollingTorqueDirectionInClosedFormAndNaNKept) {
+  const int n = 16;
+  std::vector<double> zeros(n, 0.0), ones(n, 1.0), wx(n), wy(n), wz(n), rx(n), ry(n), rz(n);
+  std::vector<double> x(n), y(n), z(n), vx(n), vy(n), vz(n);
+  for (const std::int64_t target : vector_kernel_targets()) {
+    for (int i = 0; i < n; ++i) {
+      wx[i] = i % 4 == 2 ? 0.0 : 3.0, wy[i] = i % 4 == 2 ? 0.0 : -4.0, wz[i] = 0.0;
+      rx[i] = i % 4 == 0 ? 0.0 : i % 4 == 3 ? std::nan("") : 2.5;
+      ry[i] = rz[i] = 7.0;  // overwritten
+    }
+    const ParticleArrays a{x.data(), y.data(), z.data(), vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data(),
+                           zeros.data(), zeros.data(), zeros.data(), zeros.data(), zeros.data(), zeros.data(), rx.data(), ry.data(), rz.data(),
+                           ones.data(), ones.data()};
+    hwy::SetSupportedTargetsForTest(target);
+    const int done = finish_particles_vector(a, 0, n, 1e-7, false);
+    hwy::SetSupportedTargetsForTest(0);
+    const char* name = hwy::TargetName(target);
+    EXPECT_GE(done, 8) << name;
+    for (int i = 0; i < done; ++i) {
+      if (i % 4 == 0 || i % 4 == 2) {  // no rolling magnitude, or no spin to oppose
+        EXPECT_EQ(rx[i], 0.0) << name << " " << i;
+        EXPECT_FALSE(std::signbit(rx[i]) && i % 4 == 0) << name << " " << i;
+      } else if (i % 4 == 1) {
+        EXPECT_DOUBLE_EQ(rx[i], -2.5 * 3.0 / 5.0) << name;
+        EXPECT_DOUBLE_EQ(ry[i], -2.5 * -4.0 / 5.0) << name;
+      } else {
+        EXPECT_TRUE(std::isnan(rx[i]) && std::isnan(ry[i])) << name << " " << i;
+      }
+    }
   }
 }
 

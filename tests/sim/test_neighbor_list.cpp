@@ -74,7 +74,9 @@ TEST(Sim_NeighborList, VectorScanGivesTheScalarScansListOnEveryTarget) {
   };
   const PairTopology ref = build(true);
   EXPECT_GT(ref.size(), 2000u);
-  for (const std::int64_t target : vector_kernel_targets()) {
+  const std::vector<std::int64_t> targets = vector_kernel_targets();
+  ASSERT_FALSE(targets.empty());
+  for (const std::int64_t target : targets) {
     hwy::SetSupportedTargetsForTest(target);
     const PairTopology v = build(false);
     hwy::SetSupportedTargetsForTest(0);

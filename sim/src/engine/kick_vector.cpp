@@ -125,7 +125,7 @@ void FinishParticles(const ParticleArrays& a, int begin, int end, double half_dt
     const Vec3 w = load_at(a.wx, a.wy, a.wz, i);
     const V wn = hn::Sqrt(dot(w, w));
     const V s = hn::IfThenElseZero(hn::Gt(wn, zero), hn::Div(hn::Neg(m), wn));
-    const auto rolls = hn::Ne(m, zero);
+    const auto rolls = hn::Not(hn::Eq(m, zero));  // M != 0 as C++ has it: true for NaN (x86's Ne is ordered)
     const Vec3 r{hn::IfThenElseZero(rolls, hn::Mul(s, w.x)), hn::IfThenElseZero(rolls, hn::Mul(s, w.y)), hn::IfThenElseZero(rolls, hn::Mul(s, w.z))};
     store_at(r, a.rx, a.ry, a.rz, i);
     if (!then_kick) continue;

@@ -50,7 +50,7 @@ void FindPairs(const CellView& g, const double* x, const double* y, const double
           const V cut = hn::Add(vr, hn::LoadU(d, g.cr + q));
           const V d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
           const auto keep = hn::And(hn::Lt(d2, hn::Mul(cut, cut)), hn::FirstN(d, static_cast<size_t>(e - q)));
-          uint8_t bits[(kMaxLanes + 7) / 8] = {};
+          uint8_t bits[8] = {};  // StoreMaskBits may write up to 8 bytes (Highway 1.0.3)
           hn::StoreMaskBits(d, keep, bits);
           for (size_t byte = 0; byte * 8 < lanes; ++byte)
             for (unsigned m = bits[byte]; m != 0; m &= m - 1) {  // the kept lanes, lowest first
