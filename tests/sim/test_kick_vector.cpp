@@ -18,6 +18,7 @@
 #include "crushlab/sim/vector_kernels.hpp"
 #include "src/engine/kick_vector.hpp"
 #include "test_util.hpp"
+#include "vector_targets.hpp"
 
 namespace crushlab::sim {
 namespace {
@@ -56,9 +57,7 @@ TEST(Sim_KickVector, BitIdenticalToTheScalarCodeOnEveryTarget) {
   const std::vector<std::int64_t> targets = vector_kernel_targets();
   ASSERT_FALSE(targets.empty());
   for (const std::int64_t target : targets) {
-    hwy::SetSupportedTargetsForTest(target);
-    const Outcome v = run_ball(false);
-    hwy::SetSupportedTargetsForTest(0);
+    const Outcome v = test::on_target(target, [] { return run_ball(false); });
     const char* name = hwy::TargetName(target);
     const State &a = v.state, &b = ref.state;
     struct Field {
@@ -98,9 +97,7 @@ TEST(Sim_KickVector, RollingTorqueDirectionInClosedFormAndNaNKept) {
     const ParticleArrays a{x.data(), y.data(), z.data(), vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data(),
                            zeros.data(), zeros.data(), zeros.data(), zeros.data(), zeros.data(), zeros.data(), rx.data(), ry.data(), rz.data(),
                            ones.data(), ones.data()};
-    hwy::SetSupportedTargetsForTest(target);
-    const int done = finish_particles_vector(a, 0, n, 1e-7, false);
-    hwy::SetSupportedTargetsForTest(0);
+    const int done = test::on_target(target, [&] { return finish_particles_vector(a, 0, n, 1e-7, false); });
     const char* name = hwy::TargetName(target);
     EXPECT_GE(done, 8) << name;
     for (int i = 0; i < done; ++i) {

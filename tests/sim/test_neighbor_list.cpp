@@ -10,6 +10,7 @@
 #include "crushlab/core/random.hpp"
 #include "crushlab/sim/engine/neighbor_list.hpp"
 #include "crushlab/sim/vector_kernels.hpp"
+#include "vector_targets.hpp"
 
 using namespace crushlab::sim;
 
@@ -77,9 +78,7 @@ TEST(Sim_NeighborList, VectorScanGivesTheScalarScansListOnEveryTarget) {
   const std::vector<std::int64_t> targets = vector_kernel_targets();
   ASSERT_FALSE(targets.empty());
   for (const std::int64_t target : targets) {
-    hwy::SetSupportedTargetsForTest(target);
-    const PairTopology v = build(false);
-    hwy::SetSupportedTargetsForTest(0);
+    const PairTopology v = crushlab::sim::test::on_target(target, [&] { return build(false); });
     EXPECT_EQ(v.first, ref.first) << hwy::TargetName(target);
     EXPECT_EQ(v.second, ref.second) << hwy::TargetName(target);
     EXPECT_EQ(v.inc, ref.inc) << hwy::TargetName(target);
