@@ -9,5 +9,5 @@ crushlab_pch(crushlab_bench <fmt/format.h> <benchmark/benchmark.h>)
 # breaks. Speed is not checked. Here, not in tests/, because the target must exist when the test is added.
 if(CRUSHLAB_BUILD_TESTS)
   add_test(NAME Bench_Smoke COMMAND crushlab_bench --smoke)
-  set_tests_properties(Bench_Smoke PROPERTIES LABELS bench TIMEOUT 1200 RESOURCE_LOCK identify_shots)
+  set_tests_properties(Bench_Smoke PROPERTIES LABELS bench COST 25 TIMEOUT 1200 RESOURCE_LOCK identify_shots)
 endif()

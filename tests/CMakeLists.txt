@@ -3,6 +3,15 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)  # test images
 find_package(ZLIB REQUIRED)  # the image-file tests write PNG chunks with their CRCs
 include(GoogleTest)
 
+# The test programs' own code at -O1 in Release: the work they check runs in the libraries (-O3); their
+# own code, compiled at -O3, cost a quarter more of the build (the same results: no -ffast-math either way).
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O1)
+endif()
+# COST: ctest -j starts the costliest tests first; a clean clone has no timings of its own
+# (Testing/Temporary/CTestCostData.txt), so each program states its tests' typical seconds and the long
+# ones no longer start last with one core idle behind them.
+
 # Unit tests (one class against closed form; also run under ASan/UBSan in CI).
 add_executable(crushlab_unit_tests
   sim/test_scenario.cpp
@@ -57,7 +66,7 @@ target_include_directories(crushlab_e2e_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DI
 target_compile_definitions(crushlab_e2e_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}"
   CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
 add_dependencies(crushlab_e2e_tests crushlab)
-gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(crushlab_e2e_tests PROPERTIES LABELS e2e COST 10 DISCOVERY_TIMEOUT 60)
 
 # Fuzzing: seeded mutations of every input kind, each read or refused in one line (also in the sanitizer stage).
 add_executable(crushlab_fuzz_tests fuzz/test_fuzz.cpp fuzz/fuzz_mutate.cpp)
@@ -65,7 +74,7 @@ target_link_libraries(crushlab_fuzz_tests PRIVATE crushlab_loop crushlab_lab cru
 crushlab_pch(crushlab_fuzz_tests <gtest/gtest.h>)
 target_compile_definitions(crushlab_fuzz_tests PRIVATE CRUSHLAB_ASSETS_DIR="${CRUSHLAB_ASSETS_DIR}" CRUSHLAB_BIN="$<TARGET_FILE:crushlab>")
 add_dependencies(crushlab_fuzz_tests crushlab)
-gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(crushlab_fuzz_tests PROPERTIES LABELS fuzz COST 40 TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
 # Renderer (OSMesa/llvmpipe; not in the sanitizer stage: Mesa's own allocations are not ours).
 add_executable(crushlab_render_tests render/test_render.cpp render/test_sensor.cpp render/test_rock.cpp)
@@ -102,7 +111,7 @@ target_compile_definitions(crushlab_identify_tests PRIVATE CRUSHLAB_ASSETS_DIR="
 # with comminution added reuses.
 function(crushlab_identify_test test timeout)
   add_test(NAME ${test} COMMAND crushlab_identify_tests --gtest_filter=${test})
-  set_tests_properties(${test} PROPERTIES LABELS identify TIMEOUT ${timeout} ${ARGN})
+  set_tests_properties(${test} PROPERTIES LABELS identify TIMEOUT ${timeout} COST 10 ${ARGN})
 endfunction()
 # COST: the fixture starts first (every identify case waits for it).
 crushlab_identify_test(Loop_Identify.AnswersNoneWithoutAHiddenEffect 1800 FIXTURES_SETUP identify_caches COST 1000)

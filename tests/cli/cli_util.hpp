@@ -40,7 +40,11 @@ inline fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-inline std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
+inline std::string asset(const std::string& rel) {
+  std::string path(CRUSHLAB_ASSETS_DIR);  // appended, not `+ "/" +`: GCC 12 warns -Warray-bounds on it at -O1, a false positive
+  path += '/';
+  return path += rel;
+}
 
 
 }  // namespace e2e
