@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -549,44 +550,69 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   EXPECT_NE(bad.output.find("conditions.0.pieces"), std::string::npos) << bad.output;
 }
 
-// The joint calibration (assets/loop/joint.yaml's keys): a rock whose UCS is 1.6 times the model's and
-// whose E is 0.7 times it needs the strength and the stiffness factors together (one factor moves both;
-// the stepwise selection fits one simulated effect per set). On a design of joint runs and an emulator
-// the loop names both, their intervals around log2 1.6 and log2 0.7 within the scaling's own
-// non-linearity, and the fit run (the model at the fitted values) matches both numbers.
-TEST(Cli_Loop, JointCalibrationFitsStiffnessAndStrengthTogether) {
+// The joint calibration (assets/loop/joint.yaml's keys): two simulated effects hidden together. The
+// "rock" is the model's own material with every bond's strength x1.6 and the stiffness x0.7, tested on
+// specimens the loop never sees (seeds 2000-2002, at the loop's resolution): its UCS, E and nu as the
+// mean and scatter of the three. One factor moves both UCS and E (the stepwise selection fits one
+// simulated effect per set); on a design of joint runs and an emulator the loop names both, each 95 %
+// interval (1.96 x the profile likelihood's half-width) holds its hidden value, and the fit run (the
+// model at the fitted values) matches the data.
+TEST(Cli_Loop, JointCalibrationFindsTwoHiddenFactorsWithIntervalsHoldingThem) {
   const auto dir = fresh_dir("loop_joint");
   fs::create_directories(dir);
   write_small_ucs(dir);
+  const double strength_factor = 1.6, stiffness_factor = 0.7;
+  std::map<std::string, std::vector<double>> hidden;
+  for (int seed = 2000; seed < 2003; ++seed) {
+    const fs::path out = dir / ("hidden_" + std::to_string(seed));
+    const auto mt = crushlab("material-test " + (dir / "ucs.yaml").string() + " --material-set cohesive_particle.resolution_scale=1.2" +
+                             " --material-set 'effects.strength_scale={factor: " + std::to_string(strength_factor) + "}'" +
+                             " --material-set 'effects.stiffness_scale={factor: " + std::to_string(stiffness_factor) + "}'" +
+                             " --seed " + std::to_string(seed) + " --no-check --quiet --out " + out.string());
+    ASSERT_EQ(mt.code, 0) << mt.output;
+    const auto m = nlohmann::json::parse(std::ifstream(out / "summary.json"))["macro"];
+    hidden["ucs_mpa"].push_back(1e-6 * m["ucs_pa"].get<double>());
+    hidden["young_gpa"].push_back(1e-9 * m["young_modulus_pa"].get<double>());
+    hidden["poisson_ratio"].push_back(m["poisson_ratio"].get<double>());
+  }
+  {
+    std::ofstream m(dir / "rock.yaml");
+    m.precision(10);
+    m << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: ucs.yaml}\n";
+    for (const auto& [key, v] : hidden) {
+      const double mean = (v[0] + v[1] + v[2]) / 3.0;
+      const double sd = std::sqrt(((v[0] - mean) * (v[0] - mean) + (v[1] - mean) * (v[1] - mean) + (v[2] - mean) * (v[2] - mean)) / 2.0);
+      m << "    " << key << ": {mean: " << mean << ", std: " << sd << ", n: 3}\n";
+    }
+  }
   const std::string modes = "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 2, seed_base: 1000}}\n";
-  { std::ofstream(dir / "probe.yaml") << modes << "candidates: {velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
   { std::ofstream(dir / "joint.yaml") << modes << "joint: {design_points: 6, waves: 1, wave_points: 3, validation_points: 2, seed: 11}\n"
                                           "candidates: {strength_scale: {lo: -0.5, hi: 1.2, grid: [0.5, 1.2]}, stiffness_scale: {lo: -1.0, hi: 0.5, grid: [0.5]}}\n"; }
-  auto loop = [&](const std::string& settings, const std::string& out, double ucs_mpa, double young_gpa, double poisson) {
-    return rock_loop(dir, settings, out, {{"ucs_mpa", ucs_mpa}, {"young_gpa", young_gpa}, {"poisson_ratio", poisson}});
-  };
+  const auto run = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "joint.yaml").string() + " --out " + (dir / "joint").string() +
+                            " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const auto r = nlohmann::json::parse(std::ifstream(dir / "joint" / "loop.json"));
   const auto model = rock_model;
-  const auto probe = loop("probe.yaml", "probe", 1.0, 1.0, 0.2);
-  const double ucs = model(probe, "ucs_mpa", "model_before"), e = model(probe, "young_gpa", "model_before"), nu = model(probe, "poisson_ratio", "model_before");
-  ASSERT_GT(ucs, 0.5);
-  // nu as the model's: three numbers for two parameters (one degree of freedom left).
-  const auto r = loop("joint.yaml", "joint", 1.6 * ucs, 0.7 * e, nu);
   const std::vector<std::string> effects = r["effects"];
   EXPECT_EQ(effects.size(), 2u) << r["effect"] << ": " << r["reason"];
   EXPECT_NE(std::find(effects.begin(), effects.end(), "strength_scale"), effects.end()) << r["reason"];
   EXPECT_NE(std::find(effects.begin(), effects.end(), "stiffness_scale"), effects.end()) << r["reason"];
-  ASSERT_TRUE(r["parameters"].contains("log2_strength_factor"));
-  ASSERT_TRUE(r["parameters"].contains("log2_stiffness_factor"));
+  for (const auto& [parameter, truth] : {std::pair{"log2_strength_factor", std::log2(strength_factor)}, std::pair{"log2_stiffness_factor", std::log2(stiffness_factor)}}) {
+    ASSERT_TRUE(r["parameters"].contains(parameter)) << r["parameters"].dump();
+    const auto& p = r["parameters"][parameter];
+    EXPECT_GT(p["uncertainty"].get<double>(), 0.0) << p.dump();
+    EXPECT_LE(std::abs(p["value"].get<double>() - truth), 1.96 * p["uncertainty"].get<double>()) << parameter << ": hidden " << truth << ", " << p.dump();
+  }
   const auto& j = r["joint"];
   EXPECT_EQ(j["configurations"].get<int>(), 1 + 6 + 3);
   std::vector<double> theta = j["fit_run"]["theta"];
   ASSERT_EQ(theta.size(), 2u);
-  EXPECT_NEAR(theta[0], std::log2(1.6), 0.15);
-  EXPECT_NEAR(theta[1], std::log2(0.7), 0.15);
   // The fit run: the model at the fitted values, its chi2 within the noise as the emulator said.
   EXPECT_LT(j["fit_run"]["chi2_simulated"].get<double>(), 9.2);
-  EXPECT_NEAR(model(r, "ucs_mpa", "model_after"), 1.6 * ucs, 0.08 * 1.6 * ucs);
-  EXPECT_NEAR(model(r, "young_gpa", "model_after"), 0.7 * e, 0.08 * 0.7 * e);
+  for (const char* key : {"ucs_mpa", "young_gpa"}) {
+    const double measured = (hidden[key][0] + hidden[key][1] + hidden[key][2]) / 3.0;
+    EXPECT_NEAR(model(r, key, "model_after"), measured, 0.08 * measured) << key;
+  }
   EXPECT_GT(j["leave_one_out"]["numbers"].get<int>(), 0);
   // The validation points: predicted, run and scored, never trained on (the configurations above
   // count only the base, the design and the wave: 12 if the two had stayed in the design).
