@@ -24,7 +24,7 @@ using detail::Shot;
 
 namespace {
 
-constexpr const char* kMaterialCacheVersion = "material_values 1 (peak to the stop rule; E, nu over 30-70 % of the peak)";
+constexpr const char* kMaterialCacheVersion = "material_values 2 (peak to the stop rule; E, nu over 30-70 % of the peak on the rising branch)";
 
 // The macro values of one curve of the test at a platen speed, checked: the run complete and its peak
 // before the strain limit (a peak at the limit is a lower bound, not a strength). `at`: where, in
