@@ -525,6 +525,32 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   ASSERT_GT(e, 0.05);
   EXPECT_EQ(probe["conditions"][0]["material_tests"]["ucs"], (dir / "ucs.yaml").string());
   EXPECT_EQ(loop("own", ucs, e)["effect"], "none");
+  // A test written with too short a strain limit for this material: the loop's runs are made again to
+  // twice and four times the limit (the same strain per row), and its numbers are the full test's to
+  // the sampling (the peak between rows); past four times it is refused with the key, nothing written.
+  // (The refusal below shows a curve still rising at 0.008: the first test, written to 0.008, was extended.)
+  { std::ofstream(dir / "post.yaml") << "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 3, seed_base: 1000}}\n"
+                                        "design: {diameters_m: [0.01], speeds_m_s: [20]}\ncandidates: {velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
+  auto short_test = [&](const std::string& name, double max_strain) {
+    std::ofstream(dir / (name + ".yaml")) << "schema: 1\nname: " << name << "\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
+                                          << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: " << max_strain
+                                          << ", samples: " << std::lround(500 * max_strain / 0.06) << "}\nplatens: {file: " << asset("meshes/plate.obj")
+                                          << ", scale: 0.001, material: steel}\n";
+    std::ofstream(dir / (name + "_rock.yaml")) << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: " << name << ".yaml}\n"
+                                               << "    ucs_mpa: {mean: " << ucs << ", std: " << 0.02 * ucs << ", n: 1}\n";
+    return crushlab("loop --measured " + (dir / (name + "_rock.yaml")).string() + " --settings " + (dir / "post.yaml").string() + " --out " +
+                    (dir / name).string() + " --cache " + (dir / "cache").string() + " --quick --threads 2 --quiet");
+  };
+  const auto extended = short_test("ucs_short", 0.008);
+  ASSERT_EQ(extended.code, 0) << extended.output;
+  const auto ext = nlohmann::json::parse(std::ifstream(dir / "ucs_short" / "loop.json"));
+  EXPECT_NEAR(model(ext, "ucs_mpa", "model_before"), ucs, 0.01 * ucs);
+  const auto refused = short_test("ucs_too_short", 0.002);
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("ucs_too_short.yaml:6"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("loading.max_strain"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("still rises at 0.002, and at 0.008 run again"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(dir / "ucs_too_short" / "loop.json"));
   const auto stronger = loop("stronger", 2.0 * ucs, e);
   EXPECT_EQ(stronger["effect"], "bond_friction") << stronger["reason"];
   EXPECT_NEAR(model(stronger, "ucs_mpa", "model_after"), 2.0 * ucs, 0.08 * 2.0 * ucs);
