@@ -147,7 +147,9 @@ class Loop {
   // design and the emulator is refitted.
   nlohmann::json joint_check(const select::SetFit& fit, int dof, bool keep);
   double fit_chi2_z(const stats::Preds& emulated, const stats::Preds& run) const;
-  double emulator_nugget(int k, size_t i) const;  // the fitted nugget of condition k's number i (0 without emulators)
+  // The fitted nugget of condition k's number i (0 without emulators), in the output's units where the
+  // emulated mean is `mean` (a log-scale emulator's nugget scales with it).
+  double emulator_nugget(int k, size_t i, double mean) const;
   // Points predicted, then run and kept in the design as `wave`: their coverage (loop_joint.cpp).
   nlohmann::json predict_then_run(const std::vector<std::vector<double>>& us, int wave, const std::string& stage);
   nlohmann::json joint_validation();  // validation_points runs, predicted first, not trained on (loop_joint.cpp)
@@ -195,6 +197,7 @@ class Loop {
   std::vector<JointPoint> joint_points_;
   std::vector<emu::Gp> gps_;      // per measured number: condition k's at gp_offset_[k] + i
   std::vector<int> gp_offset_;
+  std::vector<char> gp_log_;      // per emulator: trained on log(y) (a rock strength or modulus, every value > 0)
   mutable std::map<std::string, stats::Preds> preds_memo_;  // preds() by set and parameters (the null sets revisit them)
   // shots(): a condition's kept records sieved, by configuration, condition and the parameters sieving
   // depends on (detail::sieve_key); emptied past kSievedMemoMax entries.

@@ -33,6 +33,12 @@ namespace {
 
 constexpr int kImplausibilitySamples = 2000;
 
+// A rock's strengths and modulus are emulated on a log scale: each is a positive scale that the
+// log2 factors multiply (log y near linear in theta, which the GP's linear trend then carries across
+// the box), and the emulated value stays positive. Every other number (mass shares and classes that can
+// be 0, counts, nu) on its own scale.
+constexpr bool log_scale_group(int g) { return g == kUcs || g == kYoung || g == kTensile || g == kStrengthRatio || g == kDynamic; }
+
 }  // namespace
 
 std::vector<double> Loop::joint_theta(const std::vector<double>& u) const {
@@ -83,10 +89,12 @@ std::vector<Loop::RunConfig> Loop::joint_first_wave() {
   return configs;
 }
 
-// One Gaussian process per number of every measured condition, on every joint point run so far.
+// One Gaussian process per number of every measured condition, on every joint point run so far; on
+// log(y) (log_scale_group, every value > 0) with the sem^2 carried over to the log scale (sem/y)^2.
 void Loop::fit_emulator() {
   preds_memo_.clear();
   gps_.clear();
+  gp_log_.clear();
   gp_offset_.assign(all_.size() + 1, 0);
   std::vector<Preds> runs;
   std::vector<std::vector<double>> x;
@@ -96,7 +104,11 @@ void Loop::fit_emulator() {
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       std::vector<double> y, noise;
       for (const Preds& r : runs) y.push_back(r[k].mean[i]), noise.push_back(r[k].sem[i] * r[k].sem[i]);
+      const bool log_y = log_scale_group(elems_[k].elems[i].group) && std::all_of(y.begin(), y.end(), [](double v) { return v > 0.0; });
+      if (log_y)
+        for (size_t j = 0; j < y.size(); ++j) noise[j] /= y[j] * y[j], y[j] = std::log(y[j]);
       gps_.emplace_back(x, y, noise);
+      gp_log_.push_back(log_y);
     }
   }
 }
@@ -107,8 +119,9 @@ Preds Loop::emulate(const std::vector<double>& u) const {
     Pred p;
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       const emu::Prediction e = gps_[gp_offset_[k] + i].predict(u);
-      p.mean.push_back(e.mean);
-      p.sem.push_back(std::sqrt(e.var));
+      const double m = gp_log_[gp_offset_[k] + i] ? std::exp(e.mean) : e.mean;  // the median on a log scale
+      p.mean.push_back(m);
+      p.sem.push_back(gp_log_[gp_offset_[k] + i] ? m * std::sqrt(e.var) : std::sqrt(e.var));  // to first order (delta method)
     }
     out.push_back(std::move(p));
   }
@@ -143,7 +156,7 @@ nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) co
       for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
         if (!elems_[k].elems[i].informative) continue;
         const double var_mean = pred[q - from][k].sem[i] * pred[q - from][k].sem[i] + run[k].sem[i] * run[k].sem[i];
-        const double var = var_mean + emulator_nugget(k, i);
+        const double var = var_mean + emulator_nugget(k, i, pred[q - from][k].mean[i]);
         if (var <= 0.0) continue;
         const double dev = run[k].mean[i] - pred[q - from][k].mean[i], z = dev / std::sqrt(var);
         in += std::abs(z) <= 1.959964, ++n, sum_z2 += z * z;
@@ -154,8 +167,10 @@ nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) co
           {"coverage_95_without_nugget", n > 0 ? static_cast<double>(in_mean_only) / n : 1.0}};
 }
 
-double Loop::emulator_nugget(int k, size_t i) const {
-  return gps_.empty() ? 0.0 : gps_[gp_offset_[k] + i].nugget_var();
+double Loop::emulator_nugget(int k, size_t i, double mean) const {
+  if (gps_.empty()) return 0.0;
+  const double g = gps_[gp_offset_[k] + i].nugget_var();
+  return gp_log_[gp_offset_[k] + i] ? g * mean * mean : g;
 }
 
 nlohmann::json Loop::loo_coverage() const {
@@ -313,7 +328,7 @@ double Loop::fit_chi2_z(const Preds& emulated, const Preds& run) const {
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       const Elem& e = elems_[k].elems[i];
       if (!e.informative) continue;
-      const double sem2 = run[k].sem[i] * run[k].sem[i], v = emulated[k].sem[i] * emulated[k].sem[i] + sem2 + emulator_nugget(k, i);
+      const double sem2 = run[k].sem[i] * run[k].sem[i], v = emulated[k].sem[i] * emulated[k].sem[i] + sem2 + emulator_nugget(k, i, emulated[k].mean[i]);
       const double s2 = e.data_sem * e.data_sem + e.floor * e.floor + sem2, a = emulated[k].mean[i] - e.data_mean, m = run[k].mean[i] - e.data_mean;
       if (s2 <= 0.0) continue;
       got += e.weight * m * m / s2;
