@@ -9,8 +9,9 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O1)
 endif()
 # COST: ctest -j starts the costliest tests first; a clean clone has no timings of its own
-# (Testing/Temporary/CTestCostData.txt), so each program states its tests' typical seconds and the long
-# ones no longer start last with one core idle behind them.
+# (Testing/Temporary/CTestCostData.txt), so the programs of long tests (e2e, fuzz, identify, the bench
+# smoke) state a typical cost and those no longer start last with one core idle behind them; the rest,
+# under a second each, keep the default 0.
 
 # Unit tests (one class against closed form; also run under ASan/UBSan in CI).
 add_executable(crushlab_unit_tests

@@ -281,7 +281,8 @@ nlohmann::json Loop::joint_waves() {
     n_hold += n, in_hold += n * waves[w]["held_out"]["coverage_95"].get<double>();
   }
   return {{"parameters", params}, {"points", points}, {"waves", waves}, {"configurations", joint_points_.size()},
-          {"emulator", "a Gaussian process per measured number (Matern 5/2, one length scale per parameter, linear trend, the repeats' sem^2 as noise plus a fitted nugget)"},
+          {"emulator", "a Gaussian process per measured number (Matern 5/2, one length scale per parameter, linear trend, the repeats' sem^2 as noise plus a fitted nugget; "
+                       "a rock's strengths and modulus on log y, their sem^2 as (sem/y)^2)"},
           {"leave_one_out", loo_coverage()}, {"validation", validation},
           {"held_out", {{"numbers", n_hold}, {"coverage_95", n_hold > 0 ? in_hold / n_hold : 1.0},
                         {"note", "each wave's runs predicted before they were made: the share within the emulator's 95 % interval (90-99 % expected)"}}}};

@@ -27,10 +27,13 @@ namespace {
 constexpr const char* kMaterialCacheVersion = "material_values 2 (peak to the stop rule; E, nu over 30-70 % of the peak on the rising branch)";
 
 // A loop's run whose curve still rises at the test's strain limit is run again to twice the limit (and
-// twice the rows, the same strain per row), at most kStrainExtensions times: the loop chooses the
+// twice the rows: about the same strain per row, the ramp's and gap's time aside), at most
+// kStrainExtensions times and never past the reader's own limit kMaxStrain: the loop chooses the
 // parameters, and a stronger or softer material than the test was written for peaks later. Refused
 // past that (a peak at the limit is a lower bound, not a strength).
 constexpr int kStrainExtensions = 2;
+constexpr double kMaxStrain = 0.5;  // loading.max_strain's upper bound (material_test_spec.cpp)
+constexpr int kMaxSamples = 100000;  // loading.samples' upper bound
 
 // The macro values of one curve of the test at a platen speed, checked: the run complete and its peak
 // before the strain limit (extended as above). `at`: where, in words, for the messages ("" or "at 50 /s").
@@ -44,16 +47,13 @@ nlohmann::json checked_curve_values(const sim::MaterialTestSpec& spec, double sp
     const std::string where = at.empty() ? std::string() : " " + at;
     if (!c.complete) throw std::runtime_error(fmt::format("loop: material test {}{} (seed {}) was interrupted; run the loop again to go on", test.string(), where, seed));
     nlohmann::json m = sim::material_macro_values(run, c);
-    if (!m["peak_is_last_row"].get<bool>()) {
-      if (extension > 0) m["max_strain_extended_to"] = run.max_strain;
-      return m;
-    }
-    if (extension == kStrainExtensions)
+    if (!m["peak_is_last_row"].get<bool>()) return m;
+    if (extension == kStrainExtensions || run.max_strain >= kMaxStrain)
       throw InputError(test.string(), spec.line_of_loading, "loading.max_strain",
                        fmt::format("expected a strain limit past the peak: the curve still rises at {:g}, and at {:g} run again ({}seed {}, material overrides: {})",
                                    spec.max_strain, run.max_strain, at.empty() ? std::string() : at + ", ", seed, fmt::join(material_overrides, " ")));
-    run.max_strain *= 2.0;
-    run.samples *= 2;
+    run.max_strain = std::min(2.0 * run.max_strain, kMaxStrain);
+    run.samples = std::min(2 * run.samples, kMaxSamples);
   }
 }
 

@@ -43,7 +43,8 @@ inline fs::path fresh_dir(const std::string& name) {
 inline std::string asset(const std::string& rel) {
   std::string path(CRUSHLAB_ASSETS_DIR);  // appended, not `+ "/" +`: GCC 12 warns -Warray-bounds on it at -O1, a false positive
   path += '/';
-  return path += rel;
+  path += rel;
+  return path;
 }
 
 

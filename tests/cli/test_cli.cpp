@@ -597,6 +597,7 @@ TEST(Cli_Loop, JointCalibrationFindsTwoHiddenFactorsWithIntervalsHoldingThem) {
                              " --seed " + std::to_string(seed) + " --no-check --quiet --out " + out.string());
     ASSERT_EQ(mt.code, 0) << mt.output;
     const auto m = nlohmann::json::parse(std::ifstream(out / "summary.json"))["macro"];
+    ASSERT_FALSE(m["peak_is_last_row"].get<bool>()) << seed << ": the hidden rock's peak beyond the test's strain limit";
     hidden["ucs_mpa"].push_back(1e-6 * m["ucs_pa"].get<double>());
     hidden["young_gpa"].push_back(1e-9 * m["young_modulus_pa"].get<double>());
     hidden["poisson_ratio"].push_back(m["poisson_ratio"].get<double>());
@@ -627,6 +628,9 @@ TEST(Cli_Loop, JointCalibrationFindsTwoHiddenFactorsWithIntervalsHoldingThem) {
     ASSERT_TRUE(r["parameters"].contains(parameter)) << r["parameters"].dump();
     const auto& p = r["parameters"][parameter];
     EXPECT_GT(p["uncertainty"].get<double>(), 0.0) << p.dump();
+    EXPECT_LT(p["uncertainty"].get<double>(), 0.15) << p.dump();  // resolved: not a flat profile passing by its width
+    EXPECT_TRUE(p["identifiable"].get<bool>()) << p.dump();
+    EXPECT_FALSE(p.contains("at_range_limit")) << p.dump();
     EXPECT_LE(std::abs(p["value"].get<double>() - truth), 1.96 * p["uncertainty"].get<double>()) << parameter << ": hidden " << truth << ", " << p.dump();
   }
   const auto& j = r["joint"];

@@ -84,24 +84,27 @@ TEST(Sim_MaterialTest, CubicLatticeModulusIsTheClosedForm) {
 
 // The modulus and nu on a curve given in closed form: linear to a first peak of 8 MPa at 2 % (E 0.4 GPa,
 // nu 0.2), a drop to 5.8 MPa (less than stop_below_peak: the test goes on), then harder again to a higher
-// peak of 9 MPa. The band 30-70 % of 9 MPa is 2.7-6.3 MPa, which the softened branch passes through again
-// (at a tenth of the slope); E and nu are the rising branch's alone.
+// peak of 9 MPa (at 0.16 GPa, its lateral strain at 0.6 of the axial). The band 30-70 % of 9 MPa is
+// 2.7-6.3 MPa, which the softened branch passes through again; E and nu are the rising branch's alone.
 TEST(Sim_MaterialTest, ModulusIsTheRisingBranchsEvenWhereTheCurveComesBackThroughTheBand) {
   const MaterialTestSpec t = load_material_test(crushlab::test::asset("material_tests/ucs.yaml"));
   MaterialCurve c;
-  auto row = [&](double axial, double stress_pa) {
+  double lateral = 0.0, last_axial = 0.0;
+  auto row = [&](double axial, double stress_pa, double nu) {
+    lateral += nu * (axial - last_axial);  // as the gauges report it: nu = d lateral / d axial
+    last_axial = axial;
     c.t_s.push_back(static_cast<double>(c.t_s.size()));
     c.axial_strain.push_back(axial);
     c.platen_strain.push_back(1.2 * axial);
-    c.lateral_strain.push_back(0.2 * axial);  // as the gauges report it: nu = d lateral / d axial
+    c.lateral_strain.push_back(lateral);
     c.force_n.push_back(stress_pa);
     c.stress_pa.push_back(stress_pa);
     c.bonds_broken.push_back(0);
   };
   const double e = 0.4e9;
-  for (int k = 0; k <= 40; ++k) row(0.0005 * k, e * 0.0005 * k);           // to 8 MPa at 2 %
-  for (int k = 1; k <= 10; ++k) row(0.02 + 0.0005 * k, 8e6 - 0.22e6 * k);   // down to 5.8 MPa
-  for (int k = 1; k <= 40; ++k) row(0.025 + 0.0005 * k, 5.8e6 + 0.08e6 * k);  // up to 9 MPa, a tenth of E
+  for (int k = 0; k <= 40; ++k) row(0.0005 * k, e * 0.0005 * k, 0.2);              // to 8 MPa at 2 %
+  for (int k = 1; k <= 10; ++k) row(0.02 + 0.0005 * k, 8e6 - 0.22e6 * k, 0.6);      // down to 5.8 MPa
+  for (int k = 1; k <= 40; ++k) row(0.025 + 0.0005 * k, 5.8e6 + 0.08e6 * k, 0.6);   // up to 9 MPa at 0.4 E
   const nlohmann::json m = material_macro_values(t, c);
   EXPECT_DOUBLE_EQ(m["ucs_pa"].get<double>(), c.stress_pa.back());
   EXPECT_NEAR(m["young_modulus_pa"].get<double>(), e, 1e-6 * e);

@@ -35,7 +35,12 @@ inline void expect_hertz(const sim::ProbeSummary& p, const HertzTheory& th, doub
 }
 
 
-inline std::string asset(const std::string& rel) { return std::string(CRUSHLAB_ASSETS_DIR) + "/" + rel; }
+inline std::string asset(const std::string& rel) {
+  std::string path(CRUSHLAB_ASSETS_DIR);  // appended, not `+ "/" +`: GCC 12 warns -Warray-bounds on it at -O1, a false positive
+  path += '/';
+  path += rel;
+  return path;
+}
 
 // Runs a scenario to its duration in-process and returns the simulation.
 struct Finished {

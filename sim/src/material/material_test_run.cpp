@@ -236,12 +236,14 @@ nlohmann::json material_macro_values(const MaterialTestSpec& t, const MaterialCu
     j["gauge_strain_rate_at_failure_s"] = pre.size() >= 2 ? slope(c.t_s, c.axial_strain, pre) : std::nan("");
   }
   if (t.kind != MaterialTestKind::Ucs && t.kind != MaterialTestKind::Tension) return j;
-  // The loading branch's rows between 30 % and 70 % of the peak: those before the stress first passes
-  // 70 %. A specimen that softens by less than stop_below_peak and hardens again to a higher peak
-  // comes back through the band after its first failure; those rows are no modulus (ISRM 1979: E on
-  // the rising part of the curve).
+  // The loading branch's rows between 30 % and 70 % of the peak: from the first at 30 % to the first
+  // past 70 % after it. A specimen that softens by less than stop_below_peak and hardens again to a
+  // higher peak comes back through the band after its first failure; those rows are no modulus (ISRM
+  // 1979: E on the rising part of the curve).
   std::vector<size_t> rows;
-  for (size_t k = 0; k <= at && k < c.stress_pa.size() && c.stress_pa[k] <= 0.7 * peak; ++k)
+  size_t k = 0;
+  while (k <= at && k < c.stress_pa.size() && c.stress_pa[k] < 0.3 * peak) ++k;
+  for (; k <= at && k < c.stress_pa.size() && c.stress_pa[k] <= 0.7 * peak; ++k)
     if (c.stress_pa[k] >= 0.3 * peak) rows.push_back(k);
   if (rows.size() < 3) {
     j["young_modulus_pa"] = nullptr;
