@@ -301,4 +301,23 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof) {
   return steps;
 }
 
+std::vector<std::pair<const Try*, const Try*>> as_good_alternatives(const std::vector<Step>& steps, double margin) {
+  std::vector<std::pair<const Try*, const Try*>> out;
+  const std::vector<int>& adopted = steps.back().fit.set;
+  for (size_t st = 1; st < steps.size(); ++st) {
+    const Try* chosen = nullptr;
+    for (const auto& t : steps[st - 1].tries)
+      if (t.cand == steps[st].added) chosen = &t;
+    if (!chosen) continue;
+    for (const auto& t : steps[st - 1].tries) {
+      if (&t == chosen || !t.fitted || !t.adoptable || t.fit.theta.back() == 0.0) continue;  // at 0: the set before, already weighed
+      if (std::find(adopted.begin(), adopted.end(), t.cand) != adopted.end()) continue;
+      // Nor one nearer the step before than the adopted fit: the step before would then fit as well.
+      const double gap = t.fit.chi2 - chosen->fit.chi2, own = steps[st - 1].fit.chi2 - t.fit.chi2;
+      if (gap <= margin && gap <= own) out.emplace_back(chosen, &t);
+    }
+  }
+  return out;
+}
+
 }  // namespace crushlab::loop::select

@@ -23,6 +23,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace crushlab::loop::select {
@@ -121,5 +122,11 @@ std::vector<Step> stepwise(Objective& o, const Decision& d, int dof);
 // The largest squared change of the residuals over the given parameter values of a candidate, from the
 // base model: below the significance threshold the measured conditions cannot reveal it.
 double largest_signature(Objective& o, int cand, const std::vector<double>& points);
+
+// "Not unique" (loop_verdict.cpp): at the step an effect was adopted, each other candidate that fits the
+// data as well in sample — its chi2 within `margin` of the adopted one's, nearer it than the step before's,
+// not fitted at 0, and not adopted itself at a later step (then both are in the answer). Pairs of
+// (adopted try, alternative try), pointing into `steps`.
+std::vector<std::pair<const Try*, const Try*>> as_good_alternatives(const std::vector<Step>& steps, double margin);
 
 }  // namespace crushlab::loop::select

@@ -195,25 +195,16 @@ Loop::Verdict Loop::verdict(const std::vector<select::Step>& steps, const select
   // (Not the adoption threshold: that guards against the look-elsewhere of many candidates on null data
   // and grows with the model's own discrepancy, 28-61 at the quick mode, where two fits differing by
   // that much are not "as good".)
-  for (size_t st = 1; st < steps.size(); ++st) {
-    const select::Try* chosen = nullptr;
-    for (const auto& t : steps[st - 1].tries)
-      if (t.cand == steps[st].added) chosen = &t;
-    if (!chosen) continue;
-    for (const auto& t : steps[st - 1].tries) {
-      // (a candidate fitted at 0 is the set before this step, which the adoption was already weighed against)
-      // Nor one nearer the step before than the adopted fit: the step before would then fit as well.
-      const double gap = t.fit.chi2 - chosen->fit.chi2, own = steps[st - 1].fit.chi2 - t.fit.chi2;
-      if (&t == chosen || !t.fitted || !t.adoptable || gap > st_.alternative_margin || gap > own || t.fit.theta.back() == 0.0) continue;
-      const LoopCandidate& a = st_.candidates[chosen->cand];
-      const LoopCandidate& b = st_.candidates[t.cand];
-      v.alternatives.push_back({{"instead_of", a.name}, {"alternative", b.name}, {"parameter", b.parameter}, {"value", t.fit.theta.back()},
-                                {"lo", t.own.lo}, {"hi", t.own.hi}, {"chi2_in_sample", t.fit.chi2}, {"chi2_held_out", t.fit.chi2_held_out},
-                                {"adopted_chi2_in_sample", chosen->fit.chi2}, {"adopted_chi2_held_out", chosen->fit.chi2_held_out}, {"margin", st_.alternative_margin}});
-      v.partial_reasons.push_back(fmt::format("not unique: {} ({} = {:.4g}) fits as well as {} in sample (chi2 {:.1f} against {:.1f}; held out {:.1f} against {:.1f}): "
-                                              "these conditions cannot tell them apart",
-                                              b.name, b.parameter, t.fit.theta.back(), a.name, t.fit.chi2, chosen->fit.chi2, t.fit.chi2_held_out, chosen->fit.chi2_held_out));
-    }
+  for (const auto& [chosen, alt] : select::as_good_alternatives(steps, st_.alternative_margin)) {
+    const LoopCandidate& a = st_.candidates[chosen->cand];
+    const LoopCandidate& b = st_.candidates[alt->cand];
+    v.alternatives.push_back({{"instead_of", a.name}, {"alternative", b.name}, {"parameter", b.parameter}, {"value", alt->fit.theta.back()},
+                              {"lo", alt->own.lo}, {"hi", alt->own.hi}, {"chi2_in_sample", alt->fit.chi2}, {"chi2_held_out", alt->fit.chi2_held_out},
+                              {"adopted_chi2_in_sample", chosen->fit.chi2}, {"adopted_chi2_held_out", chosen->fit.chi2_held_out}, {"margin", st_.alternative_margin}});
+    v.partial_reasons.push_back(fmt::format("not unique: {} ({} = {:.4g}) fits as well as {} in sample (chi2 {:.1f} against {:.1f}; held out {:.1f} against {:.1f}): "
+                                            "these conditions cannot tell them apart",
+                                            b.name, b.parameter, alt->fit.theta.back(), a.name, alt->fit.chi2, chosen->fit.chi2, alt->fit.chi2_held_out,
+                                            chosen->fit.chi2_held_out));
   }
   // Adopted on the targeted test: which shift, and that its drop alone would not have counted.
   std::string targeted;

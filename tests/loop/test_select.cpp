@@ -165,3 +165,37 @@ TEST(Loop_Select, TargetedTestAdoptsOnlyWhereItPassesAndThePenaltyIsPaid) {
 }
 
 }  // namespace
+
+// "Not unique" on steps given by hand: at step 1 candidate 0 is adopted (chi2 100 -> 20); candidate 1
+// (21) and 2 (22) fit as well within the margin 4, 3 (30) does not, 4 is fitted at 0 (the set before)
+// and 5 trails the adopted fit by more than it improves on the step before. Candidate 1 is adopted at
+// step 2: then it is in the answer, not an alternative to it.
+TEST(Loop_Select, AsGoodAlternativesLeaveOutWhatALaterStepAdopts) {
+  auto tried = [](int cand, double theta, double chi2) {
+    Try t;
+    t.cand = cand, t.fitted = t.adoptable = true;
+    t.fit.set = {cand}, t.fit.theta = {theta}, t.fit.chi2 = chi2;
+    return t;
+  };
+  std::vector<Step> steps(3);
+  steps[0].fit.chi2 = 100.0;
+  steps[0].tries = {tried(0, 0.5, 20.0), tried(1, 0.3, 21.0), tried(2, 0.1, 22.0), tried(3, 0.2, 30.0), tried(4, 0.0, 20.5)};
+  steps[1].added = 0, steps[1].fit.set = {0}, steps[1].fit.chi2 = 20.0;
+  steps[1].tries = {tried(1, 0.3, 1.0), tried(2, 0.1, 15.0)};
+  steps[2].added = 1, steps[2].fit.set = {0, 1}, steps[2].fit.chi2 = 1.0;
+  auto names = [](const std::vector<std::pair<const Try*, const Try*>>& v) {
+    std::vector<std::pair<int, int>> out;
+    for (const auto& [a, b] : v) out.emplace_back(a->cand, b->cand);
+    return out;
+  };
+  using Pairs = std::vector<std::pair<int, int>>;
+  EXPECT_EQ(names(as_good_alternatives(steps, 4.0)), (Pairs{{0, 2}}));
+  // Stopped after step 1: candidate 1 is then an alternative too.
+  steps.pop_back();
+  EXPECT_EQ(names(as_good_alternatives(steps, 4.0)), (Pairs{{0, 1}, {0, 2}}));
+  // One that trails the adopted fit (5: by 3) more than it improves on the step before (by 2) is not;
+  // 2 (trails by 2, improves by 3) still is.
+  steps[0].fit.chi2 = 25.0;
+  steps[0].tries.push_back(tried(5, 0.4, 23.0));
+  EXPECT_EQ(names(as_good_alternatives(steps, 4.0)), (Pairs{{0, 1}, {0, 2}}));
+}
