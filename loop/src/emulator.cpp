@@ -121,9 +121,23 @@ double Gp::fit_hyper(const std::vector<double>& lp) {
   return -0.5 * (y_ - h_ * beta_).dot(alpha_) - 0.5 * logdet_k - 0.5 * logdet_h - 0.5 * m * std::log(2.0 * std::numbers::pi);
 }
 
-Gp::Gp(const std::vector<std::vector<double>>& x, const std::vector<double>& y, const std::vector<double>& noise_var) : x_(x) {
+Gp::Gp(const std::vector<std::vector<double>>& x, const std::vector<double>& y, const std::vector<double>& noise_var, Scale scale) : x_(x), scale_(scale) {
+  if (x.size() < 2 || y.size() != x.size() || noise_var.size() != x.size()) throw std::invalid_argument("Gp: expected at least 2 points, one value and one noise variance each");
+  if (scale == Scale::Linear) {
+    fit(y, noise_var);
+    return;
+  }
+  std::vector<double> log_y(y), log_noise(noise_var);
+  for (size_t j = 0; j < y.size(); ++j) {
+    if (!(y[j] > 0.0)) throw std::invalid_argument("Gp: a log scale needs every value > 0");
+    log_noise[j] /= y[j] * y[j], log_y[j] = std::log(y[j]);
+  }
+  fit(log_y, log_noise);
+}
+
+void Gp::fit(const std::vector<double>& y, const std::vector<double>& noise_var) {
+  const std::vector<std::vector<double>>& x = x_;
   const Eigen::Index n = static_cast<Eigen::Index>(x.size());
-  if (n < 2 || y.size() != x.size() || noise_var.size() != x.size()) throw std::invalid_argument("Gp: expected at least 2 points, one value and one noise variance each");
   const size_t d = x.front().size();
   double mean = 0.0, ss = 0.0, noise_mean = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) mean += y[i] / n, noise_mean += noise_var[i] / n;
@@ -181,6 +195,13 @@ Gp::Gp(const std::vector<std::vector<double>>& x, const std::vector<double>& y, 
 }
 
 Prediction Gp::predict(const std::vector<double>& x) const {
+  const Prediction p = predict_on_scale(x);
+  if (scale_ == Scale::Linear) return p;
+  const double median = std::exp(p.mean), sd = median * std::sqrt(p.var);
+  return {median, sd * sd};  // sqrt(sd * sd) gives sd back to the bit
+}
+
+Prediction Gp::predict_on_scale(const std::vector<double>& x) const {
   if (constant_) return {y_mean_, 0.0};
   const Eigen::Index n = static_cast<Eigen::Index>(x_.size());
   Eigen::VectorXd ks(n);

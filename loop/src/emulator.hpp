@@ -35,21 +35,31 @@ struct Prediction {
   double mean = 0.0, var = 0.0;  // the model output's mean (not a noisy repeat) and its variance
 };
 
+// The scale the process lives on: the output itself, or its log (a positive output: y > 0 at every
+// point; trained on log y with each noise variance carried over to first order, (sd / y)^2).
+enum class Scale { Linear, Log };
+
 class Gp {
  public:
   // x: n points in [0, 1]^d; y: the output there; noise_var: each value's known variance (>= 0).
-  Gp(const std::vector<std::vector<double>>& x, const std::vector<double>& y, const std::vector<double>& noise_var);
+  Gp(const std::vector<std::vector<double>>& x, const std::vector<double>& y, const std::vector<double>& noise_var, Scale scale = Scale::Linear);
+  // In the output's units: on the log scale the median exp(mean) and, to first order (delta method),
+  // the variance (exp(mean) sd)^2.
   Prediction predict(const std::vector<double>& x) const;
   // Leave-one-out standardised residuals of the noisy training values (R&W eq. 5.12), the trend held.
   std::vector<double> loo_z() const;
   // The fitted nugget in the output's units: the variance of a new run's value about the emulated mean
   // beyond its own sem^2 (R&W eq. 2.24 against 2.26: the predictive distribution of a noisy target).
+  // On the process's own scale; nugget_var_at: in the output's units where the emulated value is `mean`.
   double nugget_var() const { return constant_ ? 0.0 : y_scale_ * y_scale_ * nugget_; }
+  double nugget_var_at(double mean) const { return scale_ == Scale::Log ? nugget_var() * mean * mean : nugget_var(); }
   double log_marginal_likelihood() const { return lml_; }
   const std::vector<double>& length_scales() const { return length_; }
   bool constant() const { return constant_; }  // every training value equal, no noise: the output is that value
 
  private:
+  void fit(const std::vector<double>& y, const std::vector<double>& noise_var);  // on the process's scale
+  Prediction predict_on_scale(const std::vector<double>& x) const;
   double kernel(const std::vector<double>& a, const std::vector<double>& b) const;
   double fit_hyper(const std::vector<double>& log_params);  // the log marginal likelihood at these, factorising K
   Eigen::VectorXd trend_row(const std::vector<double>& x) const;
@@ -57,6 +67,7 @@ class Gp {
   std::vector<std::vector<double>> x_;
   Eigen::VectorXd y_, noise_;  // standardised: (y - mean) / scale, noise / scale^2
   double y_mean_ = 0.0, y_scale_ = 1.0;
+  Scale scale_ = Scale::Linear;
   bool constant_ = false;
   std::vector<double> length_;
   double signal_var_ = 1.0, nugget_ = 0.0, lml_ = 0.0;

@@ -197,7 +197,6 @@ class Loop {
   std::vector<JointPoint> joint_points_;
   std::vector<emu::Gp> gps_;      // per measured number: condition k's at gp_offset_[k] + i
   std::vector<int> gp_offset_;
-  std::vector<char> gp_log_;      // per emulator: trained on log(y) (a rock strength or modulus, every value > 0)
   mutable std::map<std::string, stats::Preds> preds_memo_;  // preds() by set and parameters (the null sets revisit them)
   // shots(): a condition's kept records sieved, by configuration, condition and the parameters sieving
   // depends on (detail::sieve_key); emptied past kSievedMemoMax entries.

@@ -94,7 +94,6 @@ std::vector<Loop::RunConfig> Loop::joint_first_wave() {
 void Loop::fit_emulator() {
   preds_memo_.clear();
   gps_.clear();
-  gp_log_.clear();
   gp_offset_.assign(all_.size() + 1, 0);
   std::vector<Preds> runs;
   std::vector<std::vector<double>> x;
@@ -105,10 +104,7 @@ void Loop::fit_emulator() {
       std::vector<double> y, noise;
       for (const Preds& r : runs) y.push_back(r[k].mean[i]), noise.push_back(r[k].sem[i] * r[k].sem[i]);
       const bool log_y = log_scale_group(elems_[k].elems[i].group) && std::all_of(y.begin(), y.end(), [](double v) { return v > 0.0; });
-      if (log_y)
-        for (size_t j = 0; j < y.size(); ++j) noise[j] /= y[j] * y[j], y[j] = std::log(y[j]);
-      gps_.emplace_back(x, y, noise);
-      gp_log_.push_back(log_y);
+      gps_.emplace_back(x, y, noise, log_y ? emu::Scale::Log : emu::Scale::Linear);
     }
   }
 }
@@ -119,9 +115,8 @@ Preds Loop::emulate(const std::vector<double>& u) const {
     Pred p;
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       const emu::Prediction e = gps_[gp_offset_[k] + i].predict(u);
-      const double m = gp_log_[gp_offset_[k] + i] ? std::exp(e.mean) : e.mean;  // the median on a log scale
-      p.mean.push_back(m);
-      p.sem.push_back(gp_log_[gp_offset_[k] + i] ? m * std::sqrt(e.var) : std::sqrt(e.var));  // to first order (delta method)
+      p.mean.push_back(e.mean);
+      p.sem.push_back(std::sqrt(e.var));
     }
     out.push_back(std::move(p));
   }
@@ -168,9 +163,7 @@ nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) co
 }
 
 double Loop::emulator_nugget(int k, size_t i, double mean) const {
-  if (gps_.empty()) return 0.0;
-  const double g = gps_[gp_offset_[k] + i].nugget_var();
-  return gp_log_[gp_offset_[k] + i] ? g * mean * mean : g;
+  return gps_.empty() ? 0.0 : gps_[gp_offset_[k] + i].nugget_var_at(mean);
 }
 
 nlohmann::json Loop::loo_coverage() const {

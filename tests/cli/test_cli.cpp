@@ -439,11 +439,12 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
 
 namespace {
 
-// A small UCS cylinder of the impact model's material (8 x 16 mm) as DIR/ucs.yaml.
-void write_small_ucs(const fs::path& dir) {
-  std::ofstream(dir / "ucs.yaml") << "schema: 1\nname: ucs_small\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
-                                  << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: 0.06}\n"
-                                     "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n";
+// A small UCS cylinder of the impact model's material (8 x 16 mm) as DIR/STEM.yaml, named NAME, its loading LOADING.
+void write_small_ucs(const fs::path& dir, const std::string& stem = "ucs", const std::string& name = "ucs_small",
+                     const std::string& loading = "{platen_speed_m_s: 0.05, max_strain: 0.06}") {
+  std::ofstream(dir / (stem + ".yaml")) << "schema: 1\nname: " << name << "\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
+                                        << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: " << loading << "\n"
+                                        << "platens: {file: " << asset("meshes/plate.obj") << ", scale: 0.001, material: steel}\n";
 }
 
 // The loop (DIR/SETTINGS) on one rock condition of DIR/ucs.yaml measured at `values` (each 2 % wide): its loop.json.
@@ -532,10 +533,9 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   { std::ofstream(dir / "post.yaml") << "schema: 1\nmodes: {quick: {resolution_scale: 1.2, repeats: 3, seed_base: 1000}}\n"
                                         "design: {diameters_m: [0.01], speeds_m_s: [20]}\ncandidates: {velocity_bias: {lo: -0.2, hi: 0.2}}\n"; }
   auto short_test = [&](const std::string& name, double max_strain) {
-    std::ofstream(dir / (name + ".yaml")) << "schema: 1\nname: " << name << "\ntest: ucs\nmaterial_from: " << asset("scenarios/impact.yaml")
-                                          << "\nspecimen: {diameter_m: 0.008, length_m: 0.016}\nloading: {platen_speed_m_s: 0.05, max_strain: " << max_strain
-                                          << ", samples: " << std::lround(500 * max_strain / 0.06) << "}\nplatens: {file: " << asset("meshes/plate.obj")
-                                          << ", scale: 0.001, material: steel}\n";
+    std::ostringstream loading;
+    loading << "{platen_speed_m_s: 0.05, max_strain: " << max_strain << ", samples: " << std::lround(500 * max_strain / 0.06) << "}";
+    write_small_ucs(dir, name, name, loading.str());
     std::ofstream(dir / (name + "_rock.yaml")) << "schema: 2\nconditions:\n  - name: rock\n    material_tests: {ucs: " << name << ".yaml}\n"
                                                << "    ucs_mpa: {mean: " << ucs << ", std: " << 0.02 * ucs << ", n: 1}\n";
     return crushlab("loop --measured " + (dir / (name + "_rock.yaml")).string() + " --settings " + (dir / "post.yaml").string() + " --out " +

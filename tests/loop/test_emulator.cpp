@@ -128,6 +128,31 @@ TEST(Loop_Emulator, ConstantOutputIsThatValue) {
   EXPECT_EQ(gp.predict({0.3, 0.9}).var, 0.0);
 }
 
+// On the log scale: y = 3 * 2^(1.5 x0 - 0.5 x1), a scale the inputs multiply, is log-linear — the trend
+// carries it across the box — where the output scale's GP must bend. Held-out points predicted to
+// 0.1 % on the log scale, the Gp's variance its own on that scale mapped by (exp(mean))^2, the nugget
+// likewise; every value must be > 0.
+TEST(Loop_Emulator, LogScaleCarriesAMultiplicativeOutputAndMapsItsVarianceBack) {
+  const auto x = latin_hypercube(10, 2, 3, 10);
+  auto f = [](const std::vector<double>& p) { return 3.0 * std::exp2(1.5 * p[0] - 0.5 * p[1]); };
+  std::vector<double> y, noise;
+  for (const auto& p : x) y.push_back(f(p)), noise.push_back(std::pow(0.01 * f(p), 2));  // 1 % scatter
+  const Gp log_gp(x, y, noise, Scale::Log);
+  std::vector<double> log_y, log_noise;
+  for (size_t i = 0; i < y.size(); ++i) log_y.push_back(std::log(y[i])), log_noise.push_back(noise[i] / (y[i] * y[i]));
+  const Gp on_log(x, log_y, log_noise);  // the same process, trained on log y by hand
+  for (const auto& p : latin_hypercube(20, 2, 99, 1)) {
+    const Prediction pr = log_gp.predict(p), l = on_log.predict(p);
+    EXPECT_NEAR(pr.mean, f(p), 1e-3 * f(p));
+    EXPECT_DOUBLE_EQ(pr.mean, std::exp(l.mean));
+    EXPECT_DOUBLE_EQ(pr.var, std::exp(2.0 * l.mean) * l.var);
+  }
+  EXPECT_DOUBLE_EQ(log_gp.nugget_var_at(5.0), 25.0 * on_log.nugget_var());
+  EXPECT_DOUBLE_EQ(on_log.nugget_var_at(5.0), on_log.nugget_var());
+  y[3] = 0.0;
+  EXPECT_THROW(Gp(x, y, noise, Scale::Log), std::invalid_argument);
+}
+
 // BOBYQA in the unit cube: an interior minimum, and one on the boundary.
 TEST(Loop_Emulator, MinimisesInTheUnitCube) {
   const auto [x, f] = minimise_in_cube([](const std::vector<double>& v) { return (v[0] - 0.3) * (v[0] - 0.3) + 4.0 * (v[1] - 0.7) * (v[1] - 0.7) + 1.0; }, {{0.9, 0.1}});
