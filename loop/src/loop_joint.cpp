@@ -140,13 +140,17 @@ double Loop::implausibility(const std::vector<double>& u) const {
 // value, so its predictive variance is the emulated mean's, the run's own sem^2 and the nugget the
 // emulator fitted to its training values (R&W eq. 2.24; Bastos & O'Hagan 2009, Technometrics 51, 425,
 // sec. 3: a stochastic simulator's validation runs are judged against the noisy predictive
-// distribution, as the leave-one-out residuals are). The share without the nugget is reported beside it.
+// distribution, as the leave-one-out residuals are). The share without the nugget is reported beside it,
+// and each point's share with its worst number (each_point: where the emulator misses, and in what).
 nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) const {
   int in = 0, in_mean_only = 0, n = 0;
   double sum_z2 = 0.0;
+  nlohmann::json each = nlohmann::json::array();
   for (size_t q = from; q < joint_points_.size(); ++q) {
     const JointPoint& p = joint_points_[q];
     const Preds run = preds_of(p.key, joint_post(p.theta));
+    int in_here = 0, n_here = 0;
+    nlohmann::json worst = nullptr;
     for (int k : all_)
       for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
         if (!elems_[k].elems[i].informative) continue;
@@ -155,11 +159,16 @@ nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) co
         if (var <= 0.0) continue;
         const double dev = run[k].mean[i] - pred[q - from][k].mean[i], z = dev / std::sqrt(var);
         in += std::abs(z) <= 1.959964, ++n, sum_z2 += z * z;
+        in_here += std::abs(z) <= 1.959964, ++n_here;
         in_mean_only += var_mean > 0.0 && std::abs(dev) <= 1.959964 * std::sqrt(var_mean);
+        if (worst.is_null() || std::abs(z) > std::abs(worst["z"].get<double>()))
+          worst = {{"condition", data_.conditions[k].name}, {"observable", kGroupName[elems_[k].elems[i].group]}, {"z", z},
+                   {"run", run[k].mean[i]}, {"emulated", pred[q - from][k].mean[i]}};
       }
+    each.push_back({{"theta", p.theta}, {"numbers", n_here}, {"within_95", in_here}, {"worst", worst}});
   }
   return {{"numbers", n}, {"coverage_95", n > 0 ? static_cast<double>(in) / n : 1.0}, {"mean_z2", n > 0 ? sum_z2 / n : 0.0},
-          {"coverage_95_without_nugget", n > 0 ? static_cast<double>(in_mean_only) / n : 1.0}};
+          {"coverage_95_without_nugget", n > 0 ? static_cast<double>(in_mean_only) / n : 1.0}, {"each_point", each}};
 }
 
 double Loop::emulator_nugget(int k, size_t i, double mean) const {

@@ -13,6 +13,34 @@ namespace crushlab::loop {
 namespace fs = std::filesystem;
 using namespace stats;
 
+namespace {
+
+// The joint calibration's emulator in report.md: its coverage on the three checks, and the validation
+// points with numbers outside the 95 % intervals (each one's worst number named).
+std::string emulator_paragraph(const nlohmann::json& joint) {
+  const nlohmann::json& v = joint["validation"];
+  std::string md = fmt::format("Emulator ({} configurations): its 95 % intervals cover {:.0f} % of {} leave-one-out values and {:.0f} % of {} wave runs predicted before they ran",
+                               joint["configurations"].get<int>(), 100.0 * joint["leave_one_out"]["coverage_95"].get<double>(), joint["leave_one_out"]["numbers"].get<int>(),
+                               100.0 * joint["held_out"]["coverage_95"].get<double>(), joint["held_out"]["numbers"].get<int>());
+  if (v.value("points", 0) > 0) {
+    md += fmt::format(", {:.0f} % of {} numbers at {} validation points never trained on (90-99 % expected)", 100.0 * v["coverage_95"].get<double>(), v["numbers"].get<int>(),
+                      v["points"].get<int>());
+    std::string misses;
+    for (const auto& q : v["each_point"]) {
+      if (q["within_95"] == q["numbers"]) continue;
+      std::string theta;
+      for (size_t j = 0; j < q["theta"].size(); ++j)
+        theta += fmt::format("{}{} {:.3g}", j == 0 ? "" : ", ", joint["parameters"][j]["name"].get<std::string>(), q["theta"][j].get<double>());
+      misses += fmt::format("{}({}): {} of {} outside, worst {} in {} at z {:+.1f}", misses.empty() ? "" : "; ", theta, q["numbers"].get<int>() - q["within_95"].get<int>(),
+                            q["numbers"].get<int>(), q["worst"]["observable"].get<std::string>(), q["worst"]["condition"].get<std::string>(), q["worst"]["z"].get<double>());
+    }
+    if (!misses.empty()) md += ". Outside at " + misses + " (`loop.json` → `joint.validation.each_point`)";
+  }
+  return md + ".\n\n";
+}
+
+}  // namespace
+
 void LoopReport::write(const nlohmann::json& out, const Preds& before, const Preds& after) const {
   const fs::path plots = opt_.out_dir / "plots";
   fs::create_directories(plots);
@@ -160,6 +188,7 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
                         nc["at_min_improvement"]["threshold"].get<double>(), nc["at_threshold"]["false_finds"].get<int>(), nc["threshold"].get<double>());
     md += ".\n\n";
   }
+  if (out.contains("joint")) md += emulator_paragraph(out["joint"]);
   auto range = [](const nlohmann::json& p) {
     std::string r = fmt::format("{:.4g} .. {:.4g}", p["lo"].get<double>(), p["hi"].get<double>());
     if (!p["identifiable"].get<bool>())

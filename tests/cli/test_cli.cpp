@@ -649,6 +649,17 @@ TEST(Cli_Loop, JointCalibrationFindsTwoHiddenFactorsWithIntervalsHoldingThem) {
   EXPECT_EQ(j["validation"]["points"].get<int>(), 2);
   EXPECT_GT(j["validation"]["numbers"].get<int>(), 0);
   EXPECT_LE(j["validation"]["numbers"].get<int>(), 2 * 3);  // UCS, E and nu at each point
+  // Each validation point scored on its own, its worst number named: the shares add up to the whole.
+  ASSERT_EQ(j["validation"]["each_point"].size(), 2u);
+  int numbers = 0, within = 0;
+  for (const auto& q : j["validation"]["each_point"]) {
+    numbers += q["numbers"].get<int>(), within += q["within_95"].get<int>();
+    EXPECT_EQ(q["theta"].size(), 2u);
+    ASSERT_TRUE(q["worst"].is_object()) << q.dump();
+    EXPECT_EQ(std::abs(q["worst"]["z"].get<double>()) <= 1.959964, q["within_95"] == q["numbers"]) << q.dump();
+  }
+  EXPECT_EQ(numbers, j["validation"]["numbers"].get<int>());
+  EXPECT_DOUBLE_EQ(static_cast<double>(within) / numbers, j["validation"]["coverage_95"].get<double>());
   // Bad joint settings are refused with file, line and key.
   { std::ofstream(dir / "bad.yaml") << modes << "joint: {design_points: 2}\ncandidates: {strength_scale: {lo: 0, hi: 1, grid: [1]}, stiffness_scale: {lo: 0, hi: 1, grid: [1]}}\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "bad.yaml").string() + " --out " + (dir / "bad").string() + " --quick");
