@@ -48,10 +48,14 @@ nlohmann::json checked_curve_values(const sim::MaterialTestSpec& spec, double sp
     if (!c.complete) throw std::runtime_error(fmt::format("loop: material test {}{} (seed {}) was interrupted; run the loop again to go on", test.string(), where, seed));
     nlohmann::json m = sim::material_macro_values(run, c);
     if (!m["peak_is_last_row"].get<bool>()) return m;
-    if (extension == kStrainExtensions || run.max_strain >= kMaxStrain)
+    if (extension == kStrainExtensions || run.max_strain >= kMaxStrain) {
+      // The strains it ran to, in words: "0.5" alone where the test was written at the reader's limit.
+      const std::string strains = extension == 0 ? fmt::format("at {:g}", spec.max_strain)
+                                                 : fmt::format("at {:g}, and run again to {:g}", spec.max_strain, run.max_strain);
       throw InputError(test.string(), spec.line_of_loading, "loading.max_strain",
-                       fmt::format("expected a strain limit past the peak: the curve still rises at {:g}, and at {:g} run again ({}seed {}, material overrides: {})",
-                                   spec.max_strain, run.max_strain, at.empty() ? std::string() : at + ", ", seed, fmt::join(material_overrides, " ")));
+                       fmt::format("expected a strain limit past the peak: the curve still rises {} ({}seed {}, material overrides: {})", strains,
+                                   at.empty() ? std::string() : at + ", ", seed, fmt::join(material_overrides, " ")));
+    }
     run.max_strain = std::min(2.0 * run.max_strain, kMaxStrain);
     run.samples = std::min(2 * run.samples, kMaxSamples);
   }

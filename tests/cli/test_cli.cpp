@@ -549,7 +549,7 @@ TEST(Cli_Loop, RockTestsAsMeasuredDataHoldTheMaterial) {
   EXPECT_EQ(refused.code, 2) << refused.output;
   EXPECT_NE(refused.output.find("ucs_too_short.yaml:6"), std::string::npos) << refused.output;
   EXPECT_NE(refused.output.find("loading.max_strain"), std::string::npos) << refused.output;
-  EXPECT_NE(refused.output.find("still rises at 0.002, and at 0.008 run again"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("still rises at 0.002, and run again to 0.008"), std::string::npos) << refused.output;
   EXPECT_FALSE(fs::exists(dir / "ucs_too_short" / "loop.json"));
   const auto stronger = loop("stronger", 2.0 * ucs, e);
   EXPECT_EQ(stronger["effect"], "bond_friction") << stronger["reason"];
