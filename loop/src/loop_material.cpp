@@ -171,7 +171,7 @@ void Loop::simulate_material(const std::vector<RunConfig>& configs, const std::s
 
 // The SHPB strengths' rates against the model's: each material condition's base-model rates at failure
 // (the range every seed covers) and the measured tests outside it, whose strengths the model gives by
-// extrapolation in log rate along its end segment (detail::dynamic_strength_at). The measured file is
+// extrapolation in log rate along its log-linear trend (detail::dynamic_strength_at). The measured file is
 // checked against the test's nominal rates; a rising pulse fails the specimen below them (at 60 us,
 // 400 /s fails near 240 /s), which only the runs show.
 nlohmann::json Loop::rate_coverage() const {

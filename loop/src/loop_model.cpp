@@ -321,16 +321,14 @@ PostParams candidate_post(const LoopSettings& st, const std::string& name, doubl
 double dynamic_strength_at(const Shot& s, double rate_s) {
   const size_t n = s.dynamic_rate_s.size();
   if (n == 0) throw std::logic_error("loop: a dynamic strength asked of a shot without SHPB runs");
-  if (n == 1) return s.dynamic_mpa[0];
-  std::vector<size_t> order(n);
-  for (size_t i = 0; i < n; ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s.dynamic_rate_s[a] < s.dynamic_rate_s[b]; });
-  const double x = std::log10(rate_s);
-  size_t j = 1;
-  while (j + 1 < n && std::log10(s.dynamic_rate_s[order[j]]) < x) ++j;
-  const double x0 = std::log10(s.dynamic_rate_s[order[j - 1]]), x1 = std::log10(s.dynamic_rate_s[order[j]]);
-  const double y0 = s.dynamic_mpa[order[j - 1]], y1 = s.dynamic_mpa[order[j]];
-  return x1 > x0 ? y0 + (y1 - y0) * (x - x0) / (x1 - x0) : 0.5 * (y0 + y1);
+  double mean_x = 0.0, mean_y = 0.0;
+  for (size_t i = 0; i < n; ++i) mean_x += std::log10(s.dynamic_rate_s[i]) / static_cast<double>(n), mean_y += s.dynamic_mpa[i] / static_cast<double>(n);
+  double sxy = 0.0, sxx = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double dx = std::log10(s.dynamic_rate_s[i]) - mean_x;
+    sxy += dx * (s.dynamic_mpa[i] - mean_y), sxx += dx * dx;
+  }
+  return sxx > 0.0 ? mean_y + sxy / sxx * (std::log10(rate_s) - mean_x) : mean_y;
 }
 
 std::string file_text(const std::filesystem::path& f) {

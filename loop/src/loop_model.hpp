@@ -43,9 +43,13 @@ struct Shot {
   std::vector<double> dynamic_rate_s, dynamic_mpa;
 };
 
-// A shot's dynamic strength at a strain rate: piecewise linear in log10 rate between its rates at
-// failure; outside them, the end segment's line. A rising pulse fails a specimen below its nominal rate,
-// so a measured rate inside the nominal ones may lie outside these: loop.json -> shpb_rates lists them.
+// A shot's dynamic strength at a strain rate: the least-squares line of its strengths in log10 of its
+// rates at failure, there — the log-linear trend the measured file's scatter is stated about
+// (measured.cpp), so model and data are compared alike. A rising pulse fails a weak specimen well below
+// its nominal rate (a 140 /s test near 95 /s at half the bonds' strength), so the rates at failure move
+// with the parameters; a line through them moves smoothly, where interpolation between them bent each
+// time a measured rate crossed one (the emulator's misses at the weak corner: docs/loop.md). A measured
+// rate outside the model's rates at failure is extrapolated along the line: loop.json -> shpb_rates.
 double dynamic_strength_at(const Shot& s, double rate_s);
 
 // A file's bytes ("" when it cannot be read): what the loop's and synth-lab's cache keys hash.

@@ -164,7 +164,7 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
     md += "\n\n";
   }
   if (!out["shpb_rates"]["extrapolated"].empty()) {
-    md += "SHPB tests beyond the model's rates at failure (their strengths extrapolated in log rate along the model's end segment; more rates in the shpb test would cover them):";
+    md += "SHPB tests beyond the model's rates at failure (their strengths extrapolated along the model's log-linear trend in rate; more rates in the shpb test would cover them):";
     for (const auto& x : out["shpb_rates"]["extrapolated"])
       md += fmt::format(" {} at {:g} /s (the model's {:.3g}..{:.3g} /s);", x["test"].get<std::string>(), x["strain_rate_s"].get<double>(),
                         x["model_rates_at_failure_s"][0].get<double>(), x["model_rates_at_failure_s"][1].get<double>());

@@ -390,14 +390,31 @@ TEST(Loop_Measured, DynamicStrengthsCarryEveryScatter) {
                              "conditions.0.dynamic_strength_mpa.1.test", 8}}, "crushlab_measured_shpb_bad.yaml");
 }
 
-TEST(Loop_Measured, DynamicStrengthIsInterpolatedInLogRate) {
-  detail::Shot s;
-  s.dynamic_rate_s = {400.0, 50.0, 140.0};  // any order
-  s.dynamic_mpa = {40.0, 20.0, 25.0};
-  EXPECT_DOUBLE_EQ(detail::dynamic_strength_at(s, 140.0), 25.0);
-  EXPECT_NEAR(detail::dynamic_strength_at(s, std::sqrt(50.0 * 140.0)), 22.5, 1e-12);  // the log midpoint
-  EXPECT_NEAR(detail::dynamic_strength_at(s, std::sqrt(140.0 * 400.0)), 32.5, 1e-12);
-  EXPECT_NEAR(detail::dynamic_strength_at(s, 50.0 / std::sqrt(140.0 / 50.0)), 17.5, 1e-12);  // the end segment's line
+// A shot's dynamic strength is the least-squares line of its strengths in log10 rate (the trend the
+// measured scatter is stated about): exact for strengths on a line, inside and beyond the rates; for
+// strengths off a line, the normal equations hold — the residuals sum to zero and are orthogonal to
+// log10 rate — and the line passes through the mean point.
+TEST(Loop_Measured, DynamicStrengthIsTheLogLinearTrendOfTheModelsRates) {
+  detail::Shot line;
+  line.dynamic_rate_s = {400.0, 50.0, 140.0};  // any order
+  for (double r : line.dynamic_rate_s) line.dynamic_mpa.push_back(10.0 + 5.0 * std::log10(r));
+  for (double r : {50.0, 90.0, 400.0, 20.0, 1000.0}) EXPECT_NEAR(detail::dynamic_strength_at(line, r), 10.0 + 5.0 * std::log10(r), 1e-12) << r;
+  detail::Shot s;  // convex, as a weak specimen's: flat, then rising
+  s.dynamic_rate_s = {400.0, 50.0, 140.0};
+  s.dynamic_mpa = {40.0, 20.0, 21.0};
+  double sum = 0.0, sum_x = 0.0, mean_x = 0.0;
+  for (size_t i = 0; i < 3; ++i) {
+    const double x = std::log10(s.dynamic_rate_s[i]), r = s.dynamic_mpa[i] - detail::dynamic_strength_at(s, s.dynamic_rate_s[i]);
+    sum += r, sum_x += r * x, mean_x += x / 3.0;
+  }
+  EXPECT_NEAR(sum, 0.0, 1e-12);
+  EXPECT_NEAR(sum_x, 0.0, 1e-12);
+  EXPECT_NEAR(detail::dynamic_strength_at(s, std::pow(10.0, mean_x)), (40.0 + 20.0 + 21.0) / 3.0, 1e-12);
+  EXPECT_GT(std::abs(detail::dynamic_strength_at(s, 140.0) - 21.0), 1.0);  // not through the middle point
+  detail::Shot one;
+  one.dynamic_rate_s = {100.0};
+  one.dynamic_mpa = {30.0};
+  EXPECT_EQ(detail::dynamic_strength_at(one, 300.0), 30.0);
   detail::Shot none;
   EXPECT_THROW(detail::dynamic_strength_at(none, 100.0), std::logic_error);
 }
