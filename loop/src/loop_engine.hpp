@@ -143,6 +143,7 @@ class Loop {
   std::vector<std::vector<double>> wave_points(int wave, nlohmann::json& info) const;
   nlohmann::json coverage_of(const std::vector<stats::Preds>& predicted, size_t from) const;
   nlohmann::json loo_coverage() const;
+  nlohmann::json worst_number(int k, size_t i, double z, double run, double emulated) const;
   // The model run at the fit against the emulator there; `keep`: where they disagree, the run joins the
   // design and the emulator is refitted.
   nlohmann::json joint_check(const select::SetFit& fit, int dof, bool keep);

@@ -162,13 +162,23 @@ nlohmann::json Loop::coverage_of(const std::vector<Preds>& pred, size_t from) co
         in_here += std::abs(z) <= 1.959964, ++n_here;
         in_mean_only += var_mean > 0.0 && std::abs(dev) <= 1.959964 * std::sqrt(var_mean);
         if (worst.is_null() || std::abs(z) > std::abs(worst["z"].get<double>()))
-          worst = {{"condition", data_.conditions[k].name}, {"observable", kGroupName[elems_[k].elems[i].group]}, {"z", z},
-                   {"run", run[k].mean[i]}, {"emulated", pred[q - from][k].mean[i]}};
+          worst = worst_number(k, i, z, run[k].mean[i], pred[q - from][k].mean[i]);
       }
     each.push_back({{"theta", p.theta}, {"numbers", n_here}, {"within_95", in_here}, {"worst", worst}});
   }
   return {{"numbers", n}, {"coverage_95", n > 0 ? static_cast<double>(in) / n : 1.0}, {"mean_z2", n > 0 ? sum_z2 / n : 0.0},
           {"coverage_95_without_nugget", n > 0 ? static_cast<double>(in_mean_only) / n : 1.0}, {"each_point", each}};
+}
+
+// A number named for the reader: its condition and observable, and which of them — the sieve class or
+// the SHPB test (its name and rate) —, with the run's value, the emulated one and their z.
+nlohmann::json Loop::worst_number(int k, size_t i, double z, double run, double emulated) const {
+  const Elem& e = elems_[k].elems[i];
+  const MeasuredCondition& c = data_.conditions[k];
+  nlohmann::json w = {{"condition", c.name}, {"observable", kGroupName[e.group]}, {"number", i}, {"z", z}, {"run", run}, {"emulated", emulated}};
+  if (e.group == kPsd) w["class_mm"] = detail::sieve_series(c)[e.cls_last];
+  if (e.group == kDynamic) w["test"] = c.dynamic_strength[e.cls].test, w["strain_rate_s"] = e.at_rate_s;
+  return w;
 }
 
 double Loop::emulator_nugget(int k, size_t i, double mean) const {

@@ -328,7 +328,7 @@ double dynamic_strength_at(const Shot& s, double rate_s) {
     const double dx = std::log10(s.dynamic_rate_s[i]) - mean_x;
     sxy += dx * (s.dynamic_mpa[i] - mean_y), sxx += dx * dx;
   }
-  return sxx > 0.0 ? mean_y + sxy / sxx * (std::log10(rate_s) - mean_x) : mean_y;
+  return sxx > 1e-12 ? mean_y + sxy / sxx * (std::log10(rate_s) - mean_x) : mean_y;  // rates equal to rounding: the mean
 }
 
 std::string file_text(const std::filesystem::path& f) {

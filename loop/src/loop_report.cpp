@@ -18,24 +18,29 @@ namespace {
 // The joint calibration's emulator in report.md: its coverage on the three checks, and the validation
 // points with numbers outside the 95 % intervals (each one's worst number named).
 std::string emulator_paragraph(const nlohmann::json& joint) {
+  std::vector<std::string> checks;
+  auto share = [&](const nlohmann::json& c, const std::string& of) {
+    if (c.value("numbers", 0) > 0) checks.push_back(fmt::format("{:.0f} % of {} {}", 100.0 * c["coverage_95"].get<double>(), c["numbers"].get<int>(), of));
+  };
+  share(joint["leave_one_out"], "leave-one-out values");
+  share(joint["held_out"], "numbers of the waves' runs (predicted before they ran)");
   const nlohmann::json& v = joint["validation"];
-  std::string md = fmt::format("Emulator ({} configurations): its 95 % intervals cover {:.0f} % of {} leave-one-out values and {:.0f} % of {} wave runs predicted before they ran",
-                               joint["configurations"].get<int>(), 100.0 * joint["leave_one_out"]["coverage_95"].get<double>(), joint["leave_one_out"]["numbers"].get<int>(),
-                               100.0 * joint["held_out"]["coverage_95"].get<double>(), joint["held_out"]["numbers"].get<int>());
-  if (v.value("points", 0) > 0) {
-    md += fmt::format(", {:.0f} % of {} numbers at {} validation points never trained on (90-99 % expected)", 100.0 * v["coverage_95"].get<double>(), v["numbers"].get<int>(),
-                      v["points"].get<int>());
-    std::string misses;
-    for (const auto& q : v["each_point"]) {
-      if (q["within_95"] == q["numbers"]) continue;
-      std::string theta;
-      for (size_t j = 0; j < q["theta"].size(); ++j)
-        theta += fmt::format("{}{} {:.3g}", j == 0 ? "" : ", ", joint["parameters"][j]["name"].get<std::string>(), q["theta"][j].get<double>());
-      misses += fmt::format("{}({}): {} of {} outside, worst {} in {} at z {:+.1f}", misses.empty() ? "" : "; ", theta, q["numbers"].get<int>() - q["within_95"].get<int>(),
-                            q["numbers"].get<int>(), q["worst"]["observable"].get<std::string>(), q["worst"]["condition"].get<std::string>(), q["worst"]["z"].get<double>());
-    }
-    if (!misses.empty()) md += ". Outside at " + misses + " (`loop.json` → `joint.validation.each_point`)";
+  if (v.value("points", 0) > 0) share(v, fmt::format("numbers at {} validation points never trained on", v["points"].get<int>()));
+  std::string md = fmt::format("Emulator ({} configurations): ", joint["configurations"].get<int>());
+  if (checks.empty()) return md + "no numbers to check its 95 % intervals on.\n\n";
+  md += "its 95 % intervals cover " + fmt::format("{}", fmt::join(checks, ", ")) + " (90-99 % expected)";
+  std::string misses;
+  for (const auto& q : v.value("each_point", nlohmann::json::array())) {
+    if (q["within_95"] == q["numbers"]) continue;
+    std::string theta;
+    for (size_t j = 0; j < q["theta"].size(); ++j)
+      theta += fmt::format("{}{} {:.3g}", j == 0 ? "" : ", ", joint["parameters"][j]["name"].get<std::string>(), q["theta"][j].get<double>());
+    const nlohmann::json& w = q["worst"];
+    const std::string which = w.contains("test") ? " " + w["test"].get<std::string>() : w.contains("class_mm") ? fmt::format(" {:g} mm", w["class_mm"].get<double>()) : "";
+    misses += fmt::format("{}({}): {} of {} outside, worst {}{} in {} at z {:+.1f}", misses.empty() ? "" : "; ", theta, q["numbers"].get<int>() - q["within_95"].get<int>(),
+                          q["numbers"].get<int>(), w["observable"].get<std::string>(), which, w["condition"].get<std::string>(), w["z"].get<double>());
   }
+  if (!misses.empty()) md += ". Validation points with numbers outside: " + misses + " (`loop.json` → `joint.validation.each_point`)";
   return md + ".\n\n";
 }
 

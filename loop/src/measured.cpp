@@ -88,9 +88,9 @@ constexpr const char* kMaterialKeys[] = {"ucs_mpa", "young_gpa", "poisson_ratio"
 // spread carried through that trend (b strain_rate_sd / (strain_rate ln 10)); the trend: the data's own
 // least-squares line of strength against log10 rate over the entries (b MPa per decade; 0 with one
 // rate, the mean strength then; the mean too where the line falls to 0 or below). Every rate must lie
-// within the shpb test's nominal strain_rates_s; the model is interpolated in log rate between its runs'
-// rates at failure, which a rising pulse puts below the nominal ones (the loop lists the tests outside
-// them: loop.json -> shpb_rates).
+// within the shpb test's nominal strain_rates_s; the model is read off the same kind of line through its
+// runs' rates at failure (detail::dynamic_strength_at), which a rising pulse puts below the nominal ones
+// (the loop lists the tests outside them: loop.json -> shpb_rates).
 void read_dynamic_strengths(const Ctx& c, const YAML::Node& n, const std::string& path, MeasuredCondition& m) {
   const YAML::Node d = n["dynamic_strength_mpa"];
   if (!d) {
@@ -121,7 +121,7 @@ void read_dynamic_strengths(const Ctx& c, const YAML::Node& n, const std::string
     x.strength_mpa.n = 1;
     if (!(x.strain_rate_s >= lo && x.strain_rate_s <= hi))
       c.fail(e["strain_rate_s"], key + ".strain_rate_s",
-             fmt::format("expected a strain rate within the shpb test's strain_rates_s, {:g}..{:g} /s (the model is interpolated between them, not extrapolated)", lo, hi));
+             fmt::format("expected a strain rate within the shpb test's strain_rates_s, {:g}..{:g} /s (the model runs the shpb test at those rates; beyond them it would be extrapolated)", lo, hi));
     m.dynamic_strength.push_back(x);
   }
   // The data's own trend: strength against log10 rate, least squares.

@@ -660,6 +660,12 @@ TEST(Cli_Loop, JointCalibrationFindsTwoHiddenFactorsWithIntervalsHoldingThem) {
   }
   EXPECT_EQ(numbers, j["validation"]["numbers"].get<int>());
   EXPECT_DOUBLE_EQ(static_cast<double>(within) / numbers, j["validation"]["coverage_95"].get<double>());
+  // ... and report.md says it in words: the validation's share of its numbers.
+  std::stringstream report;
+  report << std::ifstream(dir / "joint" / "report.md").rdbuf();
+  char said[96];
+  std::snprintf(said, sizeof said, "%.0f %% of %d numbers at 2 validation points never trained on", 100.0 * within / numbers, numbers);
+  EXPECT_NE(report.str().find(said), std::string::npos) << said << "\n" << report.str();
   // Bad joint settings are refused with file, line and key.
   { std::ofstream(dir / "bad.yaml") << modes << "joint: {design_points: 2}\ncandidates: {strength_scale: {lo: 0, hi: 1, grid: [1]}, stiffness_scale: {lo: 0, hi: 1, grid: [1]}}\n"; }
   const auto bad = crushlab("loop --measured " + (dir / "rock.yaml").string() + " --settings " + (dir / "bad.yaml").string() + " --out " + (dir / "bad").string() + " --quick");

@@ -410,7 +410,7 @@ TEST(Loop_Measured, DynamicStrengthIsTheLogLinearTrendOfTheModelsRates) {
   EXPECT_NEAR(sum, 0.0, 1e-12);
   EXPECT_NEAR(sum_x, 0.0, 1e-12);
   EXPECT_NEAR(detail::dynamic_strength_at(s, std::pow(10.0, mean_x)), (40.0 + 20.0 + 21.0) / 3.0, 1e-12);
-  EXPECT_GT(std::abs(detail::dynamic_strength_at(s, 140.0) - 21.0), 1.0);  // not through the middle point
+  EXPECT_NEAR(detail::dynamic_strength_at(s, 140.0), 26.935044, 1e-6);  // by hand: 27 + 22.21 x (log10 140 - 2.14905), not the point's 21
   detail::Shot one;
   one.dynamic_rate_s = {100.0};
   one.dynamic_mpa = {30.0};
