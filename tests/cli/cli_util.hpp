@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include "../test_assets.hpp"
+
 namespace e2e {
 
 namespace fs = std::filesystem;
@@ -40,12 +42,7 @@ inline fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-inline std::string asset(const std::string& rel) {
-  std::string path(CRUSHLAB_ASSETS_DIR);  // appended, not `+ "/" +`: GCC 12 warns -Warray-bounds on it at -O1, a false positive
-  path += '/';
-  path += rel;
-  return path;
-}
+using test_assets::asset;  // ../test_assets.hpp
 
 
 }  // namespace e2e

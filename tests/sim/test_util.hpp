@@ -6,9 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "../test_assets.hpp"
 #include "crushlab/sim.hpp"
 
 namespace crushlab::test {
+
+using test_assets::asset;  // ../test_assets.hpp
 
 // Closed forms the verification tests share: E*, a sphere's mass, and Hertz's impact (t_c, d_max, F_max).
 inline double e_star(const sim::Material& a, const sim::Material& b) {
@@ -35,12 +38,6 @@ inline void expect_hertz(const sim::ProbeSummary& p, const HertzTheory& th, doub
 }
 
 
-inline std::string asset(const std::string& rel) {
-  std::string path(CRUSHLAB_ASSETS_DIR);  // appended, not `+ "/" +`: GCC 12 warns -Warray-bounds on it at -O1, a false positive
-  path += '/';
-  path += rel;
-  return path;
-}
 
 // Runs a scenario to its duration in-process and returns the simulation.
 struct Finished {
