@@ -14,7 +14,11 @@ modes:
   # a converged model (and a real lab) it is larger: x1.5 against x1.0 measured psd 0.12 per class, sand
   # ratio 0.15, crushing ratio 17 %, pieces 0.6 on the quick lab's five conditions (2026-12-18), too coarse to resolve
   # measurement effects on the PSD; compare real data in full mode.
-  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3}
+  # resolution_correction: each number's model mean + the base model's paired difference (reference -
+  # this resolution, over the floor seeds), its standard error beside the settings' floor, in place of
+  # the measured floor (Kennedy & O'Hagan 2000; docs/loop.md, "The resolution correction"); needs
+  # floor_repeats >= 5. Measured in quick mode only (2026-12-25); full mode keeps the measured floors.
+  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3, floor_repeats: 10, resolution_correction: true}
   full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85}
   lab_quick: {resolution_scale: 1.3, repeats: 4, seed_base: 500000}    # synth-lab --quick
   lab_full:  {resolution_scale: 0.85, repeats: 5, seed_base: 500000}   # synth-lab

@@ -13,7 +13,11 @@ modes:
   # floor_repeats: the seeds of the floors' paired runs (base and reference; 0 = repeats): the floor is an
   # excess over noise, and from 3 paired seeds a change of the simulation's bits draws it anew (0 on one
   # draw, crushing ratio 7.7 % on the next; over 10 seeds 3.0-3.8 % at every time step, docs/performance.md).
-  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3, floor_repeats: 10}
+  # resolution_correction: each number's model mean + the base model's paired difference (reference -
+  # this resolution, over the floor seeds), its standard error beside the settings' floor, in place of
+  # the measured floor (Kennedy & O'Hagan 2000; docs/loop.md, "The resolution correction"); needs
+  # floor_repeats >= 5. Measured in quick mode only (2026-12-25); full mode keeps the measured floors.
+  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3, floor_repeats: 10, resolution_correction: true}
   full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85, floor_repeats: 10}
   lab_quick: {resolution_scale: 1.3, repeats: 4, seed_base: 500000}    # synth-lab --quick
   lab_full:  {resolution_scale: 0.85, repeats: 5, seed_base: 500000}   # synth-lab

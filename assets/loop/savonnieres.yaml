@@ -6,7 +6,11 @@
 # tests hold no shot to make next); the candidates calibrated jointly on an emulator (loop_joint.cpp).
 schema: 1
 modes:
-  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3}
+  # resolution_correction: each number's model mean + the base model's paired difference (reference -
+  # this resolution, over the floor seeds), its standard error beside the settings' floor, in place of
+  # the measured floor (Kennedy & O'Hagan 2000; docs/loop.md, "The resolution correction"); needs
+  # floor_repeats >= 5. Measured in quick mode only (2026-12-25); full mode keeps the measured floors.
+  quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3, floor_repeats: 10, resolution_correction: true}
   full:  {resolution_scale: 1.0, repeats: 5, seed_base: 1000, reference_scale: 0.85}
 floors:
   material_rel: 0.05         # the rock tests' macro values and dynamic strengths, relative

@@ -15,8 +15,15 @@ using namespace stats;
 using detail::Shot;
 
 // A number's floor at a measured value: the larger of the settings' (psd: abs + rel x value; relative
-// groups: rel x |value|) and the measured resolution floor of its group (relative groups x |value|).
+// groups: rel x |value|) and the measured resolution floor of its group (relative groups x |value|);
+// with a resolution correction, its standard error in quadrature (the correction is one estimate, the
+// same at every parameter value: not noise the runs average away).
 double Loop::floor_of(const Elem& e, double value) const {
+  const double f = floor_without_correction(e, value);
+  return e.correction_sem > 0.0 ? std::sqrt(f * f + e.correction_sem * e.correction_sem) : f;
+}
+
+double Loop::floor_without_correction(const Elem& e, double value) const {
   const double v = std::abs(value), group_floor = e.resolution_free ? 0.0 : resolution_floor_[e.group];
   const double res = relative_group(e.group) ? group_floor * v : group_floor;
   double set = 0.0;
@@ -156,6 +163,7 @@ nlohmann::json Loop::measure_resolution_floors() {
   nlohmann::json groups = nlohmann::json::object();
   for (int g = 0; g < kGroups; ++g)
     if (n[g] > 0) groups[kGroupName[g]] = {{"floor", resolution_floor_[g]}, {"relative", relative_group(g)}, {"numbers", n[g]}};
+  if (mode_.resolution_correction) out["correction"] = apply_resolution_correction(a, b);
   for (int k : all_)
     for (Elem& e : elems_[k].elems) e.floor = floor_of(e, e.data_mean);
   out["measured"] = true;
@@ -165,6 +173,45 @@ nlohmann::json Loop::measure_resolution_floors() {
                       "the mean of the per-seed differences (the same seeds at both), sem_d its standard error (relative groups: d / measured); each number's floor is "
                       "the larger of this and the settings' floor; a number zero in every base-model shot at both resolutions has no measured floor and is not in its group's mean";
   return out;
+}
+
+// The resolution correction (modes.*.resolution_correction; Kennedy & O'Hagan 2000, Biometrika 87, 1:
+// the finer code = the coarser one + an additive discrepancy, here estimated at the base model and taken
+// as the same at every parameter value): each informative number's correction is the paired mean of
+// (reference - mode's resolution) over the floor seeds, its standard error the correction's; the
+// measured floors are then not applied (the discrepancy they measure is corrected), and the discrepancy
+// at the fit measures only what changes with the fitted effects (loop_null.cpp).
+void stats::set_resolution_corrections(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b) {
+  for (size_t k = 0; k < elems.size(); ++k)
+    for (Elem& e : elems[k].elems) {
+      e.correction = e.correction_sem = 0.0;
+      if (!e.informative || e.resolution_free) continue;
+      const Stat d = paired_difference(b[k], a[k], e);
+      e.correction = d.mean, e.correction_sem = d.sem();
+    }
+}
+
+nlohmann::json Loop::apply_resolution_correction(const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b) {
+  set_resolution_corrections(elems_, a, b);
+  std::array<double, kGroups> sum_z2{};
+  std::array<int, kGroups> count{};
+  for (const CondElems& ce : elems_)
+    for (const Elem& e : ce.elems)
+      if (e.correction_sem > 0.0) sum_z2[e.group] += e.correction * e.correction / (e.correction_sem * e.correction_sem), ++count[e.group];
+  nlohmann::json groups = nlohmann::json::object();
+  for (int g = 0; g < kGroups; ++g)
+    if (count[g] > 0) groups[kGroupName[g]] = {{"numbers", count[g]}, {"mean_z2", sum_z2[g] / count[g]}};
+  resolution_floor_ = {};
+  return {{"applied", true}, {"groups", groups},
+          {"definition", "each informative number's model mean + (reference - resolution), the paired mean over the floor seeds, its standard error in quadrature "
+                         "with the settings' floor; the measured floors above are not applied; mean_z2: the corrections' mean (correction / its sem)^2 per group"}};
+}
+
+Preds Loop::corrected(Preds p) const {
+  if (!mode_.resolution_correction) return p;
+  for (int k : all_)
+    for (size_t i = 0; i < elems_[k].elems.size(); ++i) p[k].mean[i] += elems_[k].elems[i].correction;
+  return p;
 }
 
 // A number equal on both sides without scatter — in every measured repeat and in every model run (the

@@ -107,13 +107,13 @@ Preds Loop::preds_of(const std::string& key, const detail::PostParams& p) const 
 
 // The model's predictions with the candidates `set` at theta: post-run effects composed and applied to
 // the kept records, a simulated one (at most one) interpolated linearly between its grid points (0 =
-// the base model).
+// the base model); the resolution correction added (corrected()).
 Preds Loop::preds(const std::vector<int>& set, const std::vector<double>& theta) const {
   std::string key;
   for (size_t j = 0; j < set.size(); ++j) key += fmt::format("{}:{:.17g};", set[j], theta[j]);
   auto it = preds_memo_.find(key);
   if (it != preds_memo_.end()) return it->second;
-  return preds_memo_.emplace(key, preds_uncached(set, theta)).first->second;
+  return preds_memo_.emplace(key, corrected(preds_uncached(set, theta))).first->second;
 }
 
 Preds Loop::preds_uncached(const std::vector<int>& set, const std::vector<double>& theta) const {

@@ -68,6 +68,13 @@ class Loop {
 
   // loop_elements.cpp
   double floor_of(const stats::Elem& e, double value) const;
+  double floor_without_correction(const stats::Elem& e, double value) const;
+  // modes.*.resolution_correction: sets each number's correction from the base model's shots at the
+  // mode's resolution (a) and the reference (b); loop.json's resolution_floors.correction.
+  nlohmann::json apply_resolution_correction(const std::vector<std::vector<detail::Shot>>& a, const std::vector<std::vector<detail::Shot>>& b);
+  // The model's predictions with the resolution correction added to their means (unchanged without one):
+  // what is compared with the data. The emulator learns and is checked on the uncorrected runs.
+  stats::Preds corrected(stats::Preds p) const;
   stats::CondElems elements_of(const MeasuredCondition& c) const;
   void build_elements();
   nlohmann::json measure_resolution_floors();
@@ -119,6 +126,10 @@ class Loop {
   nlohmann::json calibrate_shifts(const stats::Preds& base, const std::vector<std::vector<stats::CondElems>>& data);
   NullCalibration calibrate_on_null(double chi2_observed, int dof,
                                     const std::function<std::vector<select::Step>(const std::vector<stats::CondElems>&)>& select_on);
+
+  // loop_bootstrap.cpp: the adopted parameters' parametric-bootstrap intervals; per parameter (the
+  // fit's order), loop.json's parameters.NAME.bootstrap.
+  std::vector<nlohmann::json> bootstrap_intervals(const select::Space& space, const select::SetFit& fit) const;
 
   // loop_fitted.cpp: the fitted model as a scenario (fitted_scenario.yaml)
   std::vector<std::string> fitted_overrides(const select::SetFit& fit) const;

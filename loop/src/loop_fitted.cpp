@@ -59,6 +59,9 @@ std::string Loop::fitted_scenario(const select::SetFit& fit, const nlohmann::jso
   head += comment(fmt::format("Model: {}. Measured: {}. Settings: {}. Fitted in {} mode at resolution x{:g} ({} repeats per condition, seeds {}..{}); this file holds the model at its own resolution.",
                               model_.string(), data_.source_file, st_.source_file, out["mode"].get<std::string>(), mode_.resolution_scale, mode_.repeats,
                               mode_.seed_base, mode_.seed_base + mode_.repeats - 1));
+  if (mode_.resolution_correction)
+    head += comment(fmt::format("The fit compared the model corrected to resolution x{:g} (modes.{}.resolution_correction): its numbers at x{:g} carry that resolution's "
+                                "discrepancy, which the fit took out.", mode_.reference_scale, out["mode"].get<std::string>(), mode_.resolution_scale));
   head += comment(fmt::format("Outcome: {}. {}", out["effect"].get<std::string>(), out["reason"].get<std::string>()));
   std::string sim_part, lab_part;
   for (size_t j = 0; j < fit.set.size(); ++j) {

@@ -125,7 +125,7 @@ Preds Loop::emulate(const std::vector<double>& u) const {
 
 // The largest |z| over the informative numbers at u (the emulator's variance in each).
 double Loop::implausibility(const std::vector<double>& u) const {
-  const Preds p = emulate(u);
+  const Preds p = corrected(emulate(u));
   double worst = 0.0;
   for (int k : all_) {
     const std::vector<double> r = residuals(p[k], elems_[k]);
@@ -197,7 +197,7 @@ nlohmann::json Loop::loo_coverage() const {
 }
 
 double Loop::emulated_chi2(const std::vector<double>& u) const {
-  return chi2_over(emulate(u), elems_, all_);
+  return chi2_over(corrected(emulate(u)), elems_, all_);
 }
 
 // The points us predicted by the emulators as they are, then run (stage), and kept in joint_points_
@@ -282,7 +282,7 @@ nlohmann::json Loop::joint_waves() {
   }
   nlohmann::json points = nlohmann::json::array();
   for (const JointPoint& p : joint_points_)
-    points.push_back({{"theta", p.theta}, {"wave", p.wave}, {"runs", p.key}, {"chi2_simulated", chi2_over(preds_of(p.key, joint_post(p.theta)), elems_, all_)}});
+    points.push_back({{"theta", p.theta}, {"wave", p.wave}, {"runs", p.key}, {"chi2_simulated", chi2_over(corrected(preds_of(p.key, joint_post(p.theta))), elems_, all_)}});
   nlohmann::json params = nlohmann::json::array();
   for (const auto& c : st_.candidates) params.push_back({{"name", c.name}, {"parameter", c.parameter}, {"range", {c.lo, c.hi}}, {"simulated", c.simulated}});
   const nlohmann::json validation = joint_validation();
@@ -341,7 +341,7 @@ double Loop::fit_chi2_z(const Preds& emulated, const Preds& run) const {
     for (size_t i = 0; i < elems_[k].elems.size(); ++i) {
       const Elem& e = elems_[k].elems[i];
       if (!e.informative) continue;
-      const double sem2 = run[k].sem[i] * run[k].sem[i], v = emulated[k].sem[i] * emulated[k].sem[i] + sem2 + emulator_nugget(k, i, emulated[k].mean[i]);
+      const double sem2 = run[k].sem[i] * run[k].sem[i], v = emulated[k].sem[i] * emulated[k].sem[i] + sem2 + emulator_nugget(k, i, emulated[k].mean[i] - e.correction);
       const double s2 = e.data_sem * e.data_sem + e.floor * e.floor + sem2, a = emulated[k].mean[i] - e.data_mean, m = run[k].mean[i] - e.data_mean;
       if (s2 <= 0.0) continue;
       got += e.weight * m * m / s2;
@@ -367,7 +367,8 @@ nlohmann::json Loop::joint_check(const select::SetFit& fit, int dof, bool keep) 
   const nlohmann::json cov = coverage_of({emulated}, joint_points_.size() - 1);
   const int n = cov["numbers"];
   const double d2 = cov["mean_z2"].get<double>() * n;
-  const double chi2_z = fit_chi2_z(emulated, run);
+  const Preds emulated_c = corrected(emulated), run_c = corrected(run);  // against the data
+  const double chi2_z = fit_chi2_z(emulated_c, run_c);
   const bool agrees = chi2_p_value(d2, n) > st_.alpha && chi2_z <= 3.0;
   // The emulator's variance at the fit against the data's: above 1 in chi2 units it shapes the answer,
   // and the run belongs in the design even where it agrees.
@@ -383,9 +384,9 @@ nlohmann::json Loop::joint_check(const select::SetFit& fit, int dof, bool keep) 
   } else {
     joint_points_.pop_back();  // checked, not trained on: the emulator stays the one the fit used
   }
-  const double chi2_sim = chi2_over(run, elems_, all_), chi2_emu = chi2_over(emulated, elems_, all_);
+  const double chi2_sim = chi2_over(run_c, elems_, all_), chi2_emu = chi2_over(emulated_c, elems_, all_);
   nlohmann::json per = nlohmann::json::array();
-  for (int k : all_) per.push_back({{"condition", data_.conditions[k].name}, {"chi2_emulated", chi2_of(emulated[k], elems_[k])}, {"chi2_simulated", chi2_of(run[k], elems_[k])}});
+  for (int k : all_) per.push_back({{"condition", data_.conditions[k].name}, {"chi2_emulated", chi2_of(emulated_c[k], elems_[k])}, {"chi2_simulated", chi2_of(run_c[k], elems_[k])}});
   return {{"theta", full}, {"runs", rc.key}, {"chi2_emulated", chi2_emu}, {"chi2_simulated", chi2_sim}, {"conditions", per},
           {"p_simulated", chi2_p_value(chi2_sim, std::max(dof - static_cast<int>(fit.set.size()), 1))}, {"coverage_at_fit", cov},
           {"numbers_p", chi2_p_value(d2, n)}, {"chi2_z", chi2_z}, {"emulator_variance_chi2", var_share}, {"emulator_agrees", agrees}, {"joined_design", joins},

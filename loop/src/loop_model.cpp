@@ -26,7 +26,7 @@ constexpr double kOpticalAboveMm = imaging::kLabSieveMm;  // the lab sizes optic
 using Reader = core::SettingsReader;
 
 ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& path, ModeSettings m) {
-  r.keys(n, path, {"resolution_scale", "repeats", "seed_base", "reference_scale", "floor_repeats"});
+  r.keys(n, path, {"resolution_scale", "repeats", "seed_base", "reference_scale", "floor_repeats", "resolution_correction"});
   m.resolution_scale = r.number(n, path, "resolution_scale", m.resolution_scale, nullptr, "");
   m.repeats = static_cast<int>(r.integer(n, path, "repeats", m.repeats, 1, 1000000));
   m.seed_base = static_cast<std::uint64_t>(r.integer(n, path, "seed_base", static_cast<long long>(m.seed_base), 0, std::numeric_limits<long long>::max()));
@@ -43,6 +43,17 @@ ModeSettings read_mode(const Reader& r, const YAML::Node& n, const std::string& 
     m.floor_repeats = static_cast<int>(r.integer(n, path, "floor_repeats", m.floor_repeats, 0, 1000));
     if (m.floor_repeats != 0 && m.floor_repeats < m.repeats)
       r.fail(n["floor_repeats"], path + ".floor_repeats", "expected 0 (the repeats) or at least repeats (" + std::to_string(m.repeats) + ")");
+  }
+  if (n["resolution_correction"]) {
+    if (path.rfind("modes.lab_", 0) == 0)
+      r.fail(n["resolution_correction"], path + ".resolution_correction", "expected no resolution_correction in a synth-lab mode (the loop's modes correct their own runs)");
+    m.resolution_correction = r.flag(n, path, "resolution_correction", m.resolution_correction);
+    if (m.resolution_correction && !(m.reference_scale > 0.0))
+      r.fail(n["resolution_correction"], path + ".resolution_correction", "expected a reference_scale > 0 beside resolution_correction: true (the correction is the base model's difference from it)");
+    if (m.resolution_correction && m.floor_seeds() < 5)
+      r.fail(n["resolution_correction"], path + ".resolution_correction",
+             "expected floor_repeats >= 5 beside resolution_correction: true (the correction's standard error from " + std::to_string(m.floor_seeds()) +
+                 " paired seeds is itself too uncertain to weigh it)");
   }
   return m;
 }
@@ -101,7 +112,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
       if (!(v > 0.0)) r.fail(f, "floors", "expected every floor > 0 (a zero scatter must not make a residual infinite)");
   }
   if (const YAML::Node d = root["decision"]) {
-    r.keys(d, "decision", {"alpha", "min_improvement", "penalty_per_parameter", "alternative_margin", "fit_leading", "max_effects"});
+    r.keys(d, "decision", {"alpha", "min_improvement", "penalty_per_parameter", "alternative_margin", "fit_leading", "max_effects", "bootstrap_sets"});
     s.alpha = r.number(d, "decision", "alpha", s.alpha, nullptr, "");
     s.min_improvement = r.number(d, "decision", "min_improvement", s.min_improvement, nullptr, "");
     s.penalty_per_parameter = r.number(d, "decision", "penalty_per_parameter", s.penalty_per_parameter, nullptr, "");
@@ -109,6 +120,7 @@ LoopSettings load_loop_settings(const std::filesystem::path& file) {
     if (!(s.alternative_margin >= 0.0)) r.fail(d["alternative_margin"], "decision.alternative_margin", "expected a chi2 difference >= 0");
     s.fit_leading = static_cast<int>(r.integer(d, "decision", "fit_leading", s.fit_leading, 0, 100));
     s.max_effects = static_cast<int>(r.integer(d, "decision", "max_effects", s.max_effects, 1, 10));
+    s.bootstrap_sets = static_cast<int>(r.integer(d, "decision", "bootstrap_sets", s.bootstrap_sets, 0, 100000));
     if (!(s.alpha > 0.0 && s.alpha < 0.5)) r.fail(d, "decision.alpha", "expected 0 < alpha < 0.5");
     if (s.fit_leading < 1) r.fail(d, "decision.fit_leading", "expected >= 1");
   }

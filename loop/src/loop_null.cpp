@@ -6,7 +6,11 @@
 //   spread about their mean widened by sqrt(R / (R - 1)) (the bootstrap's bias), plus N(0, sem_model)
 //   — the model's mean is one sample, fixed here, which an independent lab does not share — and the
 //   measurement's stated noise, N(0, sem_data). Its difference from the model at the mode's resolution
-//   is what seeds, resolution and measurement noise make by themselves.
+//   is what seeds, resolution and measurement noise make by themselves. With a resolution correction
+//   (modes.*.resolution_correction) the null lab is the corrected model: its mean is the base model's
+//   corrected mean, the reference shots' spread about theirs, plus N(0, the correction's sem) — a lab
+//   sharing the reference seeds the correction was estimated on would see a smaller difference than an
+//   independent one.
 //
 //   Floors measured: one factor f on every floor (the settings' minima and the measured resolution
 //   floors) such that the median of the null sets' base chi2 is the median of chi2 with N degrees of
@@ -92,6 +96,10 @@ std::vector<std::vector<std::vector<double>>> Loop::null_data_sets(int count) co
         const double mean = means[q][i];
         // Drawn for every number, so the streams do not depend on which are noisy.
         const double data_noise = rng.normal(), model_noise = rng.normal();
+        if (mode_.resolution_correction) {  // the corrected model as the truth; the correction's own error drawn
+          y.push_back(model.mean[i] + inflate * (m - mean) + model.sem[i] * model_noise + e.data_sem * data_noise + e.correction_sem * rng.normal());
+          continue;
+        }
         y.push_back(mean + inflate * (m - mean) + model.sem[i] * model_noise + e.data_sem * data_noise);
       }
       out[b].push_back(y);
@@ -289,8 +297,12 @@ nlohmann::json Loop::discrepancy_at_fit(select::Objective& obj, select::Step& la
     const std::vector<Shot> sa = shots(at.key, k, post), sb = shots(ref.key, k, post);
     for (Elem& e : elems_[k].elems) {
       if (!e.informative) continue;
+      // With a resolution correction, only what the fit changes of the base's discrepancy: the paired
+      // difference plus the correction (reference - resolution at the base), beyond both's noise, and
+      // the correction's error kept in quadrature.
       const Stat st = paired_difference(sa, sb, e);
-      const double d = std::sqrt(std::max(0.0, st.mean * st.mean - st.sem() * st.sem()));
+      const double rest = st.mean + e.correction, noise2 = st.sem() * st.sem() + e.correction_sem * e.correction_sem;
+      const double d = std::sqrt(std::max(0.0, rest * rest - noise2) + e.correction_sem * e.correction_sem);
       if (d > e.floor) {
         ++raised;
         if (d / std::max(e.floor, 1e-300) > largest) largest = d / std::max(e.floor, 1e-300), where = fmt::format("{} {}", data_.conditions[k].name, kGroupName[e.group]);

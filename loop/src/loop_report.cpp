@@ -175,7 +175,14 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
                         x["model_rates_at_failure_s"][0].get<double>(), x["model_rates_at_failure_s"][1].get<double>());
     md += "\n\n";
   }
-  if (out["resolution_floors"].value("measured", false)) {
+  if (out["resolution_floors"].contains("correction")) {
+    md += fmt::format("Resolution corrected (Kennedy & O'Hagan 2000: the base model at x{:g} against x{:g}, {} paired seeds; each number's model mean + the difference, "
+                      "its standard error beside the settings' floor; no resolution floor applied). Correction / its sem, mean square per group:",
+                      out["resolution_floors"]["resolution_scale"].get<double>(), out["resolution_floors"]["reference_scale"].get<double>(),
+                      out["resolution_floors"]["seeds"].get<int>());
+    for (const auto& [g, v] : out["resolution_floors"]["correction"]["groups"].items()) md += fmt::format(" {} {:.3g};", g, v["mean_z2"].get<double>());
+    md += "\n\n";
+  } else if (out["resolution_floors"].value("measured", false)) {
     md += fmt::format("Resolution floors measured (the base model at x{:g} against x{:g}; each number's floor is the larger of this and the settings' floor):",
                       out["resolution_floors"]["resolution_scale"].get<double>(), out["resolution_floors"]["reference_scale"].get<double>());
     for (const auto& [g, v] : out["resolution_floors"]["groups"].items())
@@ -201,8 +208,14 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
     if (p.contains("at_range_limit")) r += " (reaches the range limit)";
     return r;
   };
-  for (const auto& [name, p] : out["parameters"].items())
-    md += fmt::format("Fitted `{}` = {:.4g} {} ({}: {}).\n\n", name, p["value"].get<double>(), p["unit"].get<std::string>(), p["interval"].get<std::string>(), range(p));
+  for (const auto& [name, p] : out["parameters"].items()) {
+    md += fmt::format("Fitted `{}` = {:.4g} {} ({}: {})", name, p["value"].get<double>(), p["unit"].get<std::string>(), p["interval"].get<std::string>(), range(p));
+    if (p.contains("bootstrap"))
+      md += fmt::format("; parametric bootstrap 95 %: {:.4g} .. {:.4g} ({} sets; {:.0f} and {:.0f} % of them at the range's lower and upper limits)",
+                        p["bootstrap"]["lo_95"].get<double>(), p["bootstrap"]["hi_95"].get<double>(), p["bootstrap"]["sets"].get<int>(),
+                        100.0 * p["bootstrap"]["at_range_limits_share"][0].get<double>(), 100.0 * p["bootstrap"]["at_range_limits_share"][1].get<double>());
+    md += ".\n\n";
+  }
   md += "## Steps (forward selection: adopt the best candidate while it lowers the held-out chi2 by more than the threshold, or removes a coherent shift and lowers it by more than its parameter's cost)\n\n"
         "| step | added | effects | parameters | error in sample | error held out | p (in sample, N - k) | p (held out) |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& st : out["steps"]) {

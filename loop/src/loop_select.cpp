@@ -167,6 +167,10 @@ SetFit fit_set(Objective& o, const std::vector<int>& set, const std::vector<doub
   return f;
 }
 
+double fit_in_sample(Objective& o, const std::vector<int>& set, std::vector<double>& theta) {
+  return descend(o, set, theta, all_conditions(o.space()), -1);
+}
+
 Interval profile_interval(Objective& o, const SetFit& fit, size_t j) {
   const Param& p = o.space().params[fit.set[j]];
   const std::vector<int> all = all_conditions(o.space());

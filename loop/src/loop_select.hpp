@@ -83,6 +83,9 @@ struct SetFit {
 // Fits the set jointly on all conditions (start: the first guess), and held out; no intervals.
 SetFit fit_set(Objective& o, const std::vector<int>& set, const std::vector<double>& start, double penalty_per_parameter);
 
+// The in-sample fit alone (no held-out fits): theta refitted from its value by the same descent; the chi2.
+double fit_in_sample(Objective& o, const std::vector<int>& set, std::vector<double>& theta);
+
 // Profile-likelihood interval of parameter j of a fitted set.
 Interval profile_interval(Objective& o, const SetFit& fit, size_t j);
 

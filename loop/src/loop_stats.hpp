@@ -26,6 +26,9 @@ struct Elem {
   bool informative = true;          // counts in N (see model_loop.cpp, mark_informative)
   bool resolution_free = false;     // zero in every base-model shot at both resolutions: no resolution floor (loop_elements.cpp)
   double at_rate_s = 0.0;           // dynamic: the test's strain rate
+  // modes.*.resolution_correction: added to the model's mean (the base model at the reference resolution
+  // minus at the mode's, paired seeds), and its standard error, which floor_of adds in quadrature
+  double correction = 0.0, correction_sem = 0.0;
 };
 struct CondElems {
   std::vector<Elem> elems;
@@ -82,6 +85,10 @@ Stat paired_difference(const std::vector<Shot>& a, const std::vector<Shot>& b, c
 // numbers not marked resolution_free; n: the numbers per group.
 std::array<double, kGroups> resolution_discrepancy(const std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a,
                                                    const std::vector<std::vector<Shot>>& b, std::array<int, kGroups>& n);
+// The resolution correction of each informative number not resolution_free (loop_elements.cpp): the
+// paired mean of (b - a) over the seeds — the reference's minus the mode's — and its standard error;
+// 0 for the others.
+void set_resolution_corrections(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b);
 // Marks the numbers that are zero in every shot at both resolutions (resolution_free); returns how many.
 int mark_resolution_free(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b);
 

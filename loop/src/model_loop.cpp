@@ -145,9 +145,11 @@ nlohmann::json Loop::run() {
   out["coherent_shifts"] = v.shifts;
   out["shpb_rates"] = rate_coverage();
   out["parameters"] = nlohmann::json::object();
+  const std::vector<nlohmann::json> boot = named ? bootstrap_intervals(space, final_fit) : std::vector<nlohmann::json>{};
   if (named)
     for (size_t j = 0; j < final_fit.set.size(); ++j) {
       nlohmann::json& pj = out["parameters"][st_.candidates[final_fit.set[j]].parameter] = parameter_json(final_fit, j, final_fit.intervals[j]);
+      if (!boot[j].is_null()) pj["bootstrap"] = boot[j];
       if (p_final <= st_.alpha) pj["note"] = "the fit stays beyond the noise: the chi2 + 1 interval is not scaled for it and is too narrow";
       if (v.at_bound[j]) pj["at_bound"] = true;
     }

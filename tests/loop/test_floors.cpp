@@ -85,3 +85,29 @@ TEST(Loop_HeldOut, EachShpbTestIsAUnitAndTheRestOne) {
   EXPECT_EQ(held_out_units(shpb), (std::vector<std::vector<size_t>>{{0}, {1}, {2}}));
   EXPECT_EQ(held_out_units(impact), (std::vector<std::vector<size_t>>{{0, 1, 2}}));
 }
+
+// The resolution correction (modes.*.resolution_correction): per number, the paired mean of the
+// reference's shots minus the mode's, and its standard error; none for a number empty at both
+// resolutions or not informative.
+TEST(Loop_ResolutionFloors, CorrectionIsThePairedMeanDifferenceWithItsStandardError) {
+  // Class 0: per-seed differences (reference - mode) -0.01, -0.03, -0.05: mean -0.03, sd 0.02.
+  const std::vector<std::vector<Shot>> a{{shot({0.51, 0.0, 0.49}, 4.0), shot({0.53, 0.0, 0.47}, 4.2), shot({0.55, 0.0, 0.45}, 4.4)}};
+  const std::vector<std::vector<Shot>> b{{shot({0.50, 0.0, 0.50}, 5.0), shot({0.50, 0.0, 0.50}, 5.2), shot({0.50, 0.0, 0.50}, 5.4)}};
+  Elem ratio;
+  ratio.group = kCrushingRatio, ratio.data_mean = 5.0;
+  Elem given = psd_class(2);
+  given.informative = false;
+  std::vector<CondElems> elems{{{psd_class(0), psd_class(1), given, ratio}, 3}};
+  mark_resolution_free(elems, a, b);
+  set_resolution_corrections(elems, a, b);
+  EXPECT_NEAR(elems[0].elems[0].correction, -0.03, 1e-12);
+  EXPECT_NEAR(elems[0].elems[0].correction_sem, 0.02 / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(elems[0].elems[1].correction, 0.0);  // empty at both resolutions
+  EXPECT_EQ(elems[0].elems[1].correction_sem, 0.0);
+  EXPECT_EQ(elems[0].elems[2].correction, 0.0);  // not informative
+  EXPECT_NEAR(elems[0].elems[3].correction, 1.0, 1e-12);  // an absolute shift, in the number's own units
+  EXPECT_NEAR(elems[0].elems[3].correction_sem, 0.0, 1e-12);
+  // The corrected model against the reference's mean: exact where the per-seed difference is constant.
+  const Pred p = predict(a[0], elems[0]), ref = predict(b[0], elems[0]);
+  EXPECT_NEAR(p.mean[3] + elems[0].elems[3].correction, ref.mean[3], 1e-12);
+}

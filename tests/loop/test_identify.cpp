@@ -338,6 +338,17 @@ TEST(Loop_Identify, VelocityBiasWithItsClosedFormInterval) {
   ASSERT_GT(a, 0.0);
   const auto& p = r["parameters"]["velocity_bias"];
   EXPECT_NEAR(0.5 * (p["hi"].get<double>() - p["lo"].get<double>()), 1.0 / std::sqrt(a), 2e-3 / std::sqrt(a));
+  // The parametric bootstrap (loop_bootstrap.cpp) on a quadratic chi2: the refitted b are normal with
+  // sd 1 / sqrt(a), so the 95 % percentile interval's half-width is 1.96 / sqrt(a). From the settings'
+  // sets (100) the sd's relative standard error is 1 / sqrt(2 x 99) = 7 %, a 2.5 % quantile's about 12 %:
+  // the tolerances are 3.5 of them.
+  const auto& b = p["bootstrap"];
+  ASSERT_TRUE(b.is_object()) << p.dump();
+  EXPECT_EQ(b["sets"].get<int>(), loop::load_loop_settings(kAssets + "/loop/loop.yaml").bootstrap_sets);
+  EXPECT_NEAR(b["sd"].get<double>() * std::sqrt(a), 1.0, 0.25);
+  EXPECT_NEAR(0.5 * (b["hi_95"].get<double>() - b["lo_95"].get<double>()) * std::sqrt(a), 1.96, 0.4 * 1.96);
+  EXPECT_LT(b["lo_95"].get<double>(), p["value"].get<double>());
+  EXPECT_GT(b["hi_95"].get<double>(), p["value"].get<double>());
 }
 
 class Loop_IdentifyOne : public ::testing::TestWithParam<const char*> {};

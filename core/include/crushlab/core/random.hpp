@@ -9,7 +9,7 @@
 
 namespace crushlab::core {
 
-enum class RngPurpose : std::uint64_t { Cloud = 1, Packing = 2, Orientation = 3, Defects = 4, Noise = 5, Flaws = 6, NullData = 7, Design = 8 };
+enum class RngPurpose : std::uint64_t { Cloud = 1, Packing = 2, Orientation = 3, Defects = 4, Noise = 5, Flaws = 6, NullData = 7, Design = 8, Bootstrap = 9 };
 
 class Rng {
  public:

@@ -77,6 +77,10 @@ struct ModeSettings {
   std::uint64_t seed_base = 1000;
   double reference_scale = 0.0;       // > 0: the base model also runs at this (finer) resolution; the difference sets the floors
   int floor_repeats = 0;              // seeds of the floors' paired runs (base and reference); 0: repeats
+  // true: the model's predictions corrected by the base model's paired difference from the reference
+  // resolution (Kennedy & O'Hagan 2000's additive discrepancy between two levels of a code), its standard
+  // error in the likelihood, in place of the measured resolution floor (docs/loop.md)
+  bool resolution_correction = false;
   int floor_seeds() const { return floor_repeats > repeats ? floor_repeats : repeats; }
 };
 
@@ -109,6 +113,9 @@ struct LoopSettings {
   double alternative_margin = 10.0;
   int fit_leading = 4;                // candidates fitted per step, by projection share
   int max_effects = 3;                // effects adopted at most (forward stepwise selection)
+  // The adopted parameters' parametric-bootstrap intervals (loop_bootstrap.cpp): data sets drawn about
+  // the fitted model with the likelihood's own errors, each refitted; 0: none.
+  int bootstrap_sets = 100;
   // The statistics calibrated on null data (loop_null.cpp): null sets for the floors and p, of them the
   // first decision_sets through the whole selection (the false-find rate); 0 floor sets: no calibration.
   int null_floor_sets = 200, null_decision_sets = 50;
