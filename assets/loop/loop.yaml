@@ -37,6 +37,7 @@ decision:
   alternative_margin: 10.0   # another candidate "as good" (not unique) when its in-sample chi2 is within this of the adopted one's: Burnham & Anderson 2002, sec. 2.6 (Delta AIC > 10: essentially no support)
   fit_leading: 5             # candidates fitted per step, by the share of the residual their signature explains (5 of 9)
   max_effects: 3             # effects adopted at most (forward stepwise selection)
+  bootstrap_sets: 100        # each adopted parameter's parametric-bootstrap interval: data drawn about the fit with the likelihood's errors, refitted (0: none)
 null_calibration:  # the statistics calibrated on null data (docs/loop.md, "Statistics calibrated on null data")
   floor_sets: 200            # null sets (the base model's repeats at the reference resolution, bootstrapped, plus the data's noise): every floor x f so their median chi2 is chi2_N's; p calibrated on them
   decision_sets: 50          # of them, the first this many through the first selection step: the threshold and the false-find rate (0: not measured)
