@@ -24,7 +24,7 @@ double Loop::floor_of(const Elem& e, double value) const {
 }
 
 double Loop::floor_without_correction(const Elem& e, double value) const {
-  const double v = std::abs(value), group_floor = e.resolution_free ? 0.0 : resolution_floor_[e.group];
+  const double v = std::abs(value), group_floor = e.resolution_free || e.corrected ? 0.0 : resolution_floor_[e.group];
   const double res = relative_group(e.group) ? group_floor * v : group_floor;
   double set = 0.0;
   switch (e.group) {
@@ -179,15 +179,18 @@ nlohmann::json Loop::measure_resolution_floors() {
 // the finer code = the coarser one + an additive discrepancy, here estimated at the base model and taken
 // as the same at every parameter value): each informative number's correction is the paired mean of
 // (reference - mode's resolution) over the floor seeds, its standard error the correction's; the
-// measured floors are then not applied (the discrepancy they measure is corrected), and the discrepancy
-// at the fit measures only what changes with the fitted effects (loop_null.cpp).
+// measured floors are then not applied to it (the discrepancy they measure is corrected; the design
+// grid's numbers, which have none, keep them), and the discrepancy at the fit measures only what changes
+// with the fitted effects (loop_null.cpp). Additive in every group, the rock's strengths too: a constant
+// in MPa across the parameters, not a share of the strength.
 void stats::set_resolution_corrections(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b) {
   for (size_t k = 0; k < elems.size(); ++k)
     for (Elem& e : elems[k].elems) {
       e.correction = e.correction_sem = 0.0;
+      e.corrected = false;
       if (!e.informative || e.resolution_free) continue;
       const Stat d = paired_difference(b[k], a[k], e);
-      e.correction = d.mean, e.correction_sem = d.sem();
+      e.correction = d.mean, e.correction_sem = d.sem(), e.corrected = true;
     }
 }
 
@@ -201,10 +204,10 @@ nlohmann::json Loop::apply_resolution_correction(const std::vector<std::vector<S
   nlohmann::json groups = nlohmann::json::object();
   for (int g = 0; g < kGroups; ++g)
     if (count[g] > 0) groups[kGroupName[g]] = {{"numbers", count[g]}, {"mean_z2", sum_z2[g] / count[g]}};
-  resolution_floor_ = {};
   return {{"applied", true}, {"groups", groups},
           {"definition", "each informative number's model mean + (reference - resolution), the paired mean over the floor seeds, its standard error in quadrature "
-                         "with the settings' floor; the measured floors above are not applied; mean_z2: the corrections' mean (correction / its sem)^2 per group"}};
+                         "with the settings' floor; the measured floors above are not applied to the corrected numbers (the design grid's, which have no "
+                         "correction, keep them); mean_z2: the corrections' mean (correction / its sem)^2 per group"}};
 }
 
 Preds Loop::corrected(Preds p) const {

@@ -113,6 +113,7 @@ Preds Loop::preds(const std::vector<int>& set, const std::vector<double>& theta)
   for (size_t j = 0; j < set.size(); ++j) key += fmt::format("{}:{:.17g};", set[j], theta[j]);
   auto it = preds_memo_.find(key);
   if (it != preds_memo_.end()) return it->second;
+  if (preds_memo_.size() > kPredsMemoMax) preds_memo_.clear();  // the bootstrap's refits visit many new values
   return preds_memo_.emplace(key, corrected(preds_uncached(set, theta))).first->second;
 }
 

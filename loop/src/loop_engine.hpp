@@ -210,6 +210,7 @@ class Loop {
   std::vector<emu::Gp> gps_;      // per measured number: condition k's at gp_offset_[k] + i
   std::vector<int> gp_offset_;
   mutable std::map<std::string, stats::Preds> preds_memo_;  // preds() by set and parameters (the null sets revisit them)
+  static constexpr size_t kPredsMemoMax = 200000;
   // shots(): a condition's kept records sieved, by configuration, condition and the parameters sieving
   // depends on (detail::sieve_key); emptied past kSievedMemoMax entries.
   mutable std::map<std::string, std::vector<sim::SieveAnalysis>> sieved_memo_;

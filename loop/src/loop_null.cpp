@@ -297,12 +297,8 @@ nlohmann::json Loop::discrepancy_at_fit(select::Objective& obj, select::Step& la
     const std::vector<Shot> sa = shots(at.key, k, post), sb = shots(ref.key, k, post);
     for (Elem& e : elems_[k].elems) {
       if (!e.informative) continue;
-      // With a resolution correction, only what the fit changes of the base's discrepancy: the paired
-      // difference plus the correction (reference - resolution at the base), beyond both's noise, and
-      // the correction's error kept in quadrature.
-      const Stat st = paired_difference(sa, sb, e);
-      const double rest = st.mean + e.correction, noise2 = st.sem() * st.sem() + e.correction_sem * e.correction_sem;
-      const double d = std::sqrt(std::max(0.0, rest * rest - noise2) + e.correction_sem * e.correction_sem);
+      // With a resolution correction, only what the fit changes of the base's discrepancy (stats::).
+      const double d = discrepancy_beyond_correction(paired_difference(sa, sb, e), e);
       if (d > e.floor) {
         ++raised;
         if (d / std::max(e.floor, 1e-300) > largest) largest = d / std::max(e.floor, 1e-300), where = fmt::format("{} {}", data_.conditions[k].name, kGroupName[e.group]);

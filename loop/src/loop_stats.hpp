@@ -29,6 +29,7 @@ struct Elem {
   // modes.*.resolution_correction: added to the model's mean (the base model at the reference resolution
   // minus at the mode's, paired seeds), and its standard error, which floor_of adds in quadrature
   double correction = 0.0, correction_sem = 0.0;
+  bool corrected = false;           // carries a correction: no measured resolution floor (the design grid's numbers keep it)
 };
 struct CondElems {
   std::vector<Elem> elems;
@@ -89,6 +90,16 @@ std::array<double, kGroups> resolution_discrepancy(const std::vector<CondElems>&
 // paired mean of (b - a) over the seeds — the reference's minus the mode's — and its standard error;
 // 0 for the others.
 void set_resolution_corrections(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b);
+// With a resolution correction, the discrepancy at the fit beyond the base's (loop_null.cpp): the paired
+// difference at the fit (mode - reference) plus the correction (reference - mode at the base), beyond
+// both's noise (their variances added: conservative, the fit's seeds being among the correction's),
+// with the correction's own error kept in quadrature. Without one (correction 0, sem 0) the paired
+// difference beyond its noise.
+inline double discrepancy_beyond_correction(const Stat& at_fit, const Elem& e) {
+  const double rest = at_fit.mean + e.correction, noise2 = at_fit.sem() * at_fit.sem() + e.correction_sem * e.correction_sem;
+  return std::sqrt(std::max(0.0, rest * rest - noise2) + e.correction_sem * e.correction_sem);
+}
+
 // Marks the numbers that are zero in every shot at both resolutions (resolution_free); returns how many.
 int mark_resolution_free(std::vector<CondElems>& elems, const std::vector<std::vector<Shot>>& a, const std::vector<std::vector<Shot>>& b);
 

@@ -308,8 +308,9 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_TRUE(fs::exists(dir / "a" / "runs" / "floor_reference" / "d10_v20_r9" / "summary.json"));
   // One slow condition cannot reveal comminution (the walls' loading energy at 20 m/s is below what it
   // needs): the loop says so and names a faster shot of its design grid where its signature exceeds the
-  // threshold. (The floors are those the null data measured: x3.1 here, where the x1.5 model and its
-  // x1.3 reference differ at this shot by more than the settings' floors.)
+  // threshold. (The floors are those the null data measured: wider than the settings' here — x3.1 with
+  // the measured resolution floors, where the x1.5 model and its x1.3 reference differ at this shot by
+  // more than the settings' floors; still above 1 with the resolution correction of loop.yaml's quick mode.)
   const auto& unseen = a["not_identifiable_at_these_conditions"];
   ASSERT_NE(std::find(unseen.begin(), unseen.end(), "comminution"), unseen.end()) << a["reason"];
   EXPECT_GT(a["null"]["floor_scale"].get<double>(), 1.0);

@@ -111,3 +111,20 @@ TEST(Loop_ResolutionFloors, CorrectionIsThePairedMeanDifferenceWithItsStandardEr
   const Pred p = predict(a[0], elems[0]), ref = predict(b[0], elems[0]);
   EXPECT_NEAR(p.mean[3] + elems[0].elems[3].correction, ref.mean[3], 1e-12);
 }
+
+// The discrepancy at the fit with a resolution correction (stats::discrepancy_beyond_correction): only
+// what the fit changes of the base model's discrepancy counts, beyond both's noise; without a
+// correction, the paired difference beyond its noise.
+TEST(Loop_ResolutionFloors, DiscrepancyAtTheFitCountsOnlyWhatTheFitChanges) {
+  const Stat at_fit = Stat::of({-0.11, -0.10, -0.09});  // mode - reference at the fit: mean -0.10, sem 0.01 / sqrt(3)
+  const double sem2 = 0.0001 / 3.0;
+  Elem plain = psd_class(0);
+  EXPECT_NEAR(discrepancy_beyond_correction(at_fit, plain), std::sqrt(0.01 - sem2), 1e-12);
+  Elem corrected = psd_class(0);
+  corrected.correction = 0.10, corrected.correction_sem = 0.02, corrected.corrected = true;  // the base's discrepancy, the same as the fit's
+  EXPECT_NEAR(discrepancy_beyond_correction(at_fit, corrected), 0.02, 1e-12);  // nothing beyond the noise: the correction's error alone
+  corrected.correction = 0.03;  // the fit changed it by 0.07
+  EXPECT_NEAR(discrepancy_beyond_correction(at_fit, corrected), std::sqrt(0.0049 - sem2 - 0.0004 + 0.0004), 1e-12);
+  corrected.correction = -0.03;  // the sign matters: the fit and the base on the same side add up
+  EXPECT_NEAR(discrepancy_beyond_correction(at_fit, corrected), std::sqrt(0.0169 - sem2 - 0.0004 + 0.0004), 1e-12);
+}
