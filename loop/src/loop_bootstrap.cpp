@@ -34,6 +34,10 @@ double quantile_sorted(const std::vector<double>& v, double q) {
   return i + 1 < v.size() ? v[i] + (x - static_cast<double>(i)) * (v[i + 1] - v[i]) : v.back();
 }
 
+// The bootstrap's width against the profile's beyond which the profile interval is called understated:
+// 2, past the sampling error of a 95 % width from 100 sets (about 15 %) and of the profile's own.
+constexpr double kUnderstated = 2.0;
+
 }  // namespace
 
 std::vector<nlohmann::json> Loop::bootstrap_intervals(const select::Space& space, const select::SetFit& fit) const {
@@ -68,10 +72,17 @@ std::vector<nlohmann::json> Loop::bootstrap_intervals(const select::Space& space
     const auto at_lo = std::count_if(d.begin(), d.end(), [&](double t) { return t <= p.lo + tol; });
     const auto at_hi = std::count_if(d.begin(), d.end(), [&](double t) { return t >= p.hi - tol; });
     const Stat s = Stat::of(d);
-    out[j] = {{"sets", sets}, {"lo_95", quantile_sorted(d, 0.025)}, {"hi_95", quantile_sorted(d, 0.975)}, {"median", quantile_sorted(d, 0.5)},
+    // Against the profile interval's 95 % width (1.96 x its chi2 + 1 width): about 1 on a quadratic chi2.
+    const double lo95 = quantile_sorted(d, 0.025), hi95 = quantile_sorted(d, 0.975);
+    const double profile95 = j < fit.intervals.size() ? 1.959964 * (fit.intervals[j].hi - fit.intervals[j].lo) : 0.0;
+    const double ratio = profile95 > 0.0 ? (hi95 - lo95) / profile95 : (hi95 > lo95 ? 1e9 : 1.0);
+    out[j] = {{"sets", sets}, {"width_ratio", ratio}, {"lo_95", quantile_sorted(d, 0.025)}, {"hi_95", quantile_sorted(d, 0.975)}, {"median", quantile_sorted(d, 0.5)},
               {"sd", s.std}, {"at_range_limits_share", {static_cast<double>(at_lo) / sets, static_cast<double>(at_hi) / sets}},
               {"interval", "parametric bootstrap: data drawn about the fitted model with the likelihood's own errors, the adopted set refitted on each; "
                            "the 2.5 and 97.5 % quantiles (Efron & Tibshirani 1993, ch. 13)"}};
+    if (ratio > kUnderstated)
+      out[j]["note"] = fmt::format("the bootstrap's 95 % interval is {:.3g} x the profile's (1.96 x its chi2 + 1 width): chi2 is rugged or flat along this parameter, "
+                                   "and the profile interval understates what the data allow; read the bootstrap's", ratio);
   }
   return out;
 }

@@ -347,6 +347,8 @@ TEST(Loop_Identify, VelocityBiasWithItsClosedFormInterval) {
   EXPECT_EQ(b["sets"].get<int>(), loop::load_loop_settings(kAssets + "/loop/loop.yaml").bootstrap_sets);
   EXPECT_NEAR(b["sd"].get<double>() * std::sqrt(a), 1.0, 0.25);
   EXPECT_NEAR(0.5 * (b["hi_95"].get<double>() - b["lo_95"].get<double>()) * std::sqrt(a), 1.96, 0.4 * 1.96);
+  EXPECT_NEAR(b["width_ratio"].get<double>(), 1.0, 0.4);  // against the profile's 95 %: the same on a quadratic chi2
+  EXPECT_FALSE(b.contains("note")) << b.dump();          // not called understated
   EXPECT_LT(b["lo_95"].get<double>(), p["value"].get<double>());
   EXPECT_GT(b["hi_95"].get<double>(), p["value"].get<double>());
 }
