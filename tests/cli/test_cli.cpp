@@ -317,10 +317,38 @@ TEST(Cli_Loop, SameAnswerUnderMpiAndBadInputRefused) {
   EXPECT_NE(a["reason"].get<std::string>().find("comminution: not identifiable at these conditions"), std::string::npos);
   EXPECT_TRUE(a["next_shot"]["comminution"]["reveals"].get<bool>());
   EXPECT_GT(a["next_shot"]["comminution"]["speed_m_s"].get<double>(), 20.0);
+  // loop.yaml's quick mode corrects the model by the base model's paired difference from x1.3; with the
+  // correction off (the same runs) the measured floors apply instead, and the answer is the same.
+  ASSERT_TRUE(a["resolution_floors"].contains("correction")) << a["resolution_floors"].dump();
+  EXPECT_TRUE(a["resolution_floors"]["correction"]["applied"].get<bool>());
+  {
+    std::ifstream in(asset("loop/loop.yaml"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string on = "floor_repeats: 10, resolution_correction: true}";
+    ASSERT_NE(text.find(on), std::string::npos) << "loop.yaml's quick mode changed";
+    text.replace(text.find(on), on.size(), "floor_repeats: 10, resolution_correction: false}");
+    std::ofstream(dir / "floors.yaml") << text;
+  }
+  const auto f = crushlab("loop --measured " + (dir / "m.yaml").string() + " --settings " + (dir / "floors.yaml").string() + " --out " + (dir / "f").string() +
+                          " --cache " + (dir / "a" / "cache").string() + " --quick --threads 2 --quiet");
+  ASSERT_EQ(f.code, 0) << f.output;
+  const auto fl = nlohmann::json::parse(std::ifstream(dir / "f" / "loop.json"));
+  EXPECT_FALSE(fl["resolution_floors"].contains("correction"));
+  EXPECT_TRUE(fl["resolution_floors"]["measured"].get<bool>());
+  EXPECT_EQ(fl["runs"]["simulated_or_cached"], a["runs"]["simulated_or_cached"]);  // no run more: the same runs, read two ways
+  EXPECT_EQ(fl["effect"], "velocity_bias");
+  EXPECT_NEAR(fl["parameters"]["velocity_bias"]["value"].get<double>(), 0.10, 0.01);
+  int moved = 0;  // the correction moves the model's numbers themselves, not only their errors
+  for (size_t k = 0; k < a["conditions"].size(); ++k)
+    for (size_t i = 0; i < a["conditions"][k]["observables"].size(); ++i)
+      moved += std::abs(a["conditions"][k]["observables"][i]["model_before"].get<double>() - fl["conditions"][k]["observables"][i]["model_before"].get<double>()) > 1e-12;
+  EXPECT_GT(moved, 0);
   // The same under MPI, on a smaller candidate set (one simulated effect beside two measurement
-  // effects: a pair of small loops, not of full ones): 1 rank with 2 threads and 2 ranks with 1
-  // thread each, both from an empty cache.
-  { std::ofstream(dir / "mpi.yaml") << "schema: 1\ncandidates: {material_scale: {lo: 0, hi: 6, grid: [1, 2]}, velocity_bias: {lo: -0.2, hi: 0.2}, "
+  // effects: a pair of small loops, not of full ones), resolution-corrected from 5 paired seeds: 1 rank
+  // with 2 threads and 2 ranks with 1 thread each, both from an empty cache.
+  { std::ofstream(dir / "mpi.yaml") << "schema: 1\nmodes: {quick: {resolution_scale: 1.5, repeats: 3, seed_base: 1000, reference_scale: 1.3, floor_repeats: 5, "
+                                       "resolution_correction: true}}\n"
+                                       "candidates: {material_scale: {lo: 0, hi: 6, grid: [1, 2]}, velocity_bias: {lo: -0.2, hi: 0.2}, "
                                        "fines_lost: {lo: 0, hi: 1}}\n"; }
   const std::string small = " loop --measured " + (dir / "m.yaml").string() + " --settings " + (dir / "mpi.yaml").string() + " --quick --quiet --out ";
   const auto ranks1 = crushlab(small + (dir / "b1").string() + " --threads 2");
