@@ -28,12 +28,6 @@ using namespace stats;
 
 namespace {
 
-double quantile_sorted(const std::vector<double>& v, double q) {
-  const double x = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(x);
-  return i + 1 < v.size() ? v[i] + (x - static_cast<double>(i)) * (v[i + 1] - v[i]) : v.back();
-}
-
 // The bootstrap's width against the profile's beyond which the profile interval is called understated:
 // 2, past the sampling error of a 95 % width from 100 sets (about 15 %) and of the profile's own.
 constexpr double kUnderstated = 2.0;
@@ -66,17 +60,17 @@ std::vector<nlohmann::json> Loop::bootstrap_intervals(const select::Space& space
   }
   for (size_t j = 0; j < fit.set.size(); ++j) {
     std::vector<double>& d = draws[j];
-    std::sort(d.begin(), d.end());
+    std::sort(d.begin(), d.end());  // sd summed in this order, as measured
     const select::Param& p = space.params[fit.set[j]];
     const double tol = 1e-3 * (p.hi - p.lo);
     const auto at_lo = std::count_if(d.begin(), d.end(), [&](double t) { return t <= p.lo + tol; });
     const auto at_hi = std::count_if(d.begin(), d.end(), [&](double t) { return t >= p.hi - tol; });
     const Stat s = Stat::of(d);
     // Against the profile interval's 95 % width (1.96 x its chi2 + 1 width): about 1 on a quadratic chi2.
-    const double lo95 = quantile_sorted(d, 0.025), hi95 = quantile_sorted(d, 0.975);
+    const double lo95 = quantile(d, 0.025), hi95 = quantile(d, 0.975);
     const double profile95 = j < fit.intervals.size() ? 1.959964 * (fit.intervals[j].hi - fit.intervals[j].lo) : 0.0;
     const double ratio = profile95 > 0.0 ? (hi95 - lo95) / profile95 : (hi95 > lo95 ? 1e9 : 1.0);
-    out[j] = {{"sets", sets}, {"width_ratio", ratio}, {"lo_95", quantile_sorted(d, 0.025)}, {"hi_95", quantile_sorted(d, 0.975)}, {"median", quantile_sorted(d, 0.5)},
+    out[j] = {{"sets", sets}, {"width_ratio", ratio}, {"lo_95", lo95}, {"hi_95", hi95}, {"median", quantile(d, 0.5)},
               {"sd", s.std}, {"at_range_limits_share", {static_cast<double>(at_lo) / sets, static_cast<double>(at_hi) / sets}},
               {"interval", "parametric bootstrap: data drawn about the fitted model with the likelihood's own errors, the adopted set refitted on each; "
                            "the 2.5 and 97.5 % quantiles (Efron & Tibshirani 1993, ch. 13)"}};

@@ -210,11 +210,13 @@ void LoopReport::write(const nlohmann::json& out, const Preds& before, const Pre
   };
   for (const auto& [name, p] : out["parameters"].items()) {
     md += fmt::format("Fitted `{}` = {:.4g} {} ({}: {})", name, p["value"].get<double>(), p["unit"].get<std::string>(), p["interval"].get<std::string>(), range(p));
-    if (p.contains("bootstrap"))
+    if (p.contains("bootstrap")) {
+      const nlohmann::json& b = p["bootstrap"];
       md += fmt::format("; parametric bootstrap 95 %: {:.4g} .. {:.4g} ({} sets; {:.0f} and {:.0f} % of them at the range's lower and upper limits)",
-                        p["bootstrap"]["lo_95"].get<double>(), p["bootstrap"]["hi_95"].get<double>(), p["bootstrap"]["sets"].get<int>(),
-                        100.0 * p["bootstrap"]["at_range_limits_share"][0].get<double>(), 100.0 * p["bootstrap"]["at_range_limits_share"][1].get<double>());
-    if (p.contains("bootstrap") && p["bootstrap"].contains("note")) md += "; " + p["bootstrap"]["note"].get<std::string>();
+                        b["lo_95"].get<double>(), b["hi_95"].get<double>(), b["sets"].get<int>(), 100.0 * b["at_range_limits_share"][0].get<double>(),
+                        100.0 * b["at_range_limits_share"][1].get<double>());
+      if (b.contains("note")) md += "; " + b["note"].get<std::string>();
+    }
     md += ".\n\n";
   }
   md += "## Steps (forward selection: adopt the best candidate while it lowers the held-out chi2 by more than the threshold, or removes a coherent shift and lowers it by more than its parameter's cost)\n\n"

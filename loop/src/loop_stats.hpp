@@ -140,6 +140,16 @@ inline double chi2_over(const Preds& p, const std::vector<CondElems>& ce, const 
   return c;
 }
 
+// The q-quantile of v, linear between order statistics (0 for an empty v): the null calibration's
+// thresholds (loop_null.cpp) and the bootstrap's percentile intervals (loop_bootstrap.cpp).
+inline double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double x = q * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(x);
+  return i + 1 < v.size() ? v[i] + (x - static_cast<double>(i)) * (v[i + 1] - v[i]) : v.back();
+}
+
 // Upper tail of chi2 with dof degrees of freedom (Wilson & Hilferty 1931, PNAS 17, 684: the cube root
 // of chi2 / dof is close to normal with mean 1 - 2 / (9 dof) and variance 2 / (9 dof)).
 inline double chi2_p_value(double chi2, int dof) {
