@@ -34,8 +34,9 @@ if ((sanitize)); then
   echo "crushlab: sanitizer build log in $root/build-asan/build.log"
   # Unit tests and the fuzzing suite, then the command line end to end on its input handling (the
   # executable itself built with the sanitizers). The fuzzing suite here draws other mutations (seed 1)
-  # than the Release stage, fewer of them: 300 per input kind beside its 1,000, 6 refused inputs per
-  # kind through the executable beside its 12 (under the sanitizers a case costs ~20x more); the poured
+  # than the Release stage, fewer of them: 300 per input kind beside its 1,000 (the campaign kind 100),
+  # 6 refused inputs per kind through the executable beside its 12 (under the sanitizers a case costs
+  # ~20x more); the poured
   # pile is poured once (CRUSHLAB_SANITIZER_STAGE: its repeatability is the Release stage's check).
   # The CLI cases (one process) run beside ctest's two: no core idles while they run.
   cd "$root/build-asan"

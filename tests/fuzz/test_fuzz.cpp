@@ -112,6 +112,10 @@ struct Kind {
   std::string mutated;              // the mutated file's name, beside the seed
   TextKind text;
   std::function<void(const Sandbox&, const fs::path&)> read;
+  // Under the sanitizers (CRUSHLAB_SANITIZER_STAGE) a kind whose every case is costly runs a share of
+  // the count: a campaign case loads its scenario once per condition (eight), each with the plate's
+  // mesh through assimp, 0.24 s a case there against 8 ms in Release.
+  int sanitizer_divisor = 1;
 };
 
 std::vector<Kind> kinds() {
@@ -120,7 +124,7 @@ std::vector<Kind> kinds() {
       {"scenario", {"scenarios/impact.yaml", "verification/bond_cantilever.yaml", "verification/chung_ooi_4_oblique.yaml"}, "fuzz_scenario.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { sim::load_scenario(f, {}, std::nullopt, false); }},
       {"campaign", {"campaigns/paper.yaml", "campaigns/sensitivity.yaml"}, "fuzz_campaign.yaml", TextKind::Yaml,
-       [](const Sandbox&, const fs::path& f) { sim::load_campaign(f, std::nullopt, false); }},
+       [](const Sandbox&, const fs::path& f) { sim::load_campaign(f, std::nullopt, false); }, 3},
       {"camera rig", {"cameras/highspeed.yaml", "cameras/tray.yaml"}, "fuzz_camera.yaml", TextKind::Yaml,
        [](const Sandbox&, const fs::path& f) { render::load_camera_rig(f); }},
       {"camera file", {"cameras/camera.yaml"}, "fuzz_camera_file.yaml", TextKind::Yaml,
@@ -178,11 +182,13 @@ std::string error_kind(const InputError& e) {
 
 TEST(Fuzz_Inputs, EveryMutationReadOrRefusedInOneLineNamingTheFile) {
   const Sandbox box;
-  const int n = env_count("CRUSHLAB_FUZZ_CASES", 1000);
+  const int n_all = env_count("CRUSHLAB_FUZZ_CASES", 1000);
+  const bool sanitizers = std::getenv("CRUSHLAB_SANITIZER_STAGE") != nullptr;
   int total = 0, refused_total = 0;
   std::set<std::string> distinct_total;
   for (size_t k = 0; const Kind& kind : kinds()) {
     std::mt19937_64 rng(0xC0FFEE + 7919 * k++ + seed_offset());
+    const int n = sanitizers ? std::max(1, n_all / kind.sanitizer_divisor) : n_all;
     const auto started = std::chrono::steady_clock::now();
     int refused = 0, must = 0;
     std::set<std::string> distinct;
