@@ -16,8 +16,11 @@ speck_area_rel: 0.05       # blobs under this share of the median blob's area ar
                            # candies of ~2,200); any value in 0.035-0.3 gives 14. The lab chain (lab_chain.yaml) keeps 0.
 fill_holes: auto           # auto: holes filled but those showing the background (>= min_area_px, mean under half the
                            # threshold, Otsu's for adaptive: gaps ringed by touching fragments) | all (ImageJ's "include holes") | none
-seam_radius_px: 0          # > 0: dark seams between stones pressed together cut (after hole filling) where the black
-seam_depth_dn: 20.0        # top-hat (closing with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
+seam_radius_px: auto       # dark seams between stones pressed together cut (after hole filling) where the black top-hat
+                           # (closing with a disc of this radius, px, minus the image) exceeds seam_depth_dn; 0 = no cut;
+                           # auto: 2 px where the objects fill the image border (over half the border band on their side
+                           # of Otsu's level: a packed scene, no ground between them), else no cut (size.json: seams)
+seam_depth_dn: auto        # DN; auto: half the objects' contrast over their gaps (the means of Otsu's two classes)
 split_touching: 1          # watershed split of touching fragments, on the distance transform of each blob
 split_method: merge        # merge: h-maxima markers, then regions merged whose pass is wider than split_merge_ratio of the narrower
                            # dynamic: h-maxima markers, no merging | level: markers above split_level x the blob's peak

@@ -83,6 +83,14 @@ void check_value(const At& at, const YAML::Node& n, const std::string& key, Stor
       if (n.IsDefined() && n.IsMap()) check_matrix(at, n, key);
       else check_numbers(at, n, key, 0);
       return;
+    case StorageKind::IntegerOrAuto:
+      if (n.IsDefined() && n.IsScalar() && n.Scalar() == "auto") return;
+      if (!finite_number(n, v) || v != std::floor(v) || std::abs(v) >= 2147483648.0) at.fail(n, key, "expected a whole number or auto");
+      return;
+    case StorageKind::NumberOrAuto:
+      if (n.IsDefined() && n.IsScalar() && n.Scalar() == "auto") return;
+      if (!finite_number(n, v)) at.fail(n, key, "expected a finite number or auto");
+      return;
   }
 }
 

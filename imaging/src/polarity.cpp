@@ -8,11 +8,9 @@
 
 namespace crushlab::imaging {
 
-bool objects_dark(const cv::Mat& grey8, std::string& how, bool* border_filled) {
+double border_share_above(const cv::Mat& grey8, double level) {
   CV_Assert(grey8.type() == CV_8U);
-  cv::Mat unused;
-  const double level = cv::threshold(grey8, unused, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  const int band_px = std::max(2, std::min(grey8.rows, grey8.cols) / 100);
+  const int band_px = border_band_px(grey8);
   long above = 0, total = 0;
   for (int y = 0; y < grey8.rows; ++y) {
     const uchar* row = grey8.ptr<uchar>(y);
@@ -26,7 +24,17 @@ bool objects_dark(const cv::Mat& grey8, std::string& how, bool* border_filled) {
       ++total;
     }
   }
-  const double share = total ? static_cast<double>(above) / static_cast<double>(total) : 0.0;
+  return total ? static_cast<double>(above) / static_cast<double>(total) : 0.0;
+}
+
+int border_band_px(const cv::Mat& image) { return std::max(2, std::min(image.rows, image.cols) / 100); }
+
+bool objects_dark(const cv::Mat& grey8, std::string& how, bool* border_filled) {
+  CV_Assert(grey8.type() == CV_8U);
+  cv::Mat unused;
+  const double level = cv::threshold(grey8, unused, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const int band_px = border_band_px(grey8);
+  const double share = border_share_above(grey8, level);
   // A bright ground (a light table, white paper) shows nearly all along the border: objects cut by the
   // border cover a minority of it. Over half but under three quarters bright, the objects fill the
   // border, as a pile of stones does, and lit from above they are brighter than the shadowed gaps

@@ -17,6 +17,12 @@
 
 namespace crushlab::imaging {
 
+// The band along the border the rules read: 1 % of the short side, at least 2 px.
+int border_band_px(const cv::Mat& image);
+
+// The share of that band above `level` (8-bit grey).
+double border_share_above(const cv::Mat& grey8, double level);
+
 // true: objects darker than the background; `how` says why, for size.json. `border_filled` (if
 // given) is set when the objects fill the border and the answer is the lit-pile rule's guess.
 bool objects_dark(const cv::Mat& grey8, std::string& how, bool* border_filled = nullptr);

@@ -197,6 +197,7 @@ nlohmann::json size_command(const SizeOptions& opt, SizingResult* psd_out) {
     frames.push_back({{"frame", f.names[i]}, {"time_s", f.times_s[i]}, {"fragments", r.particles.size()}, {"threshold_dn", r.threshold_dn}});
     if (!r.no_object.empty()) frames.back()["no_object"] = r.no_object;
     frames.back()["polarity"] = r.polarity;
+    if (!r.seams.empty()) frames.back()["seams"] = r.seams;
     if (!r.warning.empty()) frames.back()["warning"] = r.warning;
     if (static_cast<int>(i) == psd_frame) psd_sizes = std::move(r);
   }

@@ -87,7 +87,7 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
                                           {"adaptive_block_px", StorageKind::Integer}, {"adaptive_offset", StorageKind::Number},
                                           {"polarity", StorageKind::Text}, {"dark_objects", StorageKind::Flag},
                                           {"split_touching", StorageKind::Flag}, {"fill_holes", StorageKind::Text},
-                                          {"seam_radius_px", StorageKind::Integer}, {"seam_depth_dn", StorageKind::Number},
+                                          {"seam_radius_px", StorageKind::IntegerOrAuto}, {"seam_depth_dn", StorageKind::NumberOrAuto},
                                           {"open_radius_px", StorageKind::Integer}, {"close_radius_px", StorageKind::Integer},
                                           {"background_radius_px", StorageKind::Integer}, {"min_area_px", StorageKind::Integer},
                                           {"speck_area_rel", StorageKind::Number},
@@ -118,9 +118,11 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("close_radius_px", p.close_radius_px);
   get("background_radius_px", p.background_radius_px);
   get("min_area_px", p.min_area_px);
-  get("seam_radius_px", p.seam_radius_px);
+  const bool radius_auto = core::storage_text(file, "seam_radius_px", "auto") == "auto";
+  const bool depth_auto = core::storage_text(file, "seam_depth_dn", "auto") == "auto";
+  if (!radius_auto) get("seam_radius_px", p.seam_radius_px);
   get("speck_area_rel", p.speck_area_rel);
-  get("seam_depth_dn", p.seam_depth_dn);
+  if (!depth_auto) get("seam_depth_dn", p.seam_depth_dn);
   get("split_level", p.split_level);
   get("split_dynamic_px", p.split_dynamic_px);
   get("split_merge_ratio", p.split_merge_ratio);
@@ -136,9 +138,10 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   const auto line = [&](const char* key) { return core::line_of_key(file, key); };
   if (p.adaptive_block_px > 4001) throw InputError(file.string(), line("adaptive_block_px"), "adaptive_block_px", "expected an odd number in [3, 4001]");
   for (const auto& [key, v] : {std::pair<const char*, int>{"background_radius_px", p.background_radius_px}, {"open_radius_px", p.open_radius_px},
-                               {"close_radius_px", p.close_radius_px}, {"seam_radius_px", p.seam_radius_px}})
-    if (v < 0 || v > 1000) throw InputError(file.string(), line(key), key, "expected a radius in [0, 1000] (px)");
-  if (!(p.seam_depth_dn > 0.0 && p.seam_depth_dn <= 255.0)) throw InputError(file.string(), line("seam_depth_dn"), "seam_depth_dn", "expected a depth in (0, 255] (DN, 8-bit)");
+                               {"close_radius_px", p.close_radius_px}, {"seam_radius_px", radius_auto ? 0 : p.seam_radius_px}})
+    if (v < 0 || v > 1000) throw InputError(file.string(), line(key), key, std::string("expected a radius in [0, 1000] (px)") + (key == std::string("seam_radius_px") ? " or auto" : ""));
+  if (!depth_auto && !(p.seam_depth_dn > 0.0 && p.seam_depth_dn <= 255.0))
+    throw InputError(file.string(), line("seam_depth_dn"), "seam_depth_dn", "expected a depth in (0, 255] (DN, 8-bit) or auto");
   if (p.min_area_px < 1 || p.min_area_px > 100000000) throw InputError(file.string(), line("min_area_px"), "min_area_px", "expected an area in [1, 1e8] (px)");
   if (!(p.speck_area_rel >= 0.0 && p.speck_area_rel < 1.0)) throw InputError(file.string(), line("speck_area_rel"), "speck_area_rel", "expected a share in [0, 1) of the median blob's area (0 = off)");
   if (!(p.fixed_threshold >= 0.0 && p.fixed_threshold <= 255.0)) throw InputError(file.string(), line("fixed_threshold"), "fixed_threshold", "expected a level in [0, 255] (DN, 8-bit)");
@@ -222,6 +225,40 @@ std::string no_contrast(const cv::Mat& g8, const cv::Mat& image, bool with_backg
 }
 
 // Objects darker than the background? As the parameters say, or (auto) from the border.
+// The seam cut's radius and depth (SizingParams::seam_radius_px): as set, or auto — on in a packed
+// scene only, at half the objects' contrast over their gaps. `grey8`: objects bright (after polarity).
+struct SeamCut {
+  int radius_px = 0;
+  double depth_dn = 0.0;
+  std::string how;
+};
+
+SeamCut seam_cut(const cv::Mat& grey8, const SizingParams& p) {
+  const bool radius_auto = p.seam_radius_px == SizingParams::kSeamAuto, depth_auto = p.seam_depth_dn == SizingParams::kSeamAuto;
+  SeamCut c{radius_auto ? 0 : p.seam_radius_px, depth_auto ? 0.0 : p.seam_depth_dn, ""};
+  if (!radius_auto && c.radius_px == 0) return c;
+  cv::Mat objects;
+  const double level = cv::threshold(grey8, objects, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const double contrast = cv::mean(grey8, objects)[0] - cv::mean(grey8, ~objects)[0];
+  if (depth_auto) c.depth_dn = std::max(1.0, 0.5 * contrast);
+  const std::string depth = depth_auto ? fmt::format("{:.0f} DN, half the objects' contrast over their gaps ({:.0f} DN; seam_depth_dn auto)", c.depth_dn, contrast)
+                                       : fmt::format("{:.0f} DN", c.depth_dn);
+  if (!radius_auto) {
+    c.how = fmt::format("cut: radius {} px, depth {}", c.radius_px, depth);
+    return c;
+  }
+  const double share = border_share_above(grey8, level);
+  if (share <= 0.5) {
+    c.how = fmt::format("none: {:.0f} % of the border band on the objects' side of Otsu's level {:.0f}, so a ground shows between them "
+                        "(seam_radius_px auto cuts seams where the objects fill the border)", 100.0 * share, level);
+    return c;
+  }
+  c.radius_px = SizingParams::kPackedSeamRadiusPx;
+  c.how = fmt::format("cut: the objects fill the border ({:.0f} % of the border band on their side of Otsu's level {:.0f}: a packed scene, "
+                      "seam_radius_px auto), radius {} px, depth {}", 100.0 * share, level, c.radius_px, depth);
+  return c;
+}
+
 bool dark_objects(const cv::Mat& grey8, const SizingParams& p, std::string& how, bool& guessed) {
   if (p.polarity != "auto") {
     how = p.polarity + " objects (set in the sizing file)";
@@ -295,15 +332,17 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   cv::Mat otsu_mask;
   const double hole_level_dn = res.threshold_dn >= 0.0 ? res.threshold_dn : cv::threshold(g8, otsu_mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   fill_holes(mask, g8, p.fill_holes, hole_level_dn, p.min_area_px);
-  if (p.seam_radius_px > 0) {  // dark seams between touching objects: the black top-hat's thin valleys
+  const SeamCut seams = seam_cut(g8, p);
+  res.seams = seams.how;
+  if (seams.radius_px > 0 && res.no_object.empty()) {  // dark seams between touching objects: the black top-hat's thin valleys
     // (Serra 1982; Soille 2003, ch. 4), cut after the holes are filled: the black top-hat leaves a
     // seam's end pixel on the outline, so a cut seam is often enclosed and would be filled again. The
     // dark specks it cuts inside an object stay open (a few pixels of area; refilling the holes under
     // min_area_px undid short seams too: gravel 889 -> 691 objects).
     cv::Mat valleys;
-    const int d = 2 * p.seam_radius_px + 1;
+    const int d = 2 * seams.radius_px + 1;
     cv::morphologyEx(g8, valleys, cv::MORPH_BLACKHAT, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d)));
-    mask.setTo(0, valleys > p.seam_depth_dn);
+    mask.setTo(0, valleys > seams.depth_dn);
   }
   cv::Mat labels, stats, centroids;
   int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;

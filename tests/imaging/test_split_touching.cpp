@@ -1,6 +1,7 @@
 // Touching objects (imaging/src/split_touching.cpp, and the holes between them) on shapes whose answer
 // is known from geometry: two discs whose waist is known in closed form (the pass of the distance map
 // between them is the waist's half-width), chains and rings of touching discs.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -168,6 +169,50 @@ TEST(Imaging_SplitTouching, DarkSeamSeparatesPiecesPressedEdgeToEdge) {
   EXPECT_EQ(count(img, p), 1u);
 }
 
+// seam_radius_px and seam_depth_dn auto (the defaults): seams are cut only in a packed scene (the objects
+// fill the image border), as deep as half the objects' contrast over their gaps. Two rows touching the
+// border, each a bright pair (220 DN, pressed together along a 1 px seam) and a dim pair (160 DN, a
+// 2 px gap of ground between them), on a ground of 20 DN: Otsu's classes are the ground and the objects
+// (mean ~190), so the depth is ~85 DN. A seam of 120 DN (100 deep) is cut: 8 objects; one of 150 (70
+// deep) is not: 6. Framed by 10 px of ground, the same pieces are not a packed scene: no cut.
+TEST(Imaging_SplitTouching, SeamsAreCutByDefaultWhereTheObjectsFillTheBorderAtHalfTheirContrast) {
+  auto scene = [](int seam_dn, int margin_px) {
+    cv::Mat img(100 + 2 * margin_px, 210 + 2 * margin_px, CV_8UC1, cv::Scalar(20));
+    for (int y0 : {0, 51}) {
+      const cv::Rect bright(margin_px, margin_px + y0, 99, 49), dim(margin_px + 111, margin_px + y0, 99, 49);
+      img(bright).setTo(220);
+      img(cv::Rect(bright.x + 49, bright.y, 1, 49)).setTo(seam_dn);
+      img(dim).setTo(160);
+      img(cv::Rect(dim.x + 48, dim.y, 2, 49)).setTo(20);
+    }
+    return img;
+  };
+  SizingParams p = splitting("merge");
+  p.polarity = "bright";  // auto reads a border this full (94-98 %) as a bright ground
+  ASSERT_EQ(p.seam_radius_px, SizingParams::kSeamAuto);
+  ASSERT_EQ(p.seam_depth_dn, SizingParams::kSeamAuto);
+  const SizingResult cut = size_particles(scene(120, 0), {}, PlaneScale::uniform(0.1), p);
+  EXPECT_EQ(cut.particles.size(), 8u) << cut.seams;
+  EXPECT_EQ(cut.seams.rfind("cut: the objects fill the border", 0), 0u) << cut.seams;
+  // The depth as the rule gives it, from Otsu's classes computed here.
+  cv::Mat objects;
+  const cv::Mat packed = scene(120, 0);
+  cv::threshold(packed, objects, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const double half = 0.5 * (cv::mean(packed, objects)[0] - cv::mean(packed, ~objects)[0]);
+  EXPECT_NE(cut.seams.find(fmt::format("depth {:.0f} DN, half", half)), std::string::npos) << cut.seams << " against " << half;
+  EXPECT_EQ(count(scene(150, 0), p), 6u);  // 70 DN deep: shallower than half the contrast
+  SizingParams off = p;
+  off.seam_radius_px = 0;
+  EXPECT_EQ(count(scene(120, 0), off), 6u);
+  const SizingResult framed = size_particles(scene(120, 10), {}, PlaneScale::uniform(0.1), p);
+  EXPECT_EQ(framed.particles.size(), 6u) << framed.seams;
+  EXPECT_EQ(framed.seams.rfind("none: 0 % of the border band", 0), 0u) << framed.seams;
+  SizingParams given = p;  // a radius given cuts in any scene, at the depth given
+  given.seam_radius_px = 2;
+  given.seam_depth_dn = 90.0;
+  EXPECT_EQ(count(scene(120, 10), given), 8u);
+}
+
 // A real photo of touching stones (scikit-image's gravel.png, Debian python3-skimage) against the
 // manual count shipped with the tests (tests/imaging/gravel_count/README.md): the number of objects
 // within 10 % of the counters' mean, per 128 px tile within 12 % rms, and no object larger than three
@@ -215,6 +260,11 @@ TEST(Imaging_Gravel, CountAgreesWithTheManualCount) {
   EXPECT_NEAR(static_cast<double>(r.particles.size()), total, 0.10 * total);
   EXPECT_LT(rms, 0.12);
   EXPECT_LT(largest_px, 3.0 * per_stone_px);
+  // With no settings file (the shipped defaults, as `crushlab size` reads them): the packed scene's seam
+  // cut (seam_radius_px auto) brings the count within 15 % of the manual count.
+  const SizingResult d = size_particles(img, {}, PlaneScale::uniform(0.1), load_sizing_params(std::string(CRUSHLAB_ASSETS_DIR) + "/imaging/sizing.yaml"));
+  std::printf("[gravel] defaults: %zu objects (%+.1f %%); seams %s\n", d.particles.size(), 100.0 * (d.particles.size() - total) / total, d.seams.c_str());
+  EXPECT_NEAR(static_cast<double>(d.particles.size()), total, 0.15 * total) << d.seams;
 }
 
 TEST(Imaging_SplitTouching, OutOfRangeSplitAndSeamSettingsAreRefusedWithTheirLine) {
@@ -226,6 +276,8 @@ TEST(Imaging_SplitTouching, OutOfRangeSplitAndSeamSettingsAreRefusedWithTheirLin
                                                                                    {"split_edge_ratio", "-1"},
                                                                                    {"fill_holes", "some"},
                                                                                    {"seam_radius_px", "-1"},
+                                                                                   {"seam_radius_px", "automatic"},
+                                                                                   {"seam_depth_dn", "autox"},
                                                                                    {"seam_depth_dn", "0"},
                                                                                    {"seam_depth_dn", "300"},
                                                                                    {"min_area_px", "200000000"}}) {

@@ -23,6 +23,8 @@ enum class StorageKind {
   Matrix3x3, // the same, 3 x 3
   Vector3,   // the same, 3 x 1 or 1 x 3
   NumbersOrMatrix,  // either (distortion coefficients)
+  IntegerOrAuto,    // a whole number or the word auto
+  NumberOrAuto,     // a finite number or the word auto
 };
 
 using StorageKeys = std::vector<std::pair<std::string, StorageKind>>;

@@ -40,8 +40,16 @@ struct SizingParams {
   int min_area_px = 6;              // smaller blobs are noise: not fragments
   double speck_area_rel = 0.0;      // > 0: blobs under this share of the median blob's area (of those >= min_area_px)
                                     // are specks — shadows, dust — not objects; 0 = off
-  int seam_radius_px = 0;           // > 0: dark seams cut from the mask after hole filling: pixels whose black top-hat (closing
-  double seam_depth_dn = 20.0;      // with a disc of this radius, minus the image) exceeds seam_depth_dn (DN)
+  // Dark seams between objects pressed together cut from the mask after hole filling: pixels whose
+  // black top-hat (closing with a disc of seam_radius_px, minus the image) exceeds seam_depth_dn (DN).
+  // kSeamAuto (`auto` in a file, the default): the radius kPackedSeamRadiusPx where the objects fill
+  // the image border — a packed scene, over half the border band (polarity.hpp) on the objects' side
+  // of Otsu's level: stones pressed together with no ground between them — else no cut; the depth
+  // half the contrast of the objects over their gaps (the means of Otsu's two classes). 0 = no cut.
+  static constexpr int kSeamAuto = -1;
+  static constexpr int kPackedSeamRadiusPx = 2;  // a 5 px disc: seams up to 4 px wide (1-2 px between stones)
+  int seam_radius_px = kSeamAuto;
+  double seam_depth_dn = kSeamAuto;
   std::string fill_holes = "auto";  // auto: holes filled but those showing the background (>= min_area_px, mean
                                     // under half the threshold, Otsu's for adaptive: gaps ringed by touching fragments) | all | none
   bool split_touching = true;       // split touching objects (imaging/src/split_touching.hpp)
@@ -80,6 +88,7 @@ struct SizingResult {
   double threshold_dn = 0.0;        // the threshold used (on the difference image)
   std::string no_object;            // non-empty: why the image holds no object (uniform, no contrast above the noise)
   std::string polarity;             // how the objects were told from the background (and why, for auto)
+  std::string seams;                // how dark seams were cut (seam_radius_px auto: why, or why not)
   std::string warning;              // non-empty: the largest blob looks like the background, or polarity auto
                                     // had to guess (the objects fill the border); "; " between the two
 };
