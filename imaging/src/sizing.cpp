@@ -333,7 +333,7 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   const double hole_level_dn = res.threshold_dn >= 0.0 ? res.threshold_dn : cv::threshold(g8, otsu_mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   fill_holes(mask, g8, p.fill_holes, hole_level_dn, p.min_area_px);
   const SeamCut seams = seam_cut(g8, p);
-  res.seams = seams.how;
+  res.seams = res.no_object.empty() ? seams.how : "none: the image holds no object";
   if (seams.radius_px > 0 && res.no_object.empty()) {  // dark seams between touching objects: the black top-hat's thin valleys
     // (Serra 1982; Soille 2003, ch. 4), cut after the holes are filled: the black top-hat leaves a
     // seam's end pixel on the outline, so a cut seam is often enclosed and would be filled again. The
