@@ -5,7 +5,7 @@
 # so polarity is given (auto guesses the same, with a warning). The local threshold keeps the darker, shaded stones; the seams between stones
 # pressed together are cut where the black top-hat (closing with a disc of radius 3 px, minus the image) exceeds
 # 30 DN; pieces under 40 px are slivers of stones seen in the gaps. Checked against a manual count
-# (tests/imaging/gravel_count/README.md): 889 found, 925 counted.
+# (tests/imaging/gravel_count/README.md): 896 found, 925 counted.
 polarity: bright
 threshold: adaptive
 adaptive_block_px: 61

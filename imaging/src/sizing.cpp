@@ -224,41 +224,46 @@ std::string no_contrast(const cv::Mat& g8, const cv::Mat& image, bool with_backg
   return "";
 }
 
-// Objects darker than the background? As the parameters say, or (auto) from the border.
 // The seam cut's radius and depth (SizingParams::seam_radius_px): as set, or auto — on in a packed
-// scene only, at half the objects' contrast over their gaps. `grey8`: objects bright (after polarity).
+// scene only, at half the objects' contrast over their gaps. `grey8`: objects bright (after polarity);
+// `otsu_dn`: Otsu's level of grey8 where the threshold already found it, else < 0.
 struct SeamCut {
   int radius_px = 0;
   double depth_dn = 0.0;
   std::string how;
 };
 
-SeamCut seam_cut(const cv::Mat& grey8, const SizingParams& p) {
+SeamCut seam_cut(const cv::Mat& grey8, const SizingParams& p, double otsu_dn) {
   const bool radius_auto = p.seam_radius_px == SizingParams::kSeamAuto, depth_auto = p.seam_depth_dn == SizingParams::kSeamAuto;
   SeamCut c{radius_auto ? 0 : p.seam_radius_px, depth_auto ? 0.0 : p.seam_depth_dn, ""};
-  if (!radius_auto && c.radius_px == 0) return c;
+  if (!radius_auto && c.radius_px <= 0) return {};
   cv::Mat objects;
-  const double level = cv::threshold(grey8, objects, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const double level = otsu_dn >= 0.0 ? otsu_dn : cv::threshold(grey8, objects, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  if (radius_auto) {
+    const double share = border_share_above(grey8, level);
+    if (share <= 0.5) {
+      c.how = fmt::format("none: {:.0f} % of the border band on the objects' side of Otsu's level {:.0f}, so a ground shows between them "
+                          "(seam_radius_px auto cuts seams where the objects fill the border)", 100.0 * share, level);
+      return c;
+    }
+    c.radius_px = SizingParams::kPackedSeamRadiusPx;
+    c.how = fmt::format("cut: the objects fill the border ({:.0f} % of the border band on their side of Otsu's level {:.0f}: a packed scene, "
+                        "seam_radius_px auto), radius {} px, depth ", 100.0 * share, level, c.radius_px);
+  } else {
+    c.how = fmt::format("cut: radius {} px, depth ", c.radius_px);
+  }
+  if (!depth_auto) {
+    c.how += fmt::format("{:.0f} DN", c.depth_dn);
+    return c;
+  }
+  if (objects.empty()) objects = grey8 > level;
   const double contrast = cv::mean(grey8, objects)[0] - cv::mean(grey8, ~objects)[0];
-  if (depth_auto) c.depth_dn = std::max(1.0, 0.5 * contrast);
-  const std::string depth = depth_auto ? fmt::format("{:.0f} DN, half the objects' contrast over their gaps ({:.0f} DN; seam_depth_dn auto)", c.depth_dn, contrast)
-                                       : fmt::format("{:.0f} DN", c.depth_dn);
-  if (!radius_auto) {
-    c.how = fmt::format("cut: radius {} px, depth {}", c.radius_px, depth);
-    return c;
-  }
-  const double share = border_share_above(grey8, level);
-  if (share <= 0.5) {
-    c.how = fmt::format("none: {:.0f} % of the border band on the objects' side of Otsu's level {:.0f}, so a ground shows between them "
-                        "(seam_radius_px auto cuts seams where the objects fill the border)", 100.0 * share, level);
-    return c;
-  }
-  c.radius_px = SizingParams::kPackedSeamRadiusPx;
-  c.how = fmt::format("cut: the objects fill the border ({:.0f} % of the border band on their side of Otsu's level {:.0f}: a packed scene, "
-                      "seam_radius_px auto), radius {} px, depth {}", 100.0 * share, level, c.radius_px, depth);
+  c.depth_dn = std::max(1.0, 0.5 * contrast);
+  c.how += fmt::format("{:.0f} DN, half the objects' contrast over their gaps ({:.0f} DN; seam_depth_dn auto)", c.depth_dn, contrast);
   return c;
 }
 
+// Objects darker than the background? As the parameters say, or (auto) from the border.
 bool dark_objects(const cv::Mat& grey8, const SizingParams& p, std::string& how, bool& guessed) {
   if (p.polarity != "auto") {
     how = p.polarity + " objects (set in the sizing file)";
@@ -332,8 +337,8 @@ SizingResult size_particles(const cv::Mat& image, const cv::Mat& background, con
   cv::Mat otsu_mask;
   const double hole_level_dn = res.threshold_dn >= 0.0 ? res.threshold_dn : cv::threshold(g8, otsu_mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   fill_holes(mask, g8, p.fill_holes, hole_level_dn, p.min_area_px);
-  const SeamCut seams = seam_cut(g8, p);
-  res.seams = res.no_object.empty() ? seams.how : "none: the image holds no object";
+  const SeamCut seams = seam_cut(g8, p, p.threshold == "fixed" ? -1.0 : hole_level_dn);  // hole_level_dn: Otsu's level but for "fixed"
+  res.seams = res.no_object.empty() || seams.how.empty() ? seams.how : "none: the image holds no object";
   if (seams.radius_px > 0 && res.no_object.empty()) {  // dark seams between touching objects: the black top-hat's thin valleys
     // (Serra 1982; Soille 2003, ch. 4), cut after the holes are filled: the black top-hat leaves a
     // seam's end pixel on the outline, so a cut seam is often enclosed and would be filled again. The

@@ -188,6 +188,7 @@ std::vector<imaging::Particle> sized(const std::vector<CocoInstance>& instances,
   imaging::SizingParams p;
   p.threshold = "fixed", p.fixed_threshold = 127.0, p.polarity = "bright", p.open_radius_px = 0, p.min_area_px = 1, p.fill_holes = "none";
   p.split_touching = false;
+  p.seam_radius_px = 0;  // no seam cut: each mask as it is
   std::vector<imaging::Particle> out;
   for (const CocoInstance& g : instances) {
     if (g.iscrowd || core::coco::area(g.rle) == 0) continue;
