@@ -22,7 +22,7 @@ decision:
   fit_leading: 4
   max_effects: 3
 null_calibration: {floor_sets: 200, decision_sets: 50, seed: 7, min_floor_scale: 1.0}
-joint: {design_points: 16, waves: 2, wave_points: 6, implausibility: 3.0, validation_points: 6, seed: 11}  # validation_points: predicted then run, never trained on
+joint: {design_points: 16, waves: 2, wave_points: 6, implausibility: 3.0, validation_points: 24, seed: 11}  # validation_points: predicted then run, never trained on (6 gave 87 % of 90 numbers, 12 92 % of 180, 24 95 % of 360)
 candidates:                  # every one a parameter of the joint calibration (0 is the model as given; grid: the signature's points)
   strength_scale: {lo: -1.0, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}    # theta = log2 k: every bond's strengths x k (x0.5 .. x1.52)
   stiffness_scale: {lo: -0.3, hi: 0.6, grid: [0.1, 0.2, 0.35, 0.6]}   # theta = log2 k: the moduli and bond stiffness x k
