@@ -45,7 +45,7 @@ joint:                       # a Latin hypercube of joint runs, a Gaussian proce
   waves: 2                   # history-matching waves after it
   wave_points: 6             # runs per wave: the emulated best fit, then non-implausible points farthest from the runs so far
   implausibility: 3.0        # non-implausible: every informative number within 3 sigma (emulator variance included)
-  validation_points: 8       # a Latin hypercube of its own, predicted then run, never trained on: the emulator's unbiased held-out check
+  validation_points: 24      # a Latin hypercube of its own, predicted then run, never trained on: the emulator's unbiased held-out check (8 gave 86 % of 104 numbers, 24 80 % of 312)
   seed: 11
 candidates:                  # the joint parameters (0 is the model as given; grid: the signature's points)
   stiffness_scale: {lo: -1.0, hi: 3.0, grid: [1.0, 2.0, 3.0]}       # theta = log2 k_E: moduli and bond stiffness x k_E
