@@ -106,9 +106,16 @@ YAML::Node storage_yaml(const std::filesystem::path& file) {
 }  // namespace
 
 std::string storage_text(const std::filesystem::path& file, const std::string& key, const std::string& def) {
+  return storage_texts(file).get(key, def);
+}
+
+StorageTexts storage_texts(const std::filesystem::path& file) {
   const YAML::Node root = storage_yaml(file);
-  const YAML::Node v = root.IsMap() ? root[key] : YAML::Node();
-  return v.IsDefined() && v.IsScalar() ? v.Scalar() : def;
+  StorageTexts t;
+  if (root.IsMap())
+    for (const auto& kv : root)
+      if (kv.first.IsScalar() && kv.second.IsScalar()) t.values.emplace(kv.first.Scalar(), kv.second.Scalar());
+  return t;
 }
 
 const StorageKeys& camera_file_keys() {

@@ -100,12 +100,13 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   auto get = [&](const char* key, auto& v) {
     if (!fs[key].empty()) fs[key] >> v;
   };
-  p.threshold = core::storage_text(file, "threshold", p.threshold);
+  const core::StorageTexts texts = core::storage_texts(file);  // the words FileStorage does not read
+  p.threshold = texts.get("threshold", p.threshold);
   get("fixed_threshold", p.fixed_threshold);
   get("adaptive_block_px", p.adaptive_block_px);
   get("adaptive_offset", p.adaptive_offset);
   int dark = -1, split = p.split_touching ? 1 : 0;
-  p.polarity = core::storage_text(file, "polarity", p.polarity);
+  p.polarity = texts.get("polarity", p.polarity);
   get("dark_objects", dark);  // the older spelling: 1 = dark, 0 = bright objects
   get("split_touching", split);
   if (dark >= 0 && !fs["polarity"].empty())
@@ -118,8 +119,8 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("close_radius_px", p.close_radius_px);
   get("background_radius_px", p.background_radius_px);
   get("min_area_px", p.min_area_px);
-  const bool radius_auto = core::storage_text(file, "seam_radius_px", "auto") == "auto";
-  const bool depth_auto = core::storage_text(file, "seam_depth_dn", "auto") == "auto";
+  const bool radius_auto = texts.get("seam_radius_px", "auto") == "auto";
+  const bool depth_auto = texts.get("seam_depth_dn", "auto") == "auto";
   if (!radius_auto) get("seam_radius_px", p.seam_radius_px);
   get("speck_area_rel", p.speck_area_rel);
   if (!depth_auto) get("seam_depth_dn", p.seam_depth_dn);
@@ -127,8 +128,8 @@ SizingParams load_sizing_params(const std::filesystem::path& file) {
   get("split_dynamic_px", p.split_dynamic_px);
   get("split_merge_ratio", p.split_merge_ratio);
   get("split_edge_ratio", p.split_edge_ratio);
-  p.split_method = core::storage_text(file, "split_method", p.split_method);
-  p.fill_holes = core::storage_text(file, "fill_holes", p.fill_holes);
+  p.split_method = texts.get("split_method", p.split_method);
+  p.fill_holes = texts.get("fill_holes", p.fill_holes);
   get("thickness_ratio", p.thickness_ratio);
   get("density_kg_m3", p.density_kg_m3);
   get("sieve_mm", p.sieve_mm);

@@ -6,6 +6,7 @@
 // kind; an InputError names the file, the line and the key. After the check, FileStorage reads what
 // the file means.
 #include <filesystem>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +37,17 @@ void check_storage_file(const std::filesystem::path& file, const std::string& wh
 // A text value of a checked file as YAML reads it, or `def` when the key is absent. (FileStorage
 // reads some plain words otherwise: `polarity: auto` comes back as an empty mapping.)
 std::string storage_text(const std::filesystem::path& file, const std::string& key, const std::string& def);
+
+// Every top-level scalar of a checked file as YAML reads it, by key: the file read once for several
+// storage_text lookups (StorageTexts::get gives the default for an absent key).
+struct StorageTexts {
+  std::map<std::string, std::string> values;
+  std::string get(const std::string& key, const std::string& def) const {
+    const auto it = values.find(key);
+    return it == values.end() ? def : it->second;
+  }
+};
+StorageTexts storage_texts(const std::filesystem::path& file);
 
 // The keys of a camera file (render's Camera::save and imaging's CameraModel::save write them,
 // crushlab calibrate too; both modules read them).
